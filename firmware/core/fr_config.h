@@ -1,0 +1,63 @@
+/* fr_config.h - compile-time limits and features, the one place to change them.
+ *
+ * A board that never needs an effect can compile it out
+ * (-DFR_FEATURE_HIGHLIGHTS=0); the device announces what it has in HELLO and
+ * refuses a scene that asks for more, so nothing is ever silently downgraded.
+ * Limits size the static buffers the port supplies; they are announced in
+ * HELLO too, and the host refuses a scene that exceeds them before sending. */
+#ifndef FR_CONFIG_H
+#define FR_CONFIG_H
+
+#ifndef FR_FEATURE_DIFFUSE
+#define FR_FEATURE_DIFFUSE 1      /* Lambert diffuse + ambient */
+#endif
+#ifndef FR_FEATURE_SHADOWS
+#define FR_FEATURE_SHADOWS 1      /* hard shadows on spheres and plane */
+#endif
+#ifndef FR_FEATURE_HIGHLIGHTS
+#define FR_FEATURE_HIGHLIGHTS 1   /* Blinn-Phong highlights */
+#endif
+#ifndef FR_FEATURE_MULTILIGHT
+#define FR_FEATURE_MULTILIGHT 1   /* more than one light */
+#endif
+
+#if (FR_FEATURE_SHADOWS || FR_FEATURE_HIGHLIGHTS) && !FR_FEATURE_DIFFUSE
+#error "shadows and highlights need FR_FEATURE_DIFFUSE"
+#endif
+
+/* Maximum spheres in a scene (<= 65535). */
+#ifndef FR_MAX_SPHERES
+#define FR_MAX_SPHERES 256
+#endif
+/* Maximum lights (1..4); 1 when FR_FEATURE_MULTILIGHT is off. */
+#ifndef FR_MAX_LIGHTS
+#if FR_FEATURE_MULTILIGHT
+#define FR_MAX_LIGHTS 4
+#else
+#define FR_MAX_LIGHTS 1
+#endif
+#endif
+/* Maximum image width in pixels (<= 4096): sizes the line buffer. */
+#ifndef FR_MAX_WIDTH
+#define FR_MAX_WIDTH 4096
+#endif
+
+#if FR_MAX_LIGHTS < 1 || FR_MAX_LIGHTS > 4
+#error "FR_MAX_LIGHTS must be 1..4"
+#endif
+#if FR_MAX_WIDTH < 1 || FR_MAX_WIDTH > 4096
+#error "FR_MAX_WIDTH must be 1..4096"
+#endif
+
+/* Feature bits, as announced in HELLO (docs/protocol.md). */
+#define FR_FEAT_DIFFUSE    0x01u
+#define FR_FEAT_SHADOWS    0x02u
+#define FR_FEAT_HIGHLIGHTS 0x04u
+#define FR_FEAT_MULTILIGHT 0x08u
+#define FR_FEATURES_COMPILED \
+    ((FR_FEATURE_DIFFUSE ? FR_FEAT_DIFFUSE : 0u) | \
+     (FR_FEATURE_SHADOWS ? FR_FEAT_SHADOWS : 0u) | \
+     (FR_FEATURE_HIGHLIGHTS ? FR_FEAT_HIGHLIGHTS : 0u) | \
+     (FR_FEATURE_MULTILIGHT ? FR_FEAT_MULTILIGHT : 0u))
+
+#endif

@@ -1,0 +1,111 @@
+/* fr_fixed.h - every number format of the fx64 profile, and the exact wide
+ * arithmetic the intersection test is built on.
+ *
+ * Formats (docs/numerics.md derives the bounds quoted here):
+ *   world coordinate, radius   Q.8  in int32  |x| <= 30000*256 < 2^23
+ *   coefficient ka kd ks f sd  Q.16 in int32  0 <= k <= 2*65536
+ *   unit vector component      Q.30 in int32  |u| <= 2^30
+ *   products of two Q.8        Q.16 in int64  |p| < 2^52
+ *   discriminant               Q.32 in fr_i128 (exact), |D| < 2^103
+ *
+ * Signed overflow and shifts of negative values are undefined or
+ * implementation-defined in C99, so every shift of a signed value goes through
+ * fr_asr / fr_shl below, and every product is bounded by the table above. */
+#ifndef FR_FIXED_H
+#define FR_FIXED_H
+
+#include "fr_util.h"
+
+#define FR_COORD_FRAC 8
+#define FR_COORD_ONE  (1L << FR_COORD_FRAC)
+#define FR_COEF_FRAC  16
+#define FR_COEF_ONE   (1L << FR_COEF_FRAC)
+#define FR_UNIT_FRAC  30
+#define FR_UNIT_ONE   ((int32_t)1 << FR_UNIT_FRAC)
+/* Largest |coordinate| and radius the profile accepts, in Q.8 units. */
+#define FR_COORD_MAX  (30000L * FR_COORD_ONE)
+
+/* Floor division by 2^s for any sign: arithmetic shift without relying on
+ * implementation-defined behaviour. */
+FR_INLINE int64_t fr_asr(int64_t x, unsigned s)
+{
+    if (x >= 0) return (int64_t)((uint64_t)x >> s);
+    return -(int64_t)(((uint64_t)(-(x + 1)) >> s)) - 1;
+}
+
+/* Round-to-nearest division by 2^s (ties toward +inf), s >= 1. */
+FR_INLINE int64_t fr_rsr(int64_t x, unsigned s)
+{
+    return fr_asr(x + ((int64_t)1 << (s - 1)), s);
+}
+
+/* x * 2^s, for |x| * 2^s < 2^63 (left shift of a negative value is UB). */
+FR_INLINE int64_t fr_shl(int64_t x, unsigned s)
+{
+    return x * ((int64_t)1 << s);
+}
+
+/* A signed 128-bit integer, two's complement in two 64-bit halves. C99 has
+ * no portable __int128, and the discriminant of the exact intersection test
+ * needs ~103 bits. */
+typedef struct {
+    uint64_t lo;
+    uint64_t hi;
+} fr_i128;
+
+FR_INLINE fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
+{
+    fr_i128 r;
+    r.lo = a.lo + b.lo;
+    r.hi = a.hi + b.hi + (r.lo < a.lo ? 1u : 0u);
+    return r;
+}
+
+FR_INLINE fr_i128 fr_i128_neg(fr_i128 a)
+{
+    fr_i128 r;
+    r.lo = ~a.lo + 1u;
+    r.hi = ~a.hi + (r.lo == 0 ? 1u : 0u);
+    return r;
+}
+
+FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
+{
+    return fr_i128_add(a, fr_i128_neg(b));
+}
+
+FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (a.hi >> 63) != 0; }
+
+FR_INLINE fr_i128 fr_i128_from(int64_t x)
+{
+    fr_i128 r;
+    r.lo = (uint64_t)x;
+    r.hi = x < 0 ? ~(uint64_t)0 : 0u;
+    return r;
+}
+
+/* Exact signed product of two int64 whose magnitudes are below 2^63. */
+fr_i128 fr_mul128(int64_t a, int64_t b);
+
+/* floor(sqrt(x)) for x < 2^64. */
+uint32_t fr_isqrt64(uint64_t x);
+
+/* sqrt of a non-negative 128-bit value (< 2^126), to about 31 significant
+ * bits: exact below 2^62, relative error < 2^-30 above. */
+uint64_t fr_isqrt128(fr_i128 x);
+
+/* Unit vector of v in Q.30, or the zero vector when v is zero. Any scale of
+ * input works; |v_i| < 2^62. Relative error of each component < 2^-28. */
+void fr_unit3(const int64_t v[3], int32_t out[3]);
+
+/* Q.30 product with rounding; |a|,|b| <= 2^31. */
+FR_INLINE int32_t fr_mul_q30(int32_t a, int32_t b)
+{
+    return (int32_t)fr_rsr((int64_t)a * b, FR_UNIT_FRAC);
+}
+
+/* x^n in Q.30 for 0 <= x <= 1.0 (Q.30), n >= 1: binary exponentiation, each
+ * step rounded, so the error grows at most linearly in log2(n) steps. */
+int32_t fr_pow_q30(int32_t x, uint32_t n);
+
+#endif

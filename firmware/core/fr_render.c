@@ -1,0 +1,299 @@
+/* fr_render.c - the four ray-casting steps in exact-where-it-matters integer
+ * arithmetic (docs/numerics.md).
+ *
+ * Visibility is decided exactly: with Q.8 inputs the discriminant of every
+ * primary ray is an integer, kept per sphere along the row by exact forward
+ * differences (it is a quadratic in the column), and whether a root lies in
+ * (0, 1] is decided from signs of exact integers, never from a rounded root.
+ * Only the position of the hit (for shading) and the shadow-window test use
+ * rounded square roots. */
+#include "fr_render.h"
+
+#define ONE_Q16 ((int64_t)1 << 16)
+
+static int64_t dot3(const int64_t a[3], const int64_t b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static int64_t dot_q30(const int32_t a[3], const int32_t b[3])
+{
+    int64_t s = (int64_t)a[0] * b[0] + (int64_t)a[1] * b[1] + (int64_t)a[2] * b[2];
+    return fr_rsr(s, FR_UNIT_FRAC);
+}
+
+static uint8_t round_div(uint64_t num, uint64_t den)
+{
+    uint64_t q = (2 * num + den) / (2 * den);
+    return (uint8_t)(q > 255 ? 255 : q);
+}
+
+int fr_render_begin(fr_renderer *r, const fr_scene *s)
+{
+    int err = fr_scene_check(s, NULL, NULL);
+    int i, k, lit;
+    if (err != FR_OK) return err;
+    r->scene = s;
+    r->fx = s->effects;
+
+    /* background colour for each count of lit lights: B*(f + (1-f)*lit/n),
+     * rounded exactly from the Q.16 weight */
+    for (lit = 0; lit <= s->nlights; lit++) {
+        uint64_t w = (uint64_t)s->shadow_bg * s->nlights +
+                     (uint64_t)(ONE_Q16 - s->shadow_bg) * (uint64_t)lit;
+        uint64_t den = (uint64_t)s->nlights << 16;
+        for (k = 0; k < 3; k++)
+            r->bg[lit][k] = (r->fx & FR_FX_SHADOWS)
+                ? round_div(s->background[k] * w, den) : s->background[k];
+    }
+
+    for (i = 0; i < s->nspheres; i++) {
+        const fr_sphere *sp = &s->spheres[i];
+        fr_sphere_prep *p = &r->prep[i];
+        int64_t mm = 0, mx2;
+        for (k = 0; k < 3; k++) {
+            p->m[k] = s->viewer[k] - sp->center[k];
+            mm += (int64_t)p->m[k] * p->m[k];
+        }
+        p->r2 = (int64_t)sp->radius * sp->radius;
+        p->c = mm - p->r2;
+        p->step_bh = (int64_t)p->m[0] * FR_COORD_ONE;
+        /* second difference of the discriminant along x: 2*256^2*(mx^2 - c) */
+        mx2 = (int64_t)p->m[0] * p->m[0];
+        p->d2 = fr_mul128(mx2 - p->c, 2 * ONE_Q16);
+        for (k = 0; k < 3; k++) {
+            int32_t col = sp->color[k];
+            p->ka_col[k] = sp->ka * col;
+            p->kd_col[k] = sp->kd * col;
+            p->kdsd_col[k] = (int32_t)(((int64_t)sp->kd * s->shadow_sd + (ONE_Q16 >> 1)) >> 16) * col;
+        }
+        p->ks255 = (r->fx & FR_FX_HIGHLIGHTS) ? sp->ks * 255 : 0;
+    }
+    return FR_OK;
+}
+
+#if FR_FEATURE_SHADOWS
+/* Is the segment from a (Q.16) along d (Q.8, to the light) blocked by a sphere
+ * other than skip? A root t must lie in (eps/|d|, 1 - eps/|d|), eps = 1/256.
+ *
+ * The origin's offset from each sphere is what decides self-shadow acne (a
+ * point on a coincident or touching sphere), so it is kept in Q.16 and only
+ * scaled down, by s bits, for spheres so large or far that it would not fit
+ * 25 bits; the resolution then stays below R * 2^-25 (docs/numerics.md). In
+ * units of u = t * |d|^2 * 2^(8-s) the window is (|d|_Q8, |d|^2 - |d|_Q8),
+ * both scaled by 2^(8-s). */
+static bool segment_blocked(const fr_renderer *r, const int64_t a[3],
+                            const int64_t d[3], int skip)
+{
+    const fr_scene *s = r->scene;
+    int64_t dd = dot3(d, d);
+    int64_t len8 = (int64_t)fr_isqrt64((uint64_t)dd);
+    int q, k;
+    for (q = 0; q < s->nspheres; q++) {
+        int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
+        int64_t rad = (int64_t)s->spheres[q].radius * FR_COORD_ONE;
+        unsigned sh = 0;
+        fr_i128 disc;
+        if (q == skip) continue;
+        big = rad;
+        for (k = 0; k < 3; k++) {
+            m[k] = a[k] - (int64_t)s->spheres[q].center[k] * FR_COORD_ONE;
+            if (m[k] > big) big = m[k];
+            if (-m[k] > big) big = -m[k];
+        }
+        while ((big >> sh) >= ((int64_t)1 << 25)) sh++;
+        if (sh) {
+            for (k = 0; k < 3; k++) m[k] = fr_asr(m[k], sh);
+            rad >>= sh;
+        }
+        bh = dot3(d, m);
+        c = dot3(m, m) - rad * rad;
+        /* both roots behind the origin: g(0) > 0 and the vertex behind it */
+        if (c > 0 && bh >= 0) continue;
+        disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(dd, c));
+        if (fr_i128_neg_p(disc)) continue;
+        sq = (int64_t)fr_isqrt128(disc);
+        lo = fr_shl(len8, 8 - sh);
+        hi = fr_shl(dd, 8 - sh) - lo;
+        u0 = -bh - sq;
+        u1 = -bh + sq;
+        if ((u0 > lo && u0 < hi) || (u1 > lo && u1 < hi)) return true;
+    }
+    return false;
+}
+#endif
+
+/* Shades the hit of sphere k at numerator num (t = num / a) on the ray d. */
+static void shade_hit(const fr_renderer *r, int k, bool inner, int64_t num,
+                      int64_t a, const int64_t d[3], uint8_t out[3])
+{
+    const fr_scene *s = r->scene;
+    const fr_sphere *sp = &s->spheres[k];
+    const fr_sphere_prep *pp = &r->prep[k];
+    int c;
+#if FR_FEATURE_DIFFUSE
+    uint64_t an = (uint64_t)a, nn = (uint64_t)num;
+    int64_t t30, rel[3], p[3];
+    int64_t acc[3];
+    int32_t n[3], vu[3] = {0, 0, 0};
+    bool have_v = false;
+    int l;
+
+    if (!(r->fx & FR_FX_DIFFUSE)) {
+        for (c = 0; c < 3; c++) out[c] = sp->color[c];
+        return;
+    }
+    /* t = num / a in Q.30: scale both below 2^32 so num << 30 fits */
+    while (an >= ((uint64_t)1 << 32)) { an >>= 1; nn >>= 1; }
+    t30 = (int64_t)((nn << 30) / an);
+    /* the hit point in Q.16: its offset from other spheres decides shadow
+     * acne, so it keeps 8 more bits than the scene's coordinates */
+    for (c = 0; c < 3; c++) {
+        rel[c] = fr_shl(pp->m[c], 8) + fr_rsr(t30 * d[c], 22);   /* p - C */
+        p[c] = fr_shl(sp->center[c], 8) + rel[c];
+        acc[c] = fr_shl(pp->ka_col[c], 30);
+    }
+    fr_unit3(rel, n);
+    if (inner) for (c = 0; c < 3; c++) n[c] = -n[c];
+
+    for (l = 0; l < s->nlights; l++) {
+        int64_t lv[3], fctr;
+        int32_t lu[3];
+        bool lit = true;
+        for (c = 0; c < 3; c++) lv[c] = fr_shl(s->lights[l][c], 8) - p[c];  /* Q.16 */
+        fr_unit3(lv, lu);
+        fctr = dot_q30(n, lu);
+        if (fctr <= 0) continue;          /* max(0, N.L) = 0: no term */
+        if (fctr > FR_UNIT_ONE) fctr = FR_UNIT_ONE;
+#if FR_FEATURE_SHADOWS
+        if (r->fx & FR_FX_SHADOWS) {
+            int64_t d8[3];
+            for (c = 0; c < 3; c++) d8[c] = fr_rsr(lv[c], 8);
+            lit = !segment_blocked(r, p, d8, k);
+        }
+#endif
+        for (c = 0; c < 3; c++)
+            acc[c] += (int64_t)(lit ? pp->kd_col[c] : pp->kdsd_col[c]) * fctr;
+#if FR_FEATURE_HIGHLIGHTS
+        if (lit && pp->ks255 != 0) {
+            int64_t h[3], hn;
+            int32_t hu[3];
+            if (!have_v) {
+                int64_t v[3];
+                for (c = 0; c < 3; c++) v[c] = fr_shl(pp->m[c], 8) - rel[c];  /* VP - p */
+                fr_unit3(v, vu);
+                have_v = true;
+            }
+            for (c = 0; c < 3; c++) h[c] = (int64_t)lu[c] + vu[c];
+            fr_unit3(h, hu);
+            hn = dot_q30(hu, n);
+            if (hn > 0) {
+                int64_t hf = fr_pow_q30((int32_t)(hn > FR_UNIT_ONE ? FR_UNIT_ONE : hn), sp->n);
+                for (c = 0; c < 3; c++) acc[c] += (int64_t)pp->ks255 * hf;
+            }
+        }
+#endif
+    }
+    for (c = 0; c < 3; c++) {
+        int64_t v = (acc[c] + ((int64_t)1 << 45)) >> 46;   /* acc >= 0 */
+        out[c] = (uint8_t)(v > 255 ? 255 : v);
+    }
+#else
+    (void)inner; (void)num; (void)a; (void)d; (void)pp;
+    for (c = 0; c < 3; c++) out[c] = sp->color[c];
+#endif
+}
+
+static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
+                             uint8_t out[3])
+{
+    int lit = r->scene->nlights, c;
+#if FR_FEATURE_SHADOWS
+    if (r->fx & FR_FX_SHADOWS) {
+        const fr_scene *s = r->scene;
+        int64_t a[3], d[3];
+        int l;
+        a[0] = (int64_t)i << 16;   /* Q.16 */
+        a[1] = (int64_t)j << 16;
+        a[2] = 0;
+        lit = 0;
+        for (l = 0; l < s->nlights; l++) {
+            d[0] = s->lights[l][0] - (int64_t)i * FR_COORD_ONE;   /* Q.8 */
+            d[1] = s->lights[l][1] - (int64_t)j * FR_COORD_ONE;
+            d[2] = s->lights[l][2];
+            if (!segment_blocked(r, a, d, -1)) lit++;
+        }
+    }
+#else
+    (void)i; (void)j;
+#endif
+    for (c = 0; c < 3; c++) out[c] = r->bg[lit][c];
+}
+
+int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
+{
+    const fr_scene *s = r->scene;
+    int64_t d[3], x, a, ej;
+    uint16_t i;
+    int k;
+    if (s == NULL) return FR_ERR_NOSCENE;
+    if (j >= s->height) return FR_ERR_RANGE;
+
+    /* ray d = P1 - VP at column 0, Q.8; a = |d|^2 */
+    x = -(int64_t)s->viewer[0];
+    d[1] = (int64_t)j * FR_COORD_ONE - s->viewer[1];
+    d[2] = -(int64_t)s->viewer[2];
+    ej = d[1] * d[1] + d[2] * d[2];
+    a = x * x + ej;
+
+    for (k = 0; k < s->nspheres; k++) {
+        const fr_sphere_prep *p = &r->prep[k];
+        fr_sphere_row *st = &r->row[k];
+        int64_t bh = x * p->m[0] + d[1] * p->m[1] + d[2] * p->m[2];
+        /* D(i+1) - D(i) = 2B*bh + B^2 - c*(512x + 65536), B = 256*mx */
+        fr_i128 dd = fr_i128_add(fr_mul128(2 * p->step_bh, bh),
+                                 fr_mul128(p->step_bh, p->step_bh));
+        dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * x + ONE_Q16));
+        st->bh = bh;
+        st->disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(a, p->c));
+        st->ddisc = dd;
+    }
+
+    for (i = 0; i < s->width; i++) {
+        int best = -1;
+        bool best_inner = false;
+        int64_t best_num = 0;
+        for (k = 0; k < s->nspheres; k++) {
+            fr_sphere_row *st = &r->row[k];
+            const fr_sphere_prep *p = &r->prep[k];
+            if (!fr_i128_neg_p(st->disc)) {
+                int64_t bh = st->bh, c = p->c;
+                int64_t g1 = a + 2 * bh + c;     /* g(1): pixel's power */
+                bool before_end = a + bh >= 0;   /* vertex t* <= 1 */
+                int hit = 0;                      /* 1 outer, 2 inner */
+                if (c > 0 && bh < 0 && (g1 <= 0 || before_end)) hit = 1;
+                else if ((c < 0 || bh < 0) && g1 >= 0 && before_end) hit = 2;
+                if (hit) {
+                    int64_t sq = (int64_t)fr_isqrt128(st->disc);
+                    int64_t num = hit == 1 ? -bh - sq : -bh + sq;
+                    if (num < 0) num = 0;
+                    if (num > a) num = a;
+                    if (best < 0 || num < best_num) {
+                        best = k;
+                        best_num = num;
+                        best_inner = hit == 2;
+                    }
+                }
+            }
+            st->disc = fr_i128_add(st->disc, st->ddisc);
+            st->ddisc = fr_i128_add(st->ddisc, p->d2);
+            st->bh += p->step_bh;
+        }
+        d[0] = x;
+        if (best >= 0) shade_hit(r, best, best_inner, best_num, a, d, rgb + 3 * i);
+        else shade_background(r, i, j, rgb + 3 * i);
+        a += 2 * FR_COORD_ONE * x + ONE_Q16;
+        x += FR_COORD_ONE;
+    }
+    return FR_OK;
+}

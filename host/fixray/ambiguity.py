@@ -1,0 +1,172 @@
+"""The ambiguity band: pixels whose classification a tiny perturbation of the scene flips.
+
+A device stores the scene in its own number format (Q.8 coordinates in fx64), so its scene
+differs from the JSON by up to half a unit of that format. Where the reference's deciding
+quantity lies within that much of its threshold, either answer is right:
+
+- a primary ray that passes within `tol` of tangency to a sphere, or whose end points
+  (viewer, pixel) lie within `tol` of a sphere's surface;
+- two spheres hit at depths (t*|d|) within `tol` of each other;
+- a shadow segment within `tol` of tangency to a sphere inside the segment, or with a root
+  within `tol` of either end of its eps window.
+
+Identical spheres (same centre and radius) are exempt from each other: they are quantised
+identically, so the device decides between them exactly (the lower index wins).
+
+`band(scene, tol)` returns a boolean (height, width) mask; docs/numerics.md derives the
+tolerance of each profile. Outside the band the device must classify as the reference does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import reference as R
+from .scene import Scene
+
+
+def _sphere_margins(a, d, m, radius, tol, eps=None):
+    """For rays origin+t*d, t in [0,1]: near-tangency or roots near window ends."""
+    dd = R._dot(d, d)
+    bh = R._dot(d, m)
+    mm = R._dot(m, m)
+    length = np.sqrt(dd)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tstar = -bh / dd
+        dist = np.sqrt(np.maximum(mm - bh * bh / dd, 0.0))
+    slack = np.where(length > 0, tol / np.maximum(length, 1e-300), np.inf)
+    near = (np.abs(dist - radius) < tol) & (tstar > -slack) & (tstar < 1 + slack)
+    disc = bh * bh - dd * (mm - radius * radius)
+    sq = np.sqrt(np.maximum(disc, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        roots = [(-bh - sq) / dd, (-bh + sq) / dd]
+    lo = 0.0 if eps is None else eps
+    for t in roots:
+        along = t * length
+        near |= (disc >= 0) & ((np.abs(along - lo) < tol) | (np.abs(length - along - lo) < tol))
+    return near
+
+
+def band_rows(scene: Scene, row0: int, rows: int, tol: float) -> np.ndarray:
+    jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
+    vp = np.asarray(scene.viewer)
+    d = np.stack([ii - vp[0], jj - vp[1], np.full_like(ii, -vp[2])], axis=-1).reshape(-1, 3)
+    amb = np.zeros(len(d), dtype=bool)
+    origin = np.broadcast_to(vp, d.shape)
+    for s in scene.spheres:
+        amb |= _sphere_margins(origin, d, origin - np.asarray(s.center), s.radius, tol)
+    k, t, inner = R.visible(scene, d)
+    n = len(scene.spheres)
+    # twin[q][k]: sphere k is identical to sphere q (index n stands for "no sphere")
+    keys = [(tuple(s.center), s.radius) for s in scene.spheres]
+    twin = np.array([[keys[q] == keys[j] for j in range(n)] + [False] for q in range(n)],
+                    dtype=bool).reshape(n, n + 1)
+    kk = np.where(k >= 0, k, n)
+    # depth ties: the nearest and second-nearest hits within tol of each other
+    if len(scene.spheres) > 1:
+        length = np.sqrt(R._dot(d, d))
+        hits = []
+        for q, s in enumerate(scene.spheres):
+            m = vp - np.asarray(s.center)
+            bh = R._dot(d, m)
+            c = float(m @ m) - s.radius ** 2
+            dd = R._dot(d, d)
+            disc = bh * bh - dd * c
+            sq = np.sqrt(np.maximum(disc, 0))
+            for tt in ((-bh - sq) / dd, (-bh + sq) / dd):
+                ok = (disc >= 0) & (tt > 0) & (tt <= 1) & (k != q) & ~twin[q][kk]
+                hits.append(np.where(ok, tt, np.inf))
+        other = np.min(np.stack(hits), axis=0)
+        with np.errstate(invalid="ignore"):
+            amb |= (k >= 0) & np.isfinite(other) & (np.abs(other - t) * length < 4 * tol)
+    if "shadows" in scene.effects:
+        hit = k >= 0
+        pts = np.stack([ii.reshape(-1), jj.reshape(-1), np.zeros(ii.size)], axis=-1)
+        pts[hit] = vp + t[hit, None] * d[hit]
+        for lpos in scene.lights:
+            seg = np.asarray(lpos) - pts
+            for q, s in enumerate(scene.spheres):
+                near = _sphere_margins(pts, seg, pts - np.asarray(s.center), s.radius, tol,
+                                       eps=R.EPS)
+                amb |= near & (k != q) & ~twin[q][kk]
+    return amb.reshape(rows, scene.width)
+
+
+def band(scene: Scene, tol: float) -> np.ndarray:
+    out = np.zeros((scene.height, scene.width), dtype=bool)
+    for r0 in range(0, scene.height, R.ROWS_PER_CHUNK):
+        n = min(R.ROWS_PER_CHUNK, scene.height - r0)
+        out[r0:r0 + n] = band_rows(scene, r0, n, tol)
+    return out
+
+
+# Half a unit of Q.8 in each of three coordinates and the radius, rounded up generously:
+# sqrt(3)/512 + 1/512 < 0.0054. See docs/numerics.md.
+FX64_TOL = 1.0 / 64
+
+
+def shading_bound_rows(scene: Scene, row0: int, rows: int, delta: float) -> np.ndarray:
+    """First-order bound, in channel levels, on how far a pixel's shade can move when every
+    scene coordinate moves by up to `delta` (the device's input quantisation).
+
+    The hit point slides along the ray by up to 3*delta/cos(theta) (theta between ray and
+    normal), which tilts the normal by (|dp| + 2*delta)/R and the light and view directions
+    by (|dp| + delta)/distance; diffuse terms move by kd*colour*dfctr and the highlight by
+    255*ks*n*x^(n-1)*dx. Background pixels have no continuous error (their shade is a
+    table), so their bound is 0. docs/numerics.md states the bound; tests assert it.
+    """
+    jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
+    vp = np.asarray(scene.viewer)
+    d = np.stack([ii - vp[0], jj - vp[1], np.full_like(ii, -vp[2])], axis=-1).reshape(-1, 3)
+    k, t, inner = R.visible(scene, d)
+    out = np.zeros(len(d))
+    hit = k >= 0
+    if not hit.any() or "diffuse" not in scene.effects:
+        return out.reshape(rows, scene.width)
+    sph = scene.spheres
+    kh, dh = k[hit], d[hit]
+    c = np.array([s.center for s in sph])[kh]
+    r = np.array([s.radius for s in sph])[kh]
+    col = np.array([s.color for s in sph], dtype=float)[kh].max(axis=1)
+    kd = np.array([s.kd for s in sph])[kh]
+    ks = np.array([s.ks for s in sph])[kh]
+    nexp = np.array([s.n for s in sph], dtype=float)[kh]
+    p = vp + t[hit, None] * dh
+    normal = (p - c) / r[:, None]
+    cos = np.abs(R._dot(normal, R._unit(dh)))
+    with np.errstate(divide="ignore"):
+        dp = np.minimum(3 * delta / cos, 2 * r)
+        dn = np.minimum((dp + 2 * delta) / r, 2.0)
+    view = R._unit(vp - p)
+    dv = (dp + delta) / np.maximum(np.sqrt(R._dot(vp - p, vp - p)), delta)
+    bound = np.zeros(len(kh))
+    for lpos in scene.lights:
+        lv = np.asarray(lpos) - p
+        lu = R._unit(lv)
+        dl = np.minimum((dp + delta) / np.maximum(np.sqrt(R._dot(lv, lv)), delta), 2.0)
+        dfctr = dn + dl
+        bound += kd * col * dfctr
+        if "highlights" in scene.effects:
+            h = lu + view
+            hl = np.sqrt(R._dot(h, h))
+            hu = R._unit(h)
+            x = np.maximum(0.0, R._dot(hu, np.where(inner[hit, None], -normal, normal)))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                dh_ = np.where(hl > 0, (dl + dv) / hl, 2.0)
+            dx = np.minimum(dn + dh_, 2.0)
+            top = np.minimum(1.0, x + dx)
+            bound += 255 * ks * np.minimum(nexp * top ** (nexp - 1) * dx, 1.0)
+    out[hit] = bound
+    return out.reshape(rows, scene.width)
+
+
+def shading_bound(scene: Scene, delta: float) -> np.ndarray:
+    out = np.zeros((scene.height, scene.width))
+    for r0 in range(0, scene.height, R.ROWS_PER_CHUNK):
+        n = min(R.ROWS_PER_CHUNK, scene.height - r0)
+        out[r0:r0 + n] = shading_bound_rows(scene, r0, n, delta)
+    return out
+
+
+# Largest move of any fx64 coordinate under Q.8 rounding: half a unit in each of 3 axes.
+FX64_DELTA = (3 ** 0.5) / 512

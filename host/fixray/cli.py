@@ -1,0 +1,265 @@
+"""The fixray command line. `main(argv)` is what tests call; exit codes are fixed:
+
+    0  success
+    1  usage error or a failed comparison threshold
+    2  bad input: an invalid scene, a scene the device cannot hold, an unreadable image
+    3  the device or link failed: no reply, retries exhausted, device refused a request
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import FixrayError, LinkError
+
+EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
+
+DEVICE_HELP = ("device to use: 'sim' (the firmware built for this machine, default), "
+               "'sim-tcp', a serial port such as /dev/ttyACM0, or any pyserial URL")
+
+
+def _progress(total: int, desc: str):
+    """A tqdm bar on a terminal; silent when stderr is a pipe or a log."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="line", leave=False,
+                disable=not sys.stderr.isatty(), file=sys.stderr)
+
+
+def _write_image(arr, path: Path) -> None:
+    from .compare import save_rgb
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp.png")
+    save_rgb(arr, tmp)
+    os.replace(tmp, path)  # never leave a half-written file under the final name
+
+
+def _partial_path(out: Path) -> Path:
+    return out.with_name(out.stem + ".partial" + out.suffix)
+
+
+def cmd_render(args) -> int:
+    from . import reference
+    from .compare import format_metrics, heatmap, metrics
+    from .link import open_link
+    from .scene import load_scene
+    from .session import Session
+
+    scene = load_scene(args.scene)
+    out = Path(args.output or f"{scene.name}.png")
+    with open_link(args.device) as link:
+        sess = Session(link.port, timeout=args.timeout, retries=args.retries)
+        hello = sess.hello()
+        sess.load_scene(scene)
+        bar = _progress(scene.height, f"{scene.name} on {args.device}")
+        try:
+            res = sess.render(scene, progress=bar.update)
+        except LinkError as exc:
+            partial = getattr(exc, "partial", None)
+            if partial is not None:
+                img, have = partial
+                img = img.copy()
+                img[~have] = (255, 0, 255)
+                _write_image(img, _partial_path(out))
+                exc.args = (f"{exc.args[0]}; {int(have.sum())}/{len(have)} lines saved to "
+                            f"{_partial_path(out)} (missing lines magenta), {out} not written",)
+            raise
+        finally:
+            bar.close()
+    _write_image(res.image, out)
+    pixels = scene.width * scene.height
+    tpp = res.render_ticks / pixels
+    print(f"{out}: {scene.width}x{scene.height} from {args.device} ({hello.profile} on "
+          f"{hello.board}) in {res.wall_s:.2f} s, {res.stats.link_bytes} link bytes, "
+          f"{scene.height / max(res.wall_s, 1e-9):.0f} lines/s, device {res.render_ticks} "
+          f"{res.tick_unit} ({tpp:.1f} per pixel), {res.stats.retransmits} retransmits")
+    rc = EXIT_OK
+    if args.check or args.diff:
+        ref = reference.render(scene)
+        m = metrics(res.image, ref)
+        print(f"accuracy vs float64 reference: {format_metrics(m)}")
+        if args.diff:
+            _write_image(heatmap(res.image, ref), Path(args.diff))
+        if args.min_psnr is not None and m["psnr_db"] < args.min_psnr:
+            print(f"fixray: PSNR {m['psnr_db']:.2f} dB is below --min-psnr {args.min_psnr}",
+                  file=sys.stderr)
+            rc = EXIT_USAGE
+    if args.stats_json:
+        stats = {
+            "device": args.device, "profile": hello.profile, "board": hello.board,
+            "width": scene.width, "height": scene.height, "lines": scene.height,
+            "link_bytes": res.stats.link_bytes, "retransmits": res.stats.retransmits,
+            "crc_errors": res.stats.crc_errors, "timeouts": res.stats.timeouts,
+            "device_ticks": res.render_ticks, "tick_unit": res.tick_unit,
+            "ticks_per_pixel": tpp, "wall_s": res.wall_s,
+        }
+        Path(args.stats_json).write_text(json.dumps(stats, indent=2) + "\n")
+    return rc
+
+
+def cmd_reference(args) -> int:
+    from . import reference
+    from .scene import load_scene
+
+    scene = load_scene(args.scene)
+    out = Path(args.output or f"{scene.name}.ref.png")
+    bar = _progress(scene.height, f"reference {scene.name}")
+    try:
+        img = reference.render(scene, progress=bar.update)
+    finally:
+        bar.close()
+    _write_image(img, out)
+    print(f"{out}: {scene.width}x{scene.height} float64 reference")
+    return EXIT_OK
+
+
+def cmd_compare(args) -> int:
+    from .compare import format_metrics, heatmap, load_rgb, metrics
+
+    try:
+        img, ref = load_rgb(args.image), load_rgb(args.reference)
+    except OSError as exc:
+        print(f"fixray: cannot read image: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    try:
+        m = metrics(img, ref)
+    except ValueError as exc:
+        print(f"fixray: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    if args.diff:
+        _write_image(heatmap(img, ref), Path(args.diff))
+    if args.json:
+        print(json.dumps({k: (None if isinstance(v, float) and math.isinf(v) else v)
+                          for k, v in m.items()}))
+    else:
+        print(format_metrics(m))
+    return EXIT_OK
+
+
+def cmd_info(args) -> int:
+    from .link import open_link
+    from .session import Session
+
+    with open_link(args.device) as link:
+        info = Session(link.port, timeout=args.timeout, retries=args.retries).hello()
+    d = info.as_dict()
+    if args.json:
+        print(json.dumps(d, indent=2))
+    else:
+        for k, v in d.items():
+            if isinstance(v, dict):
+                v = ", ".join(f"{a}={b}" for a, b in v.items())
+            elif isinstance(v, list):
+                v = ", ".join(v) or "-"
+            print(f"{k:14} {v}")
+    return EXIT_OK
+
+
+def cmd_ports(args) -> int:
+    from serial.tools import list_ports
+
+    rows = []
+    for p in sorted(list_ports.comports(), key=lambda p: p.device):
+        rows.append({"device": p.device, "description": p.description,
+                     "vid_pid": f"{p.vid:04x}:{p.pid:04x}" if p.vid is not None else None,
+                     "serial_number": p.serial_number})
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    elif not rows:
+        print("no serial ports found (the simulated device needs none: --device sim)")
+    else:
+        for r in rows:
+            print(f"{r['device']:20} {r['vid_pid'] or '-':10} {r['serial_number'] or '-':16} "
+                  f"{r['description']}")
+    return EXIT_OK
+
+
+def cmd_scenes(args) -> int:
+    from .scene import bundled_scenes, load_scene
+
+    for name in bundled_scenes():
+        s = load_scene(name)
+        print(f"{name:16} {s.width}x{s.height}, {len(s.spheres)} spheres, "
+              f"{len(s.lights)} light(s), effects: {', '.join(s.effects) or 'flat'}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="fixray",
+        description="Render sphere scenes on a fixed-point device over a serial link, "
+                    "and check them against a float64 reference.",
+        epilog="Exit status: 0 ok, 1 usage or threshold, 2 bad input, 3 device or link failure.")
+    p.add_argument("--version", action="version", version=f"fixray {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    def device_opts(sp):
+        sp.add_argument("--device", "-d", default="sim", help=DEVICE_HELP)
+        sp.add_argument("--timeout", type=float, default=3.0,
+                        help="seconds of silence before a request is retried (default 3)")
+        sp.add_argument("--retries", type=int, default=3,
+                        help="retries per request before giving up with status 3 (default 3)")
+
+    r = sub.add_parser("render", help="render a scene on a device",
+                       description="Render SCENE (a .json path or a bundled name such as "
+                                   "'demo') on a device and save the image.")
+    r.add_argument("scene", help="scene file or bundled scene name (see 'fixray scenes')")
+    r.add_argument("-o", "--output", help="output PNG (default: SCENE.png)")
+    device_opts(r)
+    r.add_argument("--check", action="store_true",
+                   help="also render the float64 reference and print the accuracy")
+    r.add_argument("--diff", metavar="DIFF.png", help="write an error heatmap (implies --check)")
+    r.add_argument("--min-psnr", type=float, help="with --check: exit 1 below this PSNR")
+    r.add_argument("--stats-json", metavar="PATH", help="write link and device statistics as JSON")
+    r.set_defaults(fn=cmd_render)
+
+    ref = sub.add_parser("reference", help="render a scene with the float64 reference")
+    ref.add_argument("scene")
+    ref.add_argument("-o", "--output", help="output PNG (default: SCENE.ref.png)")
+    ref.set_defaults(fn=cmd_reference)
+
+    c = sub.add_parser("compare", help="compare an image against a reference image")
+    c.add_argument("image")
+    c.add_argument("reference")
+    c.add_argument("--json", action="store_true", help="print the figures as JSON")
+    c.add_argument("--diff", metavar="DIFF.png", help="write an error heatmap")
+    c.set_defaults(fn=cmd_compare)
+
+    i = sub.add_parser("info", help="show what a device reports in HELLO")
+    device_opts(i)
+    i.add_argument("--json", action="store_true")
+    i.set_defaults(fn=cmd_info)
+
+    po = sub.add_parser("ports", help="list serial ports")
+    po.add_argument("--json", action="store_true")
+    po.set_defaults(fn=cmd_ports)
+
+    sc = sub.add_parser("scenes", help="list the bundled example scenes")
+    sc.set_defaults(fn=cmd_scenes)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help is 0, a usage error 2 -> ours is 1
+        return EXIT_OK if exc.code == 0 else EXIT_USAGE
+    if not getattr(args, "fn", None):
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return args.fn(args)
+    except FixrayError as exc:
+        print(f"fixray: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("fixray: interrupted", file=sys.stderr)
+        return 130

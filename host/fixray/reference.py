@@ -1,0 +1,158 @@
+"""The float64 reference: the rendering semantics of README.md, vectorised with numpy.
+
+This is the zero-error anchor every device is scored against. It is written from the
+semantics, not from the firmware: it uses the scene's own values (not the device's
+quantised ones), real square roots and divisions, and N = (p - C) / R as specified.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scene import Scene
+
+EPS = 1.0 / 256.0
+ROWS_PER_CHUNK = 64
+
+
+def _dot(a, b):
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+def _unit(v):
+    n = np.sqrt(_dot(v, v))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = v / n[..., None]
+    return np.where((n > 0)[..., None], u, 0.0)
+
+
+def segment_blocked(scene: Scene, a: np.ndarray, b: np.ndarray, skip: np.ndarray | int | None):
+    """For points a (N,3) to b (3,) or (N,3): is the open segment blocked by a sphere?
+
+    A root t must lie in (eps/|b-a|, 1 - eps/|b-a|); sphere `skip` (per point) is ignored.
+    """
+    d = np.broadcast_to(b, a.shape) - a
+    dd = _dot(d, d)
+    length = np.sqrt(dd)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e = np.where(length > 0, EPS / length, np.inf)
+    blocked = np.zeros(a.shape[0], dtype=bool)
+    for q, s in enumerate(scene.spheres):
+        m = a - np.asarray(s.center)
+        bh = _dot(d, m)
+        c = _dot(m, m) - s.radius * s.radius
+        disc = bh * bh - dd * c
+        ok = (disc >= 0) & (dd > 0)
+        sq = np.sqrt(np.where(ok, disc, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t0 = (-bh - sq) / dd
+            t1 = (-bh + sq) / dd
+        hit = ok & (((t0 > e) & (t0 < 1 - e)) | ((t1 > e) & (t1 < 1 - e)))
+        if skip is not None:
+            hit &= np.asarray(skip) != q
+        blocked |= hit
+    return blocked
+
+
+def visible(scene: Scene, d: np.ndarray):
+    """Nearest hit along rays VP + t d, t in (0, 1]: (sphere index or -1, t, inner)."""
+    vp = np.asarray(scene.viewer)
+    a = _dot(d, d)
+    best_t = np.full(a.shape, np.inf)
+    best_k = np.full(a.shape, -1, dtype=np.int32)
+    best_inner = np.zeros(a.shape, dtype=bool)
+    for k, s in enumerate(scene.spheres):
+        m = vp - np.asarray(s.center)
+        bh = _dot(d, m)
+        c = float(m @ m) - s.radius * s.radius
+        disc = bh * bh - a * c
+        hit = disc >= 0
+        sq = np.sqrt(np.where(hit, disc, 0.0))
+        t0 = (-bh - sq) / a
+        t1 = (-bh + sq) / a
+        outer = hit & (t0 > 0) & (t0 <= 1)
+        inner = hit & ~outer & (t1 > 0) & (t1 <= 1)
+        t = np.where(outer, t0, np.where(inner, t1, np.inf))
+        better = t < best_t  # strict: ties keep the lower index
+        best_t = np.where(better, t, best_t)
+        best_k = np.where(better, k, best_k)
+        best_inner = np.where(better, inner, best_inner)
+    return best_k, best_t, best_inner
+
+
+def _shade_spheres(scene: Scene, k, t, inner, d):
+    """Channel values (N,3) in 0..255 units before rounding, for sphere hits."""
+    vp = np.asarray(scene.viewer)
+    sph = scene.spheres
+    centers = np.array([s.center for s in sph])[k]
+    radius = np.array([s.radius for s in sph])[k]
+    color = np.array([s.color for s in sph], dtype=float)[k]
+    if "diffuse" not in scene.effects:
+        return color
+    ka = np.array([s.ka for s in sph])[k]
+    kd = np.array([s.kd for s in sph])[k]
+    ks = np.array([s.ks for s in sph])[k]
+    nexp = np.array([s.n for s in sph], dtype=float)[k]
+    p = vp + t[:, None] * d
+    normal = (p - centers) / radius[:, None]
+    normal = np.where(inner[:, None], -normal, normal)
+    out = ka[:, None] * color
+    shadows = "shadows" in scene.effects
+    highlights = "highlights" in scene.effects
+    view = _unit(vp - p) if highlights else None
+    sd = scene.shadow_sphere_diffuse
+    for lpos in scene.lights:
+        lpos = np.asarray(lpos)
+        lu = _unit(lpos - p)
+        fctr = np.maximum(0.0, _dot(normal, lu))
+        lit = np.ones(len(k), dtype=bool)
+        if shadows:
+            lit = ~segment_blocked(scene, p, lpos, k)
+        w = np.where(lit, kd * fctr, sd * kd * fctr)
+        out = out + w[:, None] * color
+        if highlights:
+            h = _unit(lu + view)
+            hn = np.maximum(0.0, _dot(h, normal))
+            hf = hn ** nexp
+            add = lit & (fctr > 0) & (ks > 0)
+            out = out + np.where(add, 255.0 * ks * hf, 0.0)[:, None]
+    return out
+
+
+def _shade_background(scene: Scene, pts):
+    bg = np.asarray(scene.background, dtype=float)
+    if "shadows" not in scene.effects:
+        return np.broadcast_to(bg, (len(pts), 3)).copy()
+    lit = np.zeros(len(pts))
+    for lpos in scene.lights:
+        lit += ~segment_blocked(scene, pts, np.asarray(lpos), None)
+    f = scene.shadow_background
+    w = f + (1 - f) * lit / len(scene.lights)
+    return bg[None, :] * w[:, None]
+
+
+def render_rows(scene: Scene, row0: int, rows: int) -> np.ndarray:
+    jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
+    vp = np.asarray(scene.viewer)
+    d = np.stack([ii - vp[0], jj - vp[1], np.full_like(ii, -vp[2])], axis=-1).reshape(-1, 3)
+    k, t, inner = visible(scene, d)
+    out = np.empty((len(d), 3))
+    hit = k >= 0
+    if hit.any():
+        out[hit] = _shade_spheres(scene, k[hit], t[hit], inner[hit], d[hit])
+    if (~hit).any():
+        pts = np.stack([ii.reshape(-1), jj.reshape(-1), np.zeros(ii.size)], axis=-1)[~hit]
+        out[~hit] = _shade_background(scene, pts)
+    img = np.clip(np.floor(out + 0.5), 0, 255).astype(np.uint8)
+    return img.reshape(rows, scene.width, 3)
+
+
+def render(scene: Scene, progress=None) -> np.ndarray:
+    """The whole image, (height, width, 3) uint8, in row chunks to bound memory."""
+    img = np.empty((scene.height, scene.width, 3), dtype=np.uint8)
+    for r0 in range(0, scene.height, ROWS_PER_CHUNK):
+        n = min(ROWS_PER_CHUNK, scene.height - r0)
+        img[r0:r0 + n] = render_rows(scene, r0, n)
+        if progress:
+            progress(n)
+    return img

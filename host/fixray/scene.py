@@ -1,0 +1,284 @@
+"""Scene files: load, validate (every error names its field), and compile for a device.
+
+The JSON format is specified in README.md ("Scene format"). Validation is strict: unknown
+keys, wrong types and out-of-range values are errors, never silently fixed. Compilation
+converts the scene into the device's number format (announced in HELLO) and refuses what
+the device cannot represent before a byte is sent.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from . import protocol as P
+from .errors import SceneError
+
+EFFECTS = ("diffuse", "shadows", "highlights")
+EFFECT_BITS = {"diffuse": 1, "shadows": 2, "highlights": 4}
+COORD_LIMIT = 30000.0  # the declared range of the default profile
+
+
+@dataclass
+class Sphere:
+    center: tuple[float, float, float]
+    radius: float
+    color: tuple[int, int, int]
+    ks: float = 0.0
+    n: int = 1
+    ka: float = 0.2
+    kd: float = 0.8
+
+
+@dataclass
+class Scene:
+    width: int
+    height: int
+    viewer: tuple[float, float, float]
+    lights: list[tuple[float, float, float]]
+    background: tuple[int, int, int] = (0, 0, 0)
+    ambient: float = 0.2
+    diffuse: float = 0.8
+    effects: tuple[str, ...] = EFFECTS
+    shadow_background: float = 0.5
+    shadow_sphere_diffuse: float = 0.0
+    spheres: list[Sphere] = field(default_factory=list)
+    name: str = "scene"
+
+    @property
+    def effect_bits(self) -> int:
+        return sum(EFFECT_BITS[e] for e in self.effects)
+
+
+# --- validation -------------------------------------------------------------------------
+
+def _is_num(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _number(v, where, lo=None, hi=None, lo_open=False):
+    if not _is_num(v):
+        raise SceneError(where, f"must be a number, not {json.dumps(v)}")
+    if not math.isfinite(v):
+        raise SceneError(where, "must be finite")
+    if lo is not None and (v <= lo if lo_open else v < lo):
+        raise SceneError(where, f"must be {'>' if lo_open else '>='} {lo:g}, not {v:g}")
+    if hi is not None and v > hi:
+        raise SceneError(where, f"must be <= {hi:g}, not {v:g}")
+    return float(v)
+
+
+def _integer(v, where, lo, hi):
+    if isinstance(v, bool) or not (isinstance(v, int) or (isinstance(v, float) and v.is_integer())):
+        raise SceneError(where, f"must be an integer, not {json.dumps(v)}")
+    v = int(v)
+    if not lo <= v <= hi:
+        raise SceneError(where, f"must be in {lo}..{hi}, not {v}")
+    return v
+
+
+def _vec3(v, where):
+    if not isinstance(v, list) or len(v) != 3:
+        raise SceneError(where, f"must be a list [x, y, z], not {json.dumps(v)}")
+    return tuple(_number(c, f"{where}[{i}]") for i, c in enumerate(v))
+
+
+def _color(v, where):
+    if not isinstance(v, list) or len(v) != 3:
+        raise SceneError(where, f"must be a list [r, g, b], not {json.dumps(v)}")
+    return tuple(_integer(c, f"{where}[{i}]", 0, 255) for i, c in enumerate(v))
+
+
+def _keys(obj, where, allowed, required=()):
+    if not isinstance(obj, dict):
+        raise SceneError(where, f"must be an object, not {json.dumps(obj)}")
+    for k in obj:
+        if k not in allowed:
+            raise SceneError(f"{where}.{k}" if where else k,
+                             f"unknown key (allowed: {', '.join(sorted(allowed))})")
+    for k in required:
+        if k not in obj:
+            raise SceneError(f"{where}.{k}" if where else k, "is required")
+
+
+def parse_scene(data, name="scene") -> Scene:
+    """Validates a decoded JSON object and returns a Scene, or raises SceneError."""
+    top = {"width", "height", "viewer", "background", "ambient", "diffuse", "lights",
+           "light", "effects", "shadow", "spheres"}
+    _keys(data, "", top, ("width", "height", "viewer"))
+    width = _integer(data["width"], "width", 1, 4096)
+    height = _integer(data["height"], "height", 1, 4096)
+    viewer = _vec3(data["viewer"], "viewer")
+    if viewer[2] <= 0:
+        raise SceneError("viewer[2]", f"must be > 0 (the viewer is in front of the plane), not {viewer[2]:g}")
+    background = _color(data.get("background", [0, 0, 0]), "background")
+    ka = _number(data.get("ambient", 0.2), "ambient", 0, 2)
+    kd = _number(data.get("diffuse", 0.8), "diffuse", 0, 2)
+
+    if "light" in data and "lights" in data:
+        raise SceneError("light", "give either 'light' or 'lights', not both")
+    if "light" in data:
+        lights = [_vec3(data["light"], "light")]
+        lwhere = ["light"]
+    elif "lights" in data:
+        ls = data["lights"]
+        if not isinstance(ls, list) or not 1 <= len(ls) <= 4:
+            raise SceneError("lights", "must be a list of 1 to 4 lights")
+        lights, lwhere = [], []
+        for i, lo in enumerate(ls):
+            _keys(lo, f"lights[{i}]", {"position"}, ("position",))
+            lights.append(_vec3(lo["position"], f"lights[{i}].position"))
+            lwhere.append(f"lights[{i}].position")
+    else:
+        raise SceneError("lights", "is required (or the shorthand 'light': [x, y, z])")
+    for pos, w in zip(lights, lwhere):
+        if pos[2] <= 0:
+            raise SceneError(f"{w}[2]", f"must be > 0 (lights are in front of the plane), not {pos[2]:g}")
+
+    effects = data.get("effects", list(EFFECTS))
+    if not isinstance(effects, list):
+        raise SceneError("effects", "must be a list drawn from diffuse, shadows, highlights")
+    for i, e in enumerate(effects):
+        if e not in EFFECTS:
+            raise SceneError(f"effects[{i}]", f"unknown effect {json.dumps(e)} (allowed: {', '.join(EFFECTS)})")
+    if len(set(effects)) != len(effects):
+        raise SceneError("effects", "lists an effect twice")
+    for e in ("shadows", "highlights"):
+        if e in effects and "diffuse" not in effects:
+            raise SceneError("effects", f"'{e}' requires 'diffuse'")
+
+    shadow = data.get("shadow", {})
+    _keys(shadow, "shadow", {"background", "sphere_diffuse"})
+    f = _number(shadow.get("background", 0.5), "shadow.background", 0, 1)
+    sd = _number(shadow.get("sphere_diffuse", 0.0), "shadow.sphere_diffuse", 0, 1)
+
+    spheres_in = data.get("spheres", [])
+    if not isinstance(spheres_in, list):
+        raise SceneError("spheres", "must be a list of spheres")
+    spheres = []
+    for i, so in enumerate(spheres_in):
+        w = f"spheres[{i}]"
+        _keys(so, w, {"center", "radius", "color", "ks", "n", "ka", "kd"},
+              ("center", "radius", "color"))
+        spheres.append(Sphere(
+            center=_vec3(so["center"], f"{w}.center"),
+            radius=_number(so["radius"], f"{w}.radius", 0, lo_open=True),
+            color=_color(so["color"], f"{w}.color"),
+            ks=_number(so.get("ks", 0.0), f"{w}.ks", 0, 2),
+            n=_integer(so.get("n", 1), f"{w}.n", 1, 4096),
+            ka=_number(so.get("ka", ka), f"{w}.ka", 0, 2),
+            kd=_number(so.get("kd", kd), f"{w}.kd", 0, 2),
+        ))
+    order = [e for e in EFFECTS if e in effects]
+    return Scene(width, height, viewer, lights, background, ka, kd, tuple(order), f, sd,
+                 spheres, name)
+
+
+def bundled_scenes() -> list[str]:
+    d = resources.files("fixray") / "scenes"
+    return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".json"))
+
+
+def load_scene(spec: str) -> Scene:
+    """Loads a scene from a path, or a bundled scene by name (`demo`)."""
+    path = Path(spec)
+    if not path.exists() and "/" not in spec and not spec.endswith(".json"):
+        res = resources.files("fixray") / "scenes" / f"{spec}.json"
+        if not res.is_file():
+            raise SceneError("", f"no scene file '{spec}' and no bundled scene of that name "
+                                 f"(bundled: {', '.join(bundled_scenes())})")
+        text, name = res.read_text(), spec
+    else:
+        try:
+            text, name = path.read_text(), path.stem
+        except OSError as exc:
+            raise SceneError("", f"cannot read {spec}: {exc.strerror}") from None
+    try:
+        data = json.loads(text, parse_constant=lambda c: float(c))
+    except json.JSONDecodeError as exc:
+        raise SceneError("", f"{spec}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    return parse_scene(data, name)
+
+
+# --- compilation for a device -----------------------------------------------------------
+
+def _fix(v: float, frac: int) -> int:
+    return int(math.floor(v * (1 << frac) + 0.5))
+
+
+@dataclass
+class Compiled:
+    header: bytes
+    spheres: list[bytes]  # one record per sphere
+
+    def sphere_chunks(self, rx_max: int) -> list[bytes]:
+        """SCENE_SPHERES bodies, each fitting the device's receive buffer."""
+        per = max(1, (rx_max - P.FRAME_OVERHEAD - 2) // P.SPHERE_BYTES)
+        return [struct.pack("<H", i) + b"".join(self.spheres[i:i + per])
+                for i in range(0, len(self.spheres), per)]
+
+
+def check_for_device(scene: Scene, hello: P.Hello) -> None:
+    """Refuses, naming the culprit, what this device cannot render."""
+    if scene.width > hello.max_width:
+        raise SceneError("width", f"{scene.width} exceeds this device's limit of {hello.max_width}")
+    if len(scene.spheres) > hello.max_spheres:
+        raise SceneError("spheres", f"{len(scene.spheres)} spheres exceed this device's limit of {hello.max_spheres}")
+    if len(scene.lights) > hello.max_lights:
+        raise SceneError("lights", f"{len(scene.lights)} lights exceed this device's limit of {hello.max_lights}")
+    need = {"diffuse": P.FEAT_DIFFUSE, "shadows": P.FEAT_SHADOWS, "highlights": P.FEAT_HIGHLIGHTS}
+    for e in scene.effects:
+        if not hello.features & need[e]:
+            raise SceneError(f"effects", f"'{e}' is not compiled into this device "
+                                         f"(it has: {', '.join(hello.feature_names) or 'flat only'})")
+    if len(scene.lights) > 1 and not hello.features & P.FEAT_MULTILIGHT:
+        raise SceneError("lights", "more than one light needs the 'multilight' feature, "
+                                   "which this device lacks")
+
+
+def compile_scene(scene: Scene, coord_frac: int = 8, coef_frac: int = 16) -> Compiled:
+    """Converts to the device's fixed-point formats; raises SceneError for what it cannot hold."""
+    lim = COORD_LIMIT
+    one = 1 << coord_frac
+
+    def coord(v, where):
+        if abs(v) > lim:
+            raise SceneError(where, f"{v:g} is outside the profile's range of ±{lim:g}")
+        return _fix(v, coord_frac)
+
+    def vec(v, where):
+        return [coord(c, f"{where}[{i}]") for i, c in enumerate(v)]
+
+    def positive(v, where, what):
+        q = coord(v, where)
+        if q <= 0:
+            raise SceneError(where, f"{v:g} is below the profile's resolution of 1/{one} ({what})")
+        return q
+
+    def coef(v):
+        return _fix(v, coef_frac)
+
+    vx, vy, _ = vec(scene.viewer, "viewer")
+    vz = positive(scene.viewer[2], "viewer[2]", "the viewer must stay in front of the plane")
+    lights = []
+    for i, l in enumerate(scene.lights):
+        w = f"lights[{i}].position"
+        q = vec(l, w)
+        q[2] = positive(l[2], f"{w}[2]", "lights must stay in front of the plane")
+        lights.append(q)
+    header = struct.pack("<HHiii3BBiiHBH", scene.width, scene.height, vx, vy, vz,
+                         *scene.background, scene.effect_bits, coef(scene.shadow_background),
+                         coef(scene.shadow_sphere_diffuse), 0, len(lights), len(scene.spheres))
+    header += b"".join(struct.pack("<iii", *l) for l in lights)
+    recs = []
+    for i, s in enumerate(scene.spheres):
+        w = f"spheres[{i}]"
+        c = vec(s.center, f"{w}.center")
+        r = positive(s.radius, f"{w}.radius", "too small for this profile")
+        recs.append(struct.pack("<iiii3BiiiH", *c, r, *s.color, coef(s.ks), coef(s.ka),
+                                coef(s.kd), s.n))
+    return Compiled(header, recs)

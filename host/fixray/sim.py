@@ -1,0 +1,62 @@
+"""The simulated device: the firmware's own C, built for this machine, behind a pty.
+
+`start_sim()` builds out/sim/fixray-sim with make when it is missing or older than its
+sources, starts it, and returns the process and the URL pyserial should open. Nothing
+here imitates the device; it only starts it.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from . import project
+from .errors import LinkError
+
+
+def sim_binary(variant: str = "") -> Path:
+    name = "fixray-sim" + (f"-{variant}" if variant else "")
+    return project.out_dir() / "sim" / name
+
+
+def ensure_built(variant: str = "") -> Path:
+    """Runs make for the simulator; make itself decides whether anything is stale."""
+    exe = sim_binary(variant)
+    if shutil.which("make") is None:
+        if exe.exists():
+            return exe
+        raise LinkError("the simulated device is not built and 'make' is not on PATH")
+    target = str(exe.relative_to(project.root()))
+    res = subprocess.run(["make", "-s", "-C", str(project.root()), target],
+                         capture_output=True, text=True)
+    if res.returncode != 0:
+        raise LinkError(f"building the simulated device failed:\n{res.stderr.strip()}")
+    return exe
+
+
+def start_sim(variant: str = "", tcp: bool = False) -> tuple[subprocess.Popen, str]:
+    exe = ensure_built(variant)
+    args = [str(exe)] + (["--tcp", "0"] if tcp else [])
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    line = proc.stdout.readline().strip()
+    if not line.startswith("fixray-sim: "):
+        proc.kill()
+        raise LinkError(f"the simulated device did not start (said {line!r})")
+    kind, where = line.split()[1:3]
+    url = where if kind == "pty" else f"socket://{where}"
+    return proc, url
+
+
+def stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    if proc.stdout:
+        proc.stdout.close()

@@ -1,0 +1,407 @@
+/* Unit tests of the core and the device protocol, on the host build.
+ *
+ *     core_tests VECTOR_DIR
+ *
+ * Checks the wide arithmetic against the compiler's 128-bit integers, the
+ * square roots and normalisation against their definitions, the renderer on
+ * cases with a known answer, and the framing and scene decoding against the
+ * golden vectors that host/fixray/protocol.py is checked against too. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../../firmware/core/fr_render.h"
+#include "../../firmware/proto/fr_cobs.h"
+#include "../../firmware/proto/fr_crc32.h"
+#include "../../firmware/proto/fr_device.h"
+#include "../../firmware/proto/fr_scene_decode.h"
+#include "../../firmware/proto/fr_wire.h"
+
+static int failures, checks;
+
+#define CHECK(cond, ...)                                                      \
+    do {                                                                      \
+        checks++;                                                             \
+        if (!(cond)) {                                                        \
+            failures++;                                                       \
+            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond); \
+            fprintf(stderr, __VA_ARGS__);                                     \
+            fputc('\n', stderr);                                              \
+        }                                                                     \
+    } while (0)
+
+__extension__ typedef __int128 i128;
+__extension__ typedef unsigned __int128 u128;
+
+static uint64_t rng_state = 0x9E3779B97F4A7C15u;
+static uint64_t rnd(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return rng_state;
+}
+static int64_t rnd_signed(unsigned bits)
+{
+    int64_t v = (int64_t)(rnd() >> (64 - bits));
+    return (rnd() & 1) ? -v : v;
+}
+
+static i128 to_i128(fr_i128 x)
+{
+    return (i128)(((u128)x.hi << 64) | x.lo);
+}
+
+static void test_wide(void)
+{
+    int i;
+    for (i = 0; i < 200000; i++) {
+        int64_t a = rnd_signed(1 + (unsigned)(rnd() % 62));
+        int64_t b = rnd_signed(1 + (unsigned)(rnd() % 62));
+        i128 want = (i128)a * b;
+        fr_i128 got = fr_mul128(a, b);
+        CHECK(to_i128(got) == want, "mul128(%lld, %lld)", (long long)a, (long long)b);
+        CHECK(to_i128(fr_i128_add(got, fr_i128_from(a))) == want + a, "add");
+        CHECK(to_i128(fr_i128_sub(got, fr_i128_from(b))) == want - b, "sub");
+        CHECK(fr_i128_neg_p(got) == (want < 0), "sign");
+        CHECK(fr_asr(a, 3) == (int64_t)floor((double)a / 8.0) || llabs(a) > (1LL << 52),
+              "asr %lld", (long long)a);
+    }
+    if (failures) return;
+}
+
+static void test_isqrt(void)
+{
+    uint64_t x;
+    int i;
+    for (x = 0; x < 70000; x++) {
+        uint64_t r = fr_isqrt64(x);
+        CHECK(r * r <= x && (r + 1) * (r + 1) > x, "isqrt64(%llu) = %llu",
+              (unsigned long long)x, (unsigned long long)r);
+    }
+    for (i = 0; i < 100000; i++) {
+        uint64_t v = rnd() >> (rnd() % 64);
+        u128 r = fr_isqrt64(v);
+        CHECK(r * r <= v && (r + 1) * (r + 1) > v, "isqrt64(%llu)", (unsigned long long)v);
+    }
+    for (i = 0; i < 100000; i++) {
+        fr_i128 v;
+        double want, got;
+        v.hi = rnd() >> (rnd() % 62 + 2);
+        v.lo = rnd();
+        want = sqrt((double)v.hi * 18446744073709551616.0 + (double)v.lo);
+        got = (double)fr_isqrt128(v);
+        CHECK(fabs(got - want) <= want * 1e-9 + 1.0, "isqrt128 %g vs %g", got, want);
+    }
+}
+
+static void test_unit_and_pow(void)
+{
+    int i;
+    int64_t zero[3] = {0, 0, 0};
+    int32_t out[3];
+    fr_unit3(zero, out);
+    CHECK(out[0] == 0 && out[1] == 0 && out[2] == 0, "zero vector stays zero");
+    for (i = 0; i < 100000; i++) {
+        int64_t v[3];
+        double len2 = 0, n2 = 0;
+        int k;
+        unsigned bits = 1 + (unsigned)(rnd() % 60);
+        for (k = 0; k < 3; k++) v[k] = rnd_signed(bits);
+        if (!v[0] && !v[1] && !v[2]) continue;
+        fr_unit3(v, out);
+        for (k = 0; k < 3; k++) len2 += (double)v[k] * (double)v[k];
+        for (k = 0; k < 3; k++) {
+            double want = (double)v[k] / sqrt(len2) * 1073741824.0;
+            CHECK(fabs(out[k] - want) < 16.0, "unit3 comp %d: %d vs %.1f", k, out[k], want);
+            n2 += (double)out[k] * out[k];
+        }
+        CHECK(fabs(sqrt(n2) / 1073741824.0 - 1.0) < 1e-7, "|unit3| = %.9f", sqrt(n2) / 1073741824.0);
+    }
+    for (i = 0; i < 20000; i++) {
+        double x = (double)(rnd() % 1000001) / 1000000.0;
+        uint32_t n = 1 + (uint32_t)(rnd() % 4096);
+        int32_t got = fr_pow_q30((int32_t)(x * 1073741824.0), n);
+        double want = pow((double)(int32_t)(x * 1073741824.0) / 1073741824.0, n);
+        /* each of ~2*log2(n) rounded steps adds < 2^-30, amplified by <= n */
+        CHECK(fabs(got / 1073741824.0 - want) < 2e-6, "pow(%g, %u) = %.9f vs %.9f", x, n,
+              got / 1073741824.0, want);
+    }
+}
+
+/* A known image: one flat sphere seen head-on covers exactly the pixels
+ * whose ray passes within R of its centre. */
+static fr_scene scene;
+static fr_renderer renderer;
+static uint8_t line[3 * FR_MAX_WIDTH];
+
+static void base_scene(void)
+{
+    memset(&scene, 0, sizeof scene);
+    scene.width = 21;
+    scene.height = 21;
+    scene.viewer[0] = 10 * 256;
+    scene.viewer[1] = 10 * 256;
+    scene.viewer[2] = 100 * 256;
+    scene.background[0] = 7;
+    scene.nlights = 1;
+    scene.lights[0][2] = 1000 * 256;
+    scene.shadow_bg = 1 << 15;
+    scene.nspheres = 1;
+    scene.spheres[0].center[0] = 10 * 256;
+    scene.spheres[0].center[1] = 10 * 256;
+    scene.spheres[0].center[2] = 0;
+    scene.spheres[0].radius = 5 * 256;
+    scene.spheres[0].color[0] = 200;
+    scene.spheres[0].color[1] = 100;
+    scene.spheres[0].color[2] = 50;
+    scene.spheres[0].n = 1;
+    scene.spheres[0].ka = 13107;  /* 0.2 */
+    scene.spheres[0].kd = 52429;  /* 0.8 */
+}
+
+static void test_render_flat_disk(void)
+{
+    int i, j, err;
+    base_scene();
+    err = fr_render_begin(&renderer, &scene);
+    CHECK(err == FR_OK, "begin: %d", err);
+    for (j = 0; j < 21; j++) {
+        err = fr_render_row(&renderer, (uint16_t)j, line);
+        CHECK(err == FR_OK, "row: %d", err);
+        for (i = 0; i < 21; i++) {
+            /* the sphere sits on the plane, centred under the viewer: a pixel
+             * is covered iff its ray meets the sphere; with the sphere's top
+             * at z = 5 and the plane point inside for (i-10)^2+(j-10)^2 <= 25 */
+            int inside = (i - 10) * (i - 10) + (j - 10) * (j - 10) <= 25;
+            CHECK((line[3 * i] == 200) == inside, "pixel %d,%d = %d", i, j, line[3 * i]);
+        }
+    }
+}
+
+static void test_render_diffuse_center(void)
+{
+    int err;
+    base_scene();
+    scene.effects = FR_FX_DIFFUSE;
+    scene.lights[0][0] = 10 * 256;
+    scene.lights[0][1] = 10 * 256;
+    err = fr_render_begin(&renderer, &scene);
+    CHECK(err == FR_OK, "begin %d", err);
+    err = fr_render_row(&renderer, 10, line);
+    CHECK(err == FR_OK, "row %d", err);
+    /* light straight above the top of the sphere: fctr = 1, so
+     * 255*Cp = (0.2 + 0.8) * colour, up to the Q.16 rounding of ka and kd */
+    CHECK(line[30] == 200 && line[31] == 100 && line[32] == 50, "centre = %d %d %d",
+          line[30], line[31], line[32]);
+    CHECK(line[0] == 7, "background = %d", line[0]);
+}
+
+static void test_scene_check(void)
+{
+    const char *bad = 0;
+    int idx = 0, err;
+    base_scene();
+    scene.spheres[0].radius = 0;
+    err = fr_scene_check(&scene, &bad, &idx);
+    CHECK(err == FR_ERR_RANGE && strcmp(bad, "spheres.radius") == 0 && idx == 0,
+          "radius 0: %d %s %d", err, bad, idx);
+    base_scene();
+    scene.effects = FR_FX_SHADOWS;
+    err = fr_scene_check(&scene, &bad, &idx);
+    CHECK(err == FR_ERR_INVAL, "shadows without diffuse: %d", err);
+    base_scene();
+    scene.viewer[2] = 0;
+    CHECK(fr_render_begin(&renderer, &scene) == FR_ERR_RANGE, "viewer z = 0");
+    base_scene();
+    scene.spheres[0].center[0] = FR_COORD_MAX + 1;
+    CHECK(fr_scene_check(&scene, &bad, &idx) == FR_ERR_RANGE, "coordinate beyond range");
+}
+
+/* --- golden vectors ---------------------------------------------------------- */
+
+static size_t unhex(const char *s, uint8_t *out, size_t cap)
+{
+    size_t n = 0;
+    if (strcmp(s, "-") == 0) return 0;
+    while (s[0] && s[1] && n < cap) {
+        unsigned v;
+        sscanf(s, "%2x", &v);
+        out[n++] = (uint8_t)v;
+        s += 2;
+    }
+    return n;
+}
+
+typedef struct {
+    uint8_t buf[70000];
+    size_t len;
+} mem_sink;
+
+static int sink_write(void *ctx, const uint8_t *p, size_t n)
+{
+    mem_sink *m = ctx;
+    if (m->len + n > sizeof m->buf) return FR_ERR_IO;
+    memcpy(m->buf + m->len, p, n);
+    m->len += n;
+    return 0;
+}
+
+static char name[64], hex1[140000], hex2[140000];
+static uint8_t payload[70000], frame[70000], work[70000];
+
+static void test_frame_vectors(const char *dir)
+{
+    char path[512];
+    FILE *f;
+    int count = 0;
+    snprintf(path, sizeof path, "%s/frames.txt", dir);
+    f = fopen(path, "r");
+    CHECK(f != NULL, "cannot open %s", path);
+    if (!f) return;
+    while (fscanf(f, "%63s %139999s %139999s", name, hex1, hex2) == 3) {
+        size_t np = unhex(hex1, payload, sizeof payload);
+        size_t nf = unhex(hex2, frame, sizeof frame);
+        static mem_sink sink;
+        fr_cobs_tx tx;
+        fr_cobs_rx rx;
+        uint8_t crc[4];
+        size_t i;
+        int got = 0, err;
+        count++;
+        /* encode: payload + crc through the streaming encoder */
+        sink.len = 0;
+        fr_put_u32(crc, FR_CRC32_FINAL(fr_crc32_update(FR_CRC32_INIT, payload, np)));
+        fr_cobs_tx_begin(&tx, sink_write, &sink);
+        fr_cobs_tx_bytes(&tx, payload, np);
+        fr_cobs_tx_bytes(&tx, crc, 4);
+        err = fr_cobs_tx_end(&tx);
+        CHECK(err == 0 && sink.len == nf && memcmp(sink.buf, frame, nf) == 0,
+              "%s: encoded frame differs from the vector", name);
+        /* decode: byte by byte through the receiver */
+        fr_cobs_rx_init(&rx, work, sizeof work);
+        for (i = 0; i < nf; i++) {
+            int r = fr_cobs_rx_byte(&rx, frame[i]);
+            if (r != 0) got = r;
+        }
+        CHECK(got == (int)np + 4 && memcmp(work, payload, np) == 0 &&
+              memcmp(work + np, crc, 4) == 0, "%s: decoded payload differs (%d)", name, got);
+    }
+    fclose(f);
+    CHECK(count >= 5, "only %d frame vectors", count);
+}
+
+static void test_scene_vectors(const char *dir)
+{
+    char path[512];
+    FILE *f;
+    int expect, count = 0;
+    snprintf(path, sizeof path, "%s/scenes.txt", dir);
+    f = fopen(path, "r");
+    CHECK(f != NULL, "cannot open %s", path);
+    if (!f) return;
+    while (fscanf(f, "%63s %d %139999s %139999s", name, &expect, hex1, hex2) == 4) {
+        size_t nh = unhex(hex1, payload, sizeof payload);
+        size_t ns = unhex(hex2, frame, sizeof frame);
+        const char *bad = "";
+        uint16_t received = 0;
+        int err;
+        count++;
+        memset(&scene, 0xA5, sizeof scene);
+        err = fr_scene_decode_header(&scene, payload, nh, &bad);
+        if (err == FR_OK && ns) err = fr_scene_decode_spheres(&scene, &received, frame, ns, &bad);
+        if (err == FR_OK) err = fr_scene_check(&scene, &bad, NULL);
+        CHECK(err == expect, "%s: decode+check gave %d (%s), vector says %d", name, err, bad, expect);
+        CHECK(received == scene.nspheres || err != FR_OK, "%s: %u of %u spheres", name,
+              received, scene.nspheres);
+        /* and a byte short of each is refused, never read past */
+        if (nh > 0) {
+            err = fr_scene_decode_header(&scene, payload, nh - 1, &bad);
+            CHECK(err == FR_ERR_INVAL, "%s: short header accepted (%d)", name, err);
+        }
+    }
+    fclose(f);
+    CHECK(count >= 3, "only %d scene vectors", count);
+}
+
+/* The device loop, driven through a memory port: HELLO_REQ gets HELLO, a bad
+ * CRC is dropped, an unknown type gets ERROR. */
+static mem_sink dev_out;
+static uint64_t fake_ticks(void *ctx) { (void)ctx; return 42; }
+static int no_getc(void *ctx) { (void)ctx; return -1; }
+
+static void send_to(fr_device *d, uint8_t type, const uint8_t *body, size_t n, int corrupt)
+{
+    static mem_sink enc;
+    fr_cobs_tx tx;
+    uint8_t head[2], crc[4];
+    size_t i;
+    head[0] = type;
+    head[1] = 0;
+    enc.len = 0;
+    fr_put_u32(crc, FR_CRC32_FINAL(fr_crc32_update(fr_crc32_update(FR_CRC32_INIT, head, 2), body, n)));
+    crc[0] ^= (uint8_t)corrupt;
+    fr_cobs_tx_begin(&tx, sink_write, &enc);
+    fr_cobs_tx_bytes(&tx, head, 2);
+    fr_cobs_tx_bytes(&tx, body, n);
+    fr_cobs_tx_bytes(&tx, crc, 4);
+    if (fr_cobs_tx_end(&tx) != 0) return;
+    for (i = 0; i < enc.len; i++) {
+        int r = fr_device_feed(d, enc.buf[i]);
+        (void)r;   /* outcomes are checked through what the device sent */
+    }
+}
+
+static void test_device_loop(void)
+{
+    static uint8_t rx[FR_RX_MAX];
+    static fr_device dev;
+    fr_port port;
+    int n;
+    port.getc = no_getc;
+    port.write = sink_write;
+    port.ticks = fake_ticks;
+    port.board = "test";
+    port.tick_unit = "fake";
+    port.ctx = &dev_out;
+    fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+    dev_out.len = 0;
+    send_to(&dev, FR_MSG_HELLO_REQ, NULL, 0, 0);
+    CHECK(dev_out.len > 20 && dev_out.buf[dev_out.len - 1] == 0, "HELLO frame out (%zu)", dev_out.len);
+    memcpy(work, dev_out.buf, dev_out.len);
+    n = fr_cobs_decode(work, dev_out.len - 1);
+    CHECK(n > 0 && work[0] == FR_MSG_HELLO && work[2] == FR_PROTO_VERSION, "HELLO content");
+    dev_out.len = 0;
+    send_to(&dev, FR_MSG_HELLO_REQ, NULL, 0, 0x40);
+    CHECK(dev_out.len == 0, "a frame with a bad CRC is dropped (%zu bytes out)", dev_out.len);
+    send_to(&dev, 0x55, NULL, 0, 0);
+    memcpy(work, dev_out.buf, dev_out.len);
+    n = fr_cobs_decode(work, dev_out.len ? dev_out.len - 1 : 0);
+    CHECK(n > 0 && work[0] == FR_MSG_ERROR, "unknown type answered with ERROR");
+    dev_out.len = 0;
+    {
+        uint8_t req[5] = {0, 0, 1, 0, FR_PIX_RGB888};
+        send_to(&dev, FR_MSG_RENDER, req, 5, 0);
+        memcpy(work, dev_out.buf, dev_out.len);
+        n = fr_cobs_decode(work, dev_out.len ? dev_out.len - 1 : 0);
+        CHECK(n > 0 && work[0] == FR_MSG_ERROR && (int16_t)fr_get_u16(work + 2) == FR_ERR_NOSCENE,
+              "render without a scene is refused");
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = argc > 1 ? argv[1] : "tests/vectors";
+    test_wide();
+    test_isqrt();
+    test_unit_and_pow();
+    test_render_flat_disk();
+    test_render_diffuse_center();
+    test_scene_check();
+    test_frame_vectors(dir);
+    test_scene_vectors(dir);
+    test_device_loop();
+    printf("%d passed, %d failed\n", checks - failures, failures);
+    return failures ? 1 : 0;
+}

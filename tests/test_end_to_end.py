@@ -1,0 +1,140 @@
+"""Whole renders through the device against the float64 reference, and the CLI around them."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import device_name, render_on
+from fixray import reference
+from fixray.ambiguity import FX64_TOL, band
+from fixray.cli import main
+from fixray.compare import load_rgb, metrics
+from fixray.scene import bundled_scenes, load_scene
+
+SCENES = bundled_scenes()
+
+
+def test_suite_covers_what_it_should():
+    scenes = [load_scene(n) for n in SCENES]
+    assert len(scenes) >= 8
+    assert any(s.effects == () for s in scenes)
+    for e in ("diffuse", "shadows", "highlights"):
+        assert any(e in s.effects for s in scenes)
+    assert any(len(s.lights) > 1 for s in scenes)
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_bundled_scene_matches_reference(session, name):
+    scene = load_scene(name)
+    img = render_on(session, scene)
+    ref = reference.render(scene)
+    m = metrics(img, ref)
+    if not scene.effects:
+        assert m["max_err"] == 0, "flat scenes must match exactly"
+    assert m["psnr_db"] >= 50, m
+    assert m["over2_pct"] <= 0.05, m
+    bad = np.abs(img.astype(int) - ref).max(axis=-1) > 2
+    assert not (bad & ~band(scene, FX64_TOL)).any(), "misclassified pixel outside the band"
+
+
+def test_rows_in_any_order_are_identical(session):
+    scene = load_scene("demo")
+    full = render_on(session, scene)
+    sess = session
+    for row0, count in ((200, 7), (0, 1), (119, 2)):
+        sess.send(0x20, bytes([row0 & 255, row0 >> 8, count, 0, 1]))
+        got = {}
+        while True:
+            f = sess.read_frame()
+            assert f is not None
+            if f.type == 0x82:
+                got[f.body[0] | f.body[1] << 8] = np.frombuffer(f.body[3:], np.uint8)
+            elif f.type == 0x83:
+                break
+        assert sorted(got) == list(range(row0, row0 + count))
+        for r, px in got.items():
+            assert np.array_equal(px.reshape(-1, 3), full[r])
+
+
+def test_cli_render_writes_image_and_stats(tmp_path, capsys):
+    out, stats = tmp_path / "demo.png", tmp_path / "stats.json"
+    rc = main(["render", "demo", "-o", str(out), "--device", device_name(), "--check",
+               "--diff", str(tmp_path / "diff.png"), "--stats-json", str(stats)])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert "PSNR" in text and "device" in text
+    s = json.loads(stats.read_text())
+    for key in ("device", "profile", "width", "height", "lines", "link_bytes", "retransmits",
+                "device_ticks", "tick_unit", "ticks_per_pixel", "wall_s"):
+        assert key in s
+    assert (s["width"], s["height"], s["lines"]) == (320, 240, 240)
+    assert s["device_ticks"] > 0 and s["link_bytes"] > 320 * 240 * 3
+    img = load_rgb(out)
+    assert metrics(img, reference.render(load_scene("demo")))["psnr_db"] >= 50
+    assert load_rgb(tmp_path / "diff.png").shape == img.shape
+
+
+def test_cli_compare_json(tmp_path, capsys):
+    scene = load_scene("flat")
+    ref_png = tmp_path / "ref.png"
+    assert main(["reference", "flat", "-o", str(ref_png)]) == 0
+    capsys.readouterr()
+    assert main(["compare", str(ref_png), str(ref_png), "--json"]) == 0
+    m = json.loads(capsys.readouterr().out)
+    assert m["max_err"] == 0 and m["exact_pct"] == 100.0 and m["psnr_db"] is None
+    assert load_rgb(ref_png).shape == (scene.height, scene.width, 3)
+
+
+def test_cli_info(capsys):
+    assert main(["info", "--device", device_name(), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["profile"] == "fx64" and info["limits"]["max_spheres"] >= 8
+    assert "rgb888" in info["pixel_formats"]
+
+
+def test_missing_device_is_exit_3(capsys):
+    assert main(["info", "--device", "/dev/fixray-no-such-port"]) == 3
+    err = capsys.readouterr().err
+    assert "fixray-no-such-port" in err and "Traceback" not in err
+
+
+def test_silent_device_is_exit_3_and_no_image(tmp_path, capsys):
+    out = tmp_path / "x.png"
+    # loop:// echoes our own requests back and never answers: a silent device
+    rc = main(["render", "flat", "-o", str(out), "--device", "loop://", "--timeout", "0.2",
+               "--retries", "2"])
+    assert rc == 3
+    err = capsys.readouterr().err.strip()
+    assert "no reply from device after 2 retries" in err and len(err.splitlines()) == 1
+    assert not out.exists()
+
+
+def test_device_refuses_what_it_cannot_hold(session):
+    from fixray.errors import SceneError
+    from fixray.scene import parse_scene
+
+    too_many = {"width": 8, "height": 8, "viewer": [4, 4, 10], "light": [0, 0, 10],
+                "spheres": [{"center": [i, 0, 1], "radius": 1, "color": [1, 1, 1]}
+                            for i in range(session.hello_info.max_spheres + 1)]}
+    with pytest.raises(SceneError, match="spheres"):
+        session.load_scene(parse_scene(too_many))
+    wide = {"width": session.hello_info.max_width + 1, "height": 1, "viewer": [0, 0, 1],
+            "light": [0, 0, 1]} if session.hello_info.max_width < 4096 else None
+    if wide:
+        with pytest.raises(SceneError, match="width"):
+            session.load_scene(parse_scene(wide))
+
+
+def test_device_checks_values_itself(session):
+    """Bypassing the host's checks, the device still refuses and names the field."""
+    from fixray import protocol as P
+    from fixray.errors import DeviceError
+    from fixray.scene import compile_scene
+
+    comp = compile_scene(load_scene("demo"))
+    session.request(P.SCENE_HEADER, comp.header, P.ACK, "header")
+    bad = bytearray(comp.sphere_chunks(1024)[0])
+    bad[2 + 12:2 + 16] = (0).to_bytes(4, "little")  # spheres[0].radius = 0
+    with pytest.raises(DeviceError, match=r"spheres\[0\]\.radius"):
+        session.request(P.SCENE_SPHERES, bytes(bad), P.ACK, "spheres")

@@ -1,0 +1,68 @@
+"""The host's framing against the golden vectors the C tests check too."""
+
+from pathlib import Path
+
+import pytest
+
+from fixray import protocol as P
+from fixray.scene import compile_scene, load_scene
+
+VECTORS = Path(__file__).parent / "vectors"
+
+
+def frame_vectors():
+    for line in (VECTORS / "frames.txt").read_text().splitlines():
+        name, payload, frame = line.split()
+        yield name, bytes.fromhex(payload), bytes.fromhex(frame)
+
+
+@pytest.mark.parametrize("name,payload,frame", list(frame_vectors()))
+def test_frame_vectors(name, payload, frame):
+    assert P.encode_frame(payload[0], payload[1], payload[2:]) == frame
+    assert frame.endswith(b"\x00") and b"\x00" not in frame[:-1]
+    got = P.decode_frame(frame[:-1])
+    assert (got.type, got.seq, got.body) == (payload[0], payload[1], payload[2:])
+
+
+@pytest.mark.parametrize("name,payload,frame", list(frame_vectors()))
+def test_every_single_bit_flip_is_caught(name, payload, frame):
+    raw = bytearray(frame[:-1])
+    for i in range(0, len(raw), max(1, len(raw) // 40)):
+        for bit in range(8):
+            raw[i] ^= 1 << bit
+            if 0 not in raw:  # a flip to 0x00 is a delimiter: the frame splits instead
+                with pytest.raises(P.FrameError):
+                    P.decode_frame(bytes(raw))
+            raw[i] ^= 1 << bit
+
+
+def test_scene_vectors_match_the_encoder():
+    import json
+
+    for line in (VECTORS / "scenes.txt").read_text().splitlines():
+        name, _expect, header, spheres = line.split()
+        spec = json.loads((VECTORS / "scenes" / f"{name}.json").read_text())
+        spec.pop("_expect_device_error", None)
+        from fixray.scene import parse_scene
+
+        comp = compile_scene(parse_scene(spec, name))
+        assert comp.header.hex() == header
+        chunks = comp.sphere_chunks(1 << 16)
+        assert (chunks[0].hex() if chunks else "-") == spheres
+
+
+def test_hello_from_the_device(session):
+    h = session.hello()
+    assert h.version == P.VERSION
+    assert h.profile == "fx64" and h.coord_frac == 8 and h.coef_frac == 16
+    assert h.max_lights >= 1 and h.max_spheres >= 8 and h.max_width >= 320
+    assert {"diffuse", "shadows", "highlights"} <= set(h.feature_names)
+    assert h.tick_unit
+
+
+def test_chunks_fit_the_receive_buffer():
+    comp = compile_scene(load_scene("many"))
+    for rx in (64, 100, 256):
+        chunks = comp.sphere_chunks(rx)
+        assert all(len(c) + P.FRAME_OVERHEAD <= rx for c in chunks)
+        assert sum((len(c) - 2) // P.SPHERE_BYTES for c in chunks) == len(comp.spheres)
