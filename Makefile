@@ -42,9 +42,20 @@ $(OUT)/sim/fixray-sim: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) $(CFLAGS) -o $@ $(POSIX) $(PROTO) $(CORE)
 
-$(OUT)/sim/fixray-sim-asan: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
+# Variants of the simulated device (--device sim:NAME): sanitizers, culling off, and
+# builds with features compiled out, as a tiny board would be built.
+SIM_FLAGS_asan         := -O1 $(SAN)
+SIM_FLAGS_nocull       := $(CFLAGS) -DFR_NO_CULLING
+SIM_FLAGS_flat         := $(CFLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=0 -DFR_FEATURE_HIGHLIGHTS=0
+SIM_FLAGS_noshadows    := $(CFLAGS) -DFR_FEATURE_SHADOWS=0
+SIM_FLAGS_nohighlights := $(CFLAGS) -DFR_FEATURE_HIGHLIGHTS=0
+SIM_FLAGS_onelight     := $(CFLAGS) -DFR_FEATURE_MULTILIGHT=0
+SIM_VARIANTS := $(patsubst SIM_FLAGS_%,%,$(filter SIM_FLAGS_%,$(.VARIABLES)))
+
+$(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
+	@test -n "$(SIM_FLAGS_$*)" || { echo "unknown sim variant '$*' (known: $(SIM_VARIANTS))"; exit 1; }
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 $(SAN) -o $@ $(POSIX) $(PROTO) $(CORE)
+	$(CC) $(CSTD) $(SIM_FLAGS_$*) -o $@ $(POSIX) $(PROTO) $(CORE)
 
 # --- C unit tests ------------------------------------------------------------------------
 $(OUT)/test/core_tests: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)

@@ -11,12 +11,12 @@
 
 #define ONE_Q16 ((int64_t)1 << 16)
 
-static int64_t dot3(const int64_t a[3], const int64_t b[3])
+FR_INLINE int64_t dot3(const int64_t a[3], const int64_t b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static int64_t dot_q30(const int32_t a[3], const int32_t b[3])
+FR_INLINE int64_t dot_q30(const int32_t a[3], const int32_t b[3])
 {
     int64_t s = (int64_t)a[0] * b[0] + (int64_t)a[1] * b[1] + (int64_t)a[2] * b[2];
     return fr_rsr(s, FR_UNIT_FRAC);
@@ -51,50 +51,56 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
         const fr_sphere *sp = &s->spheres[i];
         fr_sphere_prep *p = &r->prep[i];
         int64_t mm = 0, mx2;
+        int q;
         for (k = 0; k < 3; k++) {
             p->m[k] = s->viewer[k] - sp->center[k];
             mm += (int64_t)p->m[k] * p->m[k];
         }
-        p->r2 = (int64_t)sp->radius * sp->radius;
-        p->c = mm - p->r2;
-        p->step_bh = (int64_t)p->m[0] * FR_COORD_ONE;
+        p->c = mm - (int64_t)sp->radius * sp->radius;
         /* second difference of the discriminant along x: 2*256^2*(mx^2 - c) */
         mx2 = (int64_t)p->m[0] * p->m[0];
         p->d2 = fr_mul128(mx2 - p->c, 2 * ONE_Q16);
-        for (k = 0; k < 3; k++) {
-            int32_t col = sp->color[k];
-            p->ka_col[k] = sp->ka * col;
-            p->kd_col[k] = sp->kd * col;
-            p->kdsd_col[k] = (int32_t)(((int64_t)sp->kd * s->shadow_sd + (ONE_Q16 >> 1)) >> 16) * col;
-        }
-        p->ks255 = (r->fx & FR_FX_HIGHLIGHTS) ? sp->ks * 255 : 0;
+        r->view_box[i] = fr_cull_sphere(s->viewer, sp->center, sp->radius);
+        /* insertion sort by the box's left edge: spheres enter a row in order */
+        for (q = i; q > 0 && r->view_box[r->by_x0[q - 1]].x0 > r->view_box[i].x0; q--)
+            r->by_x0[q] = r->by_x0[q - 1];
+        r->by_x0[q] = (uint16_t)i;
+#if FR_FEATURE_SHADOWS
+        for (k = 0; k < s->nlights; k++)
+            r->light_box[k][i] = fr_cull_sphere(s->lights[k], sp->center, sp->radius);
+#endif
     }
     return FR_OK;
 }
 
 #if FR_FEATURE_SHADOWS
-/* Is the segment from a (Q.16) along d (Q.8, to the light) blocked by a sphere
- * other than skip? A root t must lie in (eps/|d|, 1 - eps/|d|), eps = 1/256.
+/* Is the segment from a (Q.16) along d (Q.8, to the light) blocked by one of
+ * the n candidate spheres cand[] other than skip? A root t must lie in
+ * (eps/|d|, 1 - eps/|d|), eps = 1/256. With `at` (the segment's pixel as seen
+ * from the light) only spheres whose footprint box contains it are tested.
  *
  * The origin's offset from each sphere is what decides self-shadow acne (a
  * point on a coincident or touching sphere), so it is kept in Q.16 and only
- * scaled down, by s bits, for spheres so large or far that it would not fit
- * 25 bits; the resolution then stays below R * 2^-25 (docs/numerics.md). In
- * units of u = t * |d|^2 * 2^(8-s) the window is (|d|_Q8, |d|^2 - |d|_Q8),
- * both scaled by 2^(8-s). */
-static bool segment_blocked(const fr_renderer *r, const int64_t a[3],
-                            const int64_t d[3], int skip)
+ * scaled down, by sh bits, for spheres so large or far that it would not fit
+ * 25 bits; the resolution then stays below max(|m|, R) * 2^-24
+ * (docs/numerics.md). In units of u = t * |d|^2 * 2^(8-sh) the window is
+ * (|d|_Q8, |d|^2 - |d|_Q8), both scaled by 2^(8-sh). */
+static bool segment_blocked(const fr_renderer *r, int l, const int64_t a[3],
+                            const int64_t d[3], int skip, const uint16_t *cand,
+                            int n, const fr_box *at)
 {
     const fr_scene *s = r->scene;
     int64_t dd = dot3(d, d);
     int64_t len8 = (int64_t)fr_isqrt64((uint64_t)dd);
-    int q, k;
-    for (q = 0; q < s->nspheres; q++) {
+    int ci, k;
+    for (ci = 0; ci < n; ci++) {
+        int q = cand[ci];
         int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
         int64_t rad = (int64_t)s->spheres[q].radius * FR_COORD_ONE;
         unsigned sh = 0;
         fr_i128 disc;
         if (q == skip) continue;
+        if (at && !fr_box_overlap(at, &r->light_box[l][q])) continue;
         big = rad;
         for (k = 0; k < 3; k++) {
             m[k] = a[k] - (int64_t)s->spheres[q].center[k] * FR_COORD_ONE;
@@ -121,22 +127,94 @@ static bool segment_blocked(const fr_renderer *r, const int64_t a[3],
     }
     return false;
 }
+
+/* Per row and light: the spheres whose footprint covers the row (for plane
+ * points), and those whose footprint meets the projection of the row's
+ * triangle (viewer, row's ends) from the light (for sphere points). */
+static void shadow_row_setup(fr_renderer *r, uint16_t j)
+{
+    const fr_scene *s = r->scene;
+    int l, q;
+    for (l = 0; l < s->nlights; l++) {
+        fr_box region, pv;
+        int64_t v[3];
+        int nb = 0, ns = 0;
+        region.x0 = 0; region.x1 = (int16_t)(s->width - 1);
+        region.y0 = (int16_t)j; region.y1 = (int16_t)j;
+        for (q = 0; q < 3; q++) v[q] = s->viewer[q];
+        if (fr_cull_point(s->lights[l], v, &pv)) {
+            if (pv.x0 < region.x0) region.x0 = pv.x0;
+            if (pv.x1 > region.x1) region.x1 = pv.x1;
+            if (pv.y0 < region.y0) region.y0 = pv.y0;
+            if (pv.y1 > region.y1) region.y1 = pv.y1;
+        } else {
+            region.x0 = region.y0 = FR_BOX_MIN;
+            region.x1 = region.y1 = FR_BOX_MAX;
+        }
+        for (q = 0; q < s->nspheres; q++) {
+            const fr_box *b = &r->light_box[l][q];
+            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width)
+                r->bg_cand[l][nb++] = (uint16_t)q;
+            if (fr_box_overlap(b, &region)) r->sp_cand[l][ns++] = (uint16_t)q;
+        }
+        r->n_bg[l] = (uint16_t)nb;
+        r->n_sp[l] = (uint16_t)ns;
+    }
+}
+
+/* Pixel bounds of the sphere point p (Q.16) seen from light l, allowing for
+ * p's rounding; false when p is not below the light (then test everything). */
+static bool light_pixel(const fr_renderer *r, int l, const int64_t p[3], fr_box *out)
+{
+    const int32_t *e = r->scene->lights[l];
+    int64_t q[3], lo[3], hi[3];
+    fr_box b;
+    int k;
+    for (k = 0; k < 3; k++) {
+        q[k] = fr_asr(p[k], 8);        /* Q.8, floor */
+        lo[k] = q[k] - 1;
+        hi[k] = q[k] + 2;
+    }
+    if (hi[2] >= e[2] || lo[2] < 0) return false;
+    /* the box [lo, hi]^3 around p projects inside the union of its corners' */
+    if (!fr_cull_point(e, lo, out)) return false;
+    for (k = 0; k < 4; k++) {
+        int64_t c[3];
+        c[0] = (k & 1) ? hi[0] : lo[0];
+        c[1] = (k & 2) ? hi[1] : lo[1];
+        c[2] = hi[2];
+        if (!fr_cull_point(e, c, &b)) return false;
+        if (b.x0 < out->x0) out->x0 = b.x0;
+        if (b.x1 > out->x1) out->x1 = b.x1;
+        if (b.y0 < out->y0) out->y0 = b.y0;
+        if (b.y1 > out->y1) out->y1 = b.y1;
+        c[2] = lo[2];
+        if (!fr_cull_point(e, c, &b)) return false;
+        if (b.x0 < out->x0) out->x0 = b.x0;
+        if (b.x1 > out->x1) out->x1 = b.x1;
+        if (b.y0 < out->y0) out->y0 = b.y0;
+        if (b.y1 > out->y1) out->y1 = b.y1;
+    }
+    return true;
+}
 #endif
 
 /* Shades the hit of sphere k at numerator num (t = num / a) on the ray d. */
-static void shade_hit(const fr_renderer *r, int k, bool inner, int64_t num,
+static void shade_hit(fr_renderer *r, int k, bool inner, int64_t num,
                       int64_t a, const int64_t d[3], uint8_t out[3])
 {
     const fr_scene *s = r->scene;
     const fr_sphere *sp = &s->spheres[k];
-    const fr_sphere_prep *pp = &r->prep[k];
     int c;
 #if FR_FEATURE_DIFFUSE
+    const fr_sphere_prep *pp = &r->prep[k];
     uint64_t an = (uint64_t)a, nn = (uint64_t)num;
     int64_t t30, rel[3], p[3];
-    int64_t acc[3];
+    int64_t acc[3], kd_lit[3], kd_dark[3];
     int32_t n[3], vu[3] = {0, 0, 0};
     bool have_v = false;
+    bool shiny = (r->fx & FR_FX_HIGHLIGHTS) && sp->ks != 0;
+    int32_t kd_sd = (int32_t)(((int64_t)sp->kd * s->shadow_sd + (ONE_Q16 >> 1)) >> 16);
     int l;
 
     if (!(r->fx & FR_FX_DIFFUSE)) {
@@ -151,7 +229,9 @@ static void shade_hit(const fr_renderer *r, int k, bool inner, int64_t num,
     for (c = 0; c < 3; c++) {
         rel[c] = fr_shl(pp->m[c], 8) + fr_rsr(t30 * d[c], 22);   /* p - C */
         p[c] = fr_shl(sp->center[c], 8) + rel[c];
-        acc[c] = fr_shl(pp->ka_col[c], 30);
+        acc[c] = fr_shl((int64_t)sp->ka * sp->color[c], 30);
+        kd_lit[c] = (int64_t)sp->kd * sp->color[c];
+        kd_dark[c] = (int64_t)kd_sd * sp->color[c];
     }
     fr_unit3(rel, n);
     if (inner) for (c = 0; c < 3; c++) n[c] = -n[c];
@@ -168,14 +248,17 @@ static void shade_hit(const fr_renderer *r, int k, bool inner, int64_t num,
 #if FR_FEATURE_SHADOWS
         if (r->fx & FR_FX_SHADOWS) {
             int64_t d8[3];
+            fr_box at;
             for (c = 0; c < 3; c++) d8[c] = fr_rsr(lv[c], 8);
-            lit = !segment_blocked(r, p, d8, k);
+            if (light_pixel(r, l, p, &at))
+                lit = !segment_blocked(r, l, p, d8, k, r->sp_cand[l], r->n_sp[l], &at);
+            else
+                lit = !segment_blocked(r, l, p, d8, k, r->by_x0, s->nspheres, NULL);
         }
 #endif
-        for (c = 0; c < 3; c++)
-            acc[c] += (int64_t)(lit ? pp->kd_col[c] : pp->kdsd_col[c]) * fctr;
+        for (c = 0; c < 3; c++) acc[c] += (lit ? kd_lit[c] : kd_dark[c]) * fctr;
 #if FR_FEATURE_HIGHLIGHTS
-        if (lit && pp->ks255 != 0) {
+        if (lit && shiny) {
             int64_t h[3], hn;
             int32_t hu[3];
             if (!have_v) {
@@ -189,9 +272,12 @@ static void shade_hit(const fr_renderer *r, int k, bool inner, int64_t num,
             hn = dot_q30(hu, n);
             if (hn > 0) {
                 int64_t hf = fr_pow_q30((int32_t)(hn > FR_UNIT_ONE ? FR_UNIT_ONE : hn), sp->n);
-                for (c = 0; c < 3; c++) acc[c] += (int64_t)pp->ks255 * hf;
+                int64_t add = (int64_t)sp->ks * 255 * hf;
+                for (c = 0; c < 3; c++) acc[c] += add;
             }
         }
+#else
+        (void)shiny; (void)have_v; (void)vu;
 #endif
     }
     for (c = 0; c < 3; c++) {
@@ -199,7 +285,7 @@ static void shade_hit(const fr_renderer *r, int k, bool inner, int64_t num,
         out[c] = (uint8_t)(v > 255 ? 255 : v);
     }
 #else
-    (void)inner; (void)num; (void)a; (void)d; (void)pp;
+    (void)r; (void)inner; (void)num; (void)a; (void)d;
     for (c = 0; c < 3; c++) out[c] = sp->color[c];
 #endif
 }
@@ -212,16 +298,19 @@ static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
         int64_t a[3], d[3];
+        fr_box at;
         int l;
         a[0] = (int64_t)i << 16;   /* Q.16 */
         a[1] = (int64_t)j << 16;
         a[2] = 0;
+        at.x0 = at.x1 = (int16_t)i;
+        at.y0 = at.y1 = (int16_t)j;
         lit = 0;
         for (l = 0; l < s->nlights; l++) {
             d[0] = s->lights[l][0] - (int64_t)i * FR_COORD_ONE;   /* Q.8 */
             d[1] = s->lights[l][1] - (int64_t)j * FR_COORD_ONE;
             d[2] = s->lights[l][2];
-            if (!segment_blocked(r, a, d, -1)) lit++;
+            if (!segment_blocked(r, l, a, d, -1, r->bg_cand[l], r->n_bg[l], &at)) lit++;
         }
     }
 #else
@@ -230,42 +319,61 @@ static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
     for (c = 0; c < 3; c++) out[c] = r->bg[lit][c];
 }
 
+/* Starts sphere k's exact row state at the pixel whose ray is d (x = d[0]). */
+static void row_state_at(fr_renderer *r, int k, const int64_t d[3], int64_t a)
+{
+    const fr_sphere_prep *p = &r->prep[k];
+    fr_sphere_row *st = &r->row[k];
+    int64_t step = (int64_t)p->m[0] * FR_COORD_ONE;    /* B = 256 * mx */
+    int64_t bh = d[0] * p->m[0] + d[1] * p->m[1] + d[2] * p->m[2];
+    /* D(i+1) - D(i) = 2B*bh + B^2 - c*(512x + 65536) */
+    fr_i128 dd = fr_i128_add(fr_mul128(2 * step, bh), fr_mul128(step, step));
+    dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * d[0] + ONE_Q16));
+    st->bh = bh;
+    st->disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(a, p->c));
+    st->ddisc = dd;
+}
+
 int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
 {
     const fr_scene *s = r->scene;
-    int64_t d[3], x, a, ej;
-    uint16_t i;
-    int k;
+    int64_t d[3], a, ej;
+    int i;
+    int next = 0, nact = 0;
     if (s == NULL) return FR_ERR_NOSCENE;
     if (j >= s->height) return FR_ERR_RANGE;
 
     /* ray d = P1 - VP at column 0, Q.8; a = |d|^2 */
-    x = -(int64_t)s->viewer[0];
+    d[0] = -(int64_t)s->viewer[0];
     d[1] = (int64_t)j * FR_COORD_ONE - s->viewer[1];
     d[2] = -(int64_t)s->viewer[2];
     ej = d[1] * d[1] + d[2] * d[2];
-    a = x * x + ej;
-
-    for (k = 0; k < s->nspheres; k++) {
-        const fr_sphere_prep *p = &r->prep[k];
-        fr_sphere_row *st = &r->row[k];
-        int64_t bh = x * p->m[0] + d[1] * p->m[1] + d[2] * p->m[2];
-        /* D(i+1) - D(i) = 2B*bh + B^2 - c*(512x + 65536), B = 256*mx */
-        fr_i128 dd = fr_i128_add(fr_mul128(2 * p->step_bh, bh),
-                                 fr_mul128(p->step_bh, p->step_bh));
-        dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * x + ONE_Q16));
-        st->bh = bh;
-        st->disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(a, p->c));
-        st->ddisc = dd;
-    }
+    a = d[0] * d[0] + ej;
+#if FR_FEATURE_SHADOWS
+    if (r->fx & FR_FX_SHADOWS) shadow_row_setup(r, j);
+#endif
 
     for (i = 0; i < s->width; i++) {
-        int best = -1;
+        int best = -1, q;
         bool best_inner = false;
         int64_t best_num = 0;
-        for (k = 0; k < s->nspheres; k++) {
+        /* spheres whose box starts by this pixel join the active set */
+        while (next < s->nspheres && r->view_box[r->by_x0[next]].x0 <= i) {
+            int k = r->by_x0[next++];
+            const fr_box *b = &r->view_box[k];
+            if (b->y0 <= (int)j && (int)j <= b->y1 && b->x1 >= i) {
+                row_state_at(r, k, d, a);
+                r->active[nact++] = (uint16_t)k;
+            }
+        }
+        for (q = 0; q < nact; q++) {
+            int k = r->active[q];
             fr_sphere_row *st = &r->row[k];
             const fr_sphere_prep *p = &r->prep[k];
+            if (r->view_box[k].x1 < i) {          /* its span has ended */
+                r->active[q--] = r->active[--nact];
+                continue;
+            }
             if (!fr_i128_neg_p(st->disc)) {
                 int64_t bh = st->bh, c = p->c;
                 int64_t g1 = a + 2 * bh + c;     /* g(1): pixel's power */
@@ -278,7 +386,8 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
                     int64_t num = hit == 1 ? -bh - sq : -bh + sq;
                     if (num < 0) num = 0;
                     if (num > a) num = a;
-                    if (best < 0 || num < best_num) {
+                    /* nearest wins; ties keep the lower index */
+                    if (best < 0 || num < best_num || (num == best_num && k < best)) {
                         best = k;
                         best_num = num;
                         best_inner = hit == 2;
@@ -287,13 +396,12 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
             }
             st->disc = fr_i128_add(st->disc, st->ddisc);
             st->ddisc = fr_i128_add(st->ddisc, p->d2);
-            st->bh += p->step_bh;
+            st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
         }
-        d[0] = x;
         if (best >= 0) shade_hit(r, best, best_inner, best_num, a, d, rgb + 3 * i);
-        else shade_background(r, i, j, rgb + 3 * i);
-        a += 2 * FR_COORD_ONE * x + ONE_Q16;
-        x += FR_COORD_ONE;
+        else shade_background(r, (uint16_t)i, j, rgb + 3 * i);
+        a += 2 * FR_COORD_ONE * d[0] + ONE_Q16;
+        d[0] += FR_COORD_ONE;
     }
     return FR_OK;
 }

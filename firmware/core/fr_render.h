@@ -2,27 +2,27 @@
  *
  *     static fr_renderer r;                 // caller-owned, no malloc
  *     if (fr_render_begin(&r, &scene) == FR_OK)
- *         for (j = 0; j < h; j++) fr_render_row(&r, j, line);
+ *         for (j = 0; j < h; j++) err = fr_render_row(&r, j, line);
  *
- * The renderer keeps per-sphere constants for the frame and per-sphere
- * forward-difference state for the current row: O(spheres) + the caller's
- * O(width) line, never a frame buffer. Rows may be rendered in any order
- * and again: a row depends only on the scene and its index. */
+ * The renderer keeps per-sphere constants and screen bounds for the frame and
+ * per-sphere forward-difference state for the current row: O(spheres) plus
+ * the caller's O(width) line, never a frame buffer. Rows may be rendered in
+ * any order and again: a row depends only on the scene and its index.
+ *
+ * Work per pixel is only what the scene asked for: the effects are decided
+ * once per frame, a sphere is visited only on the pixels its screen bounds
+ * cover, and a shadow segment is tested only against spheres whose shadow
+ * footprint from that light can contain it (fr_cull.h). */
 #ifndef FR_RENDER_H
 #define FR_RENDER_H
 
+#include "fr_cull.h"
 #include "fr_scene.h"
 
 typedef struct {
     int32_t m[3];        /* viewer - centre, Q.8 */
-    int64_t c;           /* |m|^2 - R^2, Q.16: sign says viewer outside */
-    int64_t step_bh;     /* change of d.m per pixel step, Q.16 */
+    int64_t c;           /* |m|^2 - R^2, Q.16: its sign says viewer outside */
     fr_i128 d2;          /* constant second difference of the discriminant */
-    int64_t r2;          /* R^2, Q.16 */
-    int32_t ka_col[3];   /* ka * colour, Q.16 */
-    int32_t kd_col[3];   /* kd * colour, Q.16 (lit light) */
-    int32_t kdsd_col[3]; /* sd * kd * colour, Q.16 (blocked light) */
-    int32_t ks255;       /* ks * 255, Q.16; 0 means no highlight work */
 } fr_sphere_prep;
 
 typedef struct {
@@ -36,7 +36,16 @@ typedef struct {
     uint8_t fx;                          /* effects in use this frame */
     uint8_t bg[FR_MAX_LIGHTS + 1][3];    /* background by lit-light count */
     fr_sphere_prep prep[FR_MAX_SPHERES];
+    fr_box view_box[FR_MAX_SPHERES];     /* pixels whose ray can meet it */
+    uint16_t by_x0[FR_MAX_SPHERES];      /* sphere indices sorted by view_box.x0 */
     fr_sphere_row row[FR_MAX_SPHERES];
+    uint16_t active[FR_MAX_SPHERES];     /* spheres whose span covers the pixel */
+#if FR_FEATURE_SHADOWS
+    fr_box light_box[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* shadow footprints */
+    uint16_t bg_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* footprints on this row */
+    uint16_t sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits */
+    uint16_t n_bg[FR_MAX_LIGHTS], n_sp[FR_MAX_LIGHTS];
+#endif
 } fr_renderer;
 
 /* Checks the scene and prepares the frame. The scene must stay unchanged

@@ -8,7 +8,9 @@ quantity lies within that much of its threshold, either answer is right:
   (viewer, pixel) lie within `tol` of a sphere's surface;
 - two spheres hit at depths (t*|d|) within `tol` of each other;
 - a shadow segment within `tol` of tangency to a sphere inside the segment, or with a root
-  within `tol` of either end of its eps window.
+  within `tol` of either end of its eps window;
+- a shiny sphere's hit where N.L lies within its first-order error bound of 0 (the
+  highlight switches on at N.L > 0, so the terminator of a highlight is a threshold).
 
 Identical spheres (same centre and radius) are exempt from each other: they are quantised
 identically, so the device decides between them exactly (the lower index wins).
@@ -79,6 +81,13 @@ def band_rows(scene: Scene, row0: int, rows: int, tol: float) -> np.ndarray:
         other = np.min(np.stack(hits), axis=0)
         with np.errstate(invalid="ignore"):
             amb |= (k >= 0) & np.isfinite(other) & (np.abs(other - t) * length < 4 * tol)
+    if "highlights" in scene.effects and (k >= 0).any():
+        hit = k >= 0
+        ks = np.array([s.ks for s in scene.spheres])[k[hit]]
+        for lpos, fctr, dfctr in _light_terms(scene, k[hit], t[hit], inner[hit], d[hit], tol):
+            sub = np.zeros(len(d), dtype=bool)
+            sub[hit] = (ks > 0) & (np.abs(fctr) <= dfctr)
+            amb |= sub
     if "shadows" in scene.effects:
         hit = k >= 0
         pts = np.stack([ii.reshape(-1), jj.reshape(-1), np.zeros(ii.size)], axis=-1)
@@ -103,6 +112,25 @@ def band(scene: Scene, tol: float) -> np.ndarray:
 # Half a unit of Q.8 in each of three coordinates and the radius, rounded up generously:
 # sqrt(3)/512 + 1/512 < 0.0054. See docs/numerics.md.
 FX64_TOL = 1.0 / 64
+
+
+def _light_terms(scene: Scene, kh, th, inner, dh, delta):
+    """Per light: (position, N.L, first-order bound on N.L's error) at sphere hits."""
+    vp = np.asarray(scene.viewer)
+    sph = scene.spheres
+    c = np.array([s.center for s in sph])[kh]
+    r = np.array([s.radius for s in sph])[kh]
+    p = vp + th[:, None] * dh
+    normal = (p - c) / r[:, None]
+    normal = np.where(inner[:, None], -normal, normal)
+    cos = np.abs(R._dot(normal, R._unit(dh)))
+    with np.errstate(divide="ignore"):
+        dp = np.minimum(3 * delta / cos, 2 * r)
+    dn = np.minimum((dp + 2 * delta) / r, 2.0)
+    for lpos in scene.lights:
+        lv = np.asarray(lpos) - p
+        dl = np.minimum((dp + delta) / np.maximum(np.sqrt(R._dot(lv, lv)), delta), 2.0)
+        yield lpos, R._dot(normal, R._unit(lv)), dn + dl
 
 
 def shading_bound_rows(scene: Scene, row0: int, rows: int, delta: float) -> np.ndarray:

@@ -21,6 +21,8 @@ from .errors import LinkError
 NAMED = {
     "sim": "the firmware's protocol loop and core built for this machine, on a pty",
     "sim-tcp": "the same, behind a TCP socket on 127.0.0.1",
+    "sim:VARIANT": "a variant build of the simulated device (Makefile SIM_FLAGS_*: asan, "
+                   "nocull, flat, noshadows, nohighlights, onelight)",
 }
 
 
@@ -48,9 +50,9 @@ class Link:
 def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link:
     """Opens `device` (see module docs). `timeout` is the per-read poll interval."""
     cleanup = []
-    if device in ("sim", "sim-tcp"):
-        proc, url = sim.start_sim(os.environ.get("FIXRAY_SIM_VARIANT", ""),
-                                  tcp=device == "sim-tcp")
+    if device in ("sim", "sim-tcp") or device.startswith("sim:"):
+        variant = device[4:] if device.startswith("sim:") else os.environ.get("FIXRAY_SIM_VARIANT", "")
+        proc, url = sim.start_sim(variant, tcp=device == "sim-tcp")
         cleanup.append(lambda: sim.stop(proc))
     else:
         url = device

@@ -228,6 +228,9 @@ def check_for_device(scene: Scene, hello: P.Hello) -> None:
         raise SceneError("width", f"{scene.width} exceeds this device's limit of {hello.max_width}")
     if len(scene.spheres) > hello.max_spheres:
         raise SceneError("spheres", f"{len(scene.spheres)} spheres exceed this device's limit of {hello.max_spheres}")
+    if len(scene.lights) > 1 and not hello.features & P.FEAT_MULTILIGHT:
+        raise SceneError("lights", "more than one light needs the 'multilight' feature, "
+                                   "which this device lacks")
     if len(scene.lights) > hello.max_lights:
         raise SceneError("lights", f"{len(scene.lights)} lights exceed this device's limit of {hello.max_lights}")
     need = {"diffuse": P.FEAT_DIFFUSE, "shadows": P.FEAT_SHADOWS, "highlights": P.FEAT_HIGHLIGHTS}
@@ -235,9 +238,6 @@ def check_for_device(scene: Scene, hello: P.Hello) -> None:
         if not hello.features & need[e]:
             raise SceneError(f"effects", f"'{e}' is not compiled into this device "
                                          f"(it has: {', '.join(hello.feature_names) or 'flat only'})")
-    if len(scene.lights) > 1 and not hello.features & P.FEAT_MULTILIGHT:
-        raise SceneError("lights", "more than one light needs the 'multilight' feature, "
-                                   "which this device lacks")
 
 
 def compile_scene(scene: Scene, coord_frac: int = 8, coef_frac: int = 16) -> Compiled:
