@@ -84,3 +84,12 @@ demo: venv sim
 
 clean:
 	rm -rf $(OUT)
+
+# --- the core as a shared library with per-pixel probes, for tests/probe.py ------------------
+$(OUT)/test/libfrprobe.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 -fPIC -shared -DFR_PROBE -o $@ tests/c/probe.c $(PROTO) $(CORE)
+
+$(OUT)/test/libfrprobe-asan.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 -fPIC -shared -DFR_PROBE -fsanitize=undefined -fno-sanitize-recover=all -o $@ tests/c/probe.c $(PROTO) $(CORE)

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import device_name, render_on
 from fixray import reference
-from fixray.ambiguity import FX64_TOL, band
+from fixray.ambiguity import band
 from fixray.cli import main
 from fixray.compare import load_rgb, metrics
 from fixray.scene import bundled_scenes, load_scene
@@ -35,7 +35,7 @@ def test_bundled_scene_matches_reference(session, name):
     assert m["psnr_db"] >= 50, m
     assert m["over2_pct"] <= 0.05, m
     bad = np.abs(img.astype(int) - ref).max(axis=-1) > 2
-    assert not (bad & ~band(scene, FX64_TOL)).any(), "misclassified pixel outside the band"
+    assert not (bad & ~band(scene)).any(), "misclassified pixel outside the band"
 
 
 def test_rows_in_any_order_are_identical(session):

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from conftest import render_on
 from fixray import reference
-from fixray.ambiguity import FX64_DELTA, FX64_TOL, band, shading_bound
+from fixray.ambiguity import band, fx64_tolerance, shading_bound
 from fixray.scene import parse_scene
 
 EXAMPLES = int(os.environ.get("FIXRAY_PROPERTY_EXAMPLES", "60"))
@@ -68,8 +68,9 @@ def check(session, spec):
     img = render_on(session, scene)
     ref = reference.render(scene)
     err = np.abs(img.astype(int) - ref).max(axis=-1)
-    amb = band(scene, FX64_TOL)
-    allowed = 2 + shading_bound(scene, FX64_DELTA)
+    tol = fx64_tolerance(scene)
+    amb = band(scene, tol)
+    allowed = 2 + shading_bound(scene, tol["delta"])
     over = (err > allowed) & ~amb
     assert not over.any(), (
         f"error {err[over].max()} beyond the stated bound outside the band at "

@@ -54,7 +54,7 @@ def test_scene_vectors_match_the_encoder():
 def test_hello_from_the_device(session):
     h = session.hello()
     assert h.version == P.VERSION
-    assert h.profile == "fx64" and h.coord_frac == 8 and h.coef_frac == 16
+    assert h.profile == "fx64" and h.coord_frac == 12 and h.coef_frac == 16
     assert h.max_lights >= 1 and h.max_spheres >= 8 and h.max_width >= 320
     assert {"diffuse", "shadows", "highlights"} <= set(h.feature_names)
     assert h.tick_unit

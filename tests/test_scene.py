@@ -109,7 +109,7 @@ def test_out_of_profile_range_is_refused_naming_the_value():
     with pytest.raises(SceneError, match=r"spheres\[0\]\.center\[0\]: 30001 is outside"):
         compile_scene(parse_scene(mutate(("spheres", 0, "center"), [30001, 0, 0])))
     with pytest.raises(SceneError, match=r"spheres\[0\]\.radius: .*resolution"):
-        compile_scene(parse_scene(mutate(("spheres", 0, "radius"), 0.001)))
+        compile_scene(parse_scene(mutate(("spheres", 0, "radius"), 0.0001)))
     compile_scene(parse_scene(mutate(("spheres", 0, "center"), [30000, -30000, 30000])))
 
 

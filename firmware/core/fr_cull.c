@@ -22,12 +22,12 @@ static int16_t clamp_px(int64_t v)
     return (int16_t)v;
 }
 
-/* pixel coordinate of e + (x - e) * ez / (ez - z), in Q.8 inputs, rounded
- * down (lo) or up (hi) and widened by one pixel */
+/* pixel coordinate of e + (x - e) * ez / (ez - z), rounded
+ * down (lo) or up (hi) and widened by one pixel; coordinate-format inputs */
 static int64_t project(int64_t e, int64_t x, int64_t ez, int64_t z, bool hi)
 {
     int64_t den = (ez - z) * FR_COORD_ONE;
-    int64_t num = e * (ez - z) + (x - e) * ez;   /* = pixel * 256 * (ez - z) */
+    int64_t num = e * (ez - z) + (x - e) * ez;   /* = pixel * one * (ez - z) */
     return hi ? div_ceil(num, den) + 1 : div_floor(num, den) - 1;
 }
 

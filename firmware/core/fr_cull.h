@@ -24,7 +24,7 @@ typedef struct {
 /* Bounds of the pixels whose segment towards eye can meet the sphere. */
 fr_box fr_cull_sphere(const int32_t eye[3], const int32_t center[3], int32_t radius);
 
-/* Projects point p (Q.8, p.z < eye.z) from eye onto the plane: pixel x, y
+/* Projects point p (coordinate format, p.z < eye.z) from eye onto the plane: pixel x, y
  * rounded outwards into [x0, x1] x [y0, y1]; false if it does not exist. */
 bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out);
 

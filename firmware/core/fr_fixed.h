@@ -2,11 +2,12 @@
  * arithmetic the intersection test is built on.
  *
  * Formats (docs/numerics.md derives the bounds quoted here):
- *   world coordinate, radius   Q.8  in int32  |x| <= 30000*256 < 2^23
+ *   world coordinate, radius   Q.12 in int32  |x| <= 30000*4096 < 2^27
  *   coefficient ka kd ks f sd  Q.16 in int32  0 <= k <= 2*65536
  *   unit vector component      Q.30 in int32  |u| <= 2^30
- *   products of two Q.8        Q.16 in int64  |p| < 2^52
- *   discriminant               Q.32 in fr_i128 (exact), |D| < 2^103
+ *   products of two Q.12       Q.24 in int64  |p| < 2^60
+ *   discriminant               Q.48 in fr_i128 (exact), |D| < 2^115
+ *   hit points                 Q.16 in int64
  *
  * Signed overflow and shifts of negative values are undefined or
  * implementation-defined in C99, so every shift of a signed value goes through
@@ -16,13 +17,13 @@
 
 #include "fr_util.h"
 
-#define FR_COORD_FRAC 8
+#define FR_COORD_FRAC 12
 #define FR_COORD_ONE  (1L << FR_COORD_FRAC)
 #define FR_COEF_FRAC  16
 #define FR_COEF_ONE   (1L << FR_COEF_FRAC)
 #define FR_UNIT_FRAC  30
 #define FR_UNIT_ONE   ((int32_t)1 << FR_UNIT_FRAC)
-/* Largest |coordinate| and radius the profile accepts, in Q.8 units. */
+/* Largest |coordinate| and radius the profile accepts, in coordinate units (Q.FR_COORD_FRAC). */
 #define FR_COORD_MAX  (30000L * FR_COORD_ONE)
 
 /* Floor division by 2^s for any sign: arithmetic shift without relying on

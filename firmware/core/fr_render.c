@@ -1,7 +1,7 @@
 /* fr_render.c - the four ray-casting steps in exact-where-it-matters integer
  * arithmetic (docs/numerics.md).
  *
- * Visibility is decided exactly: with Q.8 inputs the discriminant of every
+ * Visibility is decided exactly: with Q.12 inputs the discriminant of every
  * primary ray is an integer, kept per sphere along the row by exact forward
  * differences (it is a quadratic in the column), and whether a root lies in
  * (0, 1] is decided from signs of exact integers, never from a rounded root.
@@ -9,7 +9,22 @@
  * rounded square roots. */
 #include "fr_render.h"
 
+/* Test builds (tests/c/probe.c) record each pixel's decisions through these
+ * hooks, so classification and per-quantity errors can be checked against
+ * the reference; in every other build they vanish. */
+#ifdef FR_PROBE
+#include "../../tests/c/fr_probe.h"
+#else
+#define FR_PROBE_HIT(i, k, inner, t30, n) ((void)(i))
+#define FR_PROBE_LIGHT(i, l, fctr, lit, hf) ((void)0)
+#define FR_PROBE_BG(i, lit) ((void)0)
+#endif
+
 #define ONE_Q16 ((int64_t)1 << 16)
+/* one world unit squared, in the units of products of two coordinates */
+#define ONE_SQ ((int64_t)FR_COORD_ONE * FR_COORD_ONE)
+/* coordinate -> Q.16 (hit points) */
+#define TO_Q16_SHIFT (16 - FR_COORD_FRAC)
 
 FR_INLINE int64_t dot3(const int64_t a[3], const int64_t b[3])
 {
@@ -57,9 +72,9 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
             mm += (int64_t)p->m[k] * p->m[k];
         }
         p->c = mm - (int64_t)sp->radius * sp->radius;
-        /* second difference of the discriminant along x: 2*256^2*(mx^2 - c) */
+        /* second difference of the discriminant along x: 2*one^2*(mx^2 - c) */
         mx2 = (int64_t)p->m[0] * p->m[0];
-        p->d2 = fr_mul128(mx2 - p->c, 2 * ONE_Q16);
+        p->d2 = fr_mul128(mx2 - p->c, 2 * ONE_SQ);
         r->view_box[i] = fr_cull_sphere(s->viewer, sp->center, sp->radius);
         /* insertion sort by the box's left edge: spheres enter a row in order */
         for (q = i; q > 0 && r->view_box[r->by_x0[q - 1]].x0 > r->view_box[i].x0; q--)
@@ -74,7 +89,7 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 }
 
 #if FR_FEATURE_SHADOWS
-/* Is the segment from a (Q.16) along d (Q.8, to the light) blocked by one of
+/* Is the segment from a (Q.16) along d16 (Q.16, to the light) blocked by one of
  * the n candidate spheres cand[] other than skip? A root t must lie in
  * (eps/|d|, 1 - eps/|d|), eps = 1/256. With `at` (the segment's pixel as seen
  * from the light) only spheres whose footprint box contains it are tested.
@@ -83,27 +98,39 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
  * point on a coincident or touching sphere), so it is kept in Q.16 and only
  * scaled down, by sh bits, for spheres so large or far that it would not fit
  * 25 bits; the resolution then stays below max(|m|, R) * 2^-24
- * (docs/numerics.md). In units of u = t * |d|^2 * 2^(8-sh) the window is
- * (|d|_Q8, |d|^2 - |d|_Q8), both scaled by 2^(8-sh). */
+ * (docs/numerics.md). With d in Q.D (D = 16 - sd) and m in Q.M (M = 16 - sh),
+ * roots are u = -d.m +- sqrt(disc) in Q.(D+M), t = u / (|d|^2 2^(M-D)), and
+ * the window (eps/|d|, 1 - eps/|d|) is (lo, hi) with lo = |d|_QD * 2^(M-8)
+ * and hi = |d|^2 * 2^(M-D) - lo. */
 static bool segment_blocked(const fr_renderer *r, int l, const int64_t a[3],
-                            const int64_t d[3], int skip, const uint16_t *cand,
+                            const int64_t d16[3], int skip, const uint16_t *cand,
                             int n, const fr_box *at)
 {
     const fr_scene *s = r->scene;
-    int64_t dd = dot3(d, d);
-    int64_t len8 = (int64_t)fr_isqrt64((uint64_t)dd);
+    int64_t d[3], dd, len8, big = 0;
+    unsigned sd = 0;
     int ci, k;
+    /* the direction keeps Q.16 (its far end is the light: a light on a surface
+     * needs it) unless the segment is longer than 4096 units */
+    for (k = 0; k < 3; k++) {
+        if (d16[k] > big) big = d16[k];
+        if (-d16[k] > big) big = -d16[k];
+    }
+    while ((big >> sd) >= ((int64_t)1 << 28)) sd++;
+    for (k = 0; k < 3; k++) d[k] = fr_asr(d16[k], sd);
+    dd = dot3(d, d);
+    len8 = (int64_t)fr_isqrt64((uint64_t)dd);
     for (ci = 0; ci < n; ci++) {
         int q = cand[ci];
         int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
-        int64_t rad = (int64_t)s->spheres[q].radius * FR_COORD_ONE;
+        int64_t rad = fr_shl(s->spheres[q].radius, TO_Q16_SHIFT);
         unsigned sh = 0;
         fr_i128 disc;
         if (q == skip) continue;
         if (at && !fr_box_overlap(at, &r->light_box[l][q])) continue;
         big = rad;
         for (k = 0; k < 3; k++) {
-            m[k] = a[k] - (int64_t)s->spheres[q].center[k] * FR_COORD_ONE;
+            m[k] = a[k] - fr_shl(s->spheres[q].center[k], TO_Q16_SHIFT);
             if (m[k] > big) big = m[k];
             if (-m[k] > big) big = -m[k];
         }
@@ -120,7 +147,7 @@ static bool segment_blocked(const fr_renderer *r, int l, const int64_t a[3],
         if (fr_i128_neg_p(disc)) continue;
         sq = (int64_t)fr_isqrt128(disc);
         lo = fr_shl(len8, 8 - sh);
-        hi = fr_shl(dd, 8 - sh) - lo;
+        hi = (sd >= sh ? fr_shl(dd, sd - sh) : fr_asr(dd, sh - sd)) - lo;
         u0 = -bh - sq;
         u1 = -bh + sq;
         if ((u0 > lo && u0 < hi) || (u1 > lo && u1 < hi)) return true;
@@ -171,7 +198,7 @@ static bool light_pixel(const fr_renderer *r, int l, const int64_t p[3], fr_box 
     fr_box b;
     int k;
     for (k = 0; k < 3; k++) {
-        q[k] = fr_asr(p[k], 8);        /* Q.8, floor */
+        q[k] = fr_asr(p[k], TO_Q16_SHIFT);        /* coordinate format, floor */
         lo[k] = q[k] - 1;
         hi[k] = q[k] + 2;
     }
@@ -200,7 +227,7 @@ static bool light_pixel(const fr_renderer *r, int l, const int64_t p[3], fr_box 
 #endif
 
 /* Shades the hit of sphere k at numerator num (t = num / a) on the ray d. */
-static void shade_hit(fr_renderer *r, int k, bool inner, int64_t num,
+static void shade_hit(fr_renderer *r, int i, int k, bool inner, int64_t num,
                       int64_t a, const int64_t d[3], uint8_t out[3])
 {
     const fr_scene *s = r->scene;
@@ -211,13 +238,14 @@ static void shade_hit(fr_renderer *r, int k, bool inner, int64_t num,
     uint64_t an = (uint64_t)a, nn = (uint64_t)num;
     int64_t t30, rel[3], p[3];
     int64_t acc[3], kd_lit[3], kd_dark[3];
-    int32_t n[3], vu[3] = {0, 0, 0};
+    int32_t n[3] = {0, 0, 0}, vu[3] = {0, 0, 0};
     bool have_v = false;
     bool shiny = (r->fx & FR_FX_HIGHLIGHTS) && sp->ks != 0;
     int32_t kd_sd = (int32_t)(((int64_t)sp->kd * s->shadow_sd + (ONE_Q16 >> 1)) >> 16);
     int l;
 
     if (!(r->fx & FR_FX_DIFFUSE)) {
+        FR_PROBE_HIT(i, k, inner, 0, n);   /* flat: which sphere is all there is */
         for (c = 0; c < 3; c++) out[c] = sp->color[c];
         return;
     }
@@ -225,45 +253,48 @@ static void shade_hit(fr_renderer *r, int k, bool inner, int64_t num,
     while (an >= ((uint64_t)1 << 32)) { an >>= 1; nn >>= 1; }
     t30 = (int64_t)((nn << 30) / an);
     /* the hit point in Q.16: its offset from other spheres decides shadow
-     * acne, so it keeps 8 more bits than the scene's coordinates */
+     * acne, so it keeps more bits than the scene's coordinates */
     for (c = 0; c < 3; c++) {
-        rel[c] = fr_shl(pp->m[c], 8) + fr_rsr(t30 * d[c], 22);   /* p - C */
-        p[c] = fr_shl(sp->center[c], 8) + rel[c];
+        rel[c] = fr_shl(pp->m[c], TO_Q16_SHIFT) + fr_rsr(t30 * d[c], 14 + FR_COORD_FRAC); /* p - C */
+        p[c] = fr_shl(sp->center[c], TO_Q16_SHIFT) + rel[c];
         acc[c] = fr_shl((int64_t)sp->ka * sp->color[c], 30);
         kd_lit[c] = (int64_t)sp->kd * sp->color[c];
         kd_dark[c] = (int64_t)kd_sd * sp->color[c];
     }
     fr_unit3(rel, n);
     if (inner) for (c = 0; c < 3; c++) n[c] = -n[c];
+    FR_PROBE_HIT(i, k, inner, t30, n);
 
     for (l = 0; l < s->nlights; l++) {
         int64_t lv[3], fctr;
         int32_t lu[3];
         bool lit = true;
-        for (c = 0; c < 3; c++) lv[c] = fr_shl(s->lights[l][c], 8) - p[c];  /* Q.16 */
+        for (c = 0; c < 3; c++) lv[c] = fr_shl(s->lights[l][c], TO_Q16_SHIFT) - p[c];  /* Q.16 */
         fr_unit3(lv, lu);
         fctr = dot_q30(n, lu);
-        if (fctr <= 0) continue;          /* max(0, N.L) = 0: no term */
+        if (fctr <= 0) {                  /* max(0, N.L) = 0: no term */
+            FR_PROBE_LIGHT(i, l, fctr, true, 0);
+            continue;
+        }
         if (fctr > FR_UNIT_ONE) fctr = FR_UNIT_ONE;
 #if FR_FEATURE_SHADOWS
         if (r->fx & FR_FX_SHADOWS) {
-            int64_t d8[3];
             fr_box at;
-            for (c = 0; c < 3; c++) d8[c] = fr_rsr(lv[c], 8);
             if (light_pixel(r, l, p, &at))
-                lit = !segment_blocked(r, l, p, d8, k, r->sp_cand[l], r->n_sp[l], &at);
+                lit = !segment_blocked(r, l, p, lv, k, r->sp_cand[l], r->n_sp[l], &at);
             else
-                lit = !segment_blocked(r, l, p, d8, k, r->by_x0, s->nspheres, NULL);
+                lit = !segment_blocked(r, l, p, lv, k, r->by_x0, s->nspheres, NULL);
         }
 #endif
         for (c = 0; c < 3; c++) acc[c] += (lit ? kd_lit[c] : kd_dark[c]) * fctr;
+        FR_PROBE_LIGHT(i, l, fctr, lit, 0);
 #if FR_FEATURE_HIGHLIGHTS
         if (lit && shiny) {
             int64_t h[3], hn;
             int32_t hu[3];
             if (!have_v) {
                 int64_t v[3];
-                for (c = 0; c < 3; c++) v[c] = fr_shl(pp->m[c], 8) - rel[c];  /* VP - p */
+                for (c = 0; c < 3; c++) v[c] = fr_shl(pp->m[c], TO_Q16_SHIFT) - rel[c];  /* VP - p */
                 fr_unit3(v, vu);
                 have_v = true;
             }
@@ -274,6 +305,8 @@ static void shade_hit(fr_renderer *r, int k, bool inner, int64_t num,
                 int64_t hf = fr_pow_q30((int32_t)(hn > FR_UNIT_ONE ? FR_UNIT_ONE : hn), sp->n);
                 int64_t add = (int64_t)sp->ks * 255 * hf;
                 for (c = 0; c < 3; c++) acc[c] += add;
+                FR_PROBE_LIGHT(i, l, fctr, lit, hf);
+                continue;
             }
         }
 #else
@@ -285,7 +318,7 @@ static void shade_hit(fr_renderer *r, int k, bool inner, int64_t num,
         out[c] = (uint8_t)(v > 255 ? 255 : v);
     }
 #else
-    (void)r; (void)inner; (void)num; (void)a; (void)d;
+    (void)r; (void)i; (void)inner; (void)num; (void)a; (void)d;
     for (c = 0; c < 3; c++) out[c] = sp->color[c];
 #endif
 }
@@ -307,11 +340,12 @@ static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
         at.y0 = at.y1 = (int16_t)j;
         lit = 0;
         for (l = 0; l < s->nlights; l++) {
-            d[0] = s->lights[l][0] - (int64_t)i * FR_COORD_ONE;   /* Q.8 */
-            d[1] = s->lights[l][1] - (int64_t)j * FR_COORD_ONE;
-            d[2] = s->lights[l][2];
+            d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, TO_Q16_SHIFT);
+            d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, TO_Q16_SHIFT);
+            d[2] = fr_shl(s->lights[l][2], TO_Q16_SHIFT);   /* Q.16 */
             if (!segment_blocked(r, l, a, d, -1, r->bg_cand[l], r->n_bg[l], &at)) lit++;
         }
+        FR_PROBE_BG(i, lit);
     }
 #else
     (void)i; (void)j;
@@ -324,11 +358,11 @@ static void row_state_at(fr_renderer *r, int k, const int64_t d[3], int64_t a)
 {
     const fr_sphere_prep *p = &r->prep[k];
     fr_sphere_row *st = &r->row[k];
-    int64_t step = (int64_t)p->m[0] * FR_COORD_ONE;    /* B = 256 * mx */
+    int64_t step = (int64_t)p->m[0] * FR_COORD_ONE;    /* B = one * mx */
     int64_t bh = d[0] * p->m[0] + d[1] * p->m[1] + d[2] * p->m[2];
-    /* D(i+1) - D(i) = 2B*bh + B^2 - c*(512x + 65536) */
+    /* D(i+1) - D(i) = 2B*bh + B^2 - c*(2*one*x + one^2) */
     fr_i128 dd = fr_i128_add(fr_mul128(2 * step, bh), fr_mul128(step, step));
-    dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * d[0] + ONE_Q16));
+    dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * d[0] + ONE_SQ));
     st->bh = bh;
     st->disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(a, p->c));
     st->ddisc = dd;
@@ -343,7 +377,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     if (s == NULL) return FR_ERR_NOSCENE;
     if (j >= s->height) return FR_ERR_RANGE;
 
-    /* ray d = P1 - VP at column 0, Q.8; a = |d|^2 */
+    /* ray d = P1 - VP at column 0, coordinate format; a = |d|^2 */
     d[0] = -(int64_t)s->viewer[0];
     d[1] = (int64_t)j * FR_COORD_ONE - s->viewer[1];
     d[2] = -(int64_t)s->viewer[2];
@@ -398,9 +432,9 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
             st->ddisc = fr_i128_add(st->ddisc, p->d2);
             st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
         }
-        if (best >= 0) shade_hit(r, best, best_inner, best_num, a, d, rgb + 3 * i);
+        if (best >= 0) shade_hit(r, i, best, best_inner, best_num, a, d, rgb + 3 * i);
         else shade_background(r, (uint16_t)i, j, rgb + 3 * i);
-        a += 2 * FR_COORD_ONE * d[0] + ONE_Q16;
+        a += 2 * FR_COORD_ONE * d[0] + ONE_SQ;
         d[0] += FR_COORD_ONE;
     }
     return FR_OK;

@@ -20,7 +20,7 @@
 #include "fr_scene.h"
 
 typedef struct {
-    int32_t m[3];        /* viewer - centre, Q.8 */
+    int32_t m[3];        /* viewer - centre, coordinate format */
     int64_t c;           /* |m|^2 - R^2, Q.16: its sign says viewer outside */
     fr_i128 d2;          /* constant second difference of the discriminant */
 } fr_sphere_prep;

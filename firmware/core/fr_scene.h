@@ -14,8 +14,8 @@
 #define FR_FX_HIGHLIGHTS 0x04u
 
 typedef struct {
-    int32_t center[3];   /* Q.8 world units, |c| <= FR_COORD_MAX */
-    int32_t radius;      /* Q.8, 0 < r <= FR_COORD_MAX */
+    int32_t center[3];   /* Q.12 world units, |c| <= FR_COORD_MAX */
+    int32_t radius;      /* Q.12, 0 < r <= FR_COORD_MAX */
     uint8_t color[3];    /* 0..255 */
     int32_t ks;          /* Q.16, 0..2.0 */
     int32_t ka, kd;      /* Q.16, 0..2.0 (scene default filled in by host) */
@@ -24,13 +24,13 @@ typedef struct {
 
 typedef struct {
     uint16_t width, height;      /* 1..FR_MAX_WIDTH, 1..4096 */
-    int32_t viewer[3];           /* Q.8, viewer[2] > 0 */
+    int32_t viewer[3];           /* Q.12, viewer[2] > 0 */
     uint8_t background[3];
     uint8_t effects;             /* FR_FX_* */
     int32_t shadow_bg;           /* f, Q.16 in [0, 1] */
     int32_t shadow_sd;           /* sd, Q.16 in [0, 1] */
     uint8_t nlights;             /* 1..FR_MAX_LIGHTS */
-    int32_t lights[FR_MAX_LIGHTS][3]; /* Q.8, z > 0 */
+    int32_t lights[FR_MAX_LIGHTS][3]; /* Q.12, z > 0 */
     uint16_t nspheres;           /* 0..FR_MAX_SPHERES */
     fr_sphere spheres[FR_MAX_SPHERES];
 } fr_scene;

@@ -49,14 +49,19 @@ def _sphere_margins(a, d, m, radius, tol, eps=None):
     return near
 
 
-def band_rows(scene: Scene, row0: int, rows: int, tol: float) -> np.ndarray:
+def band_rows(scene: Scene, row0: int, rows: int, tol) -> np.ndarray:
+    """`tol` is one tolerance for every decision, or a dict with 'primary' (visibility),
+    'shadow' (segments) and 'delta' (shading) tolerances."""
+    if not isinstance(tol, dict):
+        tol = {"primary": tol, "shadow": tol, "delta": tol}
+    tol_p, tol_s, tol_d = tol["primary"], tol["shadow"], tol["delta"]
     jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
     vp = np.asarray(scene.viewer)
     d = np.stack([ii - vp[0], jj - vp[1], np.full_like(ii, -vp[2])], axis=-1).reshape(-1, 3)
     amb = np.zeros(len(d), dtype=bool)
     origin = np.broadcast_to(vp, d.shape)
     for s in scene.spheres:
-        amb |= _sphere_margins(origin, d, origin - np.asarray(s.center), s.radius, tol)
+        amb |= _sphere_margins(origin, d, origin - np.asarray(s.center), s.radius, tol_p)
     k, t, inner = R.visible(scene, d)
     n = len(scene.spheres)
     # twin[q][k]: sphere k is identical to sphere q (index n stands for "no sphere")
@@ -80,11 +85,11 @@ def band_rows(scene: Scene, row0: int, rows: int, tol: float) -> np.ndarray:
                 hits.append(np.where(ok, tt, np.inf))
         other = np.min(np.stack(hits), axis=0)
         with np.errstate(invalid="ignore"):
-            amb |= (k >= 0) & np.isfinite(other) & (np.abs(other - t) * length < 4 * tol)
+            amb |= (k >= 0) & np.isfinite(other) & (np.abs(other - t) * length < 4 * tol_p)
     if "highlights" in scene.effects and (k >= 0).any():
         hit = k >= 0
         ks = np.array([s.ks for s in scene.spheres])[k[hit]]
-        for lpos, fctr, dfctr in _light_terms(scene, k[hit], t[hit], inner[hit], d[hit], tol):
+        for lpos, fctr, dfctr in _light_terms(scene, k[hit], t[hit], inner[hit], d[hit], tol_d):
             sub = np.zeros(len(d), dtype=bool)
             sub[hit] = (ks > 0) & (np.abs(fctr) <= dfctr)
             amb |= sub
@@ -95,23 +100,22 @@ def band_rows(scene: Scene, row0: int, rows: int, tol: float) -> np.ndarray:
         for lpos in scene.lights:
             seg = np.asarray(lpos) - pts
             for q, s in enumerate(scene.spheres):
-                near = _sphere_margins(pts, seg, pts - np.asarray(s.center), s.radius, tol,
+                near = _sphere_margins(pts, seg, pts - np.asarray(s.center), s.radius, tol_s,
                                        eps=R.EPS)
                 amb |= near & (k != q) & ~twin[q][kk]
     return amb.reshape(rows, scene.width)
 
 
-def band(scene: Scene, tol: float) -> np.ndarray:
+def band(scene: Scene, tol=None) -> np.ndarray:
+    """The band on the fx64 profile (tolerances from fx64_tolerance) unless `tol` is given."""
+    if tol is None:
+        tol = fx64_tolerance(scene)
     out = np.zeros((scene.height, scene.width), dtype=bool)
     for r0 in range(0, scene.height, R.ROWS_PER_CHUNK):
         n = min(R.ROWS_PER_CHUNK, scene.height - r0)
         out[r0:r0 + n] = band_rows(scene, r0, n, tol)
     return out
 
-
-# Half a unit of Q.8 in each of three coordinates and the radius, rounded up generously:
-# sqrt(3)/512 + 1/512 < 0.0054. See docs/numerics.md.
-FX64_TOL = 1.0 / 64
 
 
 def _light_terms(scene: Scene, kh, th, inner, dh, delta):
@@ -196,5 +200,41 @@ def shading_bound(scene: Scene, delta: float) -> np.ndarray:
     return out
 
 
-# Largest move of any fx64 coordinate under Q.8 rounding: half a unit in each of 3 axes.
-FX64_DELTA = (3 ** 0.5) / 512
+
+
+def quantisation_error(points, radii, frac_bits: int) -> tuple[float, float]:
+    """Largest move of a point and of a radius when rounded to Q.frac_bits: 0 for values
+    the profile represents exactly."""
+    one = float(1 << frac_bits)
+
+    def err(v):
+        return abs(v - round(v * one) / one)
+
+    point = max((sum(err(c) ** 2 for c in p) ** 0.5 for p in points), default=0.0)
+    radius = max((err(r) for r in radii), default=0.0)
+    return point, radius
+
+
+FX64_COORD_FRAC = 12
+# Error of the fx64 arithmetic in the decisions that are not exact (shadow roots from Q.16
+# hit points, rounded square roots, unit vectors), in world units: above the measured
+# worst case (tests/test_stability.py), far below the semantics' eps of 1/256.
+FX64_ARITH = 2.0 ** -14
+# Visibility is exact integer arithmetic on the rounded scene; only the reference's own
+# float64 error remains.
+REF_ARITH = 1e-9
+
+
+def fx64_tolerance(scene: Scene) -> dict:
+    """Tolerances of the fx64 profile for this scene, per kind of decision.
+
+    primary: a ray line moves by the viewer's and a centre's rounding, a surface by the
+    radius's, times two for margin. shadow: the same with the lights' and the hit point's
+    rounding, plus the arithmetic's error. delta: the largest move of a point (shading)."""
+    spheres = scene.spheres
+    pv, rv = quantisation_error([scene.viewer, *(s.center for s in spheres)],
+                                [s.radius for s in spheres], FX64_COORD_FRAC)
+    pl, _ = quantisation_error(scene.lights, [], FX64_COORD_FRAC)
+    primary = 2 * (2 * pv + rv) + REF_ARITH
+    shadow = 2 * (2 * max(pv, pl) + rv) + FX64_ARITH
+    return {"primary": primary, "shadow": shadow, "delta": max(pv, pl) + FX64_ARITH}

@@ -80,8 +80,11 @@ def visible(scene: Scene, d: np.ndarray):
     return best_k, best_t, best_inner
 
 
-def _shade_spheres(scene: Scene, k, t, inner, d):
-    """Channel values (N,3) in 0..255 units before rounding, for sphere hits."""
+def _shade_spheres(scene: Scene, k, t, inner, d, details=None):
+    """Channel values (N,3) in 0..255 units before rounding, for sphere hits.
+
+    With a `details` dict, also records the deciding quantities: normal, and per light
+    fctr, lit and hf (lists indexed by light)."""
     vp = np.asarray(scene.viewer)
     sph = scene.spheres
     centers = np.array([s.center for s in sph])[k]
@@ -96,6 +99,8 @@ def _shade_spheres(scene: Scene, k, t, inner, d):
     p = vp + t[:, None] * d
     normal = (p - centers) / radius[:, None]
     normal = np.where(inner[:, None], -normal, normal)
+    if details is not None:
+        details.update(normal=normal, fctr=[], lit=[], hf=[])
     out = ka[:, None] * color
     shadows = "shadows" in scene.effects
     highlights = "highlights" in scene.effects
@@ -110,22 +115,31 @@ def _shade_spheres(scene: Scene, k, t, inner, d):
             lit = ~segment_blocked(scene, p, lpos, k)
         w = np.where(lit, kd * fctr, sd * kd * fctr)
         out = out + w[:, None] * color
+        hf = np.zeros(len(k))
         if highlights:
             h = _unit(lu + view)
             hn = np.maximum(0.0, _dot(h, normal))
-            hf = hn ** nexp
             add = lit & (fctr > 0) & (ks > 0)
-            out = out + np.where(add, 255.0 * ks * hf, 0.0)[:, None]
+            hf = np.where(add, hn ** nexp, 0.0)
+            out = out + (255.0 * ks * hf)[:, None]
+        if details is not None:
+            details["fctr"].append(_dot(normal, lu))
+            details["lit"].append(lit)
+            details["hf"].append(hf)
     return out
 
 
-def _shade_background(scene: Scene, pts):
+def _shade_background(scene: Scene, pts, details=None):
     bg = np.asarray(scene.background, dtype=float)
     if "shadows" not in scene.effects:
+        if details is not None:
+            details["bg_lit"] = np.full(len(pts), len(scene.lights))
         return np.broadcast_to(bg, (len(pts), 3)).copy()
     lit = np.zeros(len(pts))
     for lpos in scene.lights:
         lit += ~segment_blocked(scene, pts, np.asarray(lpos), None)
+    if details is not None:
+        details["bg_lit"] = lit.astype(int)
     f = scene.shadow_background
     w = f + (1 - f) * lit / len(scene.lights)
     return bg[None, :] * w[:, None]
@@ -156,3 +170,24 @@ def render(scene: Scene, progress=None) -> np.ndarray:
         if progress:
             progress(n)
     return img
+
+
+def classify_rows(scene: Scene, row0: int, rows: int) -> dict:
+    """The reference's decisions per pixel, flattened row-major: k, t, inner, and at sphere
+    hits (index `hit`) normal, per-light fctr / lit / hf; at background pixels bg_lit."""
+    jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
+    vp = np.asarray(scene.viewer)
+    d = np.stack([ii - vp[0], jj - vp[1], np.full_like(ii, -vp[2])], axis=-1).reshape(-1, 3)
+    k, t, inner = visible(scene, d)
+    hit = k >= 0
+    out = {"k": k, "t": t, "inner": inner, "hit": hit}
+    if hit.any() and "diffuse" in scene.effects:
+        det = {}
+        _shade_spheres(scene, k[hit], t[hit], inner[hit], d[hit], det)
+        out.update(det)
+    if (~hit).any():
+        det = {}
+        pts = np.stack([ii.reshape(-1), jj.reshape(-1), np.zeros(ii.size)], axis=-1)[~hit]
+        _shade_background(scene, pts, det)
+        out["bg_lit"] = det["bg_lit"]
+    return out

@@ -240,7 +240,7 @@ def check_for_device(scene: Scene, hello: P.Hello) -> None:
                                          f"(it has: {', '.join(hello.feature_names) or 'flat only'})")
 
 
-def compile_scene(scene: Scene, coord_frac: int = 8, coef_frac: int = 16) -> Compiled:
+def compile_scene(scene: Scene, coord_frac: int = 12, coef_frac: int = 16) -> Compiled:
     """Converts to the device's fixed-point formats; raises SceneError for what it cannot hold."""
     lim = COORD_LIMIT
     one = 1 << coord_frac
