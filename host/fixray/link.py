@@ -4,6 +4,8 @@
     sim-tcp        the same behind a TCP socket (socket://)
     /dev/ttyACM0   a real board on a serial port
     socket://h:p, loop://, rfc2217://...   any pyserial URL
+    usb, usb:VID:PID[:SERIAL]   a board over libusb (host/fixray/usb), no serial driver
+    usb-sim        the simulated firmware behind a simulated USB device (pyusb IBackend)
 
 so every test and command can run against every device by changing only --device.
 """
@@ -21,6 +23,7 @@ from .errors import LinkError
 NAMED = {
     "sim": "the firmware's protocol loop and core built for this machine, on a pty",
     "sim-tcp": "the same, behind a TCP socket on 127.0.0.1",
+    "usb-sim": "the same, behind a simulated CDC-ACM USB device driven through pyusb",
 }
 
 
@@ -48,6 +51,14 @@ class Link:
 def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link:
     """Opens `device` (see module docs). `timeout` is the per-read poll interval."""
     cleanup = []
+    if device == "usb-sim" or device == "usb" or device.startswith("usb:"):
+        from .usb.connect import open_usb, open_usb_sim  # pyusb only when USB is asked for
+
+        if device == "usb-sim":
+            port, cleanup = open_usb_sim(baudrate, timeout, os.environ.get("FIXRAY_SIM_VARIANT", ""))
+        else:
+            port, cleanup = open_usb(device, baudrate, timeout)
+        return Link(port, device, cleanup)
     if device in ("sim", "sim-tcp"):
         proc, url = sim.start_sim(os.environ.get("FIXRAY_SIM_VARIANT", ""),
                                   tcp=device == "sim-tcp")
