@@ -16,7 +16,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: all demo test test-c test-py sanitize sim venv clean help
+.PHONY: all demo test test-c test-py test-usb sanitize sim venv clean help
 
 all: sim venv
 
@@ -25,6 +25,7 @@ help:
 	@echo "make test      every test (C unit tests, vectors, end-to-end, properties)"
 	@echo "make sanitize  C tests and end-to-end renders under ASan + UBSan"
 	@echo "make sim       build the simulated device (out/sim/fixray-sim)"
+	@echo "make test-usb  the device suite again, through the simulated USB device (usb-sim)"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -61,7 +62,11 @@ test-c: $(OUT)/test/core_tests
 test-py: venv sim
 	$(PY) -m pytest -q
 
-test: test-c test-py sanitize
+test: test-c test-py test-usb sanitize
+
+# the same device tests with every byte crossing pyusb's core and the simulated USB device
+test-usb: venv sim
+	FIXRAY_TEST_DEVICE=usb-sim $(PY) -m pytest -q tests/test_end_to_end.py tests/test_properties.py
 
 sanitize: venv $(OUT)/test/core_tests-asan $(OUT)/sim/fixray-sim-asan
 	$(OUT)/test/core_tests-asan tests/vectors

@@ -21,7 +21,8 @@ from .errors import FixrayError, LinkError
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
 
 DEVICE_HELP = ("device to use: 'sim' (the firmware built for this machine, default), "
-               "'sim-tcp', a serial port such as /dev/ttyACM0, or any pyserial URL")
+               "'sim-tcp', a serial port such as /dev/ttyACM0, any pyserial URL, "
+               "'usb' / 'usb:VID:PID[:SERIAL]' (libusb), or 'usb-sim'")
 
 
 def _progress(total: int, desc: str):
@@ -165,19 +166,27 @@ def cmd_info(args) -> int:
 def cmd_ports(args) -> int:
     from serial.tools import list_ports
 
+    from .usb.listing import usb_rows
+
     rows = []
     for p in sorted(list_ports.comports(), key=lambda p: p.device):
-        rows.append({"device": p.device, "description": p.description,
+        rows.append({"kind": "serial", "device": p.device, "description": p.description,
                      "vid_pid": f"{p.vid:04x}:{p.pid:04x}" if p.vid is not None else None,
                      "serial_number": p.serial_number})
+    usb, why_not = usb_rows()
+    rows += usb
+    if why_not:  # once, on stderr, so --json output stays parseable
+        print(f"fixray: USB devices not listed: {why_not}", file=sys.stderr)
     if args.json:
         print(json.dumps(rows, indent=2))
     elif not rows:
-        print("no serial ports found (the simulated device needs none: --device sim)")
+        print("no serial ports or USB devices found (the simulated device needs none: "
+              "--device sim)")
     else:
         for r in rows:
+            kind = f" ({r['interface']})" if r["kind"] == "usb" else ""
             print(f"{r['device']:20} {r['vid_pid'] or '-':10} {r['serial_number'] or '-':16} "
-                  f"{r['description']}")
+                  f"{r['description']}{kind}")
     return EXIT_OK
 
 
@@ -237,7 +246,7 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--json", action="store_true")
     i.set_defaults(fn=cmd_info)
 
-    po = sub.add_parser("ports", help="list serial ports")
+    po = sub.add_parser("ports", help="list serial ports and fixray-capable USB devices")
     po.add_argument("--json", action="store_true")
     po.set_defaults(fn=cmd_ports)
 

@@ -23,17 +23,32 @@ def open_usb(device: str, baudrate: int, timeout: float):
     backend, why_not = load()
     if backend is None:
         raise LinkError(f"cannot open {device}: USB is unavailable: {why_not}")
-    return _open_on(device, backend, baudrate, timeout), []
+    return open_on(device, backend, baudrate, timeout), []
 
 
 def open_usb_sim(baudrate: int, timeout: float, variant: str = ""):
-    from .. import sim
-    from .simbackend import Faults, SimBackend, SimUsbDevice
+    from .simbackend import Faults
 
     try:
         faults = Faults.parse(os.environ.get("FIXRAY_USB_SIM_FAULTS", ""))
     except ValueError as exc:
         raise LinkError(str(exc)) from None
+    layout = os.environ.get("FIXRAY_USB_SIM_LAYOUT", "cdc")
+    backend, _, cleanups = start_usb_sim(layout, faults, variant)
+    try:
+        port = open_on("usb", backend, baudrate, timeout, shown_as="usb-sim")
+    except BaseException:
+        for fn in reversed(cleanups):
+            fn()
+        raise
+    return port, cleanups
+
+
+def start_usb_sim(layout: str = "cdc", faults=None, variant: str = ""):
+    """(backend, SimUsbDevice, cleanups): fixray-sim started, plugged into a SimBackend."""
+    from .. import sim
+    from .simbackend import SimBackend, SimUsbDevice
+
     proc, url = sim.start_sim(variant, tcp=True)
     cleanups = [lambda: sim.stop(proc)]
     try:
@@ -42,17 +57,15 @@ def open_usb_sim(baudrate: int, timeout: float, variant: str = ""):
         wire = socket.create_connection((host, int(port)))
         wire.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         cleanups.append(wire.close)
-        layout = os.environ.get("FIXRAY_USB_SIM_LAYOUT", "cdc")
-        backend = SimBackend([SimUsbDevice(wire, layout=layout, faults=faults)])
-        port = _open_on("usb", backend, baudrate, timeout, shown_as="usb-sim")
+        simdev = SimUsbDevice(wire, layout=layout, faults=faults)
     except BaseException:
         for fn in reversed(cleanups):
             fn()
         raise
-    return port, cleanups
+    return SimBackend([simdev]), simdev, cleanups
 
 
-def _open_on(device: str, backend, baudrate: int, timeout: float, shown_as: str | None = None):
+def open_on(device: str, backend, baudrate: int, timeout: float, shown_as: str | None = None):
     import serial
 
     from .select import choose, name_of

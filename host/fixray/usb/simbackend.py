@@ -83,7 +83,7 @@ class SimUsbDevice:
 
     def __init__(self, wire=None, serial: str = "FXSIM0001", layout: str = "cdc",
                  vid: int = D.SIM_VID, pid: int = D.SIM_PID, address: int = 7,
-                 faults: Faults | None = None):
+                 faults: Faults | None = None, interface_name: str = D.FIXRAY_INTERFACE_NAME):
         self.wire, self.layout, self.serial = wire, layout, serial
         self.faults = faults or Faults()
         self.raw_device = D.device_descriptor(vid, pid, composite=layout == "cdc")
@@ -92,7 +92,7 @@ class SimUsbDevice:
         self.desc.bus, self.desc.address = 1, address
         self.desc.port_number, self.desc.port_numbers, self.desc.speed = address, (address,), 2
         self.config = D.parse_config(self.raw_config)
-        self.strings = {**D.STRINGS, D.I_SERIAL: serial}
+        self.strings = {**D.STRINGS, D.I_SERIAL: serial, D.I_FIXRAY: interface_name}
         self.plugged = True
         self.configuration = 1  # the OS configures a device when it enumerates it
         self.kernel_bound = {0, 1} if layout == "cdc" else set()  # cdc_acm took the function

@@ -1,0 +1,25 @@
+"""A simulated USB board wired to a fresh fixray-sim, for the USB tests."""
+
+from contextlib import contextmanager
+
+from fixray.usb.connect import open_on, start_usb_sim
+
+
+@contextmanager
+def usb_sim(layout="cdc", faults=None):
+    """Yields (backend, SimUsbDevice); stops the firmware process afterwards."""
+    be, simdev, cleanups = start_usb_sim(layout, faults)
+    try:
+        yield be, simdev
+    finally:
+        for fn in reversed(cleanups):
+            fn()
+
+
+@contextmanager
+def usb_port(be, device="usb", timeout=0.2):
+    port = open_on(device, be, 115200, timeout)
+    try:
+        yield port
+    finally:
+        port.close()
