@@ -5,6 +5,7 @@ import sys
 
 import pytest
 import usb.backend.libusb1
+import usb.core
 
 from fixray.cli import main
 from fixray.errors import LinkError
@@ -121,3 +122,28 @@ def test_usb_device_without_libusb_is_a_link_failure(monkeypatch, capsys):
     monkeypatch.setattr(usb_backend, "load", lambda: (None, "pyusb is not installed (test)"))
     assert main(["info", "--device", "usb"]) == 3
     assert "USB is unavailable: pyusb is not installed" in capsys.readouterr().err
+
+
+def test_unreadable_serial_number_is_reported_not_mistaken_for_absence(monkeypatch):
+    # without permission to open a device, libusb cannot read its string descriptors
+    be = _backend(BOARD_A)
+
+    def denied(dev_handle, *args):
+        raise usb.core.USBError("Access denied (insufficient permissions)", -3, 13)
+
+    monkeypatch.setattr(be, "ctrl_transfer", denied)
+    with pytest.raises(LinkError, match="cannot read the serial number of usb:1209:0001"):
+        select.choose("usb:1209:0001:FXA", be)
+
+
+def test_no_permission_to_open_points_at_the_udev_rule(monkeypatch):
+    from fixray.usb.connect import open_on
+
+    be = _backend(BOARD_A)
+
+    def denied(dev):
+        raise usb.core.USBError("Access denied (insufficient permissions)", -3, 13)
+
+    monkeypatch.setattr(be, "open_device", denied)
+    with pytest.raises(LinkError, match="no permission to use usb:1209:0001.*udev rule"):
+        open_on("usb:1209:0001", be, 115200, 0.2)

@@ -136,7 +136,7 @@ def matches(spec: Spec, backend) -> list:
     """[(device, Function)] for every device the spec selects."""
     import usb.core
 
-    found = []
+    found, unreadable = [], []
     kw = {}
     if spec.vid is not None:
         kw = {"idVendor": spec.vid, "idProduct": spec.pid}
@@ -146,9 +146,17 @@ def matches(spec: Spec, backend) -> list:
             continue
         if fn is None:
             continue
-        if spec.serial is not None and _string(dev, dev.iSerialNumber) != spec.serial:
-            continue
+        if spec.serial is not None:
+            serial = _string(dev, dev.iSerialNumber)
+            if serial is None and dev.iSerialNumber:
+                unreadable.append(name_of(dev))
+            if serial != spec.serial:
+                continue
         found.append((dev, fn))
+    if not found and unreadable:
+        # reading a string descriptor needs the device opened: usually a permission problem
+        raise LinkError(f"cannot read the serial number of {', '.join(unreadable)} (no "
+                        "permission? see the udev rule in README.md, 'USB through libusb')")
     return found
 
 

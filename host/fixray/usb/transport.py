@@ -240,7 +240,7 @@ class UsbPort(serial.SerialBase):
                                           f"reset) while {doing.split()[0]}")
         if exc.backend_error_code == LIBUSB_ERROR_ACCESS or exc.errno == errno.EACCES:
             return serial.SerialException(f"no permission to use {self.name}; on Linux "
-                                          "install the udev rule in README.md (USB)")
+                                          "install the udev rule in README.md, 'USB through libusb'")
         if _is_stall(exc):
             return serial.SerialException(f"{self.name} keeps stalling while {doing.split()[0]} "
                                           f"({MAX_STALLS} clear-halts did not help)")
