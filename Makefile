@@ -73,3 +73,6 @@ demo: venv sim
 
 clean:
 	rm -rf $(OUT)
+
+# --- real boards: Cortex-M images, run under QEMU by the tests -------------------------
+include firmware/ports/boards.mk

@@ -2,6 +2,8 @@
 
     sim            the firmware built for this machine, on a pty (started and stopped here)
     sim-tcp        the same behind a TCP socket (socket://)
+    qemu-microbit, qemu-mps2-an385, qemu-mps2-an386
+                   the board's firmware image under QEMU, its UART on a socket (qemu.py)
     /dev/ttyACM0   a real board on a serial port
     socket://h:p, loop://, rfc2217://...   any pyserial URL
 
@@ -15,12 +17,14 @@ from dataclasses import dataclass, field
 
 import serial
 
-from . import sim
+from . import qemu, sim
 from .errors import LinkError
 
 NAMED = {
     "sim": "the firmware's protocol loop and core built for this machine, on a pty",
     "sim-tcp": "the same, behind a TCP socket on 127.0.0.1",
+    **{f"qemu-{b}": f"the {b} firmware image ({q.cpu}) under QEMU"
+       for b, q in qemu.BOARDS.items()},
 }
 
 
@@ -28,6 +32,7 @@ NAMED = {
 class Link:
     port: serial.SerialBase
     name: str
+    note: str = ""   # how to read the device's ticks, when it is not self-evident
     _cleanup: list = field(default_factory=list)
 
     def close(self) -> None:
@@ -48,7 +53,13 @@ class Link:
 def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link:
     """Opens `device` (see module docs). `timeout` is the per-read poll interval."""
     cleanup = []
-    if device in ("sim", "sim-tcp"):
+    note = ""
+    if device.startswith("qemu-") and device in NAMED:
+        board = device[len("qemu-"):]
+        proc, url = qemu.start(board)
+        cleanup.append(lambda: qemu.stop(proc))
+        note = qemu.tick_note(board)
+    elif device in ("sim", "sim-tcp"):
         proc, url = sim.start_sim(os.environ.get("FIXRAY_SIM_VARIANT", ""),
                                   tcp=device == "sim-tcp")
         cleanup.append(lambda: sim.stop(proc))
@@ -60,4 +71,4 @@ def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link
         for fn in cleanup:
             fn()
         raise LinkError(f"cannot open {device}: {exc}") from None
-    return Link(port, device, cleanup)
+    return Link(port, device, note, cleanup)

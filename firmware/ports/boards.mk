@@ -1,0 +1,70 @@
+# boards.mk - firmware images for real boards, included by the Makefile.
+#
+#   make firmware BOARD=microbit     out/fw/microbit/fixray.{elf,hex,bin}
+#   make size                        one line per board: flash and static RAM
+#
+# The same core and protocol sources as the simulated device; only the port
+# folder and the -D limits differ. Images link no C library (-nostdlib): the
+# port's mini_libc.c and libgcc's helpers (64-bit multiply and divide on the
+# Cortex-M0) are all there is.
+
+BOARDS      := microbit mps2-an385 mps2-an386
+BOARD       ?= microbit
+ARM_PREFIX  ?= arm-none-eabi-
+ARM_CC      := $(ARM_PREFIX)gcc
+ARM_OBJCOPY := $(ARM_PREFIX)objcopy
+ARM_SIZE    := $(ARM_PREFIX)size
+FW          := $(OUT)/fw
+
+ARM_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror -Os -g -mthumb \
+              -ffunction-sections -fdata-sections -fno-tree-loop-distribute-patterns
+ARM_LDFLAGS := -nostdlib -nostartfiles -Wl,--gc-sections -Lfirmware/ports/cortex-m
+
+CORTEXM := $(wildcard firmware/ports/cortex-m/*.c)
+PORT_HEADERS := $(wildcard firmware/ports/*/*.h)
+
+# board -> port folder, CPU, limits. The micro:bit holds the bundled suite
+# (32 spheres, width 320, 4 lights) in 8 KB of static RAM: a 128-byte receive
+# buffer still takes the scene header with 4 lights and 3 spheres a frame, and
+# a 32-byte ring suffices because the host waits for each answer. The MPS2
+# keeps the defaults.
+microbit_PORT    := microbit
+microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 \
+                    -DFR_RX_MAX=128 -DRX_RING_SIZE=32u
+mps2-an385_PORT  := mps2
+mps2-an385_FLAGS := -mcpu=cortex-m3 -DMPS2_BOARD_NAME='"mps2-an385"'
+mps2-an386_PORT  := mps2
+mps2-an386_FLAGS := -mcpu=cortex-m4 -mfloat-abi=soft -DMPS2_BOARD_NAME='"mps2-an386"'
+
+.PHONY: firmware firmware-all size
+
+firmware: $(FW)/$(BOARD)/fixray.elf $(FW)/$(BOARD)/fixray.hex $(FW)/$(BOARD)/fixray.bin
+
+firmware-all: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf $(FW)/$(b)/fixray.hex $(FW)/$(b)/fixray.bin)
+
+# one rule per board, so make knows each image's own sources
+define board_rules
+$(FW)/$(1)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(CORTEXM) $(PORT_HEADERS) \
+                       $(wildcard firmware/ports/$($(1)_PORT)/*) firmware/ports/cortex-m/sections.ld \
+                       firmware/ports/boards.mk
+	@mkdir -p $$(dir $$@)
+	$(ARM_CC) $(ARM_CFLAGS) $($(1)_FLAGS) $(ARM_LDFLAGS) \
+	  -T firmware/ports/$($(1)_PORT)/memory.ld -Wl,-Map=$(FW)/$(1)/fixray.map \
+	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE) -lgcc
+endef
+$(foreach b,$(BOARDS),$(eval $(call board_rules,$(b))))
+
+$(FW)/%/fixray.hex: $(FW)/%/fixray.elf
+	$(ARM_OBJCOPY) -O ihex $< $@
+
+$(FW)/%/fixray.bin: $(FW)/%/fixray.elf
+	$(ARM_OBJCOPY) -O binary $< $@
+
+# flash = what is programmed (.text + .data's initial values); static RAM =
+# .data + .bss + the reserved stack, i.e. everything but the heap (there is none)
+size: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf)
+	@for b in $(BOARDS); do \
+	  $(ARM_SIZE) -A $(FW)/$$b/fixray.elf | awk -v b=$$b \
+	    '$$1==".text"{t=$$2} $$1==".data"{d=$$2} $$1==".bss"{s=$$2} $$1==".stack"{k=$$2} \
+	     END{printf "%s flash=%d ram=%d\n", b, t+d, d+s+k}'; \
+	done

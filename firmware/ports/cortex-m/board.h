@@ -1,0 +1,34 @@
+/* board.h - what a Cortex-M board folder provides to the shared main.c.
+ *
+ * A board is a UART (interrupt-driven receive into rx_ring, blocking
+ * transmit), a free-running tick source, and a name. main.c turns these into
+ * the fr_port the protocol loop wants; nothing here knows about frames. */
+#ifndef BOARD_H
+#define BOARD_H
+#include <stdint.h>
+#include <stddef.h>
+
+extern const char board_name[];      /* announced in HELLO, e.g. "microbit" */
+extern const char board_tick_unit[]; /* what one tick counts, in HELLO and DONE */
+
+/* Clocks, UART and tick source; interrupts are enabled when it returns. */
+void board_init(void);
+
+/* Sends n bytes, waiting for the transmitter; never drops a byte. */
+void board_uart_write(const uint8_t *p, size_t n);
+
+/* Re-arms the receive interrupt after main.c made room in rx_ring (the ISR
+ * disables it when the ring is full, so the UART holds off the sender). */
+void board_uart_rx_resume(void);
+
+/* 64-bit tick count: the hardware counter extended in software. */
+uint64_t board_ticks(void);
+
+/* Restarts the hardware counter's phase (the 64-bit count carries on, minus
+ * the fraction of a tick in progress). main.c calls it at each frame
+ * delimiter so intervals measured while handling a request do not depend on
+ * when, between ticks, the request arrived. */
+void board_ticks_rephase(void);
+
+
+#endif

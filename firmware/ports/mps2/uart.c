@@ -1,0 +1,49 @@
+/* uart.c - CMSDK APB UART0 at 115200 8N1.
+ *
+ * The CMSDK UART has a single-byte receive register, so receive is
+ * interrupt-driven into the shared ring. When the ring is full the ISR masks
+ * its interrupt and leaves the byte in the register: the UART then refuses
+ * the next one (under QEMU the emulator stops reading the socket), so no
+ * byte is lost; the main loop unmasks it after taking a byte. */
+#include "cmsdk.h"
+#include "../cortex-m/board.h"
+#include "../cortex-m/rx_ring.h"
+
+void uart0_rx_irq(void);
+void uart_init(void);
+
+void uart0_rx_irq(void)
+{
+    UART_INTCLEAR = UART_INT_RX;
+    while (UART_STATE & UART_STATE_RXFULL) {
+        if (rx_ring_full(&board_rx)) {
+            UART_CTRL &= ~UART_CTRL_RXINT;
+            return;
+        }
+        rx_ring_put(&board_rx, (uint8_t)UART_DATA);
+    }
+}
+
+void board_uart_rx_resume(void)
+{
+    if (!(UART_CTRL & UART_CTRL_RXINT)) {
+        UART_CTRL |= UART_CTRL_RXINT;
+        /* a byte that arrived while masked raised no interrupt: take it now */
+        if (UART_STATE & UART_STATE_RXFULL) uart0_rx_irq();
+    }
+}
+
+void uart_init(void)
+{
+    UART_BAUDDIV = MPS2_SYSCLK_HZ / 115200u;
+    UART_CTRL = UART_CTRL_TXEN | UART_CTRL_RXEN | UART_CTRL_RXINT;
+    NVIC_ISER0 = 1u << UART0_RX_IRQN;
+}
+
+void board_uart_write(const uint8_t *p, size_t n)
+{
+    while (n--) {
+        while (UART_STATE & UART_STATE_TXFULL) {}
+        UART_DATA = *p++;
+    }
+}
