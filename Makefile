@@ -25,6 +25,10 @@ help:
 	@echo "make test      every test (C unit tests, vectors, end-to-end, properties)"
 	@echo "make sanitize  C tests and end-to-end renders under ASan + UBSan"
 	@echo "make sim       build the simulated device (out/sim/fixray-sim)"
+	@echo "make firmware BOARD=microbit|mps2-an385|mps2-an386   board image (.elf .hex .bin)"
+	@echo "make size      flash and static RAM per board"
+	@echo "make test-boards  the board images under QEMU against the simulated device"
+	@echo "make boards-report  re-measure the README's per-board figures"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -59,9 +63,9 @@ test-c: $(OUT)/test/core_tests
 	$(OUT)/test/core_tests tests/vectors
 
 test-py: venv sim
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --ignore=tests/test_boards.py
 
-test: test-c test-py sanitize
+test: test-c test-py sanitize test-boards
 
 sanitize: venv $(OUT)/test/core_tests-asan $(OUT)/sim/fixray-sim-asan
 	$(OUT)/test/core_tests-asan tests/vectors

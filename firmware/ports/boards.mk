@@ -68,3 +68,13 @@ size: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf)
 	    '$$1==".text"{t=$$2} $$1==".data"{d=$$2} $$1==".bss"{s=$$2} $$1==".stack"{k=$$2} \
 	     END{printf "%s flash=%d ram=%d\n", b, t+d, d+s+k}'; \
 	done
+
+# --- the board tier: every bundled scene under QEMU, bit-identical to the sim ----------
+.PHONY: test-boards boards-report
+
+# FIXRAY_REQUIRE_BOARDS=1 (CI) turns a missing toolchain or QEMU into a failure
+test-boards: venv sim
+	$(PY) -m pytest -q tests/test_boards.py
+
+boards-report: venv firmware-all
+	$(PY) tools/boards_report.py

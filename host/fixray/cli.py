@@ -21,7 +21,8 @@ from .errors import FixrayError, LinkError
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
 
 DEVICE_HELP = ("device to use: 'sim' (the firmware built for this machine, default), "
-               "'sim-tcp', a serial port such as /dev/ttyACM0, or any pyserial URL")
+               "'sim-tcp', 'qemu-microbit' or 'qemu-mps2-an385' (the board's firmware "
+               "under QEMU), a serial port such as /dev/ttyACM0, or any pyserial URL")
 
 
 def _progress(total: int, desc: str):
@@ -61,6 +62,7 @@ def cmd_render(args) -> int:
         bar = _progress(scene.height, f"{scene.name} on {args.device}")
         try:
             res = sess.render(scene, progress=bar.update)
+            tick_note = link.note
         except LinkError as exc:
             partial = getattr(exc, "partial", None)
             if partial is not None:
@@ -80,6 +82,8 @@ def cmd_render(args) -> int:
           f"{hello.board}) in {res.wall_s:.2f} s, {res.stats.link_bytes} link bytes, "
           f"{scene.height / max(res.wall_s, 1e-9):.0f} lines/s, device {res.render_ticks} "
           f"{res.tick_unit} ({tpp:.1f} per pixel), {res.stats.retransmits} retransmits")
+    if tick_note:
+        print(f"device ticks are {tick_note}")
     rc = EXIT_OK
     if args.check or args.diff:
         ref = reference.render(scene)
@@ -100,6 +104,8 @@ def cmd_render(args) -> int:
             "device_ticks": res.render_ticks, "tick_unit": res.tick_unit,
             "ticks_per_pixel": tpp, "wall_s": res.wall_s,
         }
+        if tick_note:
+            stats["tick_note"] = tick_note
         Path(args.stats_json).write_text(json.dumps(stats, indent=2) + "\n")
     return rc
 

@@ -21,14 +21,13 @@ void board_uart_write(const uint8_t *p, size_t n);
  * disables it when the ring is full, so the UART holds off the sender). */
 void board_uart_rx_resume(void);
 
-/* 64-bit tick count: the hardware counter extended in software. */
+/* 64-bit tick count: the whole ticks of the hardware counter, which each
+ * read restarts. Restarting drops the fraction of a tick in progress (the
+ * count runs slow by under one tick per read), and in exchange an interval
+ * between two reads is the same number of ticks whatever the counter's phase
+ * was when it began: under QEMU -icount a function of the instructions run,
+ * not of when the host's bytes happened to arrive. */
 uint64_t board_ticks(void);
-
-/* Restarts the hardware counter's phase (the 64-bit count carries on, minus
- * the fraction of a tick in progress). main.c calls it at each frame
- * delimiter so intervals measured while handling a request do not depend on
- * when, between ticks, the request arrived. */
-void board_ticks_rephase(void);
 
 
 #endif

@@ -36,8 +36,6 @@ static int port_getc(void *ctx)
     wait_for_rx();
     b = rx_ring_get(&board_rx);
     board_uart_rx_resume();
-    /* a delimiter ends a request: what follows is deterministic work */
-    if (b == 0) board_ticks_rephase();
     return b;
 }
 

@@ -5,16 +5,16 @@
  * time, and with -icount shift=0 (1 instruction = 1 ns) one tick is 62.5
  * instructions: emulated time, not cycles of a real chip.
  *
- * The 32-bit counter is extended to 64 bits by noticing wraps when it is
- * read: the protocol reads it at least once per rendered row, far more often
- * than the 268 s a wrap takes. */
+ * Each read captures the counter and clears it (board.h says why); the 64-bit
+ * count is the sum of the captures. A gap of over 2^32 ticks (268 s) between
+ * two reads would lose whole wraps: the protocol reads the counter at every
+ * row, and only idle time between requests is ever that long. */
 #include "nrf51.h"
 #include "../cortex-m/board.h"
 
 const char board_tick_unit[] = "nrf51-timer0-16MHz";
 
-static uint64_t base;     /* ticks before the counter's current run */
-static uint32_t last;     /* last value read, to notice a wrap */
+static uint64_t total;
 
 void ticks_init(void);
 
@@ -27,24 +27,12 @@ void ticks_init(void)
     TIMER0_TASKS_START = 1;
 }
 
-static uint32_t read_counter(void)
-{
-    TIMER0_TASKS_CAPTURE0 = 1;
-    return TIMER0_CC0;
-}
-
 uint64_t board_ticks(void)
 {
-    uint32_t now = read_counter();
-    if (now < last) base += (uint64_t)1 << 32;
-    last = now;
-    return base + now;
-}
-
-void board_ticks_rephase(void)
-{
-    uint64_t t = board_ticks();
+    uint32_t v;
+    TIMER0_TASKS_CAPTURE0 = 1;
+    v = TIMER0_CC0;
     TIMER0_TASKS_CLEAR = 1;
-    base = t;
-    last = 0;
+    total += v;
+    return total;
 }

@@ -4,23 +4,26 @@
  * counts virtual time, and with -icount shift=0 (1 instruction = 1 ns) one
  * tick is 40 instructions: emulated time, not cycles of a real chip.
  *
- * SysTick is a 24-bit down-counter (0.67 s at 25 MHz); its interrupt counts
- * the wraps and board_ticks combines the two. */
+ * Each read takes the ticks since the previous read and restarts the counter
+ * (board.h says why). SysTick is a 24-bit down-counter (0.67 s); its
+ * interrupt counts the periods completed between two reads. */
 #include "cmsdk.h"
 #include "../cortex-m/board.h"
 
 const char board_tick_unit[] = "systick-25MHz";
 
 #define RELOAD 0x00FFFFFFu
+#define PERIOD ((uint64_t)RELOAD + 1u)
 
-static volatile uint64_t wrapped;   /* ticks in completed SysTick periods */
+static volatile uint64_t periods;   /* ticks in periods completed since the restart */
+static uint64_t total;
 
 void systick_irq(void);
 void ticks_init(void);
 
 void systick_irq(void)
 {
-    wrapped += (uint64_t)RELOAD + 1u;
+    periods += PERIOD;
 }
 
 void ticks_init(void)
@@ -32,34 +35,23 @@ void ticks_init(void)
 
 uint64_t board_ticks(void)
 {
-    uint64_t w;
+    uint64_t p;
     uint32_t v;
-    /* with interrupts masked a wrap shows as a pending SysTick; whether it
-     * came before or after the first read, re-reading after it is seen gives
-     * a value from the new period */
     __asm__ volatile("cpsid i" ::: "memory");
-    w = wrapped;
+    /* After a write the counter reads 0 until the next clock, then RELOAD,
+     * and counts down to 0 again RELOAD + 1 ticks after the write, when the
+     * interrupt pends. With interrupts masked a pending SysTick means one
+     * more period; re-reading after seeing it gives a value from the new one. */
+    p = periods;
     v = SYST_CVR;
     if (SCB_ICSR & SCB_ICSR_PENDSTSET) {
-        w += (uint64_t)RELOAD + 1u;
+        p += PERIOD;
         v = SYST_CVR;
     }
+    SYST_CVR = 0;                       /* restart: the next interval starts here */
+    SCB_ICSR = SCB_ICSR_PENDSTCLR;
+    periods = 0;
+    total += p + (v ? RELOAD - v + 1u : 0u);
     __asm__ volatile("cpsie i" ::: "memory");
-    return w + (RELOAD - v);
-}
-
-void board_ticks_rephase(void)
-{
-    uint64_t t = board_ticks();
-    uint32_t v;
-    __asm__ volatile("cpsid i" ::: "memory");
-    /* a write clears the counter; it reloads on the next clock edge, so the
-     * new period starts exactly here whatever the old phase was */
-    SYST_CVR = 0;
-    do {
-        v = SYST_CVR;
-    } while (v == 0);
-    SCB_ICSR = SCB_ICSR_PENDSTCLR;   /* the restart is not a wrap */
-    wrapped = t - (RELOAD - v);      /* so the count resumes at t */
-    __asm__ volatile("cpsie i" ::: "memory");
+    return total;
 }

@@ -27,9 +27,13 @@ void uart0_rx_irq(void)
 void board_uart_rx_resume(void)
 {
     if (!(UART_CTRL & UART_CTRL_RXINT)) {
+        /* A byte that arrived while masked raised no interrupt: take it here,
+         * with interrupts masked, or the ISR (fired by the next byte) could
+         * interleave with this call on the ring's head. */
+        __asm__ volatile("cpsid i" ::: "memory");
         UART_CTRL |= UART_CTRL_RXINT;
-        /* a byte that arrived while masked raised no interrupt: take it now */
         if (UART_STATE & UART_STATE_RXFULL) uart0_rx_irq();
+        __asm__ volatile("cpsie i" ::: "memory");
     }
 }
 

@@ -1,0 +1,192 @@
+"""The board tier: the firmware images for real boards, built with arm-none-eabi-gcc and run
+unmodified under qemu-system-arm, must render exactly what the simulated device renders.
+
+Skipped, with the reason shown, when the ARM toolchain or QEMU is missing; with
+FIXRAY_REQUIRE_BOARDS=1 (CI) a missing tool is a failure instead."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import serial
+
+from fixray import protocol as P
+from fixray import project, qemu
+from fixray.cli import main
+from fixray.link import open_link
+from fixray.scene import bundled_scenes, load_scene
+from fixray.session import Session
+
+_missing = qemu.missing_tools() + [t for t in ("arm-none-eabi-nm", "arm-none-eabi-size")
+                                   if not shutil.which(t)]
+if _missing:
+    why = f"board tier needs {', '.join(_missing)} (Debian: gcc-arm-none-eabi, " \
+          f"libnewlib-arm-none-eabi, qemu-system-arm)"
+    if os.environ.get("FIXRAY_REQUIRE_BOARDS") == "1":
+        pytest.fail(f"FIXRAY_REQUIRE_BOARDS=1 but the {why}", pytrace=False)
+    pytest.skip(why, allow_module_level=True)
+
+ROOT = project.root()
+BOARDS = ("microbit", "mps2-an385")
+SCENES = bundled_scenes()
+# every soft-float and double helper libgcc could link in (ARM RTABI names and GCC's own)
+FLOAT_SYMBOL = re.compile(r"^(__aeabi_[fd](add|sub|rsub|mul|div|neg|cmp\w*|2\w+)|__aeabi_[uil]+2[fd]"
+                          r"|__(add|sub|mul|div|neg|cmp|eq|ne|lt|le|gt|ge|un)[sdt]f[23]"
+                          r"|__(fix|fixuns)[sdt]f\w+|__float\w+|__extend\w+|__trunc\w+)$")
+
+
+def render(sess: Session, scene):
+    sess.load_scene(scene)
+    return sess.render(scene)
+
+
+@pytest.fixture(scope="module")
+def sim():
+    link = open_link("sim")
+    sess = Session(link.port, timeout=10.0)
+    sess.hello()
+    yield sess
+    link.close()
+
+
+@pytest.fixture(scope="module", params=BOARDS)
+def board(request):
+    link = open_link(f"qemu-{request.param}")
+    sess = Session(link.port, timeout=30.0)
+    sess.hello()
+    yield request.param, sess
+    link.close()
+
+
+@pytest.fixture(scope="module")
+def sim_images(sim):
+    return {}
+
+
+def test_float_pattern_would_catch_float_helpers():
+    for name in ("__aeabi_dadd", "__aeabi_fmul", "__aeabi_i2d", "__aeabi_d2iz", "__divdf3",
+                 "__floatsidf", "__extendsfdf2", "__aeabi_dcmplt"):
+        assert FLOAT_SYMBOL.match(name), name
+    for name in ("__aeabi_lmul", "__aeabi_uldivmod", "__aeabi_idiv", "fr_render_row"):
+        assert not FLOAT_SYMBOL.match(name), name
+
+
+@pytest.mark.parametrize("name", BOARDS)
+def test_no_float_routine_is_linked(name):
+    qemu.ensure_built(name)
+    elf = ROOT / "out" / "fw" / name / "fixray.elf"
+    syms = subprocess.run(["arm-none-eabi-nm", str(elf)], check=True, capture_output=True,
+                          text=True).stdout.split("\n")
+    names = [s.split()[-1] for s in syms if s.strip()]
+    assert "fr_render_row" in names, "not the image we think"
+    if name == "microbit":   # a Cortex-M0 build has no 64-bit multiply instruction
+        assert "__aeabi_lmul" in names
+    floats = [n for n in names if FLOAT_SYMBOL.match(n)]
+    assert floats == [], f"float routines linked into the fx64 image: {floats}"
+
+
+def test_microbit_fits_its_budget():
+    out = subprocess.run(["make", "-s", "-C", str(ROOT), "size"], check=True,
+                         capture_output=True, text=True).stdout
+    sizes = {m[1]: (int(m[2]), int(m[3]))
+             for m in re.finditer(r"^(\S+) flash=(\d+) ram=(\d+)$", out, re.M)}
+    assert set(BOARDS) <= set(sizes), out
+    flash, ram = sizes["microbit"]
+    assert 0 < flash <= 32 * 1024, f"micro:bit flash {flash} > 32 KB"
+    assert 0 < ram <= 8 * 1024, f"micro:bit static RAM {ram} > 8 KB"
+
+
+def test_hello_says_what_the_board_is(board):
+    name, sess = board
+    h = sess.hello_info
+    assert h.board == name
+    assert h.tick_unit == {"microbit": "nrf51-timer0-16MHz", "mps2-an385": "systick-25MHz"}[name]
+    assert h.as_dict()["features"] == ["diffuse", "shadows", "highlights", "multilight"]
+    if name == "microbit":
+        assert (h.max_spheres, h.max_width, h.max_lights) == (32, 320, 4)
+
+
+@pytest.mark.parametrize("scene_name", SCENES)
+def test_scene_is_bit_identical_to_sim(board, sim, sim_images, scene_name):
+    """The fixed-point core is deterministic across architectures: a Cortex-M0 without a
+    64-bit multiply, a Cortex-M3 and the host all compute the same bytes."""
+    name, sess = board
+    scene = load_scene(scene_name)
+    if scene_name not in sim_images:
+        sim_images[scene_name] = render(sim, scene).image
+    res = render(sess, scene)
+    assert res.stats.retransmits == 0, "a lossless link needs no retransmits"
+    assert res.render_ticks > 0
+    diff = np.argwhere((res.image != sim_images[scene_name]).any(axis=-1))
+    assert len(diff) == 0, f"{len(diff)} pixels differ from sim, first at row/col {diff[0]}"
+
+
+def test_ticks_repeat_exactly_across_boots(board):
+    """-icount shift=0 makes the count a function of the instructions executed; the port
+    re-phases its counter at each request, so a fresh boot counts the same."""
+    name, sess = board
+    scene = load_scene("diffuse")
+    first = render(sess, scene).render_ticks
+    assert render(sess, scene).render_ticks == first
+    with open_link(f"qemu-{name}") as link:
+        fresh = Session(link.port, timeout=30.0)
+        assert render(fresh, scene).render_ticks == first
+
+
+def test_burst_of_requests_loses_no_byte(board):
+    """Far more bytes than the receive ring and the UART hold, sent at once: the UART's
+    backpressure must make the sender wait rather than drop any."""
+    name, sess = board
+    n = 200
+    sess.port.write(b"".join(P.encode_frame(P.HELLO_REQ, i, b"") for i in range(n)))
+    hellos = 0
+    while hellos < n:
+        f = sess.read_frame(timeout=10.0)
+        assert f is not None, f"only {hellos} of {n} answers"
+        hellos += f.type == P.HELLO
+    assert sess.stats.crc_errors == 0
+
+
+def test_cli_render_and_info_on_qemu(tmp_path, capsys):
+    stats = tmp_path / "s.json"
+    assert main(["render", "flat", "-o", str(tmp_path / "f.png"), "--device", "qemu-microbit",
+                 "--stats-json", str(stats)]) == 0
+    out = capsys.readouterr().out
+    assert "emulated" in out and "not Cortex-M0 (nRF51822) hardware cycles" in out
+    s = json.loads(stats.read_text())
+    assert s["board"] == "microbit" and "instructions" in s["tick_note"]
+    assert main(["info", "--device", "qemu-mps2-an385", "--json"]) == 0
+    assert '"board": "mps2-an385"' in capsys.readouterr().out
+
+
+def test_qemu_is_stopped_after_use():
+    proc, url = qemu.start("mps2-an385")
+    port = serial.serial_for_url(url, timeout=0.2)
+    try:
+        assert Session(port, timeout=10.0).hello().board == "mps2-an385"
+    finally:
+        port.close()
+        qemu.stop(proc)
+    assert proc.poll() is not None, "QEMU still running after stop()"
+
+
+def test_readme_figures_are_current(board):
+    """The README's per-board figures are what `make boards-report` measures now."""
+    name, sess = board
+    sys.path.insert(0, str(ROOT / "tools"))
+    import boards_report
+
+    scene = load_scene("demo")
+    res = render(sess, scene)
+    size = boards_report.sizes()[name]
+    want = boards_report.block(name, size, (res.render_ticks, res.tick_unit))
+    have = boards_report.current_block((ROOT / "README.md").read_text(), name)
+    assert have == want, "README.md board figures are stale: run `make boards-report`"
