@@ -134,7 +134,10 @@ def test_device_checks_values_itself(session):
 
     comp = compile_scene(load_scene("demo"))
     session.request(P.SCENE_HEADER, comp.header, P.ACK, "header")
-    bad = bytearray(comp.sphere_chunks(1024)[0])
+    chunks = comp.sphere_chunks(session.hello_info.rx_max)  # fit any device's buffer
+    bad = bytearray(chunks[0])
     bad[2 + 12:2 + 16] = (0).to_bytes(4, "little")  # spheres[0].radius = 0
     with pytest.raises(DeviceError, match=r"spheres\[0\]\.radius"):
-        session.request(P.SCENE_SPHERES, bytes(bad), P.ACK, "spheres")
+        # the device checks the whole scene when its last sphere arrives
+        for chunk in [bytes(bad)] + chunks[1:]:
+            session.request(P.SCENE_SPHERES, chunk, P.ACK, "spheres")
