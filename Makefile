@@ -26,6 +26,10 @@ help:
 	@echo "make sanitize  C tests and end-to-end renders under ASan + UBSan"
 	@echo "make sim       build the simulated device (out/sim/fixray-sim)"
 	@echo "make test-usb  the device suite again, through the simulated USB device (usb-sim)"
+	@echo "make firmware BOARD=microbit|mps2-an385|mps2-an386   board image (.elf .hex .bin)"
+	@echo "make size      flash and static RAM per board"
+	@echo "make test-boards  the board images under QEMU against the simulated device"
+	@echo "make boards-report  re-measure the README's per-board figures"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -71,9 +75,9 @@ test-c: $(OUT)/test/core_tests
 	$(OUT)/test/core_tests tests/vectors
 
 test-py: venv sim
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --ignore=tests/test_boards.py
 
-test: test-c test-py test-usb sanitize
+test: test-c test-py test-usb sanitize test-boards
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim
@@ -98,3 +102,6 @@ $(OUT)/test/libfrprobe.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $
 $(OUT)/test/libfrprobe-asan.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 -fPIC -shared -DFR_PROBE -fsanitize=undefined -fno-sanitize-recover=all -o $@ tests/c/probe.c $(PROTO) $(CORE)
+
+# --- real boards: Cortex-M images, run under QEMU by the tests -------------------------
+include firmware/ports/boards.mk

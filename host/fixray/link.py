@@ -2,6 +2,8 @@
 
     sim            the firmware built for this machine, on a pty (started and stopped here)
     sim-tcp        the same behind a TCP socket (socket://)
+    qemu-microbit, qemu-mps2-an385, qemu-mps2-an386
+                   the board's firmware image under QEMU, its UART on a socket (qemu.py)
     /dev/ttyACM0   a real board on a serial port
     socket://h:p, loop://, rfc2217://...   any pyserial URL
     usb, usb:VID:PID[:SERIAL]   a board over libusb (host/fixray/usb), no serial driver
@@ -17,7 +19,7 @@ from dataclasses import dataclass, field
 
 import serial
 
-from . import sim
+from . import qemu, sim
 from .errors import LinkError
 
 NAMED = {
@@ -26,6 +28,8 @@ NAMED = {
     "sim:VARIANT": "a variant build of the simulated device (Makefile SIM_FLAGS_*: asan, "
                    "nocull, flat, noshadows, nohighlights, onelight)",
     "usb-sim": "the simulated device behind a simulated CDC-ACM USB device driven through pyusb",
+    **{f"qemu-{b}": f"the {b} firmware image ({q.cpu}) under QEMU"
+       for b, q in qemu.BOARDS.items()},
 }
 
 
@@ -33,6 +37,7 @@ NAMED = {
 class Link:
     port: serial.SerialBase
     name: str
+    note: str = ""   # how to read the device's ticks, when it is not self-evident
     _cleanup: list = field(default_factory=list)
 
     def close(self) -> None:
@@ -53,6 +58,7 @@ class Link:
 def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link:
     """Opens `device` (see module docs). `timeout` is the per-read poll interval."""
     cleanup = []
+    note = ""
     if device == "usb-sim" or device == "usb" or device.startswith("usb:"):
         from .usb.connect import open_usb, open_usb_sim  # pyusb only when USB is asked for
 
@@ -60,8 +66,13 @@ def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link
             port, cleanup = open_usb_sim(baudrate, timeout, os.environ.get("FIXRAY_SIM_VARIANT", ""))
         else:
             port, cleanup = open_usb(device, baudrate, timeout)
-        return Link(port, device, cleanup)
-    if device in ("sim", "sim-tcp") or device.startswith("sim:"):
+        return Link(port, device, "", cleanup)
+    if device.startswith("qemu-") and device in NAMED:
+        board = device[len("qemu-"):]
+        proc, url = qemu.start(board)
+        cleanup.append(lambda: qemu.stop(proc))
+        note = qemu.tick_note(board)
+    elif device in ("sim", "sim-tcp") or device.startswith("sim:"):
         variant = device[4:] if device.startswith("sim:") else os.environ.get("FIXRAY_SIM_VARIANT", "")
         proc, url = sim.start_sim(variant, tcp=device == "sim-tcp")
         cleanup.append(lambda: sim.stop(proc))
@@ -73,4 +84,4 @@ def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link
         for fn in cleanup:
             fn()
         raise LinkError(f"cannot open {device}: {exc}") from None
-    return Link(port, device, cleanup)
+    return Link(port, device, note, cleanup)
