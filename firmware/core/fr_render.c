@@ -79,7 +79,7 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
         /* insertion sort by the box's left edge: spheres enter a row in order */
         for (q = i; q > 0 && r->view_box[r->by_x0[q - 1]].x0 > r->view_box[i].x0; q--)
             r->by_x0[q] = r->by_x0[q - 1];
-        r->by_x0[q] = (uint16_t)i;
+        r->by_x0[q] = (fr_sidx)i;
 #if FR_FEATURE_SHADOWS
         for (k = 0; k < s->nlights; k++)
             r->light_box[k][i] = fr_cull_sphere(s->lights[k], sp->center, sp->radius);
@@ -102,8 +102,8 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
  * roots are u = -d.m +- sqrt(disc) in Q.(D+M), t = u / (|d|^2 2^(M-D)), and
  * the window (eps/|d|, 1 - eps/|d|) is (lo, hi) with lo = |d|_QD * 2^(M-8)
  * and hi = |d|^2 * 2^(M-D) - lo. */
-static bool segment_blocked(const fr_renderer *r, int l, const int64_t a[3],
-                            const int64_t d16[3], int skip, const uint16_t *cand,
+FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, const int64_t a[3],
+                            const int64_t d16[3], int skip, const fr_sidx *cand,
                             int n, const fr_box *at)
 {
     const fr_scene *s = r->scene;
@@ -158,7 +158,7 @@ static bool segment_blocked(const fr_renderer *r, int l, const int64_t a[3],
 /* Per row and light: the spheres whose footprint covers the row (for plane
  * points), and those whose footprint meets the projection of the row's
  * triangle (viewer, row's ends) from the light (for sphere points). */
-static void shadow_row_setup(fr_renderer *r, uint16_t j)
+FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
 {
     const fr_scene *s = r->scene;
     int l, q;
@@ -181,8 +181,8 @@ static void shadow_row_setup(fr_renderer *r, uint16_t j)
         for (q = 0; q < s->nspheres; q++) {
             const fr_box *b = &r->light_box[l][q];
             if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width)
-                r->bg_cand[l][nb++] = (uint16_t)q;
-            if (fr_box_overlap(b, &region)) r->sp_cand[l][ns++] = (uint16_t)q;
+                r->bg_cand[l][nb++] = (fr_sidx)q;
+            if (fr_box_overlap(b, &region)) r->sp_cand[l][ns++] = (fr_sidx)q;
         }
         r->n_bg[l] = (uint16_t)nb;
         r->n_sp[l] = (uint16_t)ns;
@@ -191,7 +191,7 @@ static void shadow_row_setup(fr_renderer *r, uint16_t j)
 
 /* Pixel bounds of the sphere point p (Q.16) seen from light l, allowing for
  * p's rounding; false when p is not below the light (then test everything). */
-static bool light_pixel(const fr_renderer *r, int l, const int64_t p[3], fr_box *out)
+FR_NOINLINE static bool light_pixel(const fr_renderer *r, int l, const int64_t p[3], fr_box *out)
 {
     const int32_t *e = r->scene->lights[l];
     int64_t q[3], lo[3], hi[3];
@@ -227,7 +227,7 @@ static bool light_pixel(const fr_renderer *r, int l, const int64_t p[3], fr_box 
 #endif
 
 /* Shades the hit of sphere k at numerator num (t = num / a) on the ray d. */
-static void shade_hit(fr_renderer *r, int i, int k, bool inner, int64_t num,
+FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, int64_t num,
                       int64_t a, const int64_t d[3], uint8_t out[3])
 {
     const fr_scene *s = r->scene;
@@ -237,7 +237,7 @@ static void shade_hit(fr_renderer *r, int i, int k, bool inner, int64_t num,
     const fr_sphere_prep *pp = &r->prep[k];
     uint64_t an = (uint64_t)a, nn = (uint64_t)num;
     int64_t t30, rel[3], p[3];
-    int64_t acc[3], kd_lit[3], kd_dark[3];
+    int64_t acc[3];
     int32_t n[3] = {0, 0, 0}, vu[3] = {0, 0, 0};
     bool have_v = false;
     bool shiny = (r->fx & FR_FX_HIGHLIGHTS) && sp->ks != 0;
@@ -258,8 +258,6 @@ static void shade_hit(fr_renderer *r, int i, int k, bool inner, int64_t num,
         rel[c] = fr_shl(pp->m[c], TO_Q16_SHIFT) + fr_rsr(t30 * d[c], 14 + FR_COORD_FRAC); /* p - C */
         p[c] = fr_shl(sp->center[c], TO_Q16_SHIFT) + rel[c];
         acc[c] = fr_shl((int64_t)sp->ka * sp->color[c], 30);
-        kd_lit[c] = (int64_t)sp->kd * sp->color[c];
-        kd_dark[c] = (int64_t)kd_sd * sp->color[c];
     }
     fr_unit3(rel, n);
     if (inner) for (c = 0; c < 3; c++) n[c] = -n[c];
@@ -286,7 +284,8 @@ static void shade_hit(fr_renderer *r, int i, int k, bool inner, int64_t num,
                 lit = !segment_blocked(r, l, p, lv, k, r->by_x0, s->nspheres, NULL);
         }
 #endif
-        for (c = 0; c < 3; c++) acc[c] += (lit ? kd_lit[c] : kd_dark[c]) * fctr;
+        for (c = 0; c < 3; c++)
+            acc[c] += (int64_t)(lit ? sp->kd : kd_sd) * sp->color[c] * fctr;
         FR_PROBE_LIGHT(i, l, fctr, lit, 0);
 #if FR_FEATURE_HIGHLIGHTS
         if (lit && shiny) {
@@ -323,7 +322,7 @@ static void shade_hit(fr_renderer *r, int i, int k, bool inner, int64_t num,
 #endif
 }
 
-static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
+FR_NOINLINE static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
                              uint8_t out[3])
 {
     int lit = r->scene->nlights, c;
@@ -354,7 +353,7 @@ static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
 }
 
 /* Starts sphere k's exact row state at the pixel whose ray is d (x = d[0]). */
-static void row_state_at(fr_renderer *r, int k, const int64_t d[3], int64_t a)
+FR_NOINLINE static void row_state_at(fr_renderer *r, int k, const int64_t d[3], int64_t a)
 {
     const fr_sphere_prep *p = &r->prep[k];
     fr_sphere_row *st = &r->row[k];
@@ -397,7 +396,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
             const fr_box *b = &r->view_box[k];
             if (b->y0 <= (int)j && (int)j <= b->y1 && b->x1 >= i) {
                 row_state_at(r, k, d, a);
-                r->active[nact++] = (uint16_t)k;
+                r->active[nact++] = (fr_sidx)k;
             }
         }
         for (q = 0; q < nact; q++) {

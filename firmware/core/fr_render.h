@@ -19,6 +19,13 @@
 #include "fr_cull.h"
 #include "fr_scene.h"
 
+/* A sphere index: one byte on boards with at most 255 spheres (RAM is tight). */
+#if FR_MAX_SPHERES <= 255
+typedef uint8_t fr_sidx;
+#else
+typedef uint16_t fr_sidx;
+#endif
+
 typedef struct {
     int32_t m[3];        /* viewer - centre, coordinate format */
     int64_t c;           /* |m|^2 - R^2, Q.16: its sign says viewer outside */
@@ -37,13 +44,13 @@ typedef struct {
     uint8_t bg[FR_MAX_LIGHTS + 1][3];    /* background by lit-light count */
     fr_sphere_prep prep[FR_MAX_SPHERES];
     fr_box view_box[FR_MAX_SPHERES];     /* pixels whose ray can meet it */
-    uint16_t by_x0[FR_MAX_SPHERES];      /* sphere indices sorted by view_box.x0 */
+    fr_sidx by_x0[FR_MAX_SPHERES];      /* sphere indices sorted by view_box.x0 */
     fr_sphere_row row[FR_MAX_SPHERES];
-    uint16_t active[FR_MAX_SPHERES];     /* spheres whose span covers the pixel */
+    fr_sidx active[FR_MAX_SPHERES];     /* spheres whose span covers the pixel */
 #if FR_FEATURE_SHADOWS
     fr_box light_box[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* shadow footprints */
-    uint16_t bg_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* footprints on this row */
-    uint16_t sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits */
+    fr_sidx bg_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* footprints on this row */
+    fr_sidx sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits */
     uint16_t n_bg[FR_MAX_LIGHTS], n_sp[FR_MAX_LIGHTS];
 #endif
 } fr_renderer;

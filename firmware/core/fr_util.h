@@ -38,4 +38,14 @@ void FR_ASSERT_HOOK(const char *file, int line);
 #define FR_INLINE static inline
 #endif
 
+/* Keeps a helper's locals off the stack of its caller's deepest path: on a
+ * 16 KB board the stack is budgeted to the byte (docs/numerics.md). */
+#ifndef FR_NOINLINE
+#if defined(__GNUC__) || defined(__clang__)
+#define FR_NOINLINE __attribute__((noinline))
+#else
+#define FR_NOINLINE
+#endif
+#endif
+
 #endif

@@ -4,8 +4,9 @@ MEMORY
     FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 256K
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 16K
 }
-/* The deepest call chain (fr_device_handle -> fr_render_row -> shadow test ->
- * 128-bit helpers -> libgcc, plus an interrupt frame) needs about 1 KB by
- * gcc -fstack-usage; this is what is left of 8 KB after .bss. */
-STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 1088;
+/* The deepest call chain (fr_device_handle 96 -> fr_render_row 176 -> shade_hit
+ * 336 -> segment_blocked 256 -> fr_mul128 72 -> libgcc, plus an interrupt
+ * frame) needs about 1.05 KB by gcc -fstack-usage (-Os, Cortex-M0); this is
+ * what is left of 8 KB after .data and .bss. */
+STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 1264;
 INCLUDE sections.ld
