@@ -16,7 +16,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: all demo test test-c test-py test-usb sanitize sim venv clean help
+.PHONY: perf all demo test test-c test-py test-usb sanitize sim venv clean help
 
 all: sim venv
 
@@ -105,3 +105,8 @@ $(OUT)/test/libfrprobe-asan.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PRO
 
 # --- real boards: Cortex-M images, run under QEMU by the tests -------------------------
 include firmware/ports/boards.mk
+
+# --- what each piece of work costs: docs/performance.md, from the M3's own tick counts -----
+PERF_DEVICE ?= qemu-mps2-an385
+perf: venv sim
+	$(PY) -m fixray.perf --device $(PERF_DEVICE) --variants $(PERF_DEVICE)- --repeats 1 -o docs/performance.md

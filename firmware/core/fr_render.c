@@ -156,33 +156,39 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, const int64
 }
 
 /* Per row and light: the spheres whose footprint covers the row (for plane
- * points), and those whose footprint meets the projection of the row's
- * triangle (viewer, row's ends) from the light (for sphere points). */
+ * points), sorted by their left edge so the pixel sweep keeps only those that
+ * cover the pixel; and those whose footprint meets the footprint of a sphere
+ * this row can show (for sphere points: a hit on sphere k projects, from the
+ * light, into k's own footprint). */
 FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
 {
     const fr_scene *s = r->scene;
     int l, q;
     for (l = 0; l < s->nlights; l++) {
-        fr_box region, pv;
-        int64_t v[3];
+        fr_box region;
+        bool any = false;
         int nb = 0, ns = 0;
-        region.x0 = 0; region.x1 = (int16_t)(s->width - 1);
-        region.y0 = (int16_t)j; region.y1 = (int16_t)j;
-        for (q = 0; q < 3; q++) v[q] = s->viewer[q];
-        if (fr_cull_point(s->lights[l], v, &pv)) {
-            if (pv.x0 < region.x0) region.x0 = pv.x0;
-            if (pv.x1 > region.x1) region.x1 = pv.x1;
-            if (pv.y0 < region.y0) region.y0 = pv.y0;
-            if (pv.y1 > region.y1) region.y1 = pv.y1;
-        } else {
-            region.x0 = region.y0 = FR_BOX_MIN;
-            region.x1 = region.y1 = FR_BOX_MAX;
+        region.x0 = region.y0 = FR_BOX_MAX;
+        region.x1 = region.y1 = FR_BOX_MIN;
+        for (q = 0; q < s->nspheres; q++) {
+            const fr_box *v = &r->view_box[q], *b = &r->light_box[l][q];
+            if (!fr_box_has_row(v, j) || v->x1 < 0 || v->x0 >= (int)s->width) continue;
+            if (b->x0 > b->x1) continue;
+            any = true;
+            if (b->x0 < region.x0) region.x0 = b->x0;
+            if (b->x1 > region.x1) region.x1 = b->x1;
+            if (b->y0 < region.y0) region.y0 = b->y0;
+            if (b->y1 > region.y1) region.y1 = b->y1;
         }
         for (q = 0; q < s->nspheres; q++) {
             const fr_box *b = &r->light_box[l][q];
-            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width)
-                r->bg_cand[l][nb++] = (fr_sidx)q;
-            if (fr_box_overlap(b, &region)) r->sp_cand[l][ns++] = (fr_sidx)q;
+            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width) {
+                int at = nb++;
+                for (; at > 0 && r->light_box[l][r->bg_cand[l][at - 1]].x0 > b->x0; at--)
+                    r->bg_cand[l][at] = r->bg_cand[l][at - 1];
+                r->bg_cand[l][at] = (fr_sidx)q;
+            }
+            if (any && fr_box_overlap(b, &region)) r->sp_cand[l][ns++] = (fr_sidx)q;
         }
         r->n_bg[l] = (uint16_t)nb;
         r->n_sp[l] = (uint16_t)ns;
@@ -322,32 +328,49 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, int6
 #endif
 }
 
-FR_NOINLINE static void shade_background(const fr_renderer *r, uint16_t i, uint16_t j,
-                             uint8_t out[3])
+/* The sweep over a row's plane-point candidates for one light: [start, next)
+ * holds those whose footprint starts by the current pixel; ones that ended are
+ * moved before start as they are met. */
+typedef struct {
+    uint16_t start[FR_MAX_LIGHTS], next[FR_MAX_LIGHTS];
+} fr_bg_sweep;
+
+FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
+                                         fr_bg_sweep *sw, uint8_t out[3])
 {
     int lit = r->scene->nlights, c;
 #if FR_FEATURE_SHADOWS
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
         int64_t a[3], d[3];
-        fr_box at;
         int l;
         a[0] = (int64_t)i << 16;   /* Q.16 */
         a[1] = (int64_t)j << 16;
         a[2] = 0;
-        at.x0 = at.x1 = (int16_t)i;
-        at.y0 = at.y1 = (int16_t)j;
         lit = 0;
         for (l = 0; l < s->nlights; l++) {
+            fr_sidx *cand = r->bg_cand[l];
+            int k;
+            while (sw->next[l] < r->n_bg[l] && r->light_box[l][cand[sw->next[l]]].x0 <= (int)i)
+                sw->next[l]++;
+            for (k = sw->start[l]; k < sw->next[l]; k++) {
+                if (r->light_box[l][cand[k]].x1 < (int)i) {   /* its footprint ended */
+                    fr_sidx t = cand[k];
+                    cand[k] = cand[sw->start[l]];
+                    cand[sw->start[l]++] = t;
+                }
+            }
             d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, TO_Q16_SHIFT);
             d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, TO_Q16_SHIFT);
             d[2] = fr_shl(s->lights[l][2], TO_Q16_SHIFT);   /* Q.16 */
-            if (!segment_blocked(r, l, a, d, -1, r->bg_cand[l], r->n_bg[l], &at)) lit++;
+            if (!segment_blocked(r, l, a, d, -1, cand + sw->start[l],
+                                 sw->next[l] - sw->start[l], NULL))
+                lit++;
         }
         FR_PROBE_BG(i, lit);
     }
 #else
-    (void)i; (void)j;
+    (void)i; (void)j; (void)sw;
 #endif
     for (c = 0; c < 3; c++) out[c] = r->bg[lit][c];
 }
@@ -373,6 +396,13 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     int64_t d[3], a, ej;
     int i;
     int next = 0, nact = 0;
+    fr_bg_sweep sweep;
+    /* the pipeline of this frame, decided once: not per pixel inside the loop */
+    const bool lighting = (r->fx & FR_FX_DIFFUSE) != 0;
+    const bool shadows = (r->fx & FR_FX_SHADOWS) != 0;
+#ifdef FR_PROBE
+    const int32_t zero_n[3] = {0, 0, 0};
+#endif
     if (s == NULL) return FR_ERR_NOSCENE;
     if (j >= s->height) return FR_ERR_RANGE;
 
@@ -383,7 +413,10 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     ej = d[1] * d[1] + d[2] * d[2];
     a = d[0] * d[0] + ej;
 #if FR_FEATURE_SHADOWS
-    if (r->fx & FR_FX_SHADOWS) shadow_row_setup(r, j);
+    if (shadows) {
+        memset(&sweep, 0, sizeof sweep);
+        shadow_row_setup(r, j);
+    }
 #endif
 
     for (i = 0; i < s->width; i++) {
@@ -431,8 +464,15 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
             st->ddisc = fr_i128_add(st->ddisc, p->d2);
             st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
         }
-        if (best >= 0) shade_hit(r, i, best, best_inner, best_num, a, d, rgb + 3 * i);
-        else shade_background(r, (uint16_t)i, j, rgb + 3 * i);
+        /* flat spheres and an unshadowed plane need no call at all */
+        if (best >= 0) {
+            if (lighting) shade_hit(r, i, best, best_inner, best_num, a, d, rgb + 3 * i);
+            else memcpy(rgb + 3 * i, s->spheres[best].color, 3), FR_PROBE_HIT(i, best, best_inner, 0, zero_n);
+        } else if (shadows) {
+            shade_background(r, (uint16_t)i, j, &sweep, rgb + 3 * i);
+        } else {
+            memcpy(rgb + 3 * i, r->bg[s->nlights], 3);
+        }
         a += 2 * FR_COORD_ONE * d[0] + ONE_SQ;
         d[0] += FR_COORD_ONE;
     }

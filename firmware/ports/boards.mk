@@ -36,6 +36,16 @@ mps2-an385_FLAGS := -mcpu=cortex-m3 -DMPS2_BOARD_NAME='"mps2-an385"'
 mps2-an386_PORT  := mps2
 mps2-an386_FLAGS := -mcpu=cortex-m4 -mfloat-abi=soft -DMPS2_BOARD_NAME='"mps2-an386"'
 
+# Feature-reduced M3 images, what a board that never needs an effect would flash; only
+# the performance measurements use them (fixray.perf, docs/performance.md).
+VARIANT_BOARDS := mps2-an385-flat mps2-an385-noshadows mps2-an385-nohighlights
+mps2-an385-flat_PORT         := mps2
+mps2-an385-flat_FLAGS        := $(mps2-an385_FLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=0 -DFR_FEATURE_HIGHLIGHTS=0
+mps2-an385-noshadows_PORT    := mps2
+mps2-an385-noshadows_FLAGS   := $(mps2-an385_FLAGS) -DFR_FEATURE_SHADOWS=0
+mps2-an385-nohighlights_PORT := mps2
+mps2-an385-nohighlights_FLAGS := $(mps2-an385_FLAGS) -DFR_FEATURE_HIGHLIGHTS=0
+
 .PHONY: firmware firmware-all size
 
 firmware: $(FW)/$(BOARD)/fixray.elf $(FW)/$(BOARD)/fixray.hex $(FW)/$(BOARD)/fixray.bin
@@ -52,7 +62,7 @@ $(FW)/$(1)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(CORTEXM) $(PORT_HEADERS) \
 	  -T firmware/ports/$($(1)_PORT)/memory.ld -Wl,-Map=$(FW)/$(1)/fixray.map \
 	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE) -lgcc
 endef
-$(foreach b,$(BOARDS),$(eval $(call board_rules,$(b))))
+$(foreach b,$(BOARDS) $(VARIANT_BOARDS),$(eval $(call board_rules,$(b))))
 
 $(FW)/%/fixray.hex: $(FW)/%/fixray.elf
 	$(ARM_OBJCOPY) -O ihex $< $@

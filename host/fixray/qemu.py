@@ -36,6 +36,10 @@ BOARDS = {
     "microbit": Board("microbit", "Cortex-M0 (nRF51822)", 16_000_000),
     "mps2-an385": Board("mps2-an385", "Cortex-M3", 25_000_000),
     "mps2-an386": Board("mps2-an386", "Cortex-M4", 25_000_000),
+    # feature-reduced M3 builds (firmware/ports/boards.mk VARIANT_BOARDS), for fixray.perf
+    "mps2-an385-flat": Board("mps2-an385", "Cortex-M3, flat only", 25_000_000),
+    "mps2-an385-noshadows": Board("mps2-an385", "Cortex-M3, no shadows", 25_000_000),
+    "mps2-an385-nohighlights": Board("mps2-an385", "Cortex-M3, no highlights", 25_000_000),
 }
 
 
