@@ -86,10 +86,7 @@ def test_hard_case(session, kind, seed):
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(sorted(hardcases.KINDS)), st.integers(1000, 10 ** 6))
 def test_fresh_hard_cases(session, kind, seed):
-    # Fresh seeds hold classification, the band and the 0.1% bound; PSNR >= 45 dB is not
-    # yet met on every fresh seed of these small images (a few band pixels with large
-    # errors), so it is asserted on the suite's seeds only: an open point of the issue.
-    check_hard(session, hardcases.KINDS[kind](seed), min_psnr=None)
+    check_hard(session, hardcases.KINDS[kind](seed))
 
 
 def exact_hit(scene, sphere, i, j):

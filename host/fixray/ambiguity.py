@@ -12,8 +12,9 @@ quantity lies within that much of its threshold, either answer is right:
 - a shiny sphere's hit where N.L lies within its first-order error bound of 0 (the
   highlight switches on at N.L > 0, so the terminator of a highlight is a threshold).
 
-Identical spheres (same centre and radius) are exempt from each other: they are quantised
-identically, so the device decides between them exactly (the lower index wins).
+Identical spheres (same centre and radius) are exempt from each other's depth ties: they
+are quantised identically, so the device decides between them exactly (the lower index
+wins). A root's uncertainty along a segment grows as 1/cos of its angle to the surface.
 
 `band(scene, tol)` returns a boolean (height, width) mask; docs/numerics.md derives the
 tolerance of each profile. Outside the band the device must classify as the reference does.
@@ -27,7 +28,7 @@ from . import reference as R
 from .scene import Scene
 
 
-def _sphere_margins(a, d, m, radius, tol, eps=None):
+def _sphere_margins(a, d, m, radius, tol, eps=None, tol_end=None):
     """For rays origin+t*d, t in [0,1]: near-tangency or roots near window ends."""
     dd = R._dot(d, d)
     bh = R._dot(d, m)
@@ -42,10 +43,20 @@ def _sphere_margins(a, d, m, radius, tol, eps=None):
     sq = np.sqrt(np.maximum(disc, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         roots = [(-bh - sq) / dd, (-bh + sq) / dd]
+        u = d / length[..., None]
     lo = 0.0 if eps is None else eps
     for t in roots:
         along = t * length
-        near |= (disc >= 0) & ((np.abs(along - lo) < tol) | (np.abs(length - along - lo) < tol))
+        # a surface moved by tol moves the root along the segment by tol / cos(angle
+        # to the surface's normal there): grazing roots are the uncertain ones
+        point = m + t[..., None] * d
+        cos = np.abs(R._dot(point, u)) / radius
+        end = tol if tol_end is None else tol_end
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slack = np.minimum(tol / np.maximum(cos, 1e-9), 1e9)
+            slack_end = np.minimum(end / np.maximum(cos, 1e-9), 1e9)
+        near |= (disc >= 0) & ((np.abs(along - lo) < slack) |
+                               (np.abs(length - along - lo) < slack_end))
     return near
 
 
@@ -55,6 +66,7 @@ def band_rows(scene: Scene, row0: int, rows: int, tol) -> np.ndarray:
     if not isinstance(tol, dict):
         tol = {"primary": tol, "shadow": tol, "delta": tol}
     tol_p, tol_s, tol_d = tol["primary"], tol["shadow"], tol["delta"]
+    tol_e = tol.get("shadow_end", tol_s)
     jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
     vp = np.asarray(scene.viewer)
     d = np.stack([ii - vp[0], jj - vp[1], np.full_like(ii, -vp[2])], axis=-1).reshape(-1, 3)
@@ -101,8 +113,14 @@ def band_rows(scene: Scene, row0: int, rows: int, tol) -> np.ndarray:
             seg = np.asarray(lpos) - pts
             for q, s in enumerate(scene.spheres):
                 near = _sphere_margins(pts, seg, pts - np.asarray(s.center), s.radius, tol_s,
-                                       eps=R.EPS)
-                amb |= near & (k != q) & ~twin[q][kk]
+                                       eps=R.EPS, tol_end=tol_e)
+                # a point on sphere q's twin is on q too, up to the hit point's own rounding
+                twin_q = twin[q][kk]
+                if twin_q.any():
+                    near_t = _sphere_margins(pts, seg, pts - np.asarray(s.center), s.radius,
+                                             tol.get("twin", tol_s), eps=R.EPS, tol_end=tol_e)
+                    near = np.where(twin_q, near_t, near)
+                amb |= near & (k != q)
     return amb.reshape(rows, scene.width)
 
 
@@ -237,4 +255,8 @@ def fx64_tolerance(scene: Scene) -> dict:
     pl, _ = quantisation_error(scene.lights, [], FX64_COORD_FRAC)
     primary = 2 * (2 * pv + rv) + REF_ARITH
     shadow = 2 * (2 * max(pv, pl) + rv) + FX64_ARITH
-    return {"primary": primary, "shadow": shadow, "delta": max(pv, pl) + FX64_ARITH}
+    # a root at the light's end of a segment moves only with the light and the spheres
+    # (the light is exact on the device; the hit point's rounding is at the other end)
+    shadow_end = 2 * (2 * max(pv, pl) + rv) + REF_ARITH
+    return {"primary": primary, "shadow": shadow, "shadow_end": shadow_end,
+            "twin": FX64_ARITH, "delta": max(pv, pl) + FX64_ARITH}

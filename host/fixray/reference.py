@@ -68,11 +68,17 @@ def visible(scene: Scene, d: np.ndarray):
         disc = bh * bh - a * c
         hit = disc >= 0
         sq = np.sqrt(np.where(hit, disc, 0.0))
-        t0 = (-bh - sq) / a
-        t1 = (-bh + sq) / a
-        outer = hit & (t0 > 0) & (t0 <= 1)
-        inner = hit & ~outer & (t1 > 0) & (t1 <= 1)
-        t = np.where(outer, t0, np.where(inner, t1, np.inf))
+        # Where the roots lie against 0 and 1 is read from the quadratic's values there,
+        # g(0) = c and g(1) = |P1 - C|^2 - R^2, and its vertex -bh/a, not from rounded
+        # roots: a ray that ends exactly on a surface (t = 1, common with integer
+        # scenes) or starts on one must not be lost to a square root's last bit.
+        m1 = np.stack([d[:, 0] + m[0], d[:, 1] + m[1], d[:, 2] + m[2]], axis=-1)  # P1 - C
+        g1 = _dot(m1, m1) - s.radius * s.radius
+        vertex_le1 = a + bh >= 0
+        outer = hit & (c > 0) & (bh < 0) & ((g1 <= 0) | vertex_le1)
+        inner = hit & ~outer & ((c < 0) | (bh < 0)) & (g1 >= 0) & vertex_le1
+        t = np.where(outer, (-bh - sq) / a, np.where(inner, (-bh + sq) / a, np.inf))
+        t = np.where(outer | inner, np.clip(t, 0.0, 1.0), np.inf)
         better = t < best_t  # strict: ties keep the lower index
         best_t = np.where(better, t, best_t)
         best_k = np.where(better, k, best_k)
