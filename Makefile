@@ -40,11 +40,11 @@ sim: $(OUT)/sim/fixray-sim
 
 $(OUT)/sim/fixray-sim: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) $(CFLAGS) -o $@ $(POSIX) $(PROTO) $(CORE)
+	$(CC) $(CSTD) $(CFLAGS) -o $@ $(POSIX) $(PROTO) $(CORE) -pthread
 
 $(OUT)/sim/fixray-sim-asan: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 $(SAN) -o $@ $(POSIX) $(PROTO) $(CORE)
+	$(CC) $(CSTD) -O1 $(SAN) -o $@ $(POSIX) $(PROTO) $(CORE) -pthread
 
 # --- C unit tests ------------------------------------------------------------------------
 $(OUT)/test/core_tests: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)

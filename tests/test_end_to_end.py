@@ -42,19 +42,23 @@ def test_rows_in_any_order_are_identical(session):
     scene = load_scene("demo")
     full = render_on(session, scene)
     sess = session
-    for row0, count in ((200, 7), (0, 1), (119, 2)):
-        sess.send(0x20, bytes([row0 & 255, row0 >> 8, count, 0, 1]))
+    from fixray import protocol as P
+
+    for row0, count, comp in ((200, 7, P.COMP_NONE), (0, 1, P.COMP_RLE), (119, 2, P.COMP_RLE)):
+        sess.send(P.RENDER, P.render_request(row0, count, P.PIX_RGB888, comp, window=16))
         got = {}
         while True:
             f = sess.read_frame()
             assert f is not None
-            if f.type == 0x82:
-                got[f.body[0] | f.body[1] << 8] = np.frombuffer(f.body[3:], np.uint8)
-            elif f.type == 0x83:
+            if f.type == P.LINE:
+                line = P.parse_line(f.body)
+                assert line.compress == comp
+                got[line.row] = P.decode_pixels(line, scene.width)
+            elif f.type == P.DONE:
                 break
         assert sorted(got) == list(range(row0, row0 + count))
         for r, px in got.items():
-            assert np.array_equal(px.reshape(-1, 3), full[r])
+            assert np.array_equal(px, full[r])
 
 
 def test_cli_render_writes_image_and_stats(tmp_path, capsys):
@@ -69,7 +73,8 @@ def test_cli_render_writes_image_and_stats(tmp_path, capsys):
                 "device_ticks", "tick_unit", "ticks_per_pixel", "wall_s"):
         assert key in s
     assert (s["width"], s["height"], s["lines"]) == (320, 240, 240)
-    assert s["device_ticks"] > 0 and s["link_bytes"] > 320 * 240 * 3
+    # compressed (rle, the default) well below raw RGB888, and every line counted
+    assert s["device_ticks"] > 0 and 320 * 240 < s["link_bytes"] < 320 * 240 * 3 / 2
     img = load_rgb(out)
     assert metrics(img, reference.render(load_scene("demo")))["psnr_db"] >= 50
     assert load_rgb(tmp_path / "diff.png").shape == img.shape

@@ -22,6 +22,11 @@ from fixray.scene import compile_scene, parse_scene  # noqa: E402
 FRAMES = [
     ("hello_req", P.HELLO_REQ, 0, b""),
     ("render_all", P.RENDER, 5, P.render_request(0, 240)),
+    ("render_mask", P.RENDER, 6, P.render_request(3, 12, P.PIX_RGB565, P.COMP_RLE, 8,
+                                                  rows={3, 4, 9, 14})),
+    ("credit", P.CREDIT, 7, P.credit(6, 260)),
+    ("line_rle", P.LINE, 8, b"\x05\x00\x02\x01" + bytes([0x83, 0x00, 0xF8, 0x01, 0x1F, 0x00,
+                                                           0xE0, 0x07])),
     ("zeros", P.ACK, 0, b"\x00\x00\x00"),
     ("seq_255", P.HELLO_REQ, 255, b""),
     ("run_254", P.LINE, 1, bytes([7]) * 250),        # payload+crc crosses one full block

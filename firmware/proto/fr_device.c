@@ -1,5 +1,6 @@
 #include "fr_device.h"
 #include "fr_crc32.h"
+#include "fr_pixels.h"
 #include "fr_scene_decode.h"
 #include "fr_wire.h"
 
@@ -16,6 +17,12 @@ void fr_device_init(fr_device *d, const fr_port *port, uint8_t *rx_buf,
     d->spheres_received = 0;
     d->have_header = false;
     d->ready = false;
+    d->poll = NULL;
+    d->pending = 0;
+    d->scene_err = FR_OK;
+    d->scene_err_index = -1;
+    d->scene_err_what = "";
+    memset(&d->job, 0, sizeof d->job);
 }
 
 /* --- framing out: type, seq, body..., crc; streamed through COBS --- */
@@ -87,9 +94,9 @@ int fr_device_hello(fr_device *d)
     b[6] = FR_MAX_LIGHTS;
     fr_put_u16(b + 7, FR_MAX_WIDTH);
     b[9] = (uint8_t)FR_FEATURES_COMPILED;
-    b[10] = FR_PIX_RGB888;
+    b[10] = FR_PIX_RGB888 | FR_PIX_RGB565;
     fr_put_u16(b + 11, (uint16_t)d->rx.size);
-    b[13] = 0;  /* reserved */
+    b[13] = (1u << FR_COMP_NONE) | (1u << FR_COMP_RLE);  /* compressions */
     frame_begin(d, FR_MSG_HELLO);
     frame_bytes(d, b, sizeof b);
     frame_str(d, "fx64");
@@ -98,45 +105,155 @@ int fr_device_hello(fr_device *d)
     return frame_end(d);
 }
 
-static int do_render(fr_device *d, const uint8_t *b, size_t n)
+/* --- rendering under credit ------------------------------------------------ */
+
+static bool crc_ok(const uint8_t *f, size_t n)
 {
-    uint16_t row0, count, j;
+    return n >= FR_FRAME_OVERHEAD &&
+           FR_CRC32_FINAL(fr_crc32_update(FR_CRC32_INIT, f, n - 4)) ==
+               fr_get_u32(f + n - 4);
+}
+
+static bool have_credit(const fr_device *d)
+{
+    return (uint32_t)d->job.sent < (uint32_t)d->job.consumed + d->job.window;
+}
+
+/* Reads what the host sent while a render streams: blocking (out of credit)
+ * or through the port's poll (between lines). CREDIT for this render raises
+ * the credit; any other intact frame stops the render and is handled after
+ * it (d->pending); garbage is skipped up to the next delimiter. Returns 1 to
+ * stop, 0 to go on, or a negative error. */
+static int take_input(fr_device *d, bool block)
+{
+    for (;;) {
+        int c, n;
+        if (block) {
+            if (have_credit(d)) return 0;
+            c = d->port->getc(d->port->ctx);
+            if (c < 0) return FR_ERR_IO;
+        } else {
+            if (!d->poll) return 0;
+            c = d->poll(d->port->ctx);
+            if (c < 0) return 0;
+        }
+        n = fr_cobs_rx_byte(&d->rx, (uint8_t)c);
+        if (n <= 0 || !crc_ok(d->rx.buf, (size_t)n)) continue;
+        if (d->rx.buf[0] == FR_MSG_CREDIT && n == FR_FRAME_OVERHEAD + 3) {
+            /* cumulative, so a lost CREDIT is healed by the next one; never
+             * more than was sent, and only for this render (its seq) */
+            uint16_t c16 = fr_get_u16(d->rx.buf + 3);
+            if (d->rx.buf[2] == d->job.seq && c16 > d->job.consumed && c16 <= d->job.sent)
+                d->job.consumed = c16;
+            continue;
+        }
+        d->pending = (size_t)n;
+        return 1;
+    }
+}
+
+static void emit(void *ctx, const uint8_t *p, size_t n)
+{
+    frame_bytes((fr_device *)ctx, p, n);
+}
+
+static int send_line(fr_device *d, uint16_t j)
+{
+    uint8_t head[4];
+    uint16_t w = d->scene->width;
+    size_t bpp = 3;
+    if (d->job.format == FR_PIX_RGB565) bpp = fr_pixels_to_rgb565(d->line, w);
+    fr_put_u16(head, j);
+    head[2] = d->job.format;
+    head[3] = d->job.compress;
+    frame_begin(d, FR_MSG_LINE);
+    frame_bytes(d, head, 4);
+    if (d->job.compress == FR_COMP_RLE)
+        fr_pixels_rle(d->line, w, bpp, emit, d);
+    else
+        frame_bytes(d, d->line, bpp * w);
+    return frame_end(d);
+}
+
+static bool wanted(const fr_device *d, uint16_t k)
+{
+    return !d->job.masked || (d->mask[k >> 3] >> (k & 7)) & 1u;
+}
+
+static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
+{
+    fr_render_job *job = &d->job;
+    uint16_t k;
     uint64_t busy = 0, start;
-    uint8_t head[3], done[20];
+    uint8_t done[20];
     int err;
-    if (n != 5) return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, "render");
+    size_t mask_bytes;
+    if (n < FR_RENDER_FIXED) return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, "render");
     if (!d->ready) return send_error(d, FR_ERR_NOSCENE, FR_MSG_RENDER, -1, "scene");
-    row0 = fr_get_u16(b);
-    count = fr_get_u16(b + 2);
-    if (b[4] != FR_PIX_RGB888)
+    /* copy the request: reading CREDIT frames reuses the receive buffer */
+    job->row0 = fr_get_u16(b);
+    job->count = fr_get_u16(b + 2);
+    job->format = b[4];
+    job->compress = b[5];
+    job->window = b[6];
+    job->seq = seq;
+    job->sent = job->consumed = 0;
+    if (job->format != FR_PIX_RGB888 && job->format != FR_PIX_RGB565)
         return send_error(d, FR_ERR_NOTSUP, FR_MSG_RENDER, -1, "format");
-    if (count == 0 || (uint32_t)row0 + count > d->scene->height)
+    if (job->compress != FR_COMP_NONE && job->compress != FR_COMP_RLE)
+        return send_error(d, FR_ERR_NOTSUP, FR_MSG_RENDER, -1, "compress");
+    if (job->window == 0) return send_error(d, FR_ERR_RANGE, FR_MSG_RENDER, -1, "window");
+    if (job->count == 0 || (uint32_t)job->row0 + job->count > d->scene->height)
         return send_error(d, FR_ERR_RANGE, FR_MSG_RENDER, -1, "rows");
+    mask_bytes = n - FR_RENDER_FIXED;
+    job->masked = mask_bytes != 0;
+    if (job->masked) {
+        if (mask_bytes != ((size_t)job->count + 7) / 8)
+            return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, "mask");
+        if (mask_bytes > sizeof d->mask)
+            return send_error(d, FR_ERR_TOOBIG, FR_MSG_RENDER, -1, "mask");
+        memcpy(d->mask, b + FR_RENDER_FIXED, mask_bytes);
+    }
     start = d->port->ticks(d->port->ctx);
-    for (j = row0; j < row0 + count; j++) {
-        uint64_t t0 = d->port->ticks(d->port->ctx);
+    for (k = 0; k < job->count; k++) {
+        uint16_t j = (uint16_t)(job->row0 + k);
+        uint64_t t0;
+        if (!wanted(d, k)) continue;
+        /* render row j before waiting: the port may still be sending the
+         * previous line while this one is computed */
+        t0 = d->port->ticks(d->port->ctx);
         err = fr_render_row(d->renderer, j, d->line);
         busy += d->port->ticks(d->port->ctx) - t0;
         if (err != FR_OK) return send_error(d, err, FR_MSG_RENDER, j, "row");
-        fr_put_u16(head, j);
-        head[2] = FR_PIX_RGB888;
-        frame_begin(d, FR_MSG_LINE);
-        frame_bytes(d, head, 3);
-        frame_bytes(d, d->line, (size_t)3 * d->scene->width);
-        err = frame_end(d);
+        err = take_input(d, false);
+        if (err == 0) err = take_input(d, true);
+        if (err != 0) return err < 0 ? err : 0;   /* stopped by a new request */
+        err = send_line(d, j);
         if (err < 0) return err;
+        job->sent++;
     }
     fr_put_u32(done, (uint32_t)busy);
     fr_put_u32(done + 4, (uint32_t)(busy >> 32));
     busy = d->port->ticks(d->port->ctx) - start;
     fr_put_u32(done + 8, (uint32_t)busy);
     fr_put_u32(done + 12, (uint32_t)(busy >> 32));
-    fr_put_u16(done + 16, row0);
-    fr_put_u16(done + 18, count);
+    fr_put_u16(done + 16, job->row0);
+    fr_put_u16(done + 18, job->count);
     frame_begin(d, FR_MSG_DONE);
     frame_bytes(d, done, sizeof done);
     frame_str(d, d->port->tick_unit);
     return frame_end(d);
+}
+
+/* A SCENE_SPHERES chunk that repeats the last one accepted: its ACK (or the
+ * ERROR that ended the upload) was lost, so answer the same again. */
+static bool is_repeat(const fr_device *d, const uint8_t *b, size_t n)
+{
+    uint32_t first, count;
+    if (n < 2 + FR_SPHERE_BYTES || (n - 2) % FR_SPHERE_BYTES != 0) return false;
+    first = fr_get_u16(b);
+    count = (uint32_t)((n - 2) / FR_SPHERE_BYTES);
+    return first < d->spheres_received && first + count == d->spheres_received;
 }
 
 int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
@@ -147,8 +264,7 @@ int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
     const char *bad = "?";
     int err, index = -1;
     if (n < FR_FRAME_OVERHEAD) return FR_ERR_PROTO;
-    if (FR_CRC32_FINAL(fr_crc32_update(FR_CRC32_INIT, f, n - 4)) !=
-        fr_get_u32(f + n - 4))
+    if (!crc_ok(f, n))
         return FR_ERR_CRC;   /* silently dropped: the host times out and retries */
     type = f[0];
     body = f + 2;
@@ -160,6 +276,7 @@ int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
         d->ready = false;
         d->have_header = false;
         d->spheres_received = 0;
+        d->scene_err = FR_OK;
         err = fr_scene_decode_header(d->scene, body, blen, &bad);
         if (err != FR_OK) return send_error(d, err, type, -1, bad);
         d->have_header = true;
@@ -168,34 +285,61 @@ int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
     case FR_MSG_SCENE_SPHERES:
         if (!d->have_header)
             return send_error(d, FR_ERR_BUSY, type, -1, "header");
+        if (is_repeat(d, body, blen)) {
+            if (d->scene_err != FR_OK)
+                return send_error(d, d->scene_err, type, d->scene_err_index,
+                                  d->scene_err_what);
+            return send_ack(d, type, d->spheres_received);
+        }
         err = fr_scene_decode_spheres(d->scene, &d->spheres_received, body, blen, &bad);
         if (err != FR_OK) return send_error(d, err, type, -1, bad);
         if (d->spheres_received < d->scene->nspheres)
             return send_ack(d, type, d->spheres_received);
         goto complete;
     case FR_MSG_RENDER:
-        return do_render(d, body, blen);
+        return do_render(d, body, blen, f[1]);
+    case FR_MSG_CREDIT:
+        return FR_OK;   /* for a render that has ended: nothing to do */
     default:
         return send_error(d, FR_ERR_PROTO, type, -1, "type");
     }
 complete:
     err = fr_scene_check(d->scene, &bad, &index);
     if (err == FR_OK) err = fr_render_begin(d->renderer, d->scene);
-    if (err != FR_OK) return send_error(d, err, type, index, bad);
+    if (err != FR_OK) {
+        d->scene_err = err;
+        d->scene_err_index = index;
+        d->scene_err_what = bad;
+        return send_error(d, err, type, index, bad);
+    }
     d->ready = true;
     return send_ack(d, type, d->spheres_received);
 }
 
 int fr_device_feed(fr_device *d, uint8_t byte)
 {
-    int n = fr_cobs_rx_byte(&d->rx, byte);
+    int err, n = fr_cobs_rx_byte(&d->rx, byte);
     if (n <= 0) return n;
-    return fr_device_handle(d, d->rx.buf, (size_t)n);
+    err = fr_device_handle(d, d->rx.buf, (size_t)n);
+    /* a request that arrived during a render and stopped it */
+    while (err >= 0 && d->pending > 0) {
+        size_t p = d->pending;
+        d->pending = 0;
+        err = fr_device_handle(d, d->rx.buf, p);
+    }
+    return err;
+}
+
+void fr_device_set_poll(fr_device *d, fr_poll_fn poll)
+{
+    d->poll = poll;
 }
 
 int fr_device_run(fr_device *d)
 {
-    int err = fr_device_hello(d);
+    static const uint8_t delim = 0;
+    int err = d->port->write(d->port->ctx, &delim, 1);
+    if (err == 0) err = fr_device_hello(d);
     for (;;) {
         int c = d->port->getc(d->port->ctx);
         if (c < 0) return c;

@@ -1,5 +1,5 @@
-/* fr_device.h - the device side of protocol v1: frames in, scene decode,
- * rows rendered and streamed out. It knows neither the board nor how a pixel
+/* fr_device.h - the device side of protocol v2: frames in, scene decode,
+ * rows rendered and streamed out under the host's credit (flow control). It knows neither the board nor how a pixel
  * is computed; a port supplies the callbacks and the static buffers.
  *
  *     static uint8_t rx[FR_RX_MAX + 8], line[3 * FR_MAX_WIDTH];
@@ -8,7 +8,12 @@
  *     static fr_device dev;
  *     const fr_port port = { my_getc, my_write, my_ticks, "board", "unit", 0 };
  *     fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+ *     fr_device_set_poll(&dev, my_poll);   // optional, see below
  *     fr_device_run(&dev);   // returns only when getc reports failure
+ *
+ * Without a poll callback the device reads the host's CREDIT frames only when
+ * it runs out of credit (blocking getc); they wait in the port's receive
+ * buffer meanwhile, at most 3 frames (30 bytes) by the host's rules.
  */
 #ifndef FR_DEVICE_H
 #define FR_DEVICE_H
@@ -35,8 +40,26 @@ typedef struct {
     void *ctx;
 } fr_port;
 
+/* Non-blocking read: the next received byte 0..255, or negative when none is
+ * waiting right now. Lets the device take CREDIT frames between lines. */
+typedef int (*fr_poll_fn)(void *ctx);
+
+/* the render being streamed: its request, progress and credit */
+typedef struct {
+    uint16_t row0, count;
+    uint8_t format, compress, window, seq;
+    bool masked;
+    uint16_t sent;       /* LINE frames sent so far */
+    uint16_t consumed;   /* lines the host has consumed (CREDIT), cumulative */
+} fr_render_job;
+
+/* the largest row mask a RENDER that fits FR_RX_MAX can carry (6 bytes of
+ * frame overhead, 7 of fixed fields) */
+#define FR_MASK_MAX (FR_RX_MAX - 6 - 7)
+
 typedef struct {
     const fr_port *port;
+    fr_poll_fn poll;     /* optional (NULL) */
     fr_cobs_rx rx;
     fr_cobs_tx tx;
     uint32_t tx_crc;
@@ -47,11 +70,20 @@ typedef struct {
     uint16_t spheres_received;
     bool have_header;
     bool ready;
+    int scene_err;       /* how the last upload ended, repeated for a repeat */
+    int scene_err_index;
+    const char *scene_err_what;
+    size_t pending;      /* a frame in rx.buf that interrupted a render */
+    fr_render_job job;
+    uint8_t mask[FR_MASK_MAX];
 } fr_device;
 
 void fr_device_init(fr_device *d, const fr_port *port, uint8_t *rx_buf,
                     size_t rx_size, uint8_t *line, fr_scene *scene,
                     fr_renderer *renderer);
+
+/* Optional: a non-blocking read (see fr_poll_fn). Call after init. */
+void fr_device_set_poll(fr_device *d, fr_poll_fn poll);
 
 /* Handles one decoded frame (payload incl. type, seq and crc). Exposed for
  * the fuzz harness and unit tests; fr_device_run calls it. */
@@ -60,7 +92,8 @@ FR_WARN_UNUSED int fr_device_handle(fr_device *d, uint8_t *frame, size_t n);
 /* Feeds one received byte; handles a frame when one completes. */
 FR_WARN_UNUSED int fr_device_feed(fr_device *d, uint8_t byte);
 
-/* Sends HELLO, then serves requests until getc fails. */
+/* Sends a lone delimiter (ends whatever frame a reset cut short on the
+ * host's side) and HELLO, then serves requests until getc fails. */
 int fr_device_run(fr_device *d);
 
 /* Sends the HELLO frame (at boot, and on HELLO_REQ). */

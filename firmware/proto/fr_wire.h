@@ -1,17 +1,18 @@
-/* fr_wire.h - message types and field layouts of protocol v1. The one
+/* fr_wire.h - message types and field layouts of protocol v2. The one
  * specification is docs/protocol.md; golden vectors in tests/vectors/ are
  * checked against this code and against host/fixray/protocol.py. */
 #ifndef FR_WIRE_H
 #define FR_WIRE_H
 #include <stdint.h>
 
-#define FR_PROTO_VERSION 1
+#define FR_PROTO_VERSION 2
 
 /* host -> device */
 #define FR_MSG_HELLO_REQ     0x01
 #define FR_MSG_SCENE_HEADER  0x10
 #define FR_MSG_SCENE_SPHERES 0x11
 #define FR_MSG_RENDER        0x20
+#define FR_MSG_CREDIT        0x21
 /* device -> host */
 #define FR_MSG_HELLO         0x80
 #define FR_MSG_ACK           0x81
@@ -21,6 +22,14 @@
 
 /* pixel formats (HELLO bitmask and RENDER byte) */
 #define FR_PIX_RGB888 1
+#define FR_PIX_RGB565 2
+
+/* line compression (RENDER byte; HELLO bitmask of what is besides NONE) */
+#define FR_COMP_NONE 0
+#define FR_COMP_RLE  1
+
+/* RENDER body: row0 count format compress window, then an optional row mask */
+#define FR_RENDER_FIXED 7
 
 /* number profiles */
 #define FR_PROFILE_FX64 1

@@ -52,10 +52,19 @@ def cmd_render(args) -> int:
     from .scene import load_scene
     from .session import Session
 
+    from . import protocol as P
+    from .inject import FaultSpec, FaultyPort
+
     scene = load_scene(args.scene)
     out = Path(args.output or f"{scene.name}.png")
-    with open_link(args.device) as link:
-        sess = Session(link.port, timeout=args.timeout, retries=args.retries)
+    spec = FaultSpec.parse(args.inject) if args.inject else None
+    with open_link(args.device, baudrate=args.baud) as link:
+        port = link.port
+        if spec:
+            port = FaultyPort(port, spec, link.reset, lines=scene.height)
+        sess = Session(port, timeout=args.timeout, retries=args.retries,
+                       pixel_format={v: k for k, v in P.PIXEL_FORMATS.items()}[args.format],
+                       compress={v: k for k, v in P.COMPRESSIONS.items()}[args.compress])
         hello = sess.hello()
         sess.load_scene(scene)
         bar = _progress(scene.height, f"{scene.name} on {args.device}")
@@ -99,7 +108,14 @@ def cmd_render(args) -> int:
             "crc_errors": res.stats.crc_errors, "timeouts": res.stats.timeouts,
             "device_ticks": res.render_ticks, "tick_unit": res.tick_unit,
             "ticks_per_pixel": tpp, "wall_s": res.wall_s,
+            "format": args.format, "compress": args.compress, "baud": args.baud,
+            "resyncs": res.stats.resyncs, "resets": res.stats.resets,
+            "render_bytes_in": res.render_bytes_in, "link": res.stats.as_dict(),
+            "injected": vars(port.counts) if spec else None,
         }
+        if args.baud:  # what a UART at this rate needs for the render's bytes (8N1)
+            stats["link_s"] = res.render_bytes_in * 10 / args.baud
+            stats["wall_over_link"] = res.wall_s / stats["link_s"]
         Path(args.stats_json).write_text(json.dumps(stats, indent=2) + "\n")
     return rc
 
@@ -147,7 +163,7 @@ def cmd_info(args) -> int:
     from .link import open_link
     from .session import Session
 
-    with open_link(args.device) as link:
+    with open_link(args.device, baudrate=args.baud) as link:
         info = Session(link.port, timeout=args.timeout, retries=args.retries).hello()
     d = info.as_dict()
     if args.json:
@@ -206,6 +222,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="seconds of silence before a request is retried (default 3)")
         sp.add_argument("--retries", type=int, default=3,
                         help="retries per request before giving up with status 3 (default 3)")
+        sp.add_argument("--baud", type=int,
+                        help="a serial port's baud rate (default 115200); for sim, paces "
+                             "the device's output to a UART at this rate (default unpaced)")
 
     r = sub.add_parser("render", help="render a scene on a device",
                        description="Render SCENE (a .json path or a bundled name such as "
@@ -218,6 +237,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--diff", metavar="DIFF.png", help="write an error heatmap (implies --check)")
     r.add_argument("--min-psnr", type=float, help="with --check: exit 1 below this PSNR")
     r.add_argument("--stats-json", metavar="PATH", help="write link and device statistics as JSON")
+    r.add_argument("--format", choices=["rgb888", "rgb565"], default="rgb888",
+                   help="pixel format on the link (default rgb888; rgb565 is lossy)")
+    r.add_argument("--compress", choices=["none", "rle"], default="rle",
+                   help="per-line compression on the link (default rle, lossless)")
+    r.add_argument("--inject", metavar="SPEC",
+                   help="inject faults: ber=P,drop=P,garbage=P,reset=F,seed=N "
+                        "(bit errors, dropped and garbage bytes, one device reset)")
     r.set_defaults(fn=cmd_render)
 
     ref = sub.add_parser("reference", help="render a scene with the float64 reference")

@@ -29,6 +29,7 @@ class Link:
     port: serial.SerialBase
     name: str
     _cleanup: list = field(default_factory=list)
+    reset: object = None   # resets the device, where this tool can (the simulator)
 
     def close(self) -> None:
         try:
@@ -45,19 +46,22 @@ class Link:
         self.close()
 
 
-def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link:
-    """Opens `device` (see module docs). `timeout` is the per-read poll interval."""
-    cleanup = []
+def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -> Link:
+    """Opens `device` (see module docs). `timeout` is the per-read poll interval.
+    `baudrate` sets a serial port's rate (default 115200), and paces the simulator's
+    output to a UART at that rate (default: unpaced)."""
+    cleanup, reset = [], None
     if device in ("sim", "sim-tcp"):
         proc, url = sim.start_sim(os.environ.get("FIXRAY_SIM_VARIANT", ""),
-                                  tcp=device == "sim-tcp")
+                                  tcp=device == "sim-tcp", baud=baudrate)
         cleanup.append(lambda: sim.stop(proc))
+        reset = lambda: sim.reset(proc)  # noqa: E731
     else:
         url = device
     try:
-        port = serial.serial_for_url(url, baudrate=baudrate, timeout=timeout)
+        port = serial.serial_for_url(url, baudrate=baudrate or 115200, timeout=timeout)
     except (serial.SerialException, ValueError, OSError) as exc:
         for fn in cleanup:
             fn()
         raise LinkError(f"cannot open {device}: {exc}") from None
-    return Link(port, device, cleanup)
+    return Link(port, device, cleanup, reset)

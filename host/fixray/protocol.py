@@ -1,4 +1,4 @@
-"""Protocol v1, host side: frames and messages exactly as docs/protocol.md defines them.
+"""Protocol v2, host side: frames and messages exactly as docs/protocol.md defines them.
 
 A frame on the wire is COBS(type, seq, body..., crc32-le) followed by 0x00. The CRC is
 zlib's CRC-32 over type..body. Golden vectors in tests/vectors/ pin both this module and
@@ -11,15 +11,22 @@ import struct
 import zlib
 from dataclasses import dataclass
 
+import numpy as np
 from cobs import cobs
 
-VERSION = 1
+VERSION = 2
 
-HELLO_REQ, SCENE_HEADER, SCENE_SPHERES, RENDER = 0x01, 0x10, 0x11, 0x20
+HELLO_REQ, SCENE_HEADER, SCENE_SPHERES, RENDER, CREDIT = 0x01, 0x10, 0x11, 0x20, 0x21
 HELLO, ACK, LINE, DONE, ERROR = 0x80, 0x81, 0x82, 0x83, 0xEE
 
-PIX_RGB888 = 1
-PIXEL_FORMATS = {PIX_RGB888: "rgb888"}
+PIX_RGB888, PIX_RGB565 = 1, 2
+PIXEL_FORMATS = {PIX_RGB888: "rgb888", PIX_RGB565: "rgb565"}
+BYTES_PER_PIXEL = {PIX_RGB888: 3, PIX_RGB565: 2}
+
+COMP_NONE, COMP_RLE = 0, 1
+COMPRESSIONS = {COMP_NONE: "none", COMP_RLE: "rle"}
+
+RENDER_FIXED = 7  # row0 count format compress window, before the optional row mask
 
 PROFILES = {1: "fx64"}
 
@@ -88,6 +95,7 @@ class Hello:
     features: int
     pixel_formats: int
     rx_max: int
+    compressions: int
     board: str
     tick_unit: str
 
@@ -104,6 +112,7 @@ class Hello:
                        "max_width": self.max_width, "rx_max": self.rx_max},
             "features": self.feature_names,
             "pixel_formats": [n for b, n in PIXEL_FORMATS.items() if self.pixel_formats & b],
+            "compressions": [n for c, n in COMPRESSIONS.items() if self.compressions >> c & 1],
             "tick_unit": self.tick_unit,
         }
 
@@ -111,14 +120,14 @@ class Hello:
 def parse_hello(body: bytes) -> Hello:
     if len(body) < 17:
         raise FrameError("HELLO too short")
-    (ver, prof, cf, kf, msph, mlight, mwidth, feat, pix, rxmax, _r) = struct.unpack_from(
+    (ver, prof, cf, kf, msph, mlight, mwidth, feat, pix, rxmax, comp) = struct.unpack_from(
         "<BBBBHBHBBHB", body)
     pos = 14
     pname, pos = _take_str(body, pos)
     board, pos = _take_str(body, pos)
     unit, pos = _take_str(body, pos)
     return Hello(ver, pname or PROFILES.get(prof, f"profile-{prof}"), cf, kf, msph, mlight,
-                 mwidth, feat, pix, rxmax, board, unit)
+                 mwidth, feat, pix, rxmax, comp, board, unit)
 
 
 @dataclass(frozen=True)
@@ -147,10 +156,86 @@ def parse_ack(body: bytes) -> tuple[int, int]:
     return req, value
 
 
-def render_request(row0: int, count: int, pixel_format: int = PIX_RGB888) -> bytes:
-    return struct.pack("<HHB", row0, count, pixel_format)
+def render_request(row0: int, count: int, pixel_format: int = PIX_RGB888,
+                   compress: int = COMP_NONE, window: int = 16,
+                   rows: "set[int] | None" = None) -> bytes:
+    """RENDER for rows row0..row0+count-1, or only `rows` among them (a row mask)."""
+    body = struct.pack("<HHBBB", row0, count, pixel_format, compress, window)
+    if rows is not None:
+        mask = bytearray((count + 7) // 8)
+        for r in rows:
+            k = r - row0
+            mask[k >> 3] |= 1 << (k & 7)
+        body += bytes(mask)
+    return body
 
 
-def parse_line(body: bytes) -> tuple[int, int, bytes]:
-    row, fmt = struct.unpack_from("<HB", body)
-    return row, fmt, body[3:]
+def max_mask_rows(rx_max: int) -> int:
+    """The most rows one masked RENDER can span within the device's receive buffer."""
+    return 8 * (rx_max - FRAME_OVERHEAD - RENDER_FIXED)
+
+
+def credit(render_seq: int, consumed: int) -> bytes:
+    return struct.pack("<BH", render_seq & 0xFF, consumed)
+
+
+@dataclass(frozen=True)
+class Line:
+    row: int
+    format: int
+    compress: int
+    data: bytes
+
+
+def parse_line(body: bytes) -> Line:
+    if len(body) < 4:
+        raise FrameError("LINE too short")
+    row, fmt, comp = struct.unpack_from("<HBB", body)
+    return Line(row, fmt, comp, body[4:])
+
+
+def unrle(data: bytes, width: int, bpp: int) -> bytes:
+    """Undoes the device's per-line RLE (docs/protocol.md); raises FrameError when the
+    packets do not make exactly `width` pixels."""
+    out = bytearray()
+    pos, n = 0, len(data)
+    while pos < n:
+        h = data[pos]
+        pos += 1
+        if h & 0x80:
+            px = data[pos:pos + bpp]
+            pos += bpp
+            out += px * ((h & 0x7F) + 1)
+        else:
+            take = (h + 1) * bpp
+            out += data[pos:pos + take]
+            pos += take
+        if pos > n or len(out) > width * bpp:
+            raise FrameError("RLE line overruns its width")
+    if len(out) != width * bpp:
+        raise FrameError(f"RLE line has {len(out) // bpp} pixels, not {width}")
+    return bytes(out)
+
+
+def decode_pixels(line: Line, width: int) -> np.ndarray:
+    """A LINE's pixels as width x 3 RGB888 (RGB565 expanded by bit replication)."""
+    if line.format not in BYTES_PER_PIXEL:
+        raise FrameError(f"unknown pixel format {line.format}")
+    bpp = BYTES_PER_PIXEL[line.format]
+    if line.compress == COMP_RLE:
+        raw = unrle(line.data, width, bpp)
+    elif line.compress == COMP_NONE:
+        raw = line.data
+        if len(raw) != width * bpp:
+            raise FrameError(f"line of {len(raw)} bytes, not {width * bpp}")
+    else:
+        raise FrameError(f"unknown compression {line.compress}")
+    if line.format == PIX_RGB888:
+        return np.frombuffer(raw, dtype=np.uint8).reshape(-1, 3)
+    return rgb565_to_rgb888(np.frombuffer(raw, dtype="<u2"))
+
+
+def rgb565_to_rgb888(v: np.ndarray) -> np.ndarray:
+    r, g, b = (v >> 11) & 0x1F, (v >> 5) & 0x3F, v & 0x1F
+    return np.stack([(r << 3) | (r >> 2), (g << 2) | (g >> 4), (b << 3) | (b >> 2)],
+                    axis=-1).astype(np.uint8)

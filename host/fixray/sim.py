@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -37,9 +38,11 @@ def ensure_built(variant: str = "") -> Path:
     return exe
 
 
-def start_sim(variant: str = "", tcp: bool = False) -> tuple[subprocess.Popen, str]:
+def start_sim(variant: str = "", tcp: bool = False,
+              baud: int | None = None) -> tuple[subprocess.Popen, str]:
+    """`baud` paces the device's output to a real UART at that rate (None: unpaced)."""
     exe = ensure_built(variant)
-    args = [str(exe)] + (["--tcp", "0"] if tcp else [])
+    args = [str(exe)] + (["--tcp", "0"] if tcp else []) + (["--baud", str(baud)] if baud else [])
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     line = proc.stdout.readline().strip()
     if not line.startswith("fixray-sim: "):
@@ -48,6 +51,12 @@ def start_sim(variant: str = "", tcp: bool = False) -> tuple[subprocess.Popen, s
     kind, where = line.split()[1:3]
     url = where if kind == "pty" else f"socket://{where}"
     return proc, url
+
+
+def reset(proc: subprocess.Popen) -> None:
+    """Resets the simulated device as its reset pin would (SIGUSR1, see its main.c)."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGUSR1)
 
 
 def stop(proc: subprocess.Popen) -> None:

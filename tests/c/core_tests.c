@@ -381,13 +381,50 @@ static void test_device_loop(void)
     CHECK(n > 0 && work[0] == FR_MSG_ERROR, "unknown type answered with ERROR");
     dev_out.len = 0;
     {
-        uint8_t req[5] = {0, 0, 1, 0, FR_PIX_RGB888};
-        send_to(&dev, FR_MSG_RENDER, req, 5, 0);
+        uint8_t req[7] = {0, 0, 1, 0, FR_PIX_RGB888, FR_COMP_NONE, 4};
+        send_to(&dev, FR_MSG_RENDER, req, 7, 0);
         memcpy(work, dev_out.buf, dev_out.len);
         n = fr_cobs_decode(work, dev_out.len ? dev_out.len - 1 : 0);
         CHECK(n > 0 && work[0] == FR_MSG_ERROR && (int16_t)fr_get_u16(work + 2) == FR_ERR_NOSCENE,
               "render without a scene is refused");
     }
+}
+
+/* Flow control: with a window of 3 and no CREDIT ever arriving (getc fails
+ * when the device waits for one), exactly 3 LINE frames leave the device. */
+static void test_device_credit(void)
+{
+    static uint8_t rx[FR_RX_MAX];
+    static fr_device dev;
+    fr_port port;
+    uint8_t req[7] = {2, 0, 10, 0, FR_PIX_RGB565, FR_COMP_RLE, 3};
+    size_t i, start = 0;
+    int lines = 0, other = 0;
+    port.getc = no_getc;
+    port.write = sink_write;
+    port.ticks = fake_ticks;
+    port.board = "test";
+    port.tick_unit = "fake";
+    port.ctx = &dev_out;
+    fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+    base_scene();
+    CHECK(fr_render_begin(&renderer, &scene) == FR_OK, "scene for the credit test");
+    dev.ready = true;
+    dev_out.len = 0;
+    send_to(&dev, FR_MSG_RENDER, req, 7, 0);
+    for (i = 0; i < dev_out.len; i++) {
+        if (dev_out.buf[i] != 0) continue;
+        memcpy(work, dev_out.buf + start, i - start);
+        if (fr_cobs_decode(work, i - start) > 0 && work[0] == FR_MSG_LINE &&
+            fr_get_u16(work + 2) == 2 + lines && work[4] == FR_PIX_RGB565 &&
+            work[5] == FR_COMP_RLE)
+            lines++;
+        else
+            other++;
+        start = i + 1;
+    }
+    CHECK(lines == 3 && other == 0, "window 3 without credit: %d lines, %d other frames",
+          lines, other);
 }
 
 int main(int argc, char **argv)
@@ -400,6 +437,7 @@ int main(int argc, char **argv)
     test_render_diffuse_center();
     test_scene_check();
     test_frame_vectors(dir);
+    test_device_credit();
     test_scene_vectors(dir);
     test_device_loop();
     printf("%d passed, %d failed\n", checks - failures, failures);
