@@ -1,6 +1,7 @@
 # fixray - the two commands that matter: `make demo` and `make test`.
 # Everything generated goes to out/ (ignored by git).
 
+SHELL  := /bin/bash
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
@@ -16,7 +17,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: all demo test test-c test-py sanitize sim venv clean help
+.PHONY: all demo test test-c test-py sanitize sim venv clean help fuzz fuzz-replay bench
 
 all: sim venv
 
@@ -25,6 +26,8 @@ help:
 	@echo "make test      every test (C unit tests, vectors, end-to-end, properties)"
 	@echo "make sanitize  C tests and end-to-end renders under ASan + UBSan"
 	@echo "make sim       build the simulated device (out/sim/fixray-sim)"
+	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"
+	@echo "make bench     link-bound render at BENCH_BAUD -> out/bench/link.json (wall / link time)"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -61,11 +64,49 @@ test-c: $(OUT)/test/core_tests
 test-py: venv sim
 	$(PY) -m pytest -q
 
-test: test-c test-py sanitize
+test: test-c test-py sanitize fuzz-replay fuzz
 
 sanitize: venv $(OUT)/test/core_tests-asan $(OUT)/sim/fixray-sim-asan
 	$(OUT)/test/core_tests-asan tests/vectors
 	FIXRAY_SIM_VARIANT=asan FIXRAY_PROPERTY_EXAMPLES=20 $(PY) -m pytest -q tests/test_end_to_end.py tests/test_properties.py
+
+# --- fuzzing the device's decoders (tests/fuzz/) -----------------------------------------
+# Small compiled limits so the fuzzer reaches "beyond the limits" and renders stay cheap.
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 15
+FUZZ_DEFS    := -DFR_MAX_WIDTH=64 -DFR_MAX_SPHERES=8
+FUZZ_HARNESS := frames scene
+FUZZ_SRC     := $(PROTO) $(CORE) $(HEADERS) tests/fuzz/fuzz_check.h
+
+$(OUT)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/standalone.c $(FUZZ_SRC)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) $(FUZZ_DEFS) -O1 $(SAN) -o $@ $< tests/fuzz/standalone.c $(PROTO) $(CORE)
+
+$(OUT)/fuzz/libfuzzer-%: tests/fuzz/fuzz_%.c $(FUZZ_SRC)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(CSTD) $(FUZZ_DEFS) -O1 $(SAN) -fsanitize=fuzzer -o $@ $< $(PROTO) $(CORE)
+
+# the committed corpus and every kept reproducer, with any compiler
+fuzz-replay: $(FUZZ_HARNESS:%=$(OUT)/fuzz/replay-%)
+	@for h in $(FUZZ_HARNESS); do \
+	  $(OUT)/fuzz/replay-$$h tests/fuzz/corpus/$$h $$(ls -d tests/fuzz/crashes/$$h-* 2>/dev/null) || exit 1; \
+	done
+
+# new inputs go to out/fuzz/corpus-*; a crash is written to tests/fuzz/crashes/ (keep it)
+fuzz: $(FUZZ_HARNESS:%=$(OUT)/fuzz/libfuzzer-%)
+	@for h in $(FUZZ_HARNESS); do \
+	  mkdir -p $(OUT)/fuzz/corpus-$$h tests/fuzz/crashes; \
+	  $(OUT)/fuzz/libfuzzer-$$h -max_total_time=$(FUZZ_SECONDS) -print_final_stats=1 \
+	    -artifact_prefix=tests/fuzz/crashes/$$h- $(OUT)/fuzz/corpus-$$h tests/fuzz/corpus/$$h \
+	    2>&1 | grep -E "^(stat::number_of_executed_units|#[0-9]+ +DONE)|ERROR|invariant|SUMMARY|Test unit" ; \
+	  test $${PIPESTATUS[0]} -eq 0 || exit 1; \
+	done
+
+# --- link-bound benchmark: the simulator paced to a UART ---------------------------------
+BENCH_BAUD ?= 460800
+bench: venv sim
+	@mkdir -p $(OUT)/bench
+	$(PY) tools/bench_link.py --baud $(BENCH_BAUD) --out $(OUT)/bench/link.json
 
 # --- the main job ------------------------------------------------------------------------
 demo: venv sim

@@ -4,6 +4,20 @@
 #include "fr_scene_decode.h"
 #include "fr_wire.h"
 
+/* The receive buffer holds a frame COBS-encoded: n decoded bytes take up to
+ * n + 1 + n / 254. HELLO announces the largest n that always fits. */
+static size_t decoded_max(size_t size)
+{
+    size_t n = size;
+    while (n > 0 && n + 1 + n / 254 > size) n--;
+    return n;
+}
+
+size_t fr_device_rx_max(const fr_device *d)
+{
+    return decoded_max(d->rx.size);
+}
+
 void fr_device_init(fr_device *d, const fr_port *port, uint8_t *rx_buf,
                     size_t rx_size, uint8_t *line, fr_scene *scene,
                     fr_renderer *renderer)
@@ -95,7 +109,7 @@ int fr_device_hello(fr_device *d)
     fr_put_u16(b + 7, FR_MAX_WIDTH);
     b[9] = (uint8_t)FR_FEATURES_COMPILED;
     b[10] = FR_PIX_RGB888 | FR_PIX_RGB565;
-    fr_put_u16(b + 11, (uint16_t)d->rx.size);
+    fr_put_u16(b + 11, (uint16_t)fr_device_rx_max(d));
     b[13] = (1u << FR_COMP_NONE) | (1u << FR_COMP_RLE);  /* compressions */
     frame_begin(d, FR_MSG_HELLO);
     frame_bytes(d, b, sizeof b);

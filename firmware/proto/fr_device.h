@@ -82,6 +82,10 @@ void fr_device_init(fr_device *d, const fr_port *port, uint8_t *rx_buf,
                     size_t rx_size, uint8_t *line, fr_scene *scene,
                     fr_renderer *renderer);
 
+/* The largest decoded frame (type..crc) the receive buffer always holds, as
+ * announced in HELLO (the buffer holds frames still COBS-encoded). */
+size_t fr_device_rx_max(const fr_device *d);
+
 /* Optional: a non-blocking read (see fr_poll_fn). Call after init. */
 void fr_device_set_poll(fr_device *d, fr_poll_fn poll);
 
