@@ -49,8 +49,9 @@ def clean(sim_link):
 
 def faulty_render(link, scene, spec):
     port = FaultyPort(link.port, FaultSpec.parse(spec), link.reset, lines=scene.height)
-    # a 140-byte sphere upload frame is lost 1 time in 3 at these rates: allow 8 retries
-    sess = Session(port, timeout=0.3, retries=8, **FMT)
+    # a 142-byte upload frame is lost 1 time in 3 at these rates, so 4 losses in a row
+    # (the CLI's default 3 retries) happen 1 upload in ~500: allow 5 retries
+    sess = Session(port, timeout=0.3, retries=5, **FMT)
     sess.load_scene(scene)
     return sess.render(scene), port.counts
 
@@ -79,7 +80,7 @@ def test_reset_fetches_only_missing_lines(sim_link, clean):
     """Without other faults, a reset after half the lines costs about half a frame."""
     scene, want = clean
     res, counts = faulty_render(sim_link, scene, "reset=0.5,seed=1")
-    assert counts.resets == 1 and res.stats.resets == 1
+    assert counts.resets == 1 and res.stats.resets == 1  # seen once, and only once
     assert np.array_equal(res.image, want)
     assert 0 < res.stats.lines_rerequested <= scene.height * 0.6
 
@@ -165,6 +166,7 @@ def test_cli_inject_and_stats(tmp_path, capsys):
         pytest.skip("resets need the simulated device")
     out, stats = tmp_path / "d.png", tmp_path / "s.json"
     rc = main(["render", "demo", "-o", str(out), "--format", "rgb565", "--timeout", "0.3",
+               "--retries", "5",
                "--inject", f"{FAULTS},reset=0.5,seed=3", "--stats-json", str(stats)])
     assert rc == 0, capsys.readouterr().err
     s = json.loads(stats.read_text())

@@ -97,7 +97,7 @@ static int send_ack(fr_device *d, uint8_t req, uint16_t value)
     return frame_end(d);
 }
 
-int fr_device_hello(fr_device *d)
+static int hello(fr_device *d, uint8_t boot)
 {
     uint8_t b[14];
     b[0] = FR_PROTO_VERSION;
@@ -116,7 +116,14 @@ int fr_device_hello(fr_device *d)
     frame_str(d, "fx64");
     frame_str(d, d->port->board);
     frame_str(d, d->port->tick_unit);
+    /* 1 at boot: a host tells a device that reset from a late answer */
+    frame_bytes(d, &boot, 1);
     return frame_end(d);
+}
+
+int fr_device_hello(fr_device *d)
+{
+    return hello(d, 0);
 }
 
 /* --- rendering under credit ------------------------------------------------ */
@@ -259,15 +266,16 @@ static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
     return frame_end(d);
 }
 
-/* A SCENE_SPHERES chunk that repeats the last one accepted: its ACK (or the
- * ERROR that ended the upload) was lost, so answer the same again. */
+/* A SCENE_SPHERES chunk the device already has (its ACK, or the ERROR that
+ * ended the upload, was lost and the host asks again, perhaps in smaller
+ * chunks): answer with where the upload stands. */
 static bool is_repeat(const fr_device *d, const uint8_t *b, size_t n)
 {
     uint32_t first, count;
     if (n < 2 + FR_SPHERE_BYTES || (n - 2) % FR_SPHERE_BYTES != 0) return false;
     first = fr_get_u16(b);
     count = (uint32_t)((n - 2) / FR_SPHERE_BYTES);
-    return first < d->spheres_received && first + count == d->spheres_received;
+    return first < d->spheres_received && first + count <= d->spheres_received;
 }
 
 int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
@@ -353,7 +361,7 @@ int fr_device_run(fr_device *d)
 {
     static const uint8_t delim = 0;
     int err = d->port->write(d->port->ctx, &delim, 1);
-    if (err == 0) err = fr_device_hello(d);
+    if (err == 0) err = hello(d, 1);
     for (;;) {
         int c = d->port->getc(d->port->ctx);
         if (c < 0) return c;

@@ -98,6 +98,7 @@ class Hello:
     compressions: int
     board: str
     tick_unit: str
+    boot: bool = False   # sent at boot, unasked (not an answer to HELLO_REQ)
 
     @property
     def feature_names(self) -> list[str]:
@@ -126,8 +127,9 @@ def parse_hello(body: bytes) -> Hello:
     pname, pos = _take_str(body, pos)
     board, pos = _take_str(body, pos)
     unit, pos = _take_str(body, pos)
+    boot = len(body) > pos and body[pos] == 1
     return Hello(ver, pname or PROFILES.get(prof, f"profile-{prof}"), cf, kf, msph, mlight,
-                 mwidth, feat, pix, rxmax, comp, board, unit)
+                 mwidth, feat, pix, rxmax, comp, board, unit, boot)
 
 
 @dataclass(frozen=True)

@@ -65,6 +65,13 @@ class _DeviceReset(Exception):
     """The device booted (it said HELLO unasked, or lost its scene)."""
 
 
+def _is_boot(frame: P.Frame) -> bool:
+    try:
+        return P.parse_hello(frame.body).boot
+    except (P.FrameError, IndexError, ValueError):
+        return False
+
+
 class Session:
     def __init__(self, port, timeout: float = 3.0, retries: int = 3,
                  pixel_format: int = P.PIX_RGB888, compress: int = P.COMP_RLE):
@@ -141,7 +148,7 @@ class Session:
         for attempt in range(self.retries + 1):
             if attempt:
                 self.stats.retransmits += 1
-            self.send(msg_type, body)
+            self.send(msg_type, body(attempt) if callable(body) else body)
             while True:
                 frame = self.read_frame()
                 if frame is None:
@@ -153,7 +160,7 @@ class Session:
                     if P.parse_error(frame.body)[0] == -16 and msg_type == P.SCENE_SPHERES:
                         raise _DeviceReset()  # it lost the header: it booted unseen
                     self._raise_error(frame)
-                if frame.type == P.HELLO and want != P.HELLO:
+                if frame.type == P.HELLO and want != P.HELLO and _is_boot(frame):
                     raise _DeviceReset()
                 # anything else (a stale ACK, a line of an earlier render) is not the answer
         raise LinkError(f"no reply from device after {self.retries} retries at {what}")
@@ -191,17 +198,30 @@ class Session:
         raise LinkError(f"device reset {self.retries + 1} times during the scene upload")
 
     def _upload(self, compiled) -> None:
-        def acks(req, value):
-            return lambda f: P.parse_ack(f.body) == (req, value)
-
         self.request(P.SCENE_HEADER, compiled.header, P.ACK, "scene header",
-                     acks(P.SCENE_HEADER, 0))
-        done = 0
-        for chunk in compiled.sphere_chunks(self.hello_info.rx_max):
-            first = int.from_bytes(chunk[:2], "little")
-            done = first + (len(chunk) - 2) // P.SPHERE_BYTES
-            self.request(P.SCENE_SPHERES, chunk, P.ACK, f"scene spheres from {first}",
-                         acks(P.SCENE_SPHERES, done))
+                     lambda f: P.parse_ack(f.body) == (P.SCENE_HEADER, 0))
+        spheres = compiled.spheres
+        per = max(1, (self.hello_info.rx_max - P.FRAME_OVERHEAD - 2) // P.SPHERE_BYTES)
+        pos = 0
+        while pos < len(spheres):
+            tried = []
+
+            def chunk(attempt, pos=pos, tried=tried):
+                # a retry sends a smaller chunk: short frames get through a noisy link
+                # more often, and the device answers for what it already has
+                k = max(1, per >> attempt)
+                tried.append(k)
+                return pos.to_bytes(2, "little") + b"".join(spheres[pos:pos + k])
+
+            def acked(f, pos=pos):
+                req, value = P.parse_ack(f.body)
+                return req == P.SCENE_SPHERES and value > pos
+
+            ack = self.request(P.SCENE_SPHERES, chunk, P.ACK, f"scene spheres from {pos}",
+                               acked)
+            pos = P.parse_ack(ack.body)[1]
+            if len(tried) > 1:
+                per = tried[-1]  # the link is noisy: stay with the size that worked
 
     def _recover(self, scene: Scene) -> None:
         """The device booted: learn its HELLO again and send the scene again."""
@@ -323,7 +343,7 @@ class Session:
                     self.ticks += done.render_ticks
                     self.unit = done.tick_unit
                     return True
-            elif frame.type == P.HELLO:
+            elif frame.type == P.HELLO and _is_boot(frame):
                 self._set_hello(P.parse_hello(frame.body))
                 raise _DeviceReset()
             elif frame.type == P.ERROR:
