@@ -114,7 +114,7 @@ def test_device_honours_credit(sim_link, clean):
 
 def test_silent_device_mid_render_is_exit_3_with_partial(sim_link, clean, tmp_path):
     scene, _ = clean
-    proc_pid = sim_link._cleanup and _sim_pid(sim_link)
+    proc_pid = sim_link.proc.pid
     stop = lambda: os.kill(proc_pid, signal.SIGSTOP)  # noqa: E731  the device hangs
     port = FaultyPort(sim_link.port, FaultSpec(reset=0.5), stop, lines=scene.height)
     sess = Session(port, timeout=0.2, retries=2, **FMT)
@@ -126,15 +126,6 @@ def test_silent_device_mid_render_is_exit_3_with_partial(sim_link, clean, tmp_pa
         os.kill(proc_pid, signal.SIGCONT)
     img, have = ei.value.partial
     assert 0.4 * scene.height <= have.sum() < scene.height
-
-
-def _sim_pid(link):
-    # the simulator process is held by the link's cleanup closure
-    for fn in link._cleanup:
-        for cell in fn.__closure__ or ():
-            if hasattr(cell.cell_contents, "pid"):
-                return cell.cell_contents.pid
-    raise AssertionError("no simulator process behind this link")
 
 
 @pytest.mark.parametrize("attempt", range(5))

@@ -66,3 +66,28 @@ def test_chunks_fit_the_receive_buffer():
         chunks = comp.sphere_chunks(rx)
         assert all(len(c) + P.FRAME_OVERHEAD <= rx for c in chunks)
         assert sum((len(c) - 2) // P.SPHERE_BYTES for c in chunks) == len(comp.spheres)
+
+
+def test_rle_lines_decode_exactly_or_are_rejected():
+    import numpy as np
+
+    px = bytes([1, 2, 3]) * 5 + bytes([9, 9, 9, 7, 7, 7])
+    rle = bytes([0x84, 1, 2, 3, 0x01, 9, 9, 9, 7, 7, 7])  # run of 5, literal of 2
+    assert P.unrle(rle, 7, 3) == px
+    line = P.Line(4, P.PIX_RGB888, P.COMP_RLE, rle)
+    assert np.array_equal(P.decode_pixels(line, 7), np.frombuffer(px, np.uint8).reshape(-1, 3))
+    with pytest.raises(P.FrameError, match="5 pixels, not 7"):
+        P.unrle(rle[:4], 7, 3)
+    with pytest.raises(P.FrameError, match="overruns"):
+        P.unrle(rle + bytes([0x80, 1, 1, 1]), 7, 3)
+    with pytest.raises(P.FrameError):
+        P.unrle(bytes([0x05, 1, 2]), 6, 3)  # literal cut short
+
+
+def test_rgb565_expands_by_bit_replication():
+    import numpy as np
+
+    v = np.array([0xFFFF, 0x0000, 0xF800, 0x07E0, 0x001F, 0x8410], dtype="<u2")
+    got = P.rgb565_to_rgb888(v).tolist()
+    assert got == [[255, 255, 255], [0, 0, 0], [255, 0, 0], [0, 255, 0], [0, 0, 255],
+                   [132, 130, 132]]

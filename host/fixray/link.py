@@ -30,6 +30,7 @@ class Link:
     name: str
     _cleanup: list = field(default_factory=list)
     reset: object = None   # resets the device, where this tool can (the simulator)
+    proc: object = None    # the simulator's process, when the device is one
 
     def close(self) -> None:
         try:
@@ -50,7 +51,7 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
     """Opens `device` (see module docs). `timeout` is the per-read poll interval.
     `baudrate` sets a serial port's rate (default 115200), and paces the simulator's
     output to a UART at that rate (default: unpaced)."""
-    cleanup, reset = [], None
+    cleanup, reset, proc = [], None, None
     if device in ("sim", "sim-tcp"):
         proc, url = sim.start_sim(os.environ.get("FIXRAY_SIM_VARIANT", ""),
                                   tcp=device == "sim-tcp", baud=baudrate)
@@ -64,4 +65,4 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
         for fn in cleanup:
             fn()
         raise LinkError(f"cannot open {device}: {exc}") from None
-    return Link(port, device, cleanup, reset)
+    return Link(port, device, cleanup, reset, proc)

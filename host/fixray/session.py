@@ -86,6 +86,7 @@ class Session:
         self.stats = LinkStats()
         self.hello_info: P.Hello | None = None
         self._scene: Scene | None = None
+        self._backlog: list[P.Frame] = []
 
     # --- frames --------------------------------------------------------------------
     def send(self, msg_type: int, body: bytes = b"") -> int:
@@ -103,6 +104,8 @@ class Session:
 
     def read_frame(self, timeout: float | None = None) -> P.Frame | None:
         """The next intact frame, or None when nothing intact arrives within timeout."""
+        if self._backlog:
+            return self._backlog.pop(0)
         deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
         while True:
             end = self.buf.find(0)
@@ -291,7 +294,7 @@ class Session:
                 self.ticks += done.render_ticks
                 self.unit = done.tick_unit
         elif frame is not None:
-            self.buf[:0] = P.encode_frame(frame.type, frame.seq, frame.body)  # not ours: keep it
+            self._backlog.append(frame)  # not ours: the next read_frame returns it
 
     def _stream(self, scene, row0, count, rows, wanted, img, have, progress) -> bool:
         """One RENDER: takes its lines, returns credit, and returns whether the device
