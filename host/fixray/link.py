@@ -39,6 +39,8 @@ class Link:
     name: str
     note: str = ""   # how to read the device's ticks, when it is not self-evident
     _cleanup: list = field(default_factory=list)
+    reset: object = None   # resets the device, where this tool can (the simulator)
+    proc: object = None    # the simulator's process, when the device is one
 
     def close(self) -> None:
         try:
@@ -55,33 +57,37 @@ class Link:
         self.close()
 
 
-def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link:
-    """Opens `device` (see module docs). `timeout` is the per-read poll interval."""
-    cleanup = []
+def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -> Link:
+    """Opens `device` (see module docs). `timeout` is the per-read poll interval.
+    `baudrate` sets a serial port's rate (default 115200), and paces the simulator's
+    output to a UART at that rate (default: unpaced)."""
+    cleanup, reset, proc = [], None, None
     note = ""
     if device == "usb-sim" or device == "usb" or device.startswith("usb:"):
         from .usb.connect import open_usb, open_usb_sim  # pyusb only when USB is asked for
 
         if device == "usb-sim":
-            port, cleanup = open_usb_sim(baudrate, timeout, os.environ.get("FIXRAY_SIM_VARIANT", ""))
+            port, cleanup = open_usb_sim(baudrate or 115200, timeout,
+                                         os.environ.get("FIXRAY_SIM_VARIANT", ""))
         else:
-            port, cleanup = open_usb(device, baudrate, timeout)
-        return Link(port, device, "", cleanup)
+            port, cleanup = open_usb(device, baudrate or 115200, timeout)
+        return Link(port=port, name=device, _cleanup=cleanup)
     if device.startswith("qemu-") and device in NAMED:
         board = device[len("qemu-"):]
-        proc, url = qemu.start(board)
-        cleanup.append(lambda: qemu.stop(proc))
+        qproc, url = qemu.start(board)
+        cleanup.append(lambda: qemu.stop(qproc))
         note = qemu.tick_note(board)
     elif device in ("sim", "sim-tcp") or device.startswith("sim:"):
         variant = device[4:] if device.startswith("sim:") else os.environ.get("FIXRAY_SIM_VARIANT", "")
-        proc, url = sim.start_sim(variant, tcp=device == "sim-tcp")
+        proc, url = sim.start_sim(variant, tcp=device == "sim-tcp", baud=baudrate)
         cleanup.append(lambda: sim.stop(proc))
+        reset = lambda: sim.reset(proc)  # noqa: E731
     else:
         url = device
     try:
-        port = serial.serial_for_url(url, baudrate=baudrate, timeout=timeout)
+        port = serial.serial_for_url(url, baudrate=baudrate or 115200, timeout=timeout)
     except (serial.SerialException, ValueError, OSError) as exc:
         for fn in cleanup:
             fn()
         raise LinkError(f"cannot open {device}: {exc}") from None
-    return Link(port, device, note, cleanup)
+    return Link(port=port, name=device, note=note, _cleanup=cleanup, reset=reset, proc=proc)
