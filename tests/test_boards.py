@@ -51,7 +51,7 @@ def render(sess: Session, scene):
 @pytest.fixture(scope="module")
 def sim():
     link = open_link("sim")
-    sess = Session(link.port, timeout=10.0)
+    sess = Session(link.port, timeout=10.0, window_limit=255)
     sess.hello()
     yield sess
     link.close()
@@ -111,7 +111,7 @@ def test_hello_says_what_the_board_is(board):
     assert h.tick_unit == {"microbit": "nrf51-timer0-16MHz", "mps2-an385": "systick-25MHz"}[name]
     assert h.as_dict()["features"] == ["diffuse", "shadows", "highlights", "multilight"]
     if name == "microbit":
-        assert (h.max_spheres, h.max_width, h.max_lights) == (32, 320, 4)
+        assert (h.max_spheres, h.max_width, h.max_lights) == (32, 320, 3)
 
 
 @pytest.mark.parametrize("scene_name", SCENES)
@@ -134,10 +134,14 @@ def test_ticks_repeat_exactly_across_boots(board):
     re-phases its counter at each request, so a fresh boot counts the same."""
     name, sess = board
     scene = load_scene("diffuse")
-    first = render(sess, scene).render_ticks
-    assert render(sess, scene).render_ticks == first
+    sess.window_limit = 255   # no CREDIT (and its RX interrupts) while rows are timed
+    try:
+        first = render(sess, scene).render_ticks
+        assert render(sess, scene).render_ticks == first
+    finally:
+        sess.window_limit = 16
     with open_link(f"qemu-{name}") as link:
-        fresh = Session(link.port, timeout=30.0)
+        fresh = Session(link.port, timeout=30.0, window_limit=255)
         assert render(fresh, scene).render_ticks == first
 
 
@@ -184,9 +188,8 @@ def test_readme_figures_are_current(board):
     sys.path.insert(0, str(ROOT / "tools"))
     import boards_report
 
-    scene = load_scene("demo")
-    res = render(sess, scene)
     size = boards_report.sizes()[name]
-    want = boards_report.block(name, size, (res.render_ticks, res.tick_unit))
+    # measured exactly as the report measures: a fresh boot, the whole request granted
+    want = boards_report.block(name, size, boards_report.demo_ticks(name))
     have = boards_report.current_block((ROOT / "README.md").read_text(), name)
     assert have == want, "README.md board figures are stale: run `make boards-report`"

@@ -50,7 +50,7 @@ def sizes() -> dict[str, tuple[int, int]]:
 def demo_ticks(board: str) -> tuple[int, str]:
     scene = load_scene("demo")
     with open_link(f"qemu-{board}") as link:
-        sess = Session(link.port, timeout=10.0)
+        sess = Session(link.port, timeout=10.0, window_limit=255)
         sess.hello()
         sess.load_scene(scene)
         res = sess.render(scene)

@@ -68,7 +68,7 @@ class Row:
 def measure(device: str, spec: dict, repeats: int, sess_cache: dict) -> tuple[float, str]:
     if device not in sess_cache:
         link = open_link(device)
-        sess = Session(link.port, timeout=30.0)
+        sess = Session(link.port, timeout=30.0, window_limit=255)
         sess.hello()
         sess_cache[device] = (link, sess)
     _, sess = sess_cache[device]

@@ -74,8 +74,13 @@ def _is_boot(frame: P.Frame) -> bool:
 
 class Session:
     def __init__(self, port, timeout: float = 3.0, retries: int = 3,
-                 pixel_format: int = P.PIX_RGB888, compress: int = P.COMP_RLE):
+                 pixel_format: int = P.PIX_RGB888, compress: int = P.COMP_RLE,
+                 window_limit: int = MAX_WINDOW):
         self.port = port
+        # A measuring host (fixray.perf, the board tier) grants a whole request up front
+        # (window_limit=255): then no CREDIT arrives while the device is timing its rows,
+        # and its tick counts stay exactly reproducible under QEMU -icount.
+        self.window_limit = window_limit
         self.timeout = timeout
         self.retries = retries
         self.pixel_format = pixel_format
@@ -233,7 +238,9 @@ class Session:
 
     def window(self, width: int) -> int:
         line = width * P.BYTES_PER_PIXEL[self.pixel_format] + 16
-        return max(2, min(MAX_WINDOW, HOST_BUFFER_BYTES // line))
+        if self.window_limit > MAX_WINDOW:
+            return min(255, self.window_limit)
+        return max(2, min(self.window_limit, HOST_BUFFER_BYTES // line))
 
     def render(self, scene: Scene, progress=None) -> RenderResult:
         """Renders every row; re-requests lost or corrupt rows; raises when it cannot."""
@@ -333,7 +340,9 @@ class Session:
                 if r in index:
                     # lines come in order: everything before this one is consumed too
                     consumed = max(consumed, index[r] + 1)
-                    if consumed - credited >= step and consumed < len(wanted):
+                    # credit matters only when the grant does not cover the request
+                    if (window < len(wanted) and consumed - credited >= step
+                            and consumed < len(wanted)):
                         self.send(P.CREDIT, P.credit(seq, consumed))
                         self.stats.credits_sent += 1
                         credited = consumed
