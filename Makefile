@@ -51,6 +51,12 @@ SIM_FLAGS_flat         := $(CFLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=
 SIM_FLAGS_noshadows    := $(CFLAGS) -DFR_FEATURE_SHADOWS=0
 SIM_FLAGS_nohighlights := $(CFLAGS) -DFR_FEATURE_HIGHLIGHTS=0
 SIM_FLAGS_onelight     := $(CFLAGS) -DFR_FEATURE_MULTILIGHT=0
+# number profiles (docs/numerics.md, "Profiles"): f32, and fx32 at several fraction widths
+FLOAT_WARN             := -Wdouble-promotion -Wfloat-conversion
+SIM_FLAGS_f32          := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 -fno-math-errno $(FLOAT_WARN)
+SIM_FLAGS_f32-softsqrt := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 $(FLOAT_WARN)
+FX32_FRACS             := 8 10 12 14
+$(foreach f,$(FX32_FRACS),$(eval SIM_FLAGS_fx32-$(f) := $(CFLAGS) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(f)))
 SIM_VARIANTS := $(patsubst SIM_FLAGS_%,%,$(filter SIM_FLAGS_%,$(.VARIABLES)))
 
 $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)

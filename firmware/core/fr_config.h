@@ -8,6 +8,20 @@
 #ifndef FR_CONFIG_H
 #define FR_CONFIG_H
 
+/* Number profile (docs/numerics.md, "Profiles"): fx64 wide fixed point with
+ * an exact discriminant (default), fx32 32-bit registers only with
+ * FR_FX32_FRAC fraction bits, f32 IEEE single precision. The ids are the
+ * HELLO profile byte. */
+#define FR_NUM_FX64 1
+#define FR_NUM_FX32 2
+#define FR_NUM_F32  3
+#ifndef FR_PROFILE
+#define FR_PROFILE FR_NUM_FX64
+#endif
+#ifndef FR_FX32_FRAC
+#define FR_FX32_FRAC 12
+#endif
+
 #ifndef FR_FEATURE_DIFFUSE
 #define FR_FEATURE_DIFFUSE 1      /* Lambert diffuse + ambient */
 #endif

@@ -18,27 +18,17 @@
 
 #include "fr_cull.h"
 #include "fr_scene.h"
-
-typedef struct {
-    int32_t m[3];        /* viewer - centre, coordinate format */
-    int64_t c;           /* |m|^2 - R^2, Q.16: its sign says viewer outside */
-    fr_i128 d2;          /* constant second difference of the discriminant */
-} fr_sphere_prep;
-
-typedef struct {
-    fr_i128 disc;        /* discriminant at the current pixel, Q.32, exact */
-    fr_i128 ddisc;       /* its first forward difference */
-    int64_t bh;          /* d.m at the current pixel, Q.16, exact */
-} fr_sphere_row;
+#include "fr_num.h"
 
 typedef struct {
     const fr_scene *scene;
     uint8_t fx;                          /* effects in use this frame */
     uint8_t bg[FR_MAX_LIGHTS + 1][3];    /* background by lit-light count */
-    fr_sphere_prep prep[FR_MAX_SPHERES];
+    fk_frame frame;                      /* the kernel's per-frame constants */
+    fk_prep prep[FR_MAX_SPHERES];        /* ... and per-sphere ones */
     fr_box view_box[FR_MAX_SPHERES];     /* pixels whose ray can meet it */
     uint16_t by_x0[FR_MAX_SPHERES];      /* sphere indices sorted by view_box.x0 */
-    fr_sphere_row row[FR_MAX_SPHERES];
+    fk_row row[FR_MAX_SPHERES];          /* per-sphere state along the row */
     uint16_t active[FR_MAX_SPHERES];     /* spheres whose span covers the pixel */
 #if FR_FEATURE_SHADOWS
     fr_box light_box[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* shadow footprints */

@@ -80,7 +80,7 @@ int fr_device_hello(fr_device *d)
 {
     uint8_t b[14];
     b[0] = FR_PROTO_VERSION;
-    b[1] = FR_PROFILE_FX64;
+    b[1] = FR_PROFILE;          /* fr_config.h: 1 fx64, 2 fx32, 3 f32 */
     b[2] = FR_COORD_FRAC;
     b[3] = FR_COEF_FRAC;
     fr_put_u16(b + 4, FR_MAX_SPHERES);
@@ -92,7 +92,7 @@ int fr_device_hello(fr_device *d)
     b[13] = 0;  /* reserved */
     frame_begin(d, FR_MSG_HELLO);
     frame_bytes(d, b, sizeof b);
-    frame_str(d, "fx64");
+    frame_str(d, FR_PROFILE_NAME);
     frame_str(d, d->port->board);
     frame_str(d, d->port->tick_unit);
     return frame_end(d);

@@ -24,6 +24,8 @@
 
 /* number profiles */
 #define FR_PROFILE_FX64 1
+#define FR_PROFILE_FX32 2   /* name fx32-F: F fraction bits */
+#define FR_PROFILE_F32  3
 
 /* payload = type(1) seq(1) body crc32(4, little-endian, over type..body) */
 #define FR_FRAME_OVERHEAD 6

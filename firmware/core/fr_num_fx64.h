@@ -1,0 +1,326 @@
+/* fr_num_fx64.h - the fx64 kernel: wide fixed-point words, 64-bit products and
+ * an exact 128-bit discriminant (docs/numerics.md). This is the arithmetic
+ * fr_render.c had before profiles existed, moved here unchanged, so the
+ * default profile's images stay bit-identical.
+ *
+ * Every kernel (fr_num_*.h) defines the same types and functions; fr_render.c
+ * holds what is common (row loop, active lists, culling, shading combine). */
+#ifndef FR_NUM_FX64_H
+#define FR_NUM_FX64_H
+
+#include "fr_scene.h"
+
+#define FR_PROFILE_NAME "fx64"
+#define FK_ONE ((int64_t)FR_UNIT_ONE)      /* 1.0 in fk_frac */
+
+#define FK_ONE_Q16 ((int64_t)1 << 16)
+/* one world unit squared, in the units of products of two coordinates */
+#define FK_ONE_SQ ((int64_t)FR_COORD_ONE * FR_COORD_ONE)
+/* coordinate -> Q.16 (hit points) */
+#define FK_TO_Q16 (16 - FR_COORD_FRAC)
+
+typedef int64_t fk_key;                  /* root numerator: t = key / a */
+typedef int64_t fk_frac;                 /* N.L, H.N: Q.30 */
+typedef int32_t fk_unit[3];              /* unit vector, Q.30 */
+
+typedef struct { int unused; } fk_frame;
+
+typedef struct {
+    int32_t m[3];        /* viewer - centre, coordinate format */
+    int64_t c;           /* |m|^2 - R^2: its sign says viewer outside */
+    fr_i128 d2;          /* constant second difference of the discriminant */
+} fk_prep;
+
+typedef struct {
+    fr_i128 disc;        /* discriminant at the current pixel, exact */
+    fr_i128 ddisc;       /* its first forward difference */
+    int64_t bh;          /* d.m at the current pixel, exact */
+} fk_row;
+
+typedef struct {
+    int64_t d[3];        /* P1 - VP, coordinate format */
+    int64_t a;           /* |d|^2 */
+} fk_ray;
+
+typedef struct {
+    int64_t rel[3], p[3];   /* p - C and p, Q.16 */
+    int32_t n[3];           /* normal, Q.30 */
+    int32_t vu[3];          /* unit(VP - p), once a highlight needs it */
+    bool have_v;
+    int64_t t30;            /* t in Q.30 (for the probe) */
+    int64_t lv[3];          /* light - p, Q.16, of the last fk_light */
+    const fk_prep *pp;
+} fk_hit;
+
+typedef struct {
+    int64_t a[3];           /* origin, Q.16 */
+    int64_t d[3], dd, len8; /* direction (Q.(16-sd)), |d|^2, |d| */
+    unsigned sd;
+} fk_seg;
+
+typedef struct {
+    int64_t acc[3], kd_lit[3], kd_dark[3];   /* 255*Cp in Q.46 */
+    int32_t ks;
+} fk_acc;
+
+FR_INLINE int64_t fk_dot3(const int64_t a[3], const int64_t b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
+{
+    int64_t s = (int64_t)a[0] * b[0] + (int64_t)a[1] * b[1] + (int64_t)a[2] * b[2];
+    return fr_rsr(s, FR_UNIT_FRAC);
+}
+
+FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
+
+FR_INLINE void fk_prep_sphere(const fr_scene *s, const fr_sphere *sp, fk_prep *p)
+{
+    int64_t mm = 0, mx2;
+    int k;
+    for (k = 0; k < 3; k++) {
+        p->m[k] = s->viewer[k] - sp->center[k];
+        mm += (int64_t)p->m[k] * p->m[k];
+    }
+    p->c = mm - (int64_t)sp->radius * sp->radius;
+    /* second difference of the discriminant along x: 2*one^2*(mx^2 - c) */
+    mx2 = (int64_t)p->m[0] * p->m[0];
+    p->d2 = fr_mul128(mx2 - p->c, 2 * FK_ONE_SQ);
+}
+
+/* the ray of column 0 of row j */
+FR_INLINE void fk_ray_row(const fr_scene *s, uint16_t j, fk_ray *r)
+{
+    int64_t ej;
+    r->d[0] = -(int64_t)s->viewer[0];
+    r->d[1] = (int64_t)j * FR_COORD_ONE - s->viewer[1];
+    r->d[2] = -(int64_t)s->viewer[2];
+    ej = r->d[1] * r->d[1] + r->d[2] * r->d[2];
+    r->a = r->d[0] * r->d[0] + ej;
+}
+
+FR_INLINE void fk_ray_next(fk_ray *r)
+{
+    r->a += 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ;
+    r->d[0] += FR_COORD_ONE;
+}
+
+/* Starts a sphere's exact row state at the pixel whose ray is r. */
+FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
+{
+    int64_t step = (int64_t)p->m[0] * FR_COORD_ONE;    /* B = one * mx */
+    int64_t bh = r->d[0] * p->m[0] + r->d[1] * p->m[1] + r->d[2] * p->m[2];
+    /* D(i+1) - D(i) = 2B*bh + B^2 - c*(2*one*x + one^2) */
+    fr_i128 dd = fr_i128_add(fr_mul128(2 * step, bh), fr_mul128(step, step));
+    dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ));
+    st->bh = bh;
+    st->disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(r->a, p->c));
+    st->ddisc = dd;
+}
+
+/* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
+ * root numerator in *key) and steps the row state to the next pixel. */
+FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+{
+    int hit = 0;
+    if (!fr_i128_neg_p(st->disc)) {
+        int64_t bh = st->bh, c = p->c, a = r->a;
+        int64_t g1 = a + 2 * bh + c;     /* g(1): pixel's power */
+        bool before_end = a + bh >= 0;   /* vertex t* <= 1 */
+        if (c > 0 && bh < 0 && (g1 <= 0 || before_end)) hit = 1;
+        else if ((c < 0 || bh < 0) && g1 >= 0 && before_end) hit = 2;
+        if (hit) {
+            int64_t sq = (int64_t)fr_isqrt128(st->disc);
+            int64_t num = hit == 1 ? -bh - sq : -bh + sq;
+            if (num < 0) num = 0;
+            if (num > a) num = a;
+            *key = num;
+        }
+    }
+    st->disc = fr_i128_add(st->disc, st->ddisc);
+    st->ddisc = fr_i128_add(st->ddisc, p->d2);
+    st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
+    return hit;
+}
+
+/* Hit point, offset from the centre and normal of the hit at t = num / a. */
+FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
+                         const fr_sphere *sp, bool inner, fk_key num, const fk_ray *r,
+                         fk_hit *h)
+{
+    uint64_t an = (uint64_t)r->a, nn = (uint64_t)num;
+    int c;
+    (void)s; (void)f;
+    /* t = num / a in Q.30: scale both below 2^32 so num << 30 fits */
+    while (an >= ((uint64_t)1 << 32)) { an >>= 1; nn >>= 1; }
+    h->t30 = (int64_t)((nn << 30) / an);
+    /* the hit point in Q.16: its offset from other spheres decides shadow
+     * acne, so it keeps more bits than the scene's coordinates */
+    for (c = 0; c < 3; c++) {
+        h->rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr(h->t30 * r->d[c], 14 + FR_COORD_FRAC);
+        h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + h->rel[c];
+    }
+    fr_unit3(h->rel, h->n);
+    if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
+    h->have_v = false;
+    h->pp = pp;
+}
+
+/* floor of the hit point in coordinate format (for the shadow footprint test) */
+FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) q[k] = fr_asr(h->p[k], FK_TO_Q16);
+}
+
+/* N.L (unclamped) for light l; keeps L - p for the shadow segment */
+FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,
+                           int32_t lu[3])
+{
+    int c;
+    (void)f;
+    for (c = 0; c < 3; c++) h->lv[c] = fr_shl(s->lights[l][c], FK_TO_Q16) - h->p[c];
+    fr_unit3(h->lv, lu);
+    return fk_dot_q30(h->n, lu);
+}
+
+/* H.N for the light whose unit vector is lu */
+FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
+{
+    int64_t hv[3];
+    int32_t hu[3];
+    int c;
+    if (!h->have_v) {
+        int64_t v[3];
+        for (c = 0; c < 3; c++) v[c] = fr_shl(h->pp->m[c], FK_TO_Q16) - h->rel[c];  /* VP - p */
+        fr_unit3(v, h->vu);
+        h->have_v = true;
+    }
+    for (c = 0; c < 3; c++) hv[c] = (int64_t)lu[c] + h->vu[c];
+    fr_unit3(hv, hu);
+    return fk_dot_q30(hu, h->n);
+}
+
+FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
+{
+    return fr_pow_q30((int32_t)x, n);
+}
+
+FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
+                           const fk_prep *pp)
+{
+    int32_t kd_sd = (int32_t)(((int64_t)sp->kd * s->shadow_sd + (FK_ONE_Q16 >> 1)) >> 16);
+    int c;
+    (void)pp;
+    a->ks = sp->ks;
+    for (c = 0; c < 3; c++) {
+        a->acc[c] = fr_shl((int64_t)sp->ka * sp->color[c], 30);
+        a->kd_lit[c] = (int64_t)sp->kd * sp->color[c];
+        a->kd_dark[c] = (int64_t)kd_sd * sp->color[c];
+    }
+}
+
+FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
+{
+    int c;
+    for (c = 0; c < 3; c++) a->acc[c] += (lit ? a->kd_lit[c] : a->kd_dark[c]) * fctr;
+}
+
+FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
+{
+    int64_t add = (int64_t)a->ks * 255 * hf;
+    int c;
+    for (c = 0; c < 3; c++) a->acc[c] += add;
+}
+
+FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
+{
+    int c;
+    for (c = 0; c < 3; c++) {
+        int64_t v = (a->acc[c] + ((int64_t)1 << 45)) >> 46;   /* acc >= 0 */
+        out[c] = (uint8_t)(v > 255 ? 255 : v);
+    }
+}
+
+/* --- shadow segments (docs/numerics.md, "Shadow segments and the ε window") ---
+ * The direction keeps Q.16 (its far end is the light: a light on a surface
+ * needs it) unless the segment is longer than 4096 units. */
+FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3])
+{
+    int64_t big = 0;
+    int k;
+    g->sd = 0;
+    for (k = 0; k < 3; k++) {
+        g->a[k] = a[k];
+        if (d16[k] > big) big = d16[k];
+        if (-d16[k] > big) big = -d16[k];
+    }
+    while ((big >> g->sd) >= ((int64_t)1 << 28)) g->sd++;
+    for (k = 0; k < 3; k++) g->d[k] = fr_asr(d16[k], g->sd);
+    g->dd = fk_dot3(g->d, g->d);
+    g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
+}
+
+FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
+                               const fk_hit *h, int l)
+{
+    (void)s; (void)f; (void)l;
+    fk_seg_init(g, h->p, h->lv);
+}
+
+FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
+                              uint16_t i, uint16_t j)
+{
+    int64_t a[3], d[3];
+    (void)f;
+    a[0] = (int64_t)i << 16;   /* Q.16 */
+    a[1] = (int64_t)j << 16;
+    a[2] = 0;
+    d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, FK_TO_Q16);
+    d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
+    d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
+    fk_seg_init(g, a, d);
+}
+
+/* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
+ * The origin's offset from the sphere decides self-shadow acne, so it is kept
+ * in Q.16 and only scaled down, by sh bits, for spheres so large or far that
+ * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
+ * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
+ * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
+FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+{
+    int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
+    int64_t rad = fr_shl(sp->radius, FK_TO_Q16);
+    unsigned sh = 0;
+    fr_i128 disc;
+    int k;
+    (void)pp;
+    big = rad;
+    for (k = 0; k < 3; k++) {
+        m[k] = g->a[k] - fr_shl(sp->center[k], FK_TO_Q16);
+        if (m[k] > big) big = m[k];
+        if (-m[k] > big) big = -m[k];
+    }
+    while ((big >> sh) >= ((int64_t)1 << 25)) sh++;
+    if (sh) {
+        for (k = 0; k < 3; k++) m[k] = fr_asr(m[k], sh);
+        rad >>= sh;
+    }
+    bh = fk_dot3(g->d, m);
+    c = fk_dot3(m, m) - rad * rad;
+    /* both roots behind the origin: g(0) > 0 and the vertex behind it */
+    if (c > 0 && bh >= 0) return false;
+    disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(g->dd, c));
+    if (fr_i128_neg_p(disc)) return false;
+    sq = (int64_t)fr_isqrt128(disc);
+    lo = fr_shl(g->len8, 8 - sh);
+    hi = (g->sd >= sh ? fr_shl(g->dd, g->sd - sh) : fr_asr(g->dd, sh - g->sd)) - lo;
+    u0 = -bh - sq;
+    u1 = -bh + sq;
+    return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
+}
+
+#endif
