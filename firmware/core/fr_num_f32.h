@@ -117,8 +117,10 @@ FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f)
     for (k = 0; k < 3; k++) f->viewer[k] = (float)s->viewer[k] * FK_COORD_SCALE;
 }
 
-FR_INLINE void fk_prep_sphere(const fr_scene *s, const fr_sphere *sp, fk_prep *p)
+FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
+                              fk_prep *p)
 {
+    (void)f;
     float r = (float)sp->radius * FK_COORD_SCALE;
     int k;
     for (k = 0; k < 3; k++) {

@@ -76,8 +76,10 @@ FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
 
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
 
-FR_INLINE void fk_prep_sphere(const fr_scene *s, const fr_sphere *sp, fk_prep *p)
+FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
+                              fk_prep *p)
 {
+    (void)f;
     int64_t mm = 0, mx2;
     int k;
     for (k = 0; k < 3; k++) {

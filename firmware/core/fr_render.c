@@ -48,7 +48,7 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
     for (i = 0; i < s->nspheres; i++) {
         const fr_sphere *sp = &s->spheres[i];
         int q;
-        fk_prep_sphere(s, sp, &r->prep[i]);
+        fk_prep_sphere(s, &r->frame, sp, &r->prep[i]);
         r->view_box[i] = fr_cull_sphere(s->viewer, sp->center, sp->radius);
         /* insertion sort by the box's left edge: spheres enter a row in order */
         for (q = i; q > 0 && r->view_box[r->by_x0[q - 1]].x0 > r->view_box[i].x0; q--)
