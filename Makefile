@@ -16,7 +16,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: all demo test test-c test-py test-usb sanitize sim venv clean help
+.PHONY: all demo test test-c test-py test-usb sanitize sim venv clean help bench
 
 all: sim venv
 
@@ -26,6 +26,7 @@ help:
 	@echo "make sanitize  C tests and end-to-end renders under ASan + UBSan"
 	@echo "make sim       build the simulated device (out/sim/fixray-sim)"
 	@echo "make test-usb  the device suite again, through the simulated USB device (usb-sim)"
+	@echo "make bench     every profile on every target -> docs/accuracy-vs-time.{md,png}"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -95,6 +96,11 @@ demo: venv sim
 
 clean:
 	rm -rf $(OUT)
+
+# --- what accuracy costs: every profile x target (host/fixray/bench.py); board rows come
+# from the qemu-* devices when they exist, else the report says they are missing
+bench: venv sim
+	$(FIXRAY) bench -o docs/accuracy-vs-time.md --plot docs/accuracy-vs-time.png --readme README.md
 
 # --- the core as a shared library with per-pixel probes, for tests/probe.py ------------------
 $(OUT)/test/libfrprobe.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)

@@ -252,6 +252,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     sc = sub.add_parser("scenes", help="list the bundled example scenes")
     sc.set_defaults(fn=cmd_scenes)
+
+    from .bench_cli import add_parser as add_bench  # accuracy vs time (bench.py)
+    add_bench(sub)
     return p
 
 

@@ -238,6 +238,9 @@ def check_for_device(scene: Scene, hello: P.Hello) -> None:
         if not hello.features & need[e]:
             raise SceneError(f"effects", f"'{e}' is not compiled into this device "
                                          f"(it has: {', '.join(hello.feature_names) or 'flat only'})")
+    from .profiles import check_profile
+
+    check_profile(scene, hello.profile)
 
 
 def compile_scene(scene: Scene, coord_frac: int = 12, coef_frac: int = 16) -> Compiled:

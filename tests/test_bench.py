@@ -1,0 +1,106 @@
+"""fixray bench: every profile x target row is produced, and its accuracy figures are
+those `fixray compare` gives for the same images."""
+
+import json
+import os
+
+import pytest
+
+from fixray import bench
+from fixray.cli import main
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    d = tmp_path_factory.mktemp("bench")
+    import contextlib
+    import io
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        rc = main(["bench", "--quick", "--json", "--targets", "host", "--images", str(d / "img")])
+    assert rc == 0
+    return json.loads(out.getvalue()), d / "img"
+
+
+def test_quick_json_has_every_row(quick):
+    rows, _ = quick
+    keys = {"profile", "frac_bits", "target", "scene", "ticks_per_pixel", "tick_unit",
+            "psnr_db", "max_err", "over2_pct"}
+    for r in rows:
+        assert keys <= set(r), r
+    scenes = bench.SCENES_QUICK + [f"effects-{n}" for n, _ in __import__("fixray.perf").perf.LEVELS]
+    for prof, frac, _ in bench.PROFILES:
+        for sc in scenes + ["all"]:
+            got = [r for r in rows if (r["profile"], r["frac_bits"], r["target"], r["scene"]) ==
+                   (prof, frac, "host", sc)]
+            assert len(got) == 1, (prof, frac, sc)
+            r = got[0]
+            if r["error"] is None:
+                assert r["ticks_per_pixel"] > 0 and r["tick_unit"] == "ns-cpu"
+    fracs = {r["frac_bits"] for r in rows if r["profile"] == "fx32"}
+    assert len(fracs) >= 3, "fx32 must be measured at three widths at least"
+
+
+def test_accuracy_agrees_with_compare(quick, capsys):
+    rows, img = quick
+    checked = 0
+    for r in rows:
+        if r["scene"] == "all" or r["error"]:
+            continue
+        dev = r["device"].replace(":", "_")
+        capsys.readouterr()
+        assert main(["compare", str(img / f"host_{dev}_{r['scene']}.png"),
+                     str(img / f"ref_{r['scene']}.png"), "--json"]) == 0
+        m = json.loads(capsys.readouterr().out)
+        assert m["max_err"] == r["max_err"]
+        assert m["over2_pct"] == pytest.approx(r["over2_pct"])
+        assert (m["psnr_db"] is None) == (r["psnr_db"] is None)
+        if m["psnr_db"] is not None:
+            assert m["psnr_db"] == pytest.approx(r["psnr_db"])
+        checked += 1
+    assert checked >= len(bench.PROFILES) * len(bench.SCENES_QUICK)
+
+
+def test_pooled_rows_and_pareto(quick):
+    rows, _ = quick
+    objs = []
+    for r in rows:
+        if r["scene"] == "all":
+            objs.append(bench.Row(**{k: r[k] for k in ("profile", "frac_bits", "target",
+                                                        "scene", "device")},
+                                  ticks_per_pixel=r["ticks_per_pixel"], psnr_db=r["psnr_db"],
+                                  error=r["error"]))
+    front = [o for o in objs if id(o) in bench.pareto(objs)]
+    assert front, "some row is always on the front"
+    for f in front:
+        for o in objs:
+            if o is f or o.ticks_per_pixel is None:
+                continue
+            beats = o.ticks_per_pixel < f.ticks_per_pixel and \
+                (o.psnr_db is None or (f.psnr_db is not None and o.psnr_db > f.psnr_db))
+            assert not beats
+
+
+def test_missing_board_is_noted_or_an_error(monkeypatch, capsys):
+    monkeypatch.setitem(bench.TARGETS, "cortex-m0", ("qemu-no-such-board", "nosuch", "none"))
+    rows, notes = bench.run(["cortex-m0"], quick=True, repeats=1)
+    assert rows == [] and any("cortex-m0: no device" in n for n in notes)
+    with pytest.raises(Exception, match="cannot start"):
+        bench.run(["cortex-m0"], quick=True, repeats=1, require_boards=True)
+
+
+def test_unrepresentable_scene_is_refused_before_sending():
+    """fx32-8 cannot hold the flat scene's 0.6-unit sphere: a clear error, no upload."""
+    from fixray.errors import SceneError
+    from fixray.link import open_link
+    from fixray.scene import load_scene
+    from fixray.session import Session
+
+    with open_link("sim:fx32-8") as link:
+        s = Session(link.port, timeout=10.0)
+        assert s.hello().profile == "fx32-8"
+        sent = []
+        s.send = lambda *a, **k: sent.append(a)
+        with pytest.raises(SceneError, match=r"spheres\[3\]\.radius.*too small for fx32-8"):
+            s.load_scene(load_scene("flat"))
+        assert sent == []

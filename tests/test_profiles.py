@@ -1,0 +1,76 @@
+"""Every number profile renders the bundled suite; its accuracy is reported (pytest -rP)
+and held to what the issue requires (f32 >= 50 dB like fx64) or to what was measured
+(fx32, docs/accuracy-vs-time.md)."""
+
+import numpy as np
+import pytest
+
+from fixray import reference
+from fixray.errors import SceneError
+from fixray.link import open_link
+from fixray.scene import bundled_scenes, load_scene
+from fixray.session import Session
+
+SCENES = bundled_scenes()
+REFS = {}
+
+
+def ref(name):
+    if name not in REFS:
+        REFS[name] = reference.render(load_scene(name))
+    return REFS[name]
+
+
+def suite(variant):
+    """(per-scene PSNR, pooled PSNR, refused scenes) of one profile's build."""
+    out, sq, n, refused = {}, 0.0, 0, []
+    with open_link(f"sim:{variant}") as link:
+        s = Session(link.port, timeout=30.0)
+        assert s.hello().profile == variant
+        for name in SCENES:
+            scene = load_scene(name)
+            try:
+                s.load_scene(scene)
+            except SceneError:
+                refused.append(name)
+                continue
+            d = s.render(scene).image.astype(float) - ref(name)
+            mse = float((d ** 2).mean())
+            out[name] = np.inf if mse == 0 else 10 * np.log10(255 ** 2 / mse)
+            sq, n = sq + float((d ** 2).sum()), n + d.size
+    pooled = np.inf if sq == 0 else 10 * np.log10(255 ** 2 / (sq / n))
+    print(f"{variant}: pooled {pooled:.2f} dB; " +
+          ", ".join(f"{k} {v:.1f}" for k, v in out.items()) +
+          (f"; refused {refused}" if refused else ""))
+    return out, pooled, refused
+
+
+def test_f32_is_within_50_db_on_every_scene():
+    per, _, refused = suite("f32")
+    assert not refused
+    assert min(per.values()) >= 50, per
+
+
+@pytest.fixture(scope="module")
+def fx32():
+    return {f: suite(f"fx32-{f}") for f in (8, 10, 12, 14)}
+
+
+def test_fx32_wider_is_better(fx32):
+    pooled = {f: v[1] for f, v in fx32.items()}
+    assert pooled[14] > pooled[8] + 5 and pooled[12] > pooled[8] + 5, pooled
+
+
+def test_fx32_measured_floors(fx32):
+    # measured (docs/accuracy-vs-time.md): F >= 12 holds every scene, and each above 35 dB
+    # but 'overlap', whose coincident spheres are fx32's known weak case: segment roots
+    # near t = 0 are rounded at the light's distance, so a coincident twin shadows itself
+    for f in (12, 14):
+        per, _, refused = fx32[f]
+        assert not refused
+        assert all(v >= 35 for k, v in per.items() if k != "overlap"), (f, per)
+    assert fx32[10][2] == ["flat"]
+
+
+def test_fx32_8_refuses_what_it_cannot_hold(fx32):
+    assert "flat" in fx32[8][2]
