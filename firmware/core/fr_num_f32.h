@@ -191,13 +191,15 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
 }
 
 /* floor of p in coordinate format, for the shadow footprint test (which
- * allows one coordinate unit either way, far more than float's error) */
+ * allows one coordinate unit either way, far more than float's error). Via
+ * int32 (a hit point is within 2^16 units, so 2^28 coordinate units): libgcc's
+ * float <-> int64 conversions would link double routines. */
 FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
 {
     int k;
     for (k = 0; k < 3; k++) {
         float x = h->p[k] * (float)FR_COORD_ONE;
-        int64_t v = (int64_t)x;
+        int32_t v = (int32_t)x;
         if ((float)v > x) v--;
         q[k] = v;
     }
