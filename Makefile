@@ -17,7 +17,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench
+.PHONY: perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
 
 all: sim venv
 
@@ -32,7 +32,8 @@ help:
 	@echo "make test-boards  the board images under QEMU against the simulated device"
 	@echo "make boards-report  re-measure the README's per-board figures"
 	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"
-	@echo "make bench     link-bound render at BENCH_BAUD -> out/bench/link.json (wall / link time)"
+	@echo "make bench-link  link-bound render at BENCH_BAUD -> out/bench/link.json (wall / link time)"
+	@echo "make bench     every profile on every target -> docs/accuracy-vs-time.{md,png}"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -58,6 +59,12 @@ SIM_FLAGS_flat         := $(CFLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=
 SIM_FLAGS_noshadows    := $(CFLAGS) -DFR_FEATURE_SHADOWS=0
 SIM_FLAGS_nohighlights := $(CFLAGS) -DFR_FEATURE_HIGHLIGHTS=0
 SIM_FLAGS_onelight     := $(CFLAGS) -DFR_FEATURE_MULTILIGHT=0
+# number profiles (docs/numerics.md, "Profiles"): f32, and fx32 at several fraction widths
+FLOAT_WARN             := -Wdouble-promotion -Wfloat-conversion
+SIM_FLAGS_f32          := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 -fno-math-errno $(FLOAT_WARN)
+SIM_FLAGS_f32-softsqrt := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 $(FLOAT_WARN)
+FX32_FRACS             := 8 10 12 14
+$(foreach f,$(FX32_FRACS),$(eval SIM_FLAGS_fx32-$(f) := $(CFLAGS) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(f)))
 SIM_VARIANTS := $(patsubst SIM_FLAGS_%,%,$(filter SIM_FLAGS_%,$(.VARIABLES)))
 
 $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
@@ -124,7 +131,7 @@ fuzz: $(FUZZ_HARNESS:%=$(OUT)/fuzz/libfuzzer-%)
 
 # --- link-bound benchmark: the simulator paced to a UART ---------------------------------
 BENCH_BAUD ?= 460800
-bench: venv sim
+bench-link: venv sim
 	@mkdir -p $(OUT)/bench
 	$(PY) tools/bench_link.py --baud $(BENCH_BAUD) --out $(OUT)/bench/link.json
 
@@ -134,6 +141,11 @@ demo: venv sim
 
 clean:
 	rm -rf $(OUT)
+
+# --- what accuracy costs: every profile x target (host/fixray/bench.py); board rows come
+# from the qemu-* devices when they exist, else the report says they are missing
+bench: venv sim
+	$(FIXRAY) bench -o docs/accuracy-vs-time.md --plot docs/accuracy-vs-time.png --readme README.md
 
 # --- the core as a shared library with per-pixel probes, for tests/probe.py ------------------
 $(OUT)/test/libfrprobe.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)

@@ -101,7 +101,7 @@ static int hello(fr_device *d, uint8_t boot)
 {
     uint8_t b[14];
     b[0] = FR_PROTO_VERSION;
-    b[1] = FR_PROFILE_FX64;
+    b[1] = FR_PROFILE;          /* fr_config.h: 1 fx64, 2 fx32, 3 f32 */
     b[2] = FR_COORD_FRAC;
     b[3] = FR_COEF_FRAC;
     fr_put_u16(b + 4, FR_MAX_SPHERES);
@@ -113,7 +113,7 @@ static int hello(fr_device *d, uint8_t boot)
     b[13] = (1u << FR_COMP_NONE) | (1u << FR_COMP_RLE);  /* compressions */
     frame_begin(d, FR_MSG_HELLO);
     frame_bytes(d, b, sizeof b);
-    frame_str(d, "fx64");
+    frame_str(d, FR_PROFILE_NAME);
     frame_str(d, d->port->board);
     frame_str(d, d->port->tick_unit);
     /* 1 at boot: a host tells a device that reset from a late answer */

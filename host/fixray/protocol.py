@@ -28,7 +28,7 @@ COMPRESSIONS = {COMP_NONE: "none", COMP_RLE: "rle"}
 
 RENDER_FIXED = 7  # row0 count format compress window, before the optional row mask
 
-PROFILES = {1: "fx64"}
+PROFILES = {1: "fx64", 2: "fx32", 3: "f32"}
 
 FEAT_DIFFUSE, FEAT_SHADOWS, FEAT_HIGHLIGHTS, FEAT_MULTILIGHT = 1, 2, 4, 8
 FEATURE_NAMES = {FEAT_DIFFUSE: "diffuse", FEAT_SHADOWS: "shadows",
