@@ -163,3 +163,7 @@ include firmware/ports/boards.mk
 PERF_DEVICE ?= qemu-mps2-an385
 perf: venv sim
 	$(PY) -m fixray.perf --device $(PERF_DEVICE) --variants $(PERF_DEVICE)- --repeats 1 -o docs/performance.md
+
+# --- the hard cases, scored: docs/stability.md ----------------------------------------------
+stability-report: venv sim $(OUT)/test/libfrprobe.so
+	$(PY) tools/stability_report.py

@@ -22,7 +22,9 @@ from fixray import protocol as P
 from fixray import project, qemu
 from fixray.cli import main
 from fixray.link import open_link
-from fixray.scene import bundled_scenes, load_scene
+from fixray import hardcases
+from fixray.errors import SceneError
+from fixray.scene import bundled_scenes, load_scene, parse_scene
 from fixray.session import Session
 
 _missing = qemu.missing_tools() + [t for t in ("arm-none-eabi-nm", "arm-none-eabi-size")
@@ -193,3 +195,23 @@ def test_readme_figures_are_current(board):
     want = boards_report.block(name, size, boards_report.demo_ticks(name))
     have = boards_report.current_block((ROOT / "README.md").read_text(), name)
     assert have == want, "README.md board figures are stale: run `make boards-report`"
+
+
+HARD_CASES = [(k, s) for k in sorted(hardcases.KINDS) for s in hardcases.SUITE_SEEDS]
+
+
+@pytest.mark.parametrize("kind,seed", HARD_CASES, ids=[f"{k}-{s}" for k, s in HARD_CASES])
+def test_hard_case_is_bit_identical_to_sim(board, sim, kind, seed):
+    """The stability suite on the boards: the core is the same integer arithmetic there, so
+    a hard case renders to the same pixels, or the host refuses it by name (limits)."""
+    name, sess = board
+    scene = parse_scene(hardcases.KINDS[kind](seed))
+    h = sess.hello_info
+    if scene.width > h.max_width or len(scene.spheres) > h.max_spheres \
+            or len(scene.lights) > h.max_lights:
+        with pytest.raises(SceneError):
+            sess.load_scene(scene)
+        return
+    got = render(sess, scene).image
+    want = render(sim, scene).image
+    assert np.array_equal(got, want), f"{int((got != want).any(-1).sum())} pixels differ from sim"

@@ -34,7 +34,16 @@ microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_
 mps2-an385_PORT  := mps2
 mps2-an385_FLAGS := -mcpu=cortex-m3 -DMPS2_BOARD_NAME='"mps2-an385"'
 mps2-an386_PORT  := mps2
-mps2-an386_FLAGS := -mcpu=cortex-m4 -mfloat-abi=soft -DMPS2_BOARD_NAME='"mps2-an386"'
+mps2-an386_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DMPS2_BOARD_NAME='"mps2-an386"'
+
+# number profiles of any board image: make firmware BOARD=b PROFILE=f32|fx32-F (default
+# fx64) -> out/fw/b-PROFILE/; the host opens them as qemu-b:PROFILE (fixray bench)
+PROFILE ?=
+PROFILE_FLAGS_ :=
+PROFILE_FLAGS_f32 := -DFR_PROFILE=FR_NUM_F32 -fno-math-errno -Wdouble-promotion -Wfloat-conversion
+PROFILE_FLAGS_fx32 = -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(patsubst fx32-%,%,$(PROFILE))
+PFLAGS = $(if $(filter fx32-%,$(PROFILE)),$(PROFILE_FLAGS_fx32),$(PROFILE_FLAGS_$(PROFILE)))
+IMG := $(BOARD)$(if $(PROFILE),-$(PROFILE))
 
 # Feature-reduced M3 images, what a board that never needs an effect would flash; only
 # the performance measurements use them (fixray.perf, docs/performance.md).
@@ -48,7 +57,7 @@ mps2-an385-nohighlights_FLAGS := $(mps2-an385_FLAGS) -DFR_FEATURE_HIGHLIGHTS=0
 
 .PHONY: firmware firmware-all size
 
-firmware: $(FW)/$(BOARD)/fixray.elf $(FW)/$(BOARD)/fixray.hex $(FW)/$(BOARD)/fixray.bin
+firmware: $(FW)/$(IMG)/fixray.elf $(FW)/$(IMG)/fixray.hex $(FW)/$(IMG)/fixray.bin
 
 firmware-all: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf $(FW)/$(b)/fixray.hex $(FW)/$(b)/fixray.bin)
 
@@ -63,6 +72,15 @@ $(FW)/$(1)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(CORTEXM) $(PORT_HEADERS) \
 	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE) -lgcc
 endef
 $(foreach b,$(BOARDS) $(VARIANT_BOARDS),$(eval $(call board_rules,$(b))))
+
+ifneq ($(PROFILE),)
+$(FW)/$(BOARD)-$(PROFILE)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(CORTEXM) $(PORT_HEADERS) \
+                                     firmware/ports/boards.mk
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) $($(BOARD)_FLAGS) $(PFLAGS) $(ARM_LDFLAGS) \
+	  -T firmware/ports/$($(BOARD)_PORT)/memory.ld -Wl,-Map=$(FW)/$(IMG)/fixray.map \
+	  -o $@ $(wildcard firmware/ports/$($(BOARD)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE) -lgcc
+endif
 
 $(FW)/%/fixray.hex: $(FW)/%/fixray.elf
 	$(ARM_OBJCOPY) -O ihex $< $@

@@ -72,9 +72,9 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
         else:
             port, cleanup = open_usb(device, baudrate or 115200, timeout)
         return Link(port=port, name=device, _cleanup=cleanup)
-    if device.startswith("qemu-") and device in NAMED:
-        board = device[len("qemu-"):]
-        qproc, url = qemu.start(board)
+    if device.startswith("qemu-") and device.partition(":")[0] in NAMED:
+        board, _, profile = device[len("qemu-"):].partition(":")   # qemu-BOARD[:PROFILE]
+        qproc, url = qemu.start(board, profile=profile)
         cleanup.append(lambda: qemu.stop(qproc))
         note = qemu.tick_note(board)
     elif device in ("sim", "sim-tcp") or device.startswith("sim:"):

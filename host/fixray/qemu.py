@@ -43,9 +43,13 @@ BOARDS = {
 }
 
 
-def image(board: str) -> Path:
+def image(board: str, profile: str = "") -> Path:
     """The Intel HEX image, the same file that is copied to a board."""
-    return project.out_dir() / "fw" / board / "fixray.hex"
+    return project.out_dir() / "fw" / (board + (f"-{profile}" if profile else "")) / "fixray.hex"
+
+
+def elf(board: str, profile: str = "") -> Path:
+    return image(board, profile).with_suffix(".elf")
 
 
 def missing_tools() -> list[str]:
@@ -54,11 +58,12 @@ def missing_tools() -> list[str]:
             if shutil.which(t) is None]
 
 
-def ensure_built(board: str) -> Path:
-    img = image(board)
+def ensure_built(board: str, profile: str = "") -> Path:
+    img = image(board, profile)
     if shutil.which("make") is None and img.exists():
         return img
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), "firmware", f"BOARD={board}"],
+    res = subprocess.run(["make", "-s", "-C", str(project.root()), "firmware", f"BOARD={board}",
+                          f"PROFILE={profile}"],
                          capture_output=True, text=True)
     if res.returncode != 0:
         raise LinkError(f"building the {board} firmware failed:\n{res.stderr.strip()}")
@@ -79,14 +84,14 @@ def command(board: str, img: Path, port: int) -> list[str]:
             "-serial", "chardev:uart"]
 
 
-def start(board: str, attempts: int = 3) -> tuple[subprocess.Popen, str]:
+def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.Popen, str]:
     """Boots `board` under QEMU; returns (process, pyserial URL). The guest starts when
     the host connects (wait=on), so its boot HELLO is not lost."""
     if board not in BOARDS:
         raise LinkError(f"unknown emulated board {board!r} (known: {', '.join(BOARDS)})")
     if shutil.which(QEMU) is None:
         raise LinkError(f"{QEMU} not found: install Debian's qemu-system-arm")
-    img = ensure_built(board)
+    img = ensure_built(board, profile)
     for _ in range(attempts):
         port = _free_port()   # another process may take it first: then try another
         proc = subprocess.Popen(command(board, img, port), stdin=subprocess.DEVNULL,

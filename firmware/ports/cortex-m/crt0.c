@@ -13,6 +13,11 @@ void Default_Handler(void);
 void Reset_Handler(void)
 {
     uint32_t *src = __data_load, *dst = __data_start;
+#if defined(__ARM_FP)
+    /* hardware float: grant CP10/CP11 access before any float instruction */
+    *(volatile uint32_t *)0xE000ED88u |= 0xFu << 20;
+    __asm__ volatile("dsb\n\tisb" ::: "memory");
+#endif
     while (dst < __data_end) *dst++ = *src++;
     for (dst = __bss_start; dst < __bss_end;) *dst++ = 0;
     main();
