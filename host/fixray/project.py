@@ -7,6 +7,7 @@ it; FIXRAY_ROOT overrides that for an out-of-tree install.
 from __future__ import annotations
 
 import os
+import subprocess
 from pathlib import Path
 
 
@@ -23,3 +24,17 @@ def root() -> Path:
 
 def out_dir() -> Path:
     return root() / "out"
+
+
+def stop_process(proc: subprocess.Popen) -> None:
+    """Ends a device process this tool started (the simulator, QEMU): politely, then not."""
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    for pipe in (proc.stdout, proc.stderr):
+        if pipe:
+            pipe.close()

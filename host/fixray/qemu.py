@@ -108,15 +108,7 @@ def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.
 
 
 def stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    if proc.stderr:
-        proc.stderr.close()
+    project.stop_process(proc)
 
 
 def tick_note(board: str) -> str:
