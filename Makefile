@@ -30,6 +30,8 @@ help:
 	@echo "make size      flash and static RAM per board"
 	@echo "make test-boards  the board images under QEMU against the simulated device"
 	@echo "make boards-report  re-measure the README's per-board figures"
+	@echo "make firmware BOARD=uno [PROFILE=fx64]   Arduino Uno image; make test-uno runs it under simavr"
+	@echo "make uno-report     re-measure the README's Uno figures (simavr)"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -55,6 +57,8 @@ SIM_FLAGS_flat         := $(CFLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=
 SIM_FLAGS_noshadows    := $(CFLAGS) -DFR_FEATURE_SHADOWS=0
 SIM_FLAGS_nohighlights := $(CFLAGS) -DFR_FEATURE_HIGHLIGHTS=0
 SIM_FLAGS_onelight     := $(CFLAGS) -DFR_FEATURE_MULTILIGHT=0
+# the Uno's limits and profile (firmware/ports/uno/uno.mk), so HELLO matches simavr-uno's
+SIM_FLAGS_uno           = $(CFLAGS) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS)
 SIM_VARIANTS := $(patsubst SIM_FLAGS_%,%,$(filter SIM_FLAGS_%,$(.VARIABLES)))
 
 $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
@@ -75,9 +79,9 @@ test-c: $(OUT)/test/core_tests
 	$(OUT)/test/core_tests tests/vectors
 
 test-py: venv sim
-	$(PY) -m pytest -q --ignore=tests/test_boards.py
+	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py
 
-test: test-c test-py test-usb sanitize test-boards
+test: test-c test-py test-usb sanitize test-boards test-uno
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim
@@ -105,3 +109,4 @@ $(OUT)/test/libfrprobe-asan.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PRO
 
 # --- real boards: Cortex-M images, run under QEMU by the tests -------------------------
 include firmware/ports/boards.mk
+include firmware/ports/uno/uno.mk

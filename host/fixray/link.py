@@ -4,6 +4,7 @@
     sim-tcp        the same behind a TCP socket (socket://)
     qemu-microbit, qemu-mps2-an385, qemu-mps2-an386
                    the board's firmware image under QEMU, its UART on a socket (qemu.py)
+    simavr-uno     the Arduino Uno's firmware ELF under simavr, its USART on a pty (simavr.py)
     /dev/ttyACM0   a real board on a serial port
     socket://h:p, loop://, rfc2217://...   any pyserial URL
     usb, usb:VID:PID[:SERIAL]   a board over libusb (host/fixray/usb), no serial driver
@@ -19,17 +20,18 @@ from dataclasses import dataclass, field
 
 import serial
 
-from . import qemu, sim
+from . import qemu, sim, simavr
 from .errors import LinkError
 
 NAMED = {
     "sim": "the firmware's protocol loop and core built for this machine, on a pty",
     "sim-tcp": "the same, behind a TCP socket on 127.0.0.1",
     "sim:VARIANT": "a variant build of the simulated device (Makefile SIM_FLAGS_*: asan, "
-                   "nocull, flat, noshadows, nohighlights, onelight)",
+                   "nocull, flat, noshadows, nohighlights, onelight, uno)",
     "usb-sim": "the simulated device behind a simulated CDC-ACM USB device driven through pyusb",
     **{f"qemu-{b}": f"the {b} firmware image ({q.cpu}) under QEMU"
        for b, q in qemu.BOARDS.items()},
+    "simavr-uno": "the Arduino Uno firmware image (ATmega328P, 16 MHz) under simavr, cycle-exact",
 }
 
 
@@ -72,6 +74,10 @@ def open_link(device: str, baudrate: int = 115200, timeout: float = 0.2) -> Link
         proc, url = qemu.start(board)
         cleanup.append(lambda: qemu.stop(proc))
         note = qemu.tick_note(board)
+    elif device == "simavr-uno":
+        proc, url = simavr.start()
+        cleanup.append(lambda: simavr.stop(proc))
+        note = simavr.tick_note()
     elif device in ("sim", "sim-tcp") or device.startswith("sim:"):
         variant = device[4:] if device.startswith("sim:") else os.environ.get("FIXRAY_SIM_VARIANT", "")
         proc, url = sim.start_sim(variant, tcp=device == "sim-tcp")

@@ -1,0 +1,53 @@
+/* main.c - the Arduino Uno (ATmega328P, 2 KB RAM) as an fr_port: the same
+ * protocol loop and core as the simulated device, over USART0, timed by
+ * Timer1 in CPU cycles.
+ *
+ * Every buffer is static and sized by the limits the build passes with -D
+ * (uno.mk), so .data + .bss is the whole RAM budget but the stack; HELLO
+ * announces those limits and the host refuses any scene beyond them. */
+#include <avr/interrupt.h>
+
+#include "uno.h"
+#include "../../proto/fr_device.h"
+
+static uint8_t rx_buf[FR_RX_MAX];
+static uint8_t line[3 * FR_MAX_WIDTH];
+static fr_scene scene;
+static fr_renderer renderer;
+static fr_device dev;
+static fr_port port;
+
+static int port_getc(void *ctx)
+{
+    (void)ctx;
+    return uno_uart_getc();
+}
+
+static int port_write(void *ctx, const uint8_t *p, size_t n)
+{
+    (void)ctx;
+    uno_uart_write(p, n);
+    return 0;
+}
+
+static uint64_t port_ticks(void *ctx)
+{
+    (void)ctx;
+    return uno_ticks();
+}
+
+int main(void)
+{
+    uno_uart_init();
+    uno_ticks_init();
+    sei();
+    port.getc = port_getc;
+    port.write = port_write;
+    port.ticks = port_ticks;
+    port.board = "uno";
+    port.tick_unit = "cycles";
+    port.ctx = NULL;
+    fr_device_init(&dev, &port, rx_buf, sizeof rx_buf, line, &scene, &renderer);
+    fr_device_run(&dev);   /* getc never fails on a board: serves forever */
+    for (;;) {}
+}

@@ -1,0 +1,92 @@
+/* uart.c - USART0 (the Uno's USB-serial bridge on pins 0/1), 8N1.
+ *
+ * Receive is interrupt-driven into a small ring, because the main loop is
+ * busy for milliseconds at a time (decoding a frame, preparing a scene) and
+ * the USART holds only two bytes. The host sends a frame and waits for the
+ * answer, so the ring needs to absorb only the bytes that arrive while one
+ * frame is handled; when it is full the receive interrupt is switched off
+ * and the USART holds the bytes (under simavr its input FIFO then signals
+ * XOFF and the harness stops sending, so no byte is lost there either).
+ *
+ * Transmit polls the data register: a LINE frame leaves byte by byte while
+ * the renderer waits, and a transmit ring would cost RAM the Uno lacks. */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+
+#include "uno.h"
+
+#ifndef F_CPU
+#error "F_CPU (the board clock, Hz) must be set by the build"
+#endif
+#ifndef UNO_BAUD
+#define UNO_BAUD 115200UL
+#endif
+
+/* Double-speed mode (U2X): baud = F_CPU / (8 (UBRR + 1)), rounded to the
+ * nearest divisor. At 16 MHz 115200 is 117647 (+2.1%), exactly what the
+ * Uno's ATmega16U2 bridge produces with the same divisor, so the two ends
+ * agree; 250000, 500000 and 1000000 are exact. */
+#define UNO_UBRR ((F_CPU + 4UL * UNO_BAUD) / (8UL * UNO_BAUD) - 1UL)
+#define UNO_BAUD_REAL (F_CPU / (8UL * (UNO_UBRR + 1UL)))
+#if UNO_UBRR > 4095
+#error "UNO_BAUD too low for F_CPU"
+#endif
+#if (UNO_BAUD_REAL * 1000UL / UNO_BAUD) > 1025UL || (UNO_BAUD_REAL * 1000UL / UNO_BAUD) < 975UL
+#error "UNO_BAUD cannot be reached within 2.5% from F_CPU"
+#endif
+
+/* A power of two; 8-bit indices, so each side's update is one store. */
+#define RX_RING_SIZE 16u
+
+static uint8_t rx_ring[RX_RING_SIZE];
+static volatile uint8_t rx_head;   /* written by the ISR */
+static volatile uint8_t rx_tail;   /* written by the main loop */
+
+void uno_uart_init(void)
+{
+    UBRR0H = (uint8_t)(UNO_UBRR >> 8);
+    UBRR0L = (uint8_t)UNO_UBRR;
+    UCSR0A = _BV(U2X0);
+    UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);               /* 8N1 */
+    UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
+}
+
+ISR(USART_RX_vect)
+{
+    uint8_t head = rx_head;
+    rx_ring[head % RX_RING_SIZE] = UDR0;
+    rx_head = (uint8_t)(head + 1u);
+    /* full: leave the next bytes in the USART until the main loop reads one */
+    if ((uint8_t)(rx_head - rx_tail) >= RX_RING_SIZE) UCSR0B &= (uint8_t)~_BV(RXCIE0);
+}
+
+uint8_t uno_uart_getc(void)
+{
+    uint8_t b;
+    /* Test and sleep with interrupts off: SEI enables them only after the
+     * next instruction, so a byte arriving between the test and SLEEP still
+     * wakes the CPU instead of being slept through. */
+    set_sleep_mode(SLEEP_MODE_IDLE);
+    cli();
+    while (rx_head == rx_tail) {
+        sleep_enable();
+        sei();
+        sleep_cpu();
+        sleep_disable();
+        cli();
+    }
+    b = rx_ring[rx_tail % RX_RING_SIZE];
+    rx_tail = (uint8_t)(rx_tail + 1u);
+    UCSR0B |= _BV(RXCIE0);        /* there is room again; still under cli */
+    sei();
+    return b;
+}
+
+void uno_uart_write(const uint8_t *p, size_t n)
+{
+    while (n--) {
+        while (!(UCSR0A & _BV(UDRE0))) {}
+        UDR0 = *p++;
+    }
+}

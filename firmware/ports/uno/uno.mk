@@ -1,0 +1,113 @@
+# uno.mk - the Arduino Uno (ATmega328P, 16 MHz, 2 KB RAM, 32 KB flash) and its
+# simulated twin under simavr. Included by the Makefile.
+#
+#   make firmware BOARD=uno [PROFILE=fx64] [UNO_BAUD=115200]
+#                          out/fw/uno/fixray.{elf,hex,bin}: the image avrdude flashes
+#   make simavr-uno        out/tools/simavr-uno: the harness that runs that ELF
+#   make test-uno          the uno tier (tests/test_uno.py) under simavr
+#   make uno-report        re-measure the README's Uno figures
+#
+# Built with Debian's gcc-avr and avr-libc (its start-up code and ISR
+# vectors; the core and protocol use only memcpy/memset/memcmp/strlen).
+
+AVR_CC      ?= avr-gcc
+AVR_OBJCOPY ?= avr-objcopy
+AVR_SIZE    ?= avr-size
+UNO_MCU     := atmega328p
+UNO_F_CPU   := 16000000UL
+UNO_BAUD    ?= 115200
+UNO_DIR     := firmware/ports/uno
+
+# The limits the Uno announces in HELLO: the tier's scene (64x64, four spheres,
+# one light). A 64-byte receive buffer takes the 51-byte SCENE_HEADER with its
+# one light and one 41-byte SCENE_SPHERES frame at a time; the host chunks to it.
+UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=64
+
+# --- precision profile hook --------------------------------------------------------
+# PROFILE picks the core's number formats for both the image and sim:uno, so the
+# two stay bit-identical. Only fx64 exists on main today.
+# HOOK(profiles): when the `profiles` branch lands, map each profile to the -D
+# flags it defines (e.g. -DFR_PROFILE=FR_PROFILE_FX32 -DFR_FX32_FRAC=...); the
+# lines below are placeholders until then and refuse to build a profile the core
+# does not know.
+PROFILE ?= fx64
+PROFILE_FLAGS_fx64 :=
+PROFILE_FLAGS_fx32 := -DFR_PROFILE=FR_PROFILE_FX32
+UNO_PROFILE_FLAGS = $(if $(filter fx64,$(PROFILE)),,$(if $(shell grep -l FR_PROFILE_FX32 firmware/core/*.h 2>/dev/null),$(PROFILE_FLAGS_$(PROFILE)),$(error PROFILE=$(PROFILE): this core has no such profile (the profiles branch is not merged))))
+
+# avr-gcc's 16-bit int promotes uint16_t to unsigned int, so the core's
+# `int i < s->nspheres` loops warn under -Wextra (harmless: both sides are
+# 0..4096). -Wno-sign-compare on this target only, until the core casts.
+UNO_WAIVERS := -Wno-sign-compare
+# Size: fx64's 64- and 128-bit arithmetic is ~35 KB of AVR code at plain -Os.
+# Out-of-line helpers (-fno-inline), shared prologues and no loop rewriting
+# bring it under the 32 KB (minus the 512-byte Optiboot bootloader).
+UNO_OPT := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
+           -fno-tree-loop-optimize -ffunction-sections -fdata-sections
+UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
+             -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
+             $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS)
+UNO_LDFLAGS := -mmcu=$(UNO_MCU) -Wl,--gc-sections -Wl,--relax
+
+UNO_FW    := $(FW)/uno
+# a stamp that changes only when the flags do, so PROFILE=... or UNO_BAUD=...
+# rebuilds the image and sim:uno instead of reusing a stale one
+UNO_STAMP := $(UNO_FW)/build-flags
+UNO_FLAGS_NOW = $(UNO_CFLAGS)
+$(shell mkdir -p $(UNO_FW) && { test "$$(cat $(UNO_STAMP) 2>/dev/null)" = "$(strip $(UNO_FLAGS_NOW))" || echo "$(strip $(UNO_FLAGS_NOW))" > $(UNO_STAMP); })
+
+$(UNO_FW)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(wildcard $(UNO_DIR)/*.c $(UNO_DIR)/*.h) \
+                      $(UNO_DIR)/uno.mk $(UNO_STAMP)
+	@mkdir -p $(dir $@)
+	$(AVR_CC) $(UNO_CFLAGS) $(UNO_LDFLAGS) -Wl,-Map=$(UNO_FW)/fixray.map -o $@ \
+	  $(wildcard $(UNO_DIR)/*.c) $(PROTO) $(CORE)
+
+# explicit rules: they take precedence over boards.mk's ARM pattern rules
+$(UNO_FW)/fixray.hex: $(UNO_FW)/fixray.elf
+	$(AVR_OBJCOPY) -O ihex -R .eeprom $< $@
+
+$(UNO_FW)/fixray.bin: $(UNO_FW)/fixray.elf
+	$(AVR_OBJCOPY) -O binary -R .eeprom $< $@
+
+# --- the simulated Uno: simavr running that ELF -------------------------------------
+SIMAVR_UNO := $(OUT)/tools/simavr-uno
+.PHONY: simavr-uno test-uno uno-report size-uno flash-uno
+
+simavr-uno: $(SIMAVR_UNO) $(UNO_FW)/fixray.elf
+
+# simavr's headers include each other by bare name and are not -pedantic clean:
+# -isystem keeps our warnings on our code
+$(SIMAVR_UNO): tools/simavr_uno.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O2 -isystem /usr/include/simavr -o $@ $< -lsimavr
+
+# sim:uno (Makefile SIM_FLAGS_uno) is the host build with the Uno's limits and
+# profile; it must be rebuilt when they change
+$(OUT)/sim/fixray-sim-uno: $(UNO_STAMP)
+
+test-uno: venv sim $(OUT)/sim/fixray-sim-uno simavr-uno
+	$(PY) -m pytest -q tests/test_uno.py
+
+uno-report: venv simavr-uno $(OUT)/sim/fixray-sim-uno
+	$(PY) tools/uno_report.py
+
+# flash = .text + .data's initial values; RAM = .data + .bss (the stack is
+# measured under simavr: tests/test_uno.py, README)
+size-uno: $(UNO_FW)/fixray.elf
+	@$(AVR_SIZE) -A $< | awk '$$1==".text"{t=$$2} $$1==".data"{d=$$2} $$1==".bss"{s=$$2} \
+	  END{printf "uno flash=%d ram=%d\n", t+d, d+s}'
+
+# a real Uno through its Optiboot bootloader (UNO_PORT: its serial port)
+UNO_PORT ?= /dev/ttyACM0
+flash-uno: $(UNO_FW)/fixray.hex
+	avrdude -p m328p -c arduino -P $(UNO_PORT) -b 115200 -D -U flash:w:$<:i
+
+# `make size` lists the Uno too where avr-gcc is installed, and says why not where not
+ifneq ($(shell command -v $(AVR_CC) 2>/dev/null),)
+size: size-uno
+else
+size: size-uno-missing
+.PHONY: size-uno-missing
+size-uno-missing:
+	@echo "uno: not built ($(AVR_CC) not found; Debian: gcc-avr avr-libc)"
+endif

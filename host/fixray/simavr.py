@@ -1,0 +1,96 @@
+"""The simulated Arduino Uno: the Uno's firmware ELF, unmodified, under simavr.
+
+`start()` builds the image (`make firmware BOARD=uno`) and the harness (`tools/simavr_uno.c`,
+linked with Debian's libsimavr) with make, which decides what is stale, starts the harness
+on the ELF and returns the process and the pty pyserial opens, as it would open a real Uno's
+/dev/ttyACM0. `stop()` ends it; with `stats=PATH` the harness then writes the cycles it
+simulated and the lowest stack pointer it saw (`read_stats`).
+
+simavr is cycle-accurate, and the firmware's ticks are Timer1 at the CPU clock, so DONE's
+tick counts are ATmega328P cycles at 16 MHz: real, not emulated time.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+from . import project
+from .errors import LinkError
+
+CLOCK_HZ = 16_000_000    # the Uno's crystal; the harness and the firmware's F_CPU agree
+RAM_BYTES = 2048
+FLASH_BYTES = 32 * 1024
+BOOTLOADER_BYTES = 512   # Optiboot, which avrdude -c arduino talks to
+RAMEND = 0x8FF           # the ATmega328P's last SRAM address: the stack starts here
+
+
+def harness() -> Path:
+    return project.out_dir() / "tools" / "simavr-uno"
+
+
+def image() -> Path:
+    return project.out_dir() / "fw" / "uno" / "fixray.elf"
+
+
+def missing_tools() -> list[str]:
+    """What this tier needs that is not installed: the AVR toolchain and libsimavr."""
+    missing = [t for t in ("make", "avr-gcc", "avr-objcopy", "avr-size", "avr-nm")
+               if shutil.which(t) is None]
+    if not Path("/usr/include/simavr/sim_avr.h").exists():
+        missing.append("libsimavr-dev (/usr/include/simavr)")
+    if not Path("/usr/lib/avr/include/avr/io.h").exists():
+        missing.append("avr-libc (/usr/lib/avr/include)")
+    return missing
+
+
+def ensure_built() -> tuple[Path, Path]:
+    if shutil.which("make") is None and harness().exists() and image().exists():
+        return harness(), image()
+    res = subprocess.run(["make", "-s", "-C", str(project.root()), "simavr-uno"],
+                         capture_output=True, text=True)
+    if res.returncode != 0:
+        raise LinkError(f"building the Uno firmware or the simavr harness failed:\n"
+                        f"{res.stderr.strip()}")
+    return harness(), image()
+
+
+def start(stats: Path | None = None) -> tuple[subprocess.Popen, str]:
+    """Boots the Uno image under simavr; returns (process, pty path)."""
+    exe, elf = ensure_built()
+    args = [str(exe)] + (["--stats", str(stats)] if stats else []) + [str(elf)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    said = []
+    for line in proc.stdout:   # libsimavr's loader talks first ("Loaded ... .text")
+        line = line.strip()
+        if line.startswith("fixray-simavr: pty "):
+            return proc, line.split()[2]
+        said.append(line)
+    proc.wait()
+    raise LinkError(f"the simavr Uno did not start: {' '.join(said) or 'no message'}")
+
+
+def stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    if proc.stdout:
+        proc.stdout.close()
+
+
+def read_stats(path: Path) -> dict:
+    """The harness's exit record, plus the stack depth it implies."""
+    st = json.loads(Path(path).read_text())
+    st["stack_bytes"] = st["ramend"] - st["min_sp"]
+    return st
+
+
+def tick_note() -> str:
+    return (f"ATmega328P cycles counted by Timer1 under simavr (cycle-accurate); "
+            f"seconds at {CLOCK_HZ / 1e6:g} MHz = ticks / {CLOCK_HZ:.0e}")

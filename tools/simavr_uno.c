@@ -1,0 +1,260 @@
+/* simavr_uno.c - a simulated Arduino Uno: simavr's cycle-accurate ATmega328P
+ * running the very ELF that avrdude would flash, its USART0 bridged to a
+ * pseudo-terminal that the host opens with pyserial.
+ *
+ *     simavr-uno [--stats FILE] [--mcu atmega328p] [--freq 16000000] fixray.elf
+ *
+ * prints "fixray-simavr: pty /dev/pts/N" and runs until SIGTERM/SIGINT or the
+ * AVR stops. With --stats it then writes one JSON line: the cycles simulated
+ * and the lowest stack pointer seen, which is how tests/test_uno.py measures
+ * the firmware's stack (the firmware itself has no spare RAM to report it).
+ *
+ * The USART is reached through libsimavr's IRQs: UART_IRQ_OUTPUT hands us each
+ * byte the firmware transmits (at the baud rate it programmed: simavr delays
+ * UDRE by one character time); bytes for the firmware go in with
+ * UART_IRQ_INPUT only while the USART's input FIFO signals XON, so a byte is
+ * never pushed into a full FIFO and lost. */
+#define _XOPEN_SOURCE 700
+#define _DEFAULT_SOURCE
+#define _GNU_SOURCE   /* ppoll */
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <sim_avr.h>
+#include <sim_elf.h>
+#include <sim_irq.h>
+#include <avr_uart.h>
+
+/* Instructions simulated between two looks at the pty: often enough that a
+ * reply is on its way within microseconds of wall time, rare enough that the
+ * poll() costs nothing next to the simulation. */
+#define RUN_SLICE 4096
+
+typedef struct {
+    int fd;                     /* pty master */
+    uint8_t in[4096];           /* from the host, not yet accepted by the USART */
+    size_t in_len, in_pos;
+    uint8_t out[4096];          /* from the firmware, not yet written to the pty */
+    size_t out_len;
+    int xon;                    /* the USART's input FIFO has room */
+    avr_irq_t *uart_in;
+} bridge;
+
+static volatile sig_atomic_t stop_requested;
+static bridge *the_bridge;   /* for the sleep callback, which gets no context */
+static uint32_t clock_hz;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+static void flush_out(bridge *b)
+{
+    size_t done = 0;
+    while (done < b->out_len) {
+        ssize_t w = write(b->fd, b->out + done, b->out_len - done);
+        if (w > 0) {
+            done += (size_t)w;
+        } else if (w < 0 && errno == EAGAIN) {
+            struct pollfd p;   /* the host is slow to read: wait for it, the */
+            p.fd = b->fd;      /* firmware would be waiting on its UART too   */
+            p.events = POLLOUT;
+            if (poll(&p, 1, 100) < 0 && errno != EINTR) break;
+            if (stop_requested) break;
+        } else if (w < 0 && errno == EINTR) {
+            if (stop_requested) break;
+        } else {
+            break;             /* EIO: nobody has the pty open; drop, as a wire would */
+        }
+    }
+    b->out_len = 0;
+}
+
+static void uart_output(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    bridge *b = param;
+    (void)irq;
+    if (b->out_len == sizeof b->out) flush_out(b);
+    b->out[b->out_len++] = (uint8_t)value;
+}
+
+static void uart_xon(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)value;
+    ((bridge *)param)->xon = 1;
+}
+
+static void uart_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+    (void)irq;
+    (void)value;
+    ((bridge *)param)->xon = 0;
+}
+
+/* Reads what the host sent and feeds the USART while it says XON; raising
+ * UART_IRQ_INPUT may itself signal XOFF, which stops the loop. */
+static void service_input(bridge *b)
+{
+    if (b->in_pos == b->in_len) {
+        ssize_t n = read(b->fd, b->in, sizeof b->in);
+        b->in_pos = 0;
+        b->in_len = n > 0 ? (size_t)n : 0;
+    }
+    while (b->xon && b->in_pos < b->in_len)
+        avr_raise_irq(b->uart_in, b->in[b->in_pos++]);
+}
+
+/* simavr calls this when the firmware sleeps (waiting for a byte) for
+ * how_long cycles until its next timer event; its own version usleeps to
+ * keep pace with real time. Here the wait ends as soon as the host sends,
+ * so an idle Uno costs no CPU and answers without delay. The simulated
+ * clock leaps forward either way; only render cycles are reported. */
+static void sleep_until_input(avr_t *avr, avr_cycle_count_t how_long)
+{
+    struct pollfd p;
+    struct timespec ts;
+    unsigned long long ns = how_long * 1000000000ull / clock_hz;
+    (void)avr;
+    if (the_bridge->in_pos < the_bridge->in_len) return;   /* bytes wait for XON */
+    p.fd = the_bridge->fd;
+    p.events = POLLIN;
+    ts.tv_sec = (time_t)(ns / 1000000000ull);
+    ts.tv_nsec = (long)(ns % 1000000000ull);
+    ppoll(&p, 1, &ts, NULL);
+}
+
+static int open_pty(int *keep_slave)
+{
+    struct termios t;
+    char *name;
+    int m = posix_openpt(O_RDWR | O_NOCTTY);
+    if (m < 0 || grantpt(m) < 0 || unlockpt(m) < 0 || !(name = ptsname(m))) {
+        perror("simavr-uno: pty");
+        exit(1);
+    }
+    /* the slave stays open so reads never see EIO between host sessions, and
+     * raw so the line discipline never echoes or rewrites a byte */
+    *keep_slave = open(name, O_RDWR | O_NOCTTY);
+    if (*keep_slave < 0 || tcgetattr(*keep_slave, &t) < 0) {
+        perror("simavr-uno: pty slave");
+        exit(1);
+    }
+    cfmakeraw(&t);
+    tcsetattr(*keep_slave, TCSANOW, &t);
+    fcntl(m, F_SETFL, fcntl(m, F_GETFL) | O_NONBLOCK);
+    printf("fixray-simavr: pty %s\n", name);
+    fflush(stdout);
+    return m;
+}
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: simavr-uno [--stats FILE] [--mcu NAME] [--freq HZ] FIRMWARE.elf\n");
+    exit(2);
+}
+
+int main(int argc, char **argv)
+{
+    const char *stats = NULL, *mcu = "atmega328p", *elf = NULL;
+    unsigned long freq = 16000000ul;
+    elf_firmware_t fw;
+    avr_t *avr;
+    bridge b;
+    uint32_t flags = 0;
+    uint16_t min_sp, sp;
+    int slave = -1, state = cpu_Running, i;
+    struct sigaction sa;
+
+    for (i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--stats") == 0 && i + 1 < argc) stats = argv[++i];
+        else if (strcmp(argv[i], "--mcu") == 0 && i + 1 < argc) mcu = argv[++i];
+        else if (strcmp(argv[i], "--freq") == 0 && i + 1 < argc) freq = strtoul(argv[++i], NULL, 10);
+        else if (argv[i][0] != '-' && !elf) elf = argv[i];
+        else usage();
+    }
+    if (!elf) usage();
+
+    memset(&fw, 0, sizeof fw);
+    if (elf_read_firmware(elf, &fw) != 0) {
+        fprintf(stderr, "simavr-uno: cannot read %s\n", elf);
+        return 1;
+    }
+    /* the image carries no simavr metadata (it is the flashable ELF), so the
+     * part and its clock come from here: an Uno's 16 MHz crystal */
+    strncpy(fw.mmcu, mcu, sizeof fw.mmcu - 1);
+    fw.frequency = (uint32_t)freq;
+    avr = avr_make_mcu_by_name(fw.mmcu);
+    if (!avr) {
+        fprintf(stderr, "simavr-uno: simavr has no part %s\n", fw.mmcu);
+        return 1;
+    }
+    avr_init(avr);
+    avr->log = LOG_WARNING;   /* stdout carries only the pty line */
+    avr_load_firmware(avr, &fw);
+
+    /* no console echo of the firmware's output, and no usleep when the
+     * firmware polls the status register: we want every cycle simulated */
+    avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+    flags &= ~(uint32_t)(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
+    avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+
+    memset(&b, 0, sizeof b);
+    b.xon = 1;   /* the FIFO starts empty; XOFF arrives when it fills */
+    b.uart_in = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                            uart_output, &b);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
+                            uart_xon, &b);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
+                            uart_xoff, &b);
+
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;   /* no SA_RESTART: a blocked poll returns */
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    b.fd = open_pty(&slave);
+    the_bridge = &b;
+    clock_hz = (uint32_t)freq;
+    avr->sleep = sleep_until_input;
+    min_sp = (uint16_t)(avr->data[R_SPL] | (avr->data[R_SPH] << 8));
+    while (!stop_requested && state != cpu_Done && state != cpu_Crashed) {
+        for (i = 0; i < RUN_SLICE; i++) {
+            state = avr_run(avr);
+            /* the stack pointer after every instruction: its low-water mark
+             * is the deepest the stack went, interrupts included */
+            sp = (uint16_t)(avr->data[R_SPL] | (avr->data[R_SPH] << 8));
+            if (sp < min_sp) min_sp = sp;
+            if (state != cpu_Running) break;   /* asleep or stopped: see to the pty */
+        }
+        if (b.out_len) flush_out(&b);
+        service_input(&b);
+    }
+    if (b.out_len) flush_out(&b);
+    if (state == cpu_Crashed) fprintf(stderr, "simavr-uno: the AVR crashed at pc 0x%04x\n", avr->pc);
+    if (stats) {
+        FILE *f = fopen(stats, "w");
+        if (f) {
+            fprintf(f, "{\"mcu\": \"%s\", \"frequency\": %lu, \"cycles\": %llu, "
+                       "\"ramend\": %u, \"min_sp\": %u, \"crashed\": %s}\n",
+                    fw.mmcu, freq, (unsigned long long)avr->cycle, (unsigned)avr->ramend,
+                    (unsigned)min_sp, state == cpu_Crashed ? "true" : "false");
+            fclose(f);
+        }
+    }
+    if (slave >= 0) close(slave);
+    close(b.fd);
+    return state == cpu_Crashed ? 1 : 0;
+}
