@@ -31,7 +31,6 @@ help:
 	@echo "make test-boards  the board images under QEMU against the simulated device"
 	@echo "make boards-report  re-measure the README's per-board figures"
 	@echo "make firmware BOARD=uno [PROFILE=fx64]   Arduino Uno image; make test-uno runs it under simavr"
-	@echo "make uno-report     re-measure the README's Uno figures (simavr)"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml

@@ -5,7 +5,7 @@
 #                          out/fw/uno/fixray.{elf,hex,bin}: the image avrdude flashes
 #   make simavr-uno        out/tools/simavr-uno: the harness that runs that ELF
 #   make test-uno          the uno tier (tests/test_uno.py) under simavr
-#   make uno-report        re-measure the README's Uno figures
+
 #
 # Built with Debian's gcc-avr and avr-libc (its start-up code and ISR
 # vectors; the core and protocol use only memcpy/memset/memcmp/strlen).
@@ -19,9 +19,9 @@ UNO_BAUD    ?= 115200
 UNO_DIR     := firmware/ports/uno
 
 # The limits the Uno announces in HELLO: the tier's scene (64x64, four spheres,
-# one light). A 64-byte receive buffer takes the 51-byte SCENE_HEADER with its
+# one light, so multilight is compiled out). A 64-byte receive buffer takes the 51-byte SCENE_HEADER with its
 # one light and one 41-byte SCENE_SPHERES frame at a time; the host chunks to it.
-UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=64
+UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=64
 
 # --- precision profile hook --------------------------------------------------------
 # PROFILE picks the core's number formats for both the image and sim:uno, so the
@@ -71,7 +71,7 @@ $(UNO_FW)/fixray.bin: $(UNO_FW)/fixray.elf
 
 # --- the simulated Uno: simavr running that ELF -------------------------------------
 SIMAVR_UNO := $(OUT)/tools/simavr-uno
-.PHONY: simavr-uno test-uno uno-report size-uno flash-uno
+.PHONY: simavr-uno test-uno size-uno flash-uno
 
 simavr-uno: $(SIMAVR_UNO) $(UNO_FW)/fixray.elf
 
@@ -86,10 +86,7 @@ $(SIMAVR_UNO): tools/simavr_uno.c
 $(OUT)/sim/fixray-sim-uno: $(UNO_STAMP)
 
 test-uno: venv sim $(OUT)/sim/fixray-sim-uno simavr-uno
-	$(PY) -m pytest -q tests/test_uno.py
-
-uno-report: venv simavr-uno $(OUT)/sim/fixray-sim-uno
-	$(PY) tools/uno_report.py
+	PROFILE=$(PROFILE) $(PY) -m pytest -q -rx tests/test_uno.py
 
 # flash = .text + .data's initial values; RAM = .data + .bss (the stack is
 # measured under simavr: tests/test_uno.py, README)
