@@ -36,11 +36,12 @@ if _missing:
 ROOT = project.root()
 PROFILE = os.environ.get("PROFILE", "fx64")
 # Measured with fx64 on main (README, "Arduino Uno"): .data + .bss alone are 1473 of the
-# 2048 bytes, and rendering needs ~770 (flat) to ~1000 (every effect) bytes of stack, so
+# 2048 bytes, and simavr saw the render stack reach 766 (flat) to 993 (every effect) bytes, so
 # the stack runs into .bss and the AVR resets mid-render.
 FX64_DOES_NOT_FIT = pytest.mark.xfail(
     PROFILE == "fx64", strict=True,
-    reason="fx64 does not fit 2 KB: 1473 B static + ~1000 B stack; needs fx32 (profiles branch)")
+    reason="fx64 does not fit 2 KB: 1473 B static leaves 575 B, the render stack reached 766-993 B; "
+           "needs fx32 (profiles branch)")
 
 
 def _sizes() -> tuple[int, int]:
