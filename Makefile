@@ -34,6 +34,7 @@ help:
 	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"
 	@echo "make bench-link  link-bound render at BENCH_BAUD -> out/bench/link.json (wall / link time)"
 	@echo "make bench     every profile on every target -> docs/accuracy-vs-time.{md,png}"
+	@echo "make firmware BOARD=uno [UNO_PROFILE=fx32-12]   Arduino Uno image; make test-uno runs it under simavr"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -65,6 +66,8 @@ SIM_FLAGS_f32          := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 -fno-math-errno $(FL
 SIM_FLAGS_f32-softsqrt := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 $(FLOAT_WARN)
 FX32_FRACS             := 8 10 12 14
 $(foreach f,$(FX32_FRACS),$(eval SIM_FLAGS_fx32-$(f) := $(CFLAGS) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(f)))
+# the Uno's limits and profile (firmware/ports/uno/uno.mk), so HELLO matches simavr-uno's
+SIM_FLAGS_uno           = $(CFLAGS) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS)
 SIM_VARIANTS := $(patsubst SIM_FLAGS_%,%,$(filter SIM_FLAGS_%,$(.VARIABLES)))
 
 $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
@@ -85,9 +88,9 @@ test-c: $(OUT)/test/core_tests
 	$(OUT)/test/core_tests tests/vectors
 
 test-py: venv sim
-	$(PY) -m pytest -q --ignore=tests/test_boards.py
+	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py
 
-test: test-c test-py test-usb sanitize test-boards fuzz-replay fuzz
+test: test-c test-py test-usb sanitize test-boards test-uno fuzz-replay fuzz
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim
@@ -167,3 +170,4 @@ perf: venv sim
 # --- the hard cases, scored: docs/stability.md ----------------------------------------------
 stability-report: venv sim $(OUT)/test/libfrprobe.so
 	$(PY) tools/stability_report.py
+include firmware/ports/uno/uno.mk
