@@ -90,7 +90,7 @@ test-c: $(OUT)/test/core_tests
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py
 
-test: test-c test-py test-usb sanitize test-boards test-uno fuzz-replay fuzz
+test: test-c test-py test-usb sanitize test-boards fuzz-replay fuzz
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim

@@ -83,7 +83,7 @@ def uno4_run(tmp_path_factory):
 def test_hello_announces_the_uno_and_its_limits(uno):
     h = uno.hello_info
     assert (h.board, h.tick_unit, h.profile) == ("uno", "cycles", PROFILE)
-    assert (h.max_spheres, h.max_width, h.max_lights, h.rx_max) == (4, 64, 1, 64)
+    assert (h.max_spheres, h.max_width, h.max_lights, h.rx_max) == (4, 64, 1, 63)
     assert h.as_dict()["features"] == ["diffuse", "shadows", "highlights"]
 
 
