@@ -73,15 +73,7 @@ def start(stats: Path | None = None) -> tuple[subprocess.Popen, str]:
 
 
 def stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    if proc.stdout:
-        proc.stdout.close()
+    project.stop_process(proc)
 
 
 def read_stats(path: Path) -> dict:
