@@ -1,6 +1,6 @@
 """The ambiguity band: pixels whose classification a tiny perturbation of the scene flips.
 
-A device stores the scene in its own number format (Q.8 coordinates in fx64), so its scene
+A device stores the scene in its own number format (Q.12 coordinates in fx64), so its scene
 differs from the JSON by up to half a unit of that format. Where the reference's deciding
 quantity lies within that much of its threshold, either answer is right:
 
