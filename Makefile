@@ -17,7 +17,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
+.PHONY: test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
 
 all: sim venv
 
@@ -90,7 +90,7 @@ test-c: $(OUT)/test/core_tests
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py
 
-test: test-c test-py test-usb sanitize test-boards fuzz-replay fuzz
+test: test-c test-py test-usb sanitize test-boards fuzz-replay test-fuzz
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim
@@ -131,6 +131,14 @@ fuzz: $(FUZZ_HARNESS:%=$(OUT)/fuzz/libfuzzer-%)
 	    2>&1 | grep -E "^(stat::number_of_executed_units|#[0-9]+ +DONE)|ERROR|invariant|SUMMARY|Test unit" ; \
 	  test $${PIPESTATUS[0]} -eq 0 || exit 1; \
 	done
+
+# make test fuzzes where clang (libFuzzer) is installed and says so where it is not;
+# CI sets FIXRAY_REQUIRE_FUZZ=1, under which a missing clang is a failure
+test-fuzz:
+	@if command -v $(FUZZ_CC) >/dev/null 2>&1; then $(MAKE) -s fuzz; \
+	elif [ "$$FIXRAY_REQUIRE_FUZZ" = 1 ]; then \
+	  echo "FIXRAY_REQUIRE_FUZZ=1 but $(FUZZ_CC) (libFuzzer) is not installed"; exit 1; \
+	else echo "SKIPPED fuzzing: $(FUZZ_CC) (libFuzzer) not found (Debian: clang); the corpus was replayed"; fi
 
 # --- link-bound benchmark: the simulator paced to a UART ---------------------------------
 BENCH_BAUD ?= 460800
