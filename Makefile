@@ -17,7 +17,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
+.PHONY: profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
 
 all: sim venv
 
@@ -34,6 +34,8 @@ help:
 	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"
 	@echo "make bench-link  link-bound render at BENCH_BAUD -> out/bench/link.json (wall / link time)"
 	@echo "make bench     every profile on every target -> docs/accuracy-vs-time.{md,png}"
+	@echo "make profile [PROFILE_SCENE=demo PROFILE_BOARD=microbit PROFILE=fx64 PROFILE_SCALE=0.25]"
+	@echo "               instructions per function and source line of a board image under QEMU"
 	@echo "make firmware BOARD=uno [UNO_PROFILE=fx32-12]   Arduino Uno image; make test-uno runs it under simavr"
 
 # --- host tool ---------------------------------------------------------------------------
@@ -174,6 +176,13 @@ include firmware/ports/boards.mk
 PERF_DEVICE ?= qemu-mps2-an385
 perf: venv sim
 	$(PY) -m fixray.perf --device $(PERF_DEVICE) --variants $(PERF_DEVICE)- --repeats 1 -o docs/performance.md
+
+# --- where a board image's instructions go (tools/qemu_profile.py) ---------------------------
+PROFILE_SCENE ?= demo
+PROFILE_BOARD ?= microbit
+PROFILE_SCALE ?= 0.25
+profile: venv
+	$(PY) tools/qemu_profile.py $(PROFILE_SCENE) --board $(PROFILE_BOARD) --scale $(PROFILE_SCALE) $(if $(PROFILE),--profile $(PROFILE))
 
 # --- the hard cases, scored: docs/stability.md ----------------------------------------------
 stability-report: venv sim $(OUT)/test/libfrprobe.so
