@@ -65,12 +65,21 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
 #endif
 }
 
-bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out)
+/* A pixel coordinate e + (x - e) * ez / (ez - z) grows with x, and with z
+ * where x > e (the factor ez / (ez - z) grows with z): the low bound is at
+ * x = lo and the z that makes (lo - e) * factor smallest, the high one at
+ * x = hi and the z that makes it largest. */
+bool fr_cull_cube(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out)
 {
-    if (p[2] >= eye[2] || p[2] < 0) return false;
-    out->x0 = clamp_px(project(eye[0], p[0], eye[2], p[2], false));
-    out->x1 = clamp_px(project(eye[0], p[0], eye[2], p[2], true));
-    out->y0 = clamp_px(project(eye[1], p[1], eye[2], p[2], false));
-    out->y1 = clamp_px(project(eye[1], p[1], eye[2], p[2], true));
+    int64_t zlo = lo[2], zhi = hi[2];
+    int16_t b[4];
+    int a;
+    if (zhi >= eye[2] || zlo < 0) return false;
+    for (a = 0; a < 2; a++) {
+        int64_t z0 = lo[a] >= eye[a] ? zlo : zhi, z1 = hi[a] >= eye[a] ? zhi : zlo;
+        b[2 * a] = clamp_px(project(eye[a], lo[a], eye[2], z0, false));
+        b[2 * a + 1] = clamp_px(project(eye[a], hi[a], eye[2], z1, true));
+    }
+    out->x0 = b[0]; out->x1 = b[1]; out->y0 = b[2]; out->y1 = b[3];
     return true;
 }

@@ -24,9 +24,11 @@ typedef struct {
 /* Bounds of the pixels whose segment towards eye can meet the sphere. */
 fr_box fr_cull_sphere(const int32_t eye[3], const int32_t center[3], int32_t radius);
 
-/* Projects point p (coordinate format, p.z < eye.z) from eye onto the plane: pixel x, y
- * rounded outwards into [x0, x1] x [y0, y1]; false if it does not exist. */
-bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out);
+/* Projects the axis-aligned box [lo, hi] (coordinate format, 0 <= lo.z,
+ * hi.z < eye.z) from eye onto the plane: the union of its corners' boxes,
+ * found from the two corners that bound each axis, four divisions instead
+ * of thirty-two; false if it does not exist. */
+bool fr_cull_cube(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out);
 
 FR_INLINE bool fr_box_has_row(const fr_box *b, int j)
 {

@@ -9,9 +9,10 @@ static uint64_t mag64(int64_t x)
 fr_i128 fr_mul128(int64_t a, int64_t b)
 {
     uint64_t ua = mag64(a), ub = mag64(b);
-    uint64_t a0 = ua & 0xffffffffu, a1 = ua >> 32;
-    uint64_t b0 = ub & 0xffffffffu, b1 = ub >> 32;
-    uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+    uint32_t a0 = (uint32_t)ua, a1 = (uint32_t)(ua >> 32);
+    uint32_t b0 = (uint32_t)ub, b1 = (uint32_t)(ub >> 32);
+    uint64_t p00 = fr_umul32(a0, b0), p01 = fr_umul32(a0, b1);
+    uint64_t p10 = fr_umul32(a1, b0), p11 = fr_umul32(a1, b1);
     /* middle column: at most 3 * (2^32-1) summed into 64 bits, no overflow */
     uint64_t mid = (p00 >> 32) + (p01 & 0xffffffffu) + (p10 & 0xffffffffu);
     fr_i128 r;
@@ -21,38 +22,92 @@ fr_i128 fr_mul128(int64_t a, int64_t b)
     return r;
 }
 
+/* 2^15 / sqrt((i + 16.5) / 64), rounded: the seed of fr_rsqrt32 for
+ * X / 2^32 in [(i + 16) / 64, (i + 17) / 64), relative error < 2^-5.9 */
+static const uint16_t rsqrt_seed[48] = {
+    64535, 62664, 60947, 59364, 57898, 56535, 55265, 54076,
+    52961, 51912, 50923, 49989, 49104, 48265, 47467, 46707,
+    45983, 45292, 44630, 43997, 43390, 42808, 42248, 41710,
+    41192, 40693, 40211, 39746, 39297, 38863, 38443, 38036,
+    37642, 37260, 36889, 36529, 36179, 35840, 35509, 35188,
+    34875, 34571, 34274, 33985, 33703, 33427, 33159, 32897,
+};
+
+uint32_t fr_rsqrt32(uint32_t x)
+{
+    uint32_t y = rsqrt_seed[(x >> 26) - 16];   /* Q.15 */
+    uint32_t x16 = x >> 16, t, f, u, v;
+    /* y <- y (3 - x y^2) / 2 (from below: Newton's iterates of 1/sqrt never
+     * overshoot, so y stays < 2^16 in the 16-bit steps). Twice in 16-bit
+     * products: 2^-5.9 -> 2^-11.2 -> the products' own 2^-15 */
+    t = ((y * y) >> 16) * x16;                 /* Q.30 of x y^2 (~1), < 2^32 */
+    f = 3u * ((uint32_t)1 << 30) - t;          /* Q.30 of 3 - x y^2 */
+    y = (y * (f >> 16)) >> 15;                 /* Q.15 * Q.14 / 2 -> Q.15 */
+    t = ((y * y) >> 16) * x16;
+    f = 3u * ((uint32_t)1 << 30) - t;
+    y = y * (f >> 16);                         /* Q.29 of y f = Q.30 of y f / 2 */
+    /* once in 32-bit products, rounded: the error squares to < 2^-29 */
+    u = (uint32_t)((fr_umul32(x, y) + ((uint64_t)1 << 31)) >> 32);  /* x y ~ sqrt x */
+    v = (uint32_t)((fr_umul32(u, y) + ((uint64_t)1 << 29)) >> 30);  /* x y^2 ~ 1 */
+    f = 3u * ((uint32_t)1 << 30) - v;
+    return (uint32_t)((fr_umul32(y, f) + ((uint64_t)1 << 30)) >> 31);
+}
+
+uint32_t fr_ratio_q30(uint64_t num, uint64_t den)
+{
+    unsigned e = fr_clz64(den);
+    uint32_t d = (uint32_t)((den << e) >> 32);          /* [2^31, 2^32) */
+    uint32_t n = (uint32_t)((num << e) >> 32);          /* <= d */
+    uint32_t y = fr_rsqrt32(d), z, w, t;
+    z = (uint32_t)(fr_umul32(y, y) >> 30);              /* Q.30 of 2^32/d, <= 2^31 */
+    /* one Newton step of the reciprocal, z <- z (2 - d z), to 2^-30 */
+    w = (uint32_t)(fr_umul32(d, z) >> 32);              /* Q.30 of d z (~1) */
+    z = (uint32_t)(fr_umul32(z, ((uint32_t)1 << 31) - w) >> 30);
+    t = (uint32_t)(fr_umul32(n, z) >> 32);
+    return t > (uint32_t)FR_UNIT_ONE ? (uint32_t)FR_UNIT_ONE : t;
+}
+
 uint32_t fr_isqrt64(uint64_t x)
 {
-    uint64_t res = 0, bit = (uint64_t)1 << 62;
-    while (bit > x) bit >>= 2;
-    while (bit != 0) {
-        if (x >= res + bit) {
-            x -= res + bit;
-            res = (res >> 1) + bit;
-        } else {
-            res >>= 1;
-        }
-        bit >>= 2;
+    unsigned e;
+    uint32_t hi;
+    uint64_t r, rr;
+    if (x == 0) return 0;
+    e = fr_clz64(x) & ~1u;                    /* even: x << e has its root << e/2 */
+    hi = (uint32_t)((x << e) >> 32);           /* [2^30, 2^32) */
+    r = (fr_umul32(hi, fr_rsqrt32(hi)) >> 30) >> (e / 2);   /* within a few units */
+    if (r > 0xffffffffu) r = 0xffffffffu;
+    rr = fr_umul32((uint32_t)r, (uint32_t)r);
+    /* walk to the floor: (r+1)^2 - r^2 = 2r + 1 */
+    while (rr > x) {
+        rr -= 2 * r - 1;
+        r--;
     }
-    return (uint32_t)res;
+    while (x - rr >= 2 * r + 1) {
+        rr += 2 * r + 1;
+        r++;
+    }
+    return (uint32_t)r;
 }
 
 uint64_t fr_isqrt128(fr_i128 x)
 {
-    unsigned k = 0;
-    /* shift right by 2k until the value fits 62 bits, then sqrt and scale
-     * back by k: the discarded low bits cost < 2^-30 relative. */
-    while (x.hi != 0 || (x.lo >> 62) != 0) {
-        x.lo = (x.lo >> 2) | (x.hi << 62);
-        x.hi >>= 2;
-        k++;
+    unsigned bits, k = 0;
+    /* shift right by 2k so the value fits 62 bits, then sqrt and scale back
+     * by k: the discarded low bits cost < 2^-30 relative. */
+    bits = x.hi ? 128u - fr_clz64(x.hi) : (x.lo ? 64u - fr_clz64(x.lo) : 0u);
+    if (bits > 62) {
+        k = (bits - 61) / 2;                     /* 2k in [2, 64] */
+        x.lo = 2 * k < 64 ? (x.lo >> (2 * k)) | (x.hi << (64 - 2 * k)) : x.hi >> (2 * k - 64);
     }
     return (uint64_t)fr_isqrt64(x.lo) << k;
 }
 
 void fr_unit3(const int64_t v[3], int32_t out[3])
 {
-    uint64_t m[3], top;
+    uint64_t m[3], top, s;
+    uint32_t w[3], y;
+    unsigned bits, e;
     int i;
     for (i = 0; i < 3; i++) m[i] = mag64(v[i]);
     top = m[0] > m[1] ? m[0] : m[1];
@@ -62,23 +117,19 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
         return;
     }
     /* bring the largest magnitude into [2^29, 2^30): the sum of squares then
-     * stays below 2^62 and the length above 2^29, so 2^61/len fits 32 bits */
-    while (top >= ((uint64_t)1 << 30)) {
-        for (i = 0; i < 3; i++) m[i] >>= 1;
-        top >>= 1;
-    }
-    while (top < ((uint64_t)1 << 29)) {
-        for (i = 0; i < 3; i++) m[i] <<= 1;
-        top <<= 1;
-    }
-    {
-        uint64_t len = fr_isqrt64(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-        uint64_t inv = ((uint64_t)1 << 61) / len;
-        for (i = 0; i < 3; i++) {
-            int32_t c = (int32_t)((m[i] * inv + ((uint64_t)1 << 30)) >> 31);
-            if (c > FR_UNIT_ONE) c = FR_UNIT_ONE;
-            out[i] = v[i] < 0 ? -c : c;
-        }
+     * lies in [2^58, 3 * 2^60) */
+    bits = 64u - fr_clz64(top);
+    for (i = 0; i < 3; i++)
+        w[i] = (uint32_t)(bits > 30 ? m[i] >> (bits - 30) : m[i] << (30 - bits));
+    s = fr_umul32(w[0], w[0]) + fr_umul32(w[1], w[1]) + fr_umul32(w[2], w[2]);
+    e = fr_clz64(s) & ~1u;                      /* 2 or 4 */
+    y = fr_rsqrt32((uint32_t)((s << e) >> 32)); /* 2^30 / sqrt(s 2^e / 2^64) */
+    /* w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
+    for (i = 0; i < 3; i++) {
+        unsigned sh = 32u - e / 2;
+        uint64_t c = (fr_umul32(w[i], y) + ((uint64_t)1 << (sh - 1))) >> sh;
+        if (c > (uint64_t)FR_UNIT_ONE) c = FR_UNIT_ONE;
+        out[i] = v[i] < 0 ? -(int32_t)c : (int32_t)c;
     }
 }
 

@@ -85,10 +85,53 @@ FR_INLINE fr_i128 fr_i128_from(int64_t x)
     return r;
 }
 
+/* Exact 32x32 -> 64 products (FR_SLOW_WIDE_MUL in fr_util.h says why they
+ * are not always a plain cast). */
+#if FR_SLOW_WIDE_MUL
+FR_ALWAYS_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
+{
+    uint32_t a0 = a & 0xffffu, a1 = a >> 16, b0 = b & 0xffffu, b1 = b >> 16;
+    /* the high word from the three upper partial products and the carries
+     * of the middle column; the low word is the plain 32-bit product */
+    uint32_t mid = a0 * b1 + ((a0 * b0) >> 16);     /* < 2^32 */
+    uint32_t mid2 = a1 * b0 + (mid & 0xffffu);      /* < 2^32 */
+    uint32_t hi = a1 * b1 + (mid >> 16) + (mid2 >> 16);
+    return ((uint64_t)hi << 32) | (uint32_t)(a * b);
+}
+
+FR_ALWAYS_INLINE int64_t fr_smul32(int32_t a, int32_t b)
+{
+    uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
+    uint32_t ub = b < 0 ? 0u - (uint32_t)b : (uint32_t)b;
+    uint64_t p = fr_umul32(ua, ub);            /* <= 2^62 */
+    return (a < 0) != (b < 0) ? -(int64_t)p : (int64_t)p;
+}
+#else
+FR_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
+FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
+#endif
+
+/* leading zero bits of a non-zero 64-bit value */
+FR_INLINE unsigned fr_clz64(uint64_t x)
+{
+    uint32_t hi = (uint32_t)(x >> 32);
+    return hi ? FR_CLZ32(hi) : 32u + FR_CLZ32((uint32_t)x);
+}
+
+/* 1/sqrt(X / 2^32) in Q.30 for 2^30 <= X < 2^32, i.e. in (2^30, 2^31];
+ * relative error < 2^-28 (tests/c/core_tests.c measures it). No division:
+ * a 48-entry seed, two Newton steps in 16-bit products, one in 32-bit. */
+uint32_t fr_rsqrt32(uint32_t x);
+
+/* num / den in Q.30 for 0 <= num <= den, 0 < den < 2^64, by reciprocal:
+ * |error| <= 2^-28 of 1.0. */
+uint32_t fr_ratio_q30(uint64_t num, uint64_t den);
+
 /* Exact signed product of two int64 whose magnitudes are below 2^63. */
 fr_i128 fr_mul128(int64_t a, int64_t b);
 
-/* floor(sqrt(x)) for x < 2^64. */
+/* floor(sqrt(x)) for x < 2^64, exact: an fr_rsqrt32 estimate corrected
+ * by its remainder. */
 uint32_t fr_isqrt64(uint64_t x);
 
 /* sqrt of a non-negative 128-bit value (< 2^126), to about 31 significant
@@ -96,13 +139,13 @@ uint32_t fr_isqrt64(uint64_t x);
 uint64_t fr_isqrt128(fr_i128 x);
 
 /* Unit vector of v in Q.30, or the zero vector when v is zero. Any scale of
- * input works; |v_i| < 2^62. Relative error of each component < 2^-28. */
+ * input works; |v_i| < 2^62. Error of each component < 2^-27 of 1.0. */
 void fr_unit3(const int64_t v[3], int32_t out[3]);
 
 /* Q.30 product with rounding; |a|,|b| <= 2^31. */
 FR_INLINE int32_t fr_mul_q30(int32_t a, int32_t b)
 {
-    return (int32_t)fr_rsr((int64_t)a * b, FR_UNIT_FRAC);
+    return (int32_t)fr_rsr(fr_smul32(a, b), FR_UNIT_FRAC);
 }
 
 /* x^n in Q.30 for 0 <= x <= 1.0 (Q.30), n >= 1: binary exponentiation, each

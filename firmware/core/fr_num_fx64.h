@@ -54,7 +54,7 @@ typedef struct {
 
 typedef struct {
     int64_t a[3];           /* origin, Q.16 */
-    int64_t d[3], dd, len8; /* direction (Q.(16-sd)), |d|^2, |d| */
+    int64_t d[3], dd, len8; /* direction (Q.(16-sd)), |d|^2, |d| (-1 until a test needs it) */
     unsigned sd;
 } fk_seg;
 
@@ -63,14 +63,17 @@ typedef struct {
     int32_t ks;
 } fk_acc;
 
-FR_INLINE int64_t fk_dot3(const int64_t a[3], const int64_t b[3])
+/* a.b for vectors whose components are known to fit 31 bits: 32x32
+ * products (fr_smul32), which a Cortex-M0 does in a third of the time */
+FR_INLINE int64_t fk_dot3s(const int64_t a[3], const int64_t b[3])
 {
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    return fr_smul32((int32_t)a[0], (int32_t)b[0]) + fr_smul32((int32_t)a[1], (int32_t)b[1]) +
+           fr_smul32((int32_t)a[2], (int32_t)b[2]);
 }
 
 FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
 {
-    int64_t s = (int64_t)a[0] * b[0] + (int64_t)a[1] * b[1] + (int64_t)a[2] * b[2];
+    int64_t s = fr_smul32(a[0], b[0]) + fr_smul32(a[1], b[1]) + fr_smul32(a[2], b[2]);
     return fr_rsr(s, FR_UNIT_FRAC);
 }
 
@@ -152,16 +155,15 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
                          const fr_sphere *sp, bool inner, fk_key num, const fk_ray *r,
                          fk_hit *h)
 {
-    uint64_t an = (uint64_t)r->a, nn = (uint64_t)num;
     int c;
     (void)s; (void)f;
-    /* t = num / a in Q.30: scale both below 2^32 so num << 30 fits */
-    while (an >= ((uint64_t)1 << 32)) { an >>= 1; nn >>= 1; }
-    h->t30 = (int64_t)((nn << 30) / an);
+    /* t = num / a in Q.30 (0 <= num <= a), by reciprocal: no 64-bit division */
+    h->t30 = (int64_t)fr_ratio_q30((uint64_t)num, (uint64_t)r->a);
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
     for (c = 0; c < 3; c++) {
-        h->rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr(h->t30 * r->d[c], 14 + FR_COORD_FRAC);
+        h->rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
+                                                       14 + FR_COORD_FRAC);   /* |d| < 2^28 */
         h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + h->rel[c];
     }
     fr_unit3(h->rel, h->n);
@@ -227,12 +229,14 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 {
     int c;
-    for (c = 0; c < 3; c++) a->acc[c] += (lit ? a->kd_lit[c] : a->kd_dark[c]) * fctr;
+    /* kd * colour < 2^25, fctr <= 2^30 */
+    for (c = 0; c < 3; c++)
+        a->acc[c] += fr_smul32((int32_t)(lit ? a->kd_lit[c] : a->kd_dark[c]), (int32_t)fctr);
 }
 
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
 {
-    int64_t add = (int64_t)a->ks * 255 * hf;
+    int64_t add = fr_smul32(a->ks * 255, (int32_t)hf);   /* ks * 255 < 2^25 */
     int c;
     for (c = 0; c < 3; c++) a->acc[c] += add;
 }
@@ -261,8 +265,8 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3])
     }
     while ((big >> g->sd) >= ((int64_t)1 << 28)) g->sd++;
     for (k = 0; k < 3; k++) g->d[k] = fr_asr(d16[k], g->sd);
-    g->dd = fk_dot3(g->d, g->d);
-    g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
+    g->dd = fk_dot3s(g->d, g->d);   /* |d| < 2^28 */
+    g->len8 = -1;   /* most segments miss every candidate: no root needed */
 }
 
 FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
@@ -292,7 +296,7 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
  * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
  * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
  * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
-FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
     int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
     int64_t rad = fr_shl(sp->radius, FK_TO_Q16);
@@ -311,13 +315,14 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
         for (k = 0; k < 3; k++) m[k] = fr_asr(m[k], sh);
         rad >>= sh;
     }
-    bh = fk_dot3(g->d, m);
-    c = fk_dot3(m, m) - rad * rad;
+    bh = fk_dot3s(g->d, m);          /* |d| < 2^28, |m|, rad < 2^25 */
+    c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
     /* both roots behind the origin: g(0) > 0 and the vertex behind it */
     if (c > 0 && bh >= 0) return false;
     disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(g->dd, c));
     if (fr_i128_neg_p(disc)) return false;
     sq = (int64_t)fr_isqrt128(disc);
+    if (g->len8 < 0) g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
     lo = fr_shl(g->len8, 8 - sh);
     hi = (g->sd >= sh ? fr_shl(g->dd, g->sd - sh) : fr_asr(g->dd, sh - g->sd)) - lo;
     u0 = -bh - sq;

@@ -67,7 +67,7 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
  * skip? With `at` (the segment's pixel as seen from the light) only spheres
  * whose footprint box contains it are tested; the test itself, a root in
  * (eps/|d|, 1 - eps/|d|), is the kernel's. */
-FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, const fk_seg *g, int skip,
+FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, int skip,
                             const fr_sidx *cand, int n, const fr_box *at)
 {
     int ci;
@@ -125,35 +125,14 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
  * below the light (then test everything). */
 FR_NOINLINE static bool light_pixel(const fr_renderer *r, int l, const int64_t q[3], fr_box *out)
 {
-    const int32_t *e = r->scene->lights[l];
     int64_t lo[3], hi[3];
-    fr_box b;
     int k;
     for (k = 0; k < 3; k++) {
         lo[k] = q[k] - 1;
         hi[k] = q[k] + 2;
     }
-    if (hi[2] >= e[2] || lo[2] < 0) return false;
     /* the box [lo, hi]^3 around p projects inside the union of its corners' */
-    if (!fr_cull_point(e, lo, out)) return false;
-    for (k = 0; k < 4; k++) {
-        int64_t c[3];
-        c[0] = (k & 1) ? hi[0] : lo[0];
-        c[1] = (k & 2) ? hi[1] : lo[1];
-        c[2] = hi[2];
-        if (!fr_cull_point(e, c, &b)) return false;
-        if (b.x0 < out->x0) out->x0 = b.x0;
-        if (b.x1 > out->x1) out->x1 = b.x1;
-        if (b.y0 < out->y0) out->y0 = b.y0;
-        if (b.y1 > out->y1) out->y1 = b.y1;
-        c[2] = lo[2];
-        if (!fr_cull_point(e, c, &b)) return false;
-        if (b.x0 < out->x0) out->x0 = b.x0;
-        if (b.x1 > out->x1) out->x1 = b.x1;
-        if (b.y0 < out->y0) out->y0 = b.y0;
-        if (b.y1 > out->y1) out->y1 = b.y1;
-    }
-    return true;
+    return fr_cull_cube(r->scene->lights[l], lo, hi, out);
 }
 #endif
 
@@ -256,6 +235,11 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
                     cand[k] = cand[sw->start[l]];
                     cand[sw->start[l]++] = t;
                 }
+            }
+            /* no footprint covers the pixel: lit, without building a segment */
+            if (sw->next[l] == sw->start[l]) {
+                lit++;
+                continue;
             }
             fk_seg_from_bg(&g, s, &r->frame, l, i, j);
             if (!segment_blocked(r, l, &g, -1, cand + sw->start[l],

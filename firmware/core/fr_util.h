@@ -38,6 +38,16 @@ void FR_ASSERT_HOOK(const char *file, int line);
 #define FR_INLINE static inline
 #endif
 
+/* For the few tiny arithmetic helpers whose call would cost as much as
+ * their body on a core without a widening multiply. */
+#ifndef FR_ALWAYS_INLINE
+#if defined(__GNUC__) || defined(__clang__)
+#define FR_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define FR_ALWAYS_INLINE static inline
+#endif
+#endif
+
 /* Keeps a helper's locals off the stack of its caller's deepest path: on a
  * 16 KB board the stack is budgeted to the byte (docs/numerics.md). */
 #ifndef FR_NOINLINE
@@ -45,6 +55,39 @@ void FR_ASSERT_HOOK(const char *file, int line);
 #define FR_NOINLINE __attribute__((noinline))
 #else
 #define FR_NOINLINE
+#endif
+#endif
+
+/* Count of leading zero bits of a non-zero 32-bit value. The compiler's
+ * builtin is one instruction where the core has CLZ and a short library
+ * routine where it has not (Cortex-M0, AVR); the fallback halves the range. */
+#ifndef FR_CLZ32
+#if defined(__GNUC__) || defined(__clang__)
+#define FR_CLZ32(x) ((unsigned)__builtin_clz(x))
+#else
+static inline unsigned fr_clz32_portable(uint32_t x)
+{
+    unsigned n = 0;
+    if (!(x & 0xffff0000u)) { n += 16; x <<= 16; }
+    if (!(x & 0xff000000u)) { n += 8; x <<= 8; }
+    if (!(x & 0xf0000000u)) { n += 4; x <<= 4; }
+    if (!(x & 0xc0000000u)) { n += 2; x <<= 2; }
+    if (!(x & 0x80000000u)) n += 1;
+    return n;
+}
+#define FR_CLZ32(x) fr_clz32_portable(x)
+#endif
+#endif
+
+/* Does the core have a 32x32 -> 64 multiply instruction? Without one
+ * (ARMv6-M, AVR) the compiler calls a full 64x64 routine for every widening
+ * product; the core then builds them from 16-bit halves (fr_umul32), about a
+ * third of the cost. Override with -DFR_SLOW_WIDE_MUL=0/1. */
+#ifndef FR_SLOW_WIDE_MUL
+#if (defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB == 1 && !defined(__ARM_ARCH_ISA_ARM)) || defined(__AVR__)
+#define FR_SLOW_WIDE_MUL 1
+#else
+#define FR_SLOW_WIDE_MUL 0
 #endif
 #endif
 

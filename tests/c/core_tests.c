@@ -96,6 +96,35 @@ static void test_isqrt(void)
     }
 }
 
+/* The division-free reciprocal square root and ratio the shading is built
+ * on: their stated bounds (fr_fixed.h), over the whole input range. */
+static void test_rsqrt_and_ratio(void)
+{
+    double worst = 0, worst_t = 0;
+    int i;
+    for (i = 0; i < 300000; i++) {
+        uint32_t x = (uint32_t)(((uint64_t)1 << 30) + rnd() % (((uint64_t)3) << 30));
+        double want = 1073741824.0 / sqrt((double)x / 4294967296.0);
+        double err = fabs(fr_rsqrt32(x) - want) / want;
+        if (i < 4) x = i == 0 ? (1u << 30) : (i == 1 ? 0xffffffffu : x);
+        CHECK(fr_rsqrt32(x) <= (1u << 31), "rsqrt32(%u) = %u above 2^31", x, fr_rsqrt32(x));
+        if (err > worst) worst = err;
+    }
+    CHECK(worst < 1.0 / (1 << 28), "rsqrt32 relative error %.3g >= 2^-28", worst);
+    for (i = 0; i < 300000; i++) {
+        uint64_t den = (rnd() >> (rnd() % 63)) | 1u;
+        uint64_t num = i % 10 == 0 ? den : (i % 10 == 1 ? 0 : (uint64_t)((double)(rnd() % 1000001) / 1e6 * (double)den));
+        double want, err;
+        if (num > den) num = den;
+        want = (double)num / (double)den * 1073741824.0;
+        err = fabs(fr_ratio_q30(num, den) - want) / 1073741824.0;
+        if (err > worst_t) worst_t = err;
+    }
+    CHECK(worst_t <= 1.0 / (1 << 28), "ratio_q30 error %.3g > 2^-28", worst_t);
+    printf("rsqrt32 worst relative error %.3g (2^%.1f), ratio_q30 worst error %.3g (2^%.1f)\n",
+           worst, log2(worst), worst_t, log2(worst_t));
+}
+
 static void test_unit_and_pow(void)
 {
     int i;
@@ -432,6 +461,7 @@ int main(int argc, char **argv)
     const char *dir = argc > 1 ? argv[1] : "tests/vectors";
     test_wide();
     test_isqrt();
+    test_rsqrt_and_ratio();
     test_unit_and_pow();
     test_render_flat_disk();
     test_render_diffuse_center();
