@@ -53,17 +53,21 @@ uint32_t fr_rsqrt32(uint32_t x)
     return (uint32_t)((fr_umul32(y, f) + ((uint64_t)1 << 30)) >> 31);
 }
 
+/* Q.30 of 2^32 / d for 2^31 <= d < 2^32, in (2^30, 2^31] */
+static uint32_t recip_q30(uint32_t d)
+{
+    uint32_t y = fr_rsqrt32(d), z, w;
+    z = (uint32_t)(fr_umul32(y, y) >> 30);
+    w = (uint32_t)(fr_umul32(d, z) >> 32);              /* Q.30 of d z (~1) */
+    return (uint32_t)(fr_umul32(z, ((uint32_t)1 << 31) - w) >> 30);
+}
+
 uint32_t fr_ratio_q30(uint64_t num, uint64_t den)
 {
     unsigned e = fr_clz64(den);
     uint32_t d = (uint32_t)((den << e) >> 32);          /* [2^31, 2^32) */
     uint32_t n = (uint32_t)((num << e) >> 32);          /* <= d */
-    uint32_t y = fr_rsqrt32(d), z, w, t;
-    z = (uint32_t)(fr_umul32(y, y) >> 30);              /* Q.30 of 2^32/d, <= 2^31 */
-    /* one Newton step of the reciprocal, z <- z (2 - d z), to 2^-30 */
-    w = (uint32_t)(fr_umul32(d, z) >> 32);              /* Q.30 of d z (~1) */
-    z = (uint32_t)(fr_umul32(z, ((uint32_t)1 << 31) - w) >> 30);
-    t = (uint32_t)(fr_umul32(n, z) >> 32);
+    uint32_t t = (uint32_t)(fr_umul32(n, recip_q30(d)) >> 32);
     return t > (uint32_t)FR_UNIT_ONE ? (uint32_t)FR_UNIT_ONE : t;
 }
 

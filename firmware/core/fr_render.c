@@ -63,6 +63,13 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 }
 
 #if FR_FEATURE_SHADOWS
+/* Below this many candidates a sphere point's shadow ray tests them all:
+ * the light-space box that would filter them costs four divisions, more
+ * than the tests it saves (measured on the Cortex-M0, make profile). */
+#ifndef FR_SHADOW_BOX_MIN
+#define FR_SHADOW_BOX_MIN 3
+#endif
+
 /* Is the segment g blocked by one of the n candidate spheres cand[] other than
  * skip? With `at` (the segment's pixel as seen from the light) only spheres
  * whose footprint box contains it are tested; the test itself, a root in
@@ -178,7 +185,11 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
             int64_t q[3];
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
             fk_hit_floor(&h, q);
-            if (light_pixel(r, l, q, &at))
+            if (q[2] + 2 >= s->lights[l][2] || q[2] - 1 < 0)   /* not below the light */
+                lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
+            else if (r->n_sp[l] <= FR_SHADOW_BOX_MIN)   /* few: a box costs more than tests */
+                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], NULL);
+            else if (light_pixel(r, l, q, &at))
                 lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &at);
             else
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
