@@ -122,16 +122,23 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
     }
     /* bring the largest magnitude into [2^29, 2^30): the sum of squares then
      * lies in [2^58, 3 * 2^60) */
-    bits = 64u - fr_clz64(top);
-    for (i = 0; i < 3; i++)
-        w[i] = (uint32_t)(bits > 30 ? m[i] >> (bits - 30) : m[i] << (30 - bits));
+    /* (32-bit shifts when they suffice: a 64-bit one is a call on the M0) */
+    if ((top >> 32) == 0) {
+        bits = 32u - FR_CLZ32((uint32_t)top);
+        for (i = 0; i < 3; i++)
+            w[i] = bits > 30 ? (uint32_t)m[i] >> (bits - 30) : (uint32_t)m[i] << (30 - bits);
+    } else {
+        bits = 64u - fr_clz64(top);
+        for (i = 0; i < 3; i++) w[i] = (uint32_t)(m[i] >> (bits - 30));
+    }
     s = fr_umul32(w[0], w[0]) + fr_umul32(w[1], w[1]) + fr_umul32(w[2], w[2]);
-    e = fr_clz64(s) & ~1u;                      /* 2 or 4 */
-    y = fr_rsqrt32((uint32_t)((s << e) >> 32)); /* 2^30 / sqrt(s 2^e / 2^64) */
+    /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2 */
+    e = (s >> 60) == 0 ? 4u : 2u;
+    y = fr_rsqrt32(e == 4 ? (uint32_t)(s >> 28) : (uint32_t)(s >> 30));
     /* w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
     for (i = 0; i < 3; i++) {
-        unsigned sh = 32u - e / 2;
-        uint64_t c = (fr_umul32(w[i], y) + ((uint64_t)1 << (sh - 1))) >> sh;
+        uint64_t c = fr_umul32(w[i], y);
+        c = e == 4 ? (c + ((uint64_t)1 << 29)) >> 30 : (c + ((uint64_t)1 << 30)) >> 31;
         if (c > (uint64_t)FR_UNIT_ONE) c = FR_UNIT_ONE;
         out[i] = v[i] < 0 ? -(int32_t)c : (int32_t)c;
     }

@@ -263,8 +263,12 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3])
         if (d16[k] > big) big = d16[k];
         if (-d16[k] > big) big = -d16[k];
     }
-    while ((big >> g->sd) >= ((int64_t)1 << 28)) g->sd++;
-    for (k = 0; k < 3; k++) g->d[k] = fr_asr(d16[k], g->sd);
+    if (big >= ((int64_t)1 << 28)) {
+        g->sd = 36u - fr_clz64((uint64_t)big);   /* big >> sd < 2^28 */
+        for (k = 0; k < 3; k++) g->d[k] = fr_asr(d16[k], g->sd);
+    } else {
+        for (k = 0; k < 3; k++) g->d[k] = d16[k];
+    }
     g->dd = fk_dot3s(g->d, g->d);   /* |d| < 2^28 */
     g->len8 = -1;   /* most segments miss every candidate: no root needed */
 }
@@ -310,8 +314,8 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
         if (m[k] > big) big = m[k];
         if (-m[k] > big) big = -m[k];
     }
-    while ((big >> sh) >= ((int64_t)1 << 25)) sh++;
-    if (sh) {
+    if (big >= ((int64_t)1 << 25)) {
+        sh = 39u - fr_clz64((uint64_t)big);       /* big >> sh < 2^25 */
         for (k = 0; k < 3; k++) m[k] = fr_asr(m[k], sh);
         rad >>= sh;
     }
