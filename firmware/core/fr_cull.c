@@ -27,7 +27,8 @@ static int16_t clamp_px(int64_t v)
 static int64_t project(int64_t e, int64_t x, int64_t ez, int64_t z, bool hi)
 {
     int64_t den = (ez - z) * FR_COORD_ONE;
-    int64_t num = e * (ez - z) + (x - e) * ez;   /* = pixel * one * (ez - z) */
+    /* = pixel * one * (ez - z); |e|, ez - z, |x - e| < 2^30: 32-bit factors */
+    int64_t num = fr_smul32((int32_t)e, (int32_t)(ez - z)) + fr_smul32((int32_t)(x - e), (int32_t)ez);
     return hi ? div_ceil(num, den) + 1 : div_floor(num, den) - 1;
 }
 

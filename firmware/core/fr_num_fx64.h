@@ -116,7 +116,8 @@ FR_INLINE void fk_ray_next(fk_ray *r)
 FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 {
     int64_t step = (int64_t)p->m[0] * FR_COORD_ONE;    /* B = one * mx */
-    int64_t bh = r->d[0] * p->m[0] + r->d[1] * p->m[1] + r->d[2] * p->m[2];
+    int64_t bh = fr_smul32((int32_t)r->d[0], p->m[0]) + fr_smul32((int32_t)r->d[1], p->m[1]) +
+                 fr_smul32((int32_t)r->d[2], p->m[2]);   /* |d| < 2^28 */
     /* D(i+1) - D(i) = 2B*bh + B^2 - c*(2*one*x + one^2) */
     fr_i128 dd = fr_i128_add(fr_mul128(2 * step, bh), fr_mul128(step, step));
     dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ));
@@ -215,14 +216,16 @@ FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
                            const fk_prep *pp)
 {
-    int32_t kd_sd = (int32_t)(((int64_t)sp->kd * s->shadow_sd + (FK_ONE_Q16 >> 1)) >> 16);
+    /* coefficients <= 2^17 (Q.16), colours <= 255: every product but the
+     * first fits 31 bits */
+    int32_t kd_sd = (int32_t)((fr_smul32(sp->kd, s->shadow_sd) + (FK_ONE_Q16 >> 1)) >> 16);
     int c;
     (void)pp;
     a->ks = sp->ks;
     for (c = 0; c < 3; c++) {
-        a->acc[c] = fr_shl((int64_t)sp->ka * sp->color[c], 30);
-        a->kd_lit[c] = (int64_t)sp->kd * sp->color[c];
-        a->kd_dark[c] = (int64_t)kd_sd * sp->color[c];
+        a->acc[c] = fr_shl((int64_t)(sp->ka * (int32_t)sp->color[c]), 30);
+        a->kd_lit[c] = sp->kd * (int32_t)sp->color[c];
+        a->kd_dark[c] = kd_sd * (int32_t)sp->color[c];
     }
 }
 
