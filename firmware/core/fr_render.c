@@ -63,11 +63,11 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 }
 
 #if FR_FEATURE_SHADOWS
-/* Below this many candidates a sphere point's shadow ray tests them all:
+/* Up to this many candidates a sphere point's shadow ray tests them all:
  * the light-space box that would filter them costs four divisions, more
  * than the tests it saves (measured on the Cortex-M0, make profile). */
 #ifndef FR_SHADOW_BOX_MIN
-#define FR_SHADOW_BOX_MIN 3
+#define FR_SHADOW_BOX_MIN 4
 #endif
 
 /* Is the segment g blocked by one of the n candidate spheres cand[] other than
@@ -187,7 +187,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
             fk_hit_floor(&h, q);
             if (q[2] + 2 >= s->lights[l][2] || q[2] - 1 < 0)   /* not below the light */
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
-            else if (r->n_sp[l] <= FR_SHADOW_BOX_MIN)   /* few: a box costs more than tests */
+            else if (r->n_sp[l] <= FR_SHADOW_BOX_MIN)   /* few: a box costs more than their tests */
                 lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], NULL);
             else if (light_pixel(r, l, q, &at))
                 lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &at);
