@@ -66,6 +66,39 @@ def advice(agg, target):
     return out
 
 
+def targets(agg, target="cortex-m0"):
+    """The precision-profile issue's two targets on the Cortex-M0, as measured: met or not,
+    with the numbers (never rounded into a claim)."""
+    rs = {_name(r): r for r in agg if r.target == target and _ok(r, 0)}
+    f32 = rs.get("f32")
+    if f32 is None:
+        return [f"- {target}: f32 not measured in this run, so neither ratio can be formed."]
+    out = []
+    fx64 = rs.get("fx64")
+    if fx64 is not None:
+        ratio = fx64.ticks_per_pixel / f32.ticks_per_pixel
+        ok = ratio <= 0.25 and (fx64.psnr_db is None or fx64.psnr_db >= 50)
+        out.append(f"- fx64 at most 1/4 of f32's ticks per pixel at >= 50 dB: "
+                   f"{'met' if ok else '**not met**'}: {fx64.ticks_per_pixel:.1f} / "
+                   f"{f32.ticks_per_pixel:.1f} = {ratio:.3f} at {_psnr(fx64)} dB.")
+    fx32 = sorted((r for r in rs.values() if r.profile == "fx32" and _ok(r, 35)),
+                  key=lambda r: r.ticks_per_pixel)
+    if fx32:
+        r = fx32[0]
+        ratio = r.ticks_per_pixel / f32.ticks_per_pixel
+        out.append(f"- the fastest fx32 at >= 35 dB at most 1/8 of f32's: "
+                   f"{'met' if ratio <= 0.125 else '**not met**'}: {_name(r)}, "
+                   f"{r.ticks_per_pixel:.1f} / {f32.ticks_per_pixel:.1f} = {ratio:.3f} at "
+                   f"{_psnr(r)} dB.")
+    else:
+        best = max((r for r in rs.values() if r.profile == "fx32"),
+                   key=lambda r: r.psnr_db or 0, default=None)
+        out.append("- the fastest fx32 at >= 35 dB at most 1/8 of f32's: **not met**: no fx32 "
+                   "width reaches 35 dB pooled" +
+                   (f" (best: {_name(best)} at {_psnr(best)} dB)." if best else "."))
+    return out
+
+
 def markdown(rows, agg, notes, command, effects_target):
     front = pareto(agg)
     out = ["# What accuracy costs: precision profiles on each target", "",
@@ -85,6 +118,8 @@ def markdown(rows, agg, notes, command, effects_target):
                    f"{r.tick_unit or '-'} | {_psnr(r)} | {_f(r.max_err, '{}')} | "
                    f"{_f(r.over2_pct, '{:.3f}')} | {_f(r.flash_bytes, '{}')} | "
                    f"{'*' if id(r) in front else ''} |")
+    out += ["", "## Targets on the Cortex-M0", "",
+            "Pooled rows above, ticks per pixel of the same scenes:", ""] + targets(agg)
     errs = [r for r in agg if r.error]
     if errs:
         out += ["", "Not representable (the host refuses these before sending):", ""]
