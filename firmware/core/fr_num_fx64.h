@@ -323,8 +323,11 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
         rad >>= sh;
     }
     bh = fk_dot3s(g->d, m);          /* |d| < 2^28, |m|, rad < 2^25 */
+    /* both roots behind the origin: g(0) > 0 and the vertex behind it. A
+     * component of m beyond the radius already says g(0) > 0. */
+    if (bh >= 0 && (m[0] > rad || -m[0] > rad || m[1] > rad || -m[1] > rad ||
+                    m[2] > rad || -m[2] > rad)) return false;
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
-    /* both roots behind the origin: g(0) > 0 and the vertex behind it */
     if (c > 0 && bh >= 0) return false;
     disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(g->dd, c));
     if (fr_i128_neg_p(disc)) return false;
