@@ -36,21 +36,28 @@ static const uint16_t rsqrt_seed[48] = {
 uint32_t fr_rsqrt32(uint32_t x)
 {
     uint32_t y = rsqrt_seed[(x >> 26) - 16];   /* Q.15 */
-    uint32_t x16 = x >> 16, t, f, u, v;
-    /* y <- y (3 - x y^2) / 2 (from below: Newton's iterates of 1/sqrt never
-     * overshoot, so y stays < 2^16 in the 16-bit steps). Twice in 16-bit
-     * products: 2^-5.9 -> 2^-11.2 -> the products' own 2^-15 */
-    t = ((y * y) >> 16) * x16;                 /* Q.30 of x y^2 (~1), < 2^32 */
-    f = 3u * ((uint32_t)1 << 30) - t;          /* Q.30 of 3 - x y^2 */
-    y = (y * (f >> 16)) >> 15;                 /* Q.15 * Q.14 / 2 -> Q.15 */
-    t = ((y * y) >> 16) * x16;
-    f = 3u * ((uint32_t)1 << 30) - t;
-    y = y * (f >> 16);                         /* Q.29 of y f = Q.30 of y f / 2 */
-    /* once in 32-bit products, rounded: the error squares to < 2^-29 */
-    u = (uint32_t)((fr_umul32(x, y) + ((uint64_t)1 << 31)) >> 32);  /* x y ~ sqrt x */
-    v = (uint32_t)((fr_umul32(u, y) + ((uint64_t)1 << 29)) >> 30);  /* x y^2 ~ 1 */
-    f = 3u * ((uint32_t)1 << 30) - v;
-    return (uint32_t)((fr_umul32(y, f) + ((uint64_t)1 << 30)) >> 31);
+    uint32_t x16 = (x >> 16) + ((x >> 15) & 1u), t, f, out, u, c1, c2, w;   /* x16 <= 2^16 */
+    int32_t rs;
+    int k;
+    /* y <- y (3 - x y^2) / 2, twice in rounded 16-bit products: 2^-5.9 ->
+     * 2^-11.2 -> the Q.15 format's own ~2^-15 */
+    for (k = 0; k < 2; k++) {
+        t = ((y * y + 0x8000u) >> 16) * x16;   /* Q.30 of x y^2 (~1), < 2^32 */
+        f = 3u * ((uint32_t)1 << 30) - t;      /* Q.30 of 3 - x y^2 */
+        y = (y * ((f + 0x8000u) >> 16) + 0x4000u) >> 15;   /* Q.15 * Q.14 / 2 -> Q.15 */
+        if (y > 0xffffu) y = 0xffffu;          /* rounding may reach 1/sqrt(1/4) = 2^16 */
+    }
+    /* The last step from 1/sqrt(1 - rho) = 1 + rho/2 + 3 rho^2/8 + ..., with
+     * rho = 1 - x y^2 (|rho| < 2^-13): y^2 is exact in 32 bits, so one wide
+     * product gives rho to 2^-30, and the rest are 16x16 products. */
+    rs = (int32_t)fr_asr(((int64_t)1 << 62) - (int64_t)fr_umul32(x, y * y), 32);   /* rho 2^30 */
+    u = rs < 0 ? (uint32_t)0 - (uint32_t)rs : (uint32_t)rs;                      /* < 2^17 */
+    c1 = ((y >> 8) * u + (((y & 0xffu) * u) >> 8)) >> 8;    /* y rho/2, Q.30 of the result */
+    w = (u >> 2) * (u >> 2);                                /* rho^2 2^56 */
+    c2 = (((w >> 16) * (y >> 1)) * 3u) >> 27;               /* y 3 rho^2 / 8 */
+    out = (y << 15) + c2;
+    out = rs < 0 ? out - c1 : out + c1;
+    return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
 }
 
 /* Q.30 of 2^32 / d for 2^31 <= d < 2^32, in (2^30, 2^31] */

@@ -120,7 +120,8 @@ FR_INLINE unsigned fr_clz64(uint64_t x)
 
 /* 1/sqrt(X / 2^32) in Q.30 for 2^30 <= X < 2^32, i.e. in (2^30, 2^31];
  * relative error < 2^-28 (tests/c/core_tests.c measures it). No division:
- * a 48-entry seed, two Newton steps in 16-bit products, one in 32-bit. */
+ * a 48-entry seed, two Newton steps in 16-bit products, a last one from one
+ * 32x32 -> 64 product. */
 uint32_t fr_rsqrt32(uint32_t x);
 
 /* num / den in Q.30 for 0 <= num <= den, 0 < den < 2^64, by reciprocal:
