@@ -333,8 +333,9 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     if (fr_i128_neg_p(disc)) return false;
     sq = (int64_t)fr_isqrt128(disc);
     if (g->len8 < 0) g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
-    lo = fr_shl(g->len8, 8 - sh);
-    hi = (g->sd >= sh ? fr_shl(g->dd, g->sd - sh) : fr_asr(g->dd, sh - g->sd)) - lo;
+    /* len8, dd >= 0: plain shifts (fr_shl's product would be a call on the M0) */
+    lo = (int64_t)((uint64_t)g->len8 << (8 - sh));
+    hi = (int64_t)(g->sd >= sh ? (uint64_t)g->dd << (g->sd - sh) : (uint64_t)g->dd >> (sh - g->sd)) - lo;
     u0 = -bh - sq;
     u1 = -bh + sq;
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
