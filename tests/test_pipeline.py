@@ -1,5 +1,7 @@
-"""Simulate only what a scene calls for: culling never changes a pixel, and builds with
-features compiled out refuse, by name, the scenes that need them."""
+"""Simulate only what a scene calls for: culling and the exact row shortcuts (plane shadows
+stepped along a row, FR_BG_SLOTS) never change a pixel, and builds with features compiled
+out refuse, by name, the scenes that need them. `sim:nocull` is the build with every
+shortcut off: each pixel tests every sphere's segment."""
 
 import numpy as np
 import pytest

@@ -51,6 +51,15 @@
 #define FR_MAX_LIGHTS 1
 #endif
 #endif
+/* Background shadows stepped exactly along a row (kernels that offer it,
+ * FK_BG_ROW): this many footprints per light at once, 48 bytes each; more
+ * overlapping footprints fall back to segment tests. 0 turns it off. */
+#ifndef FR_BG_SLOTS
+#define FR_BG_SLOTS 8
+#endif
+#if FR_BG_SLOTS < 0 || FR_BG_SLOTS > 16
+#error "FR_BG_SLOTS must be 0..16"
+#endif
 /* Maximum image width in pixels (<= 4096): sizes the line buffer. */
 #ifndef FR_MAX_WIDTH
 #define FR_MAX_WIDTH 4096

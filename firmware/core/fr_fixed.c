@@ -78,6 +78,19 @@ uint32_t fr_ratio_q30(uint64_t num, uint64_t den)
     return t > (uint32_t)FR_UNIT_ONE ? (uint32_t)FR_UNIT_ONE : t;
 }
 
+fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k)
+{
+    /* the product modulo 2^128 of the two's-complement pattern is the signed
+     * product: words of x times k, carried upwards */
+    uint64_t p0 = fr_umul32((uint32_t)x.lo, k), p1 = fr_umul32((uint32_t)(x.lo >> 32), k);
+    uint64_t p2 = fr_umul32((uint32_t)x.hi, k), p3 = fr_umul32((uint32_t)(x.hi >> 32), k);
+    uint64_t mid = (p0 >> 32) + (p1 & 0xffffffffu);
+    fr_i128 r;
+    r.lo = (p0 & 0xffffffffu) | (mid << 32);
+    r.hi = (mid >> 32) + (p1 >> 32) + p2 + (p3 << 32);
+    return r;
+}
+
 uint32_t fr_isqrt64(uint64_t x)
 {
     unsigned e;

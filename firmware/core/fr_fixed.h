@@ -128,6 +128,9 @@ uint32_t fr_rsqrt32(uint32_t x);
  * |error| <= 2^-28 of 1.0. */
 uint32_t fr_ratio_q30(uint64_t num, uint64_t den);
 
+/* x * k, exact when the result fits 127 bits (two's complement wrap above). */
+fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k);
+
 /* Exact signed product of two int64 whose magnitudes are below 2^63. */
 fr_i128 fr_mul128(int64_t a, int64_t b);
 

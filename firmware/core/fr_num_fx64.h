@@ -341,4 +341,92 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
 }
 
+/* --- background shadows along a row, exactly (fr_render.c, FK_BG_ROW) ---
+ * For a plane point X and a sphere strictly between the plane and the light
+ * (by a world unit), fk_seg_hits above says "blocked" exactly when its
+ * discriminant disc = bh^2 - dd c >= 0: then both roots lie in (0, 1) with
+ * room to spare against the eps window, and bh < 0. By Lagrange's identity
+ * disc = dd R^2 - |d x (L - C)|^2 (d = L - X), which is quadratic in the pixel
+ * index: along a row it steps by forward differences, two additions of exact
+ * integers instead of a segment test. Only where fk_seg_hits would scale
+ * nothing (sd = sh = 0) are the integers the same, so the decision is
+ * bit-identical; elsewhere the caller keeps the segment test. */
+#define FK_BG_ROW 1
+
+typedef struct {
+    fr_i128 disc, delta, d2;   /* disc at pixel i, disc(i+1) - disc(i), the constant step of delta */
+    int32_t i;
+} fk_bgrow;
+
+/* fk_seg_hits's discriminant for the plane point of pixel (i, j) and light l,
+ * with no scaling (the caller has checked the bounds) */
+FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t i, int32_t j)
+{
+    int64_t d[3], m[3], bh, dd, c, rad = fr_shl(sp->radius, FK_TO_Q16);
+    d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, FK_TO_Q16);
+    d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
+    d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
+    m[0] = fr_shl(i, 16) - fr_shl(sp->center[0], FK_TO_Q16);
+    m[1] = fr_shl(j, 16) - fr_shl(sp->center[1], FK_TO_Q16);
+    m[2] = -fr_shl(sp->center[2], FK_TO_Q16);
+    bh = fk_dot3s(d, m);
+    dd = fk_dot3s(d, d);
+    c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
+    return fr_i128_sub(fr_mul128(bh, bh), fr_mul128(dd, c));
+}
+
+FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
+
+/* Starts the exact row state of sphere sp for light l at pixel i0 of row j,
+ * valid up to pixel i1; false where the shortcut does not hold (then the
+ * caller tests segments). */
+FR_INLINE bool fk_bg_row_init(fk_bgrow *b, const fr_scene *s, int l, const fr_sphere *sp,
+                              int32_t i0, int32_t i1, int32_t j)
+{
+    const int32_t *e = s->lights[l];
+    const int64_t lim_d = (int64_t)1 << 28, lim_m = (int64_t)1 << 25;
+    int64_t zlo = (int64_t)sp->center[2] - sp->radius, zhi = (int64_t)sp->center[2] + sp->radius;
+    fr_i128 d0, d1, d2;
+    int k;
+    if (i1 < i0 + 2) i1 = i0 + 2;   /* the three samples below */
+    /* between the plane and the light, a world unit clear of both */
+    if (zlo < FR_COORD_ONE || zhi > (int64_t)e[2] - FR_COORD_ONE) return false;
+    /* fk_seg_from_bg and fk_seg_hits would scale nothing (sd = sh = 0) on
+     * [i0, i1]: each bound is linear in i, so its ends decide */
+    if (!fk_abs_below(fr_shl(sp->radius, FK_TO_Q16), lim_m) ||
+        !fk_abs_below(fr_shl(sp->center[2], FK_TO_Q16), lim_m) ||
+        !fk_abs_below(fr_shl(j, 16) - fr_shl(sp->center[1], FK_TO_Q16), lim_m) ||
+        !fk_abs_below(fr_shl(e[1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16), lim_d) ||
+        !fk_abs_below(fr_shl(e[2], FK_TO_Q16), lim_d)) return false;
+    for (k = 0; k < 2; k++) {
+        int64_t i = k ? i1 : i0;
+        if (!fk_abs_below(fr_shl(i, 16) - fr_shl(sp->center[0], FK_TO_Q16), lim_m) ||
+            !fk_abs_below(fr_shl(e[0] - i * FR_COORD_ONE, FK_TO_Q16), lim_d)) return false;
+    }
+    d0 = fk_bg_disc(s, l, sp, i0, j);
+    d1 = fk_bg_disc(s, l, sp, i0 + 1, j);
+    d2 = fk_bg_disc(s, l, sp, i0 + 2, j);
+    b->disc = d0;
+    b->delta = fr_i128_sub(d1, d0);
+    b->d2 = fr_i128_sub(fr_i128_sub(d2, d1), b->delta);
+    b->i = i0;
+    return true;
+}
+
+/* Is pixel i (>= the state's pixel, within its span) in the sphere's shadow? */
+FR_INLINE bool fk_bg_row_blocked(fk_bgrow *b, int32_t i)
+{
+    uint32_t k = (uint32_t)(i - b->i);
+    if (k == 1) {
+        b->disc = fr_i128_add(b->disc, b->delta);
+        b->delta = fr_i128_add(b->delta, b->d2);
+    } else if (k > 1) {   /* pixels the row spent on spheres: jump */
+        b->disc = fr_i128_add(b->disc, fr_i128_add(fr_i128_mul_u32(b->delta, k),
+                                                   fr_i128_mul_u32(b->d2, k * (k - 1) / 2)));
+        b->delta = fr_i128_add(b->delta, fr_i128_mul_u32(b->d2, k));
+    }
+    b->i = i;
+    return !fr_i128_neg_p(b->disc);
+}
+
 #endif

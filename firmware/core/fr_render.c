@@ -124,6 +124,9 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
         }
         r->n_bg[l] = (uint16_t)nb;
         r->n_sp[l] = (uint16_t)ns;
+#ifdef FR_BG_ROWS
+        r->bg_free[l] = (uint16_t)((1u << FR_BG_SLOTS) - 1u);
+#endif
     }
 }
 
@@ -225,6 +228,18 @@ typedef struct {
     uint16_t start[FR_MAX_LIGHTS], next[FR_MAX_LIGHTS];
 } fr_bg_sweep;
 
+#ifdef FR_BG_ROWS
+/* the slot stepping sphere q's footprint for light l, or -1 */
+static int bg_slot_of(const fr_renderer *r, int l, int q)
+{
+    unsigned used = ~(unsigned)r->bg_free[l];
+    int slot;
+    for (slot = 0; slot < FR_BG_SLOTS; slot++)
+        if ((used & (1u << slot)) && r->bg_of[l][slot] == q) return slot;
+    return -1;
+}
+#endif
+
 FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
                                          fr_bg_sweep *sw, uint8_t out[3])
 {
@@ -232,30 +247,66 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
 #if FR_FEATURE_SHADOWS
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
+        const fr_sidx *cand_n;
+#ifdef FR_BG_ROWS
+        fr_sidx unstated[FR_MAX_SPHERES];
+        int n_unstated = 0;
+#endif
         int l;
         lit = 0;
         for (l = 0; l < s->nlights; l++) {
             fr_sidx *cand = r->bg_cand[l];
             fk_seg g;
-            int k;
-            while (sw->next[l] < r->n_bg[l] && r->light_box[l][cand[sw->next[l]]].x0 <= (int)i)
+            int k, n;
+            bool blocked = false;
+            while (sw->next[l] < r->n_bg[l] && r->light_box[l][cand[sw->next[l]]].x0 <= (int)i) {
+#ifdef FR_BG_ROWS
+                /* a footprint that starts: an exact row state, if a slot is free */
+                int q = cand[sw->next[l]], x1 = r->light_box[l][q].x1;
+                unsigned f = r->bg_free[l], slot = 0;
+                if (f) {
+                    while (!(f & (1u << slot))) slot++;
+                    if (fk_bg_row_init(&r->bg_row[l][slot], s, l, &s->spheres[q], i,
+                                       x1 < (int)s->width ? x1 : (int)s->width - 1, j)) {
+                        r->bg_of[l][slot] = (fr_sidx)q;
+                        r->bg_free[l] = (uint16_t)(f & ~(1u << slot));
+                    }
+                }
+#endif
                 sw->next[l]++;
+            }
             for (k = sw->start[l]; k < sw->next[l]; k++) {
                 if (r->light_box[l][cand[k]].x1 < (int)i) {   /* its footprint ended */
                     fr_sidx t = cand[k];
+#ifdef FR_BG_ROWS
+                    int slot = bg_slot_of(r, l, t);
+                    if (slot >= 0) r->bg_free[l] = (uint16_t)(r->bg_free[l] | (1u << slot));
+#endif
                     cand[k] = cand[sw->start[l]];
                     cand[sw->start[l]++] = t;
                 }
             }
-            /* no footprint covers the pixel: lit, without building a segment */
-            if (sw->next[l] == sw->start[l]) {
-                lit++;
-                continue;
+            /* footprints with a row state answer exactly by their sign; the
+             * others (listed first in cand) need the segment */
+            n = sw->next[l] - sw->start[l];
+#ifdef FR_BG_ROWS
+            for (k = sw->start[l]; k < sw->next[l] && !blocked; k++) {
+                int slot = bg_slot_of(r, l, cand[k]);
+                if (slot >= 0) blocked = fk_bg_row_blocked(&r->bg_row[l][slot], i);
+                else unstated[n_unstated++] = cand[k];
             }
-            fk_seg_from_bg(&g, s, &r->frame, l, i, j);
-            if (!segment_blocked(r, l, &g, -1, cand + sw->start[l],
-                                 sw->next[l] - sw->start[l], NULL))
-                lit++;
+            cand_n = unstated;
+            n = n_unstated;
+            n_unstated = 0;
+#else
+            cand_n = cand + sw->start[l];
+#endif
+            /* no footprint left to ask: lit, without building a segment */
+            if (!blocked && n > 0) {
+                fk_seg_from_bg(&g, s, &r->frame, l, i, j);
+                blocked = segment_blocked(r, l, &g, -1, cand_n, n, NULL);
+            }
+            if (!blocked) lit++;
         }
         FR_PROBE_BG(i, lit);
     }

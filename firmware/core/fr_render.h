@@ -42,6 +42,12 @@ typedef struct {
     fr_sidx bg_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* footprints on this row */
     fr_sidx sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits */
     uint16_t n_bg[FR_MAX_LIGHTS], n_sp[FR_MAX_LIGHTS];
+#if defined(FK_BG_ROW) && FR_BG_SLOTS > 0
+#define FR_BG_ROWS 1
+    fk_bgrow bg_row[FR_MAX_LIGHTS][FR_BG_SLOTS];   /* exact plane shadows along the row */
+    fr_sidx bg_of[FR_MAX_LIGHTS][FR_BG_SLOTS];     /* the sphere a used slot steps */
+    uint16_t bg_free[FR_MAX_LIGHTS];                /* free slots, one bit each */
+#endif
 #endif
 } fr_renderer;
 

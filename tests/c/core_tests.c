@@ -65,6 +65,14 @@ static void test_wide(void)
         CHECK(to_i128(fr_i128_add(got, fr_i128_from(a))) == want + a, "add");
         CHECK(to_i128(fr_i128_sub(got, fr_i128_from(b))) == want - b, "sub");
         CHECK(fr_i128_neg_p(got) == (want < 0), "sign");
+        {
+            uint32_t k = (uint32_t)(rnd() >> (rnd() % 64));
+            i128 small = want >> 40;   /* |small| < 2^84: small * k fits */
+            fr_i128 sm;
+            sm.lo = (uint64_t)(u128)small;
+            sm.hi = (uint64_t)((u128)small >> 64);
+            CHECK(to_i128(fr_i128_mul_u32(sm, k)) == small * (i128)k, "i128_mul_u32 by %u", k);
+        }
         CHECK(fr_asr(a, 3) == (int64_t)floor((double)a / 8.0) || llabs(a) > (1LL << 52),
               "asr %lld", (long long)a);
     }
