@@ -1,23 +1,33 @@
-/* fr_num_fx32.h - the fx32 kernel: every per-pixel operation in 32-bit
- * registers (no 64-bit intermediates), for the Cortex-M0 and 8-bit parts.
- * F = FR_FX32_FRAC (8..14) is the build parameter (docs/numerics.md, "fx32").
+/* fr_num_fx32.h - the fx32 kernel: every operation on 32-bit words (16x16
+ * and 32x32 products, shifts, adds; no int64, no per-pixel division), for the
+ * Cortex-M0 and 8-bit parts. F = FR_FX32_FRAC (8..14) is the build
+ * parameter: the fraction bits of every unit vector and shading factor, and
+ * (plus one) the bits a normalised discriminant keeps (docs/numerics.md,
+ * "fx32").
  *
- * It cannot be exact, so visibility is decided from a normalised
- * discriminant: each sphere's viewer offset m, radius R and the rays d are
- * scaled by one power of two per sphere so that |m|, |d| < 1, and held in
- * Q.F. Written as D = |d|^2 R^2 - |m x d|^2 (Lagrange's identity), the test
- * avoids the cancellation of b^2 - a c: the cross product is exact in 32 bits
- * and small near the silhouette, so it is rescaled by a per-sphere shift
- * into 15 bits before squaring. The error is the rounding of m and d to F
- * bits at the sphere's scale. Hit points and light vectors are exact sums in
- * Q.12 world units (int32); unit vectors, N.L and H.N are Q.F. */
+ * Primary visibility is Lagrange's identity, D = a R^2 - |w|^2 with
+ * w = m x d (m = VP - C, d = P1 - VP): along a row w, b' = d.m and a = |d|^2
+ * are linear or quadratic in the column, so they are carried by additions in
+ * one frame-wide fixed format (world units squared, Q.(12 - qs)); each sphere
+ * reduces w by its own shift to F + 1 bits before squaring. Roots are
+ * compared as numerators -b' -+ sqrt(D) (a is the same for every sphere on a
+ * ray), so no division is done per sphere. The normal of the winner is the
+ * direction of m a + key d (= (p - C) a, formed in two-word products, no
+ * division), and the hit point is C + R N, on the sphere to R 2^-F.
+ *
+ * Square roots and unit vectors use a polynomial-seeded reciprocal square
+ * root with two Newton steps (no table: on the AVR a table would sit in RAM),
+ * and every normalisation is a count of bits by halving steps. Shadow
+ * segments use the same identity with the segment's unit direction, scaled
+ * per sphere to the larger of |a - C| and R; a sphere identical to the one
+ * shaded (same centre and radius) never shadows its outer surface. */
 #ifndef FR_NUM_FX32_H
 #define FR_NUM_FX32_H
 
 #include "fr_scene.h"
 
 #if FR_FX32_FRAC < 8 || FR_FX32_FRAC > 14
-#error "FR_FX32_FRAC must be 8..14 (products of two Q.F values < 1 must fit 31 bits)"
+#error "FR_FX32_FRAC must be 8..14 (a product of two Q.F unit components must fit 29 bits)"
 #endif
 
 #define FK_F FR_FX32_FRAC
@@ -26,27 +36,44 @@
 #define FR_PROFILE_NAME "fx32-" FK_STR(FR_FX32_FRAC)
 #define FK_ONE ((int32_t)1 << FK_F)
 #define FK_CONE ((int32_t)FR_COORD_ONE)
+#define FK_RW (FK_F + 1)                      /* bits of a reduced w component */
+#define FK_EPS ((int32_t)FR_COORD_ONE / 256)  /* the segments' epsilon, coordinates */
+#define FK_NOTWIN 0xFFu
 
-typedef int32_t fk_key;       /* t in Q.15 */
+/* fr_render.c: the kernel's segment test rejects cheaply, so a sphere hit
+ * does not project its point from the light (64-bit divisions) to cull */
+#define FK_NO_LIGHT_BOX 1
+
+#if defined(__GNUC__) || defined(__clang__)
+#define FK_AI static inline __attribute__((always_inline))
+#else
+#define FK_AI static inline
+#endif
+
+typedef int32_t fk_key;       /* root numerator, frame units (Q.(12 - qs) world^2) */
 typedef int32_t fk_frac;      /* Q.F */
-typedef int32_t fk_unit[3];   /* Q.F */
+typedef int16_t fk_unit[3];   /* Q.F */
 
 typedef struct {
-    unsigned e_ray;           /* the rays' components < 2^(e_ray-1), coordinate format */
+    uint8_t qs;               /* primary quantities in Q.(12 - qs) world units^2 */
+    uint8_t ba;               /* bits of the largest a = |d|^2 in those units */
 } fk_frame;
 
 typedef struct {
-    int32_t m[3];             /* viewer - centre, Q.F at the sphere's scale */
-    int32_t c;                /* |m|^2 - R^2, Q.2F */
-    int32_t bound;            /* R * 2^F >= |m x d| on a hit, Q.2F */
-    int32_t r2s;              /* R^2 shifted for the discriminant */
-    uint8_t sh, s, s1;        /* scale shift (coordinates -> Q.F), cross and a shifts */
-    int32_t mw[3];            /* viewer - centre, coordinate format */
+    int32_t mw[3];            /* VP - C, coordinate format */
+    int32_t mq[3];            /* the same in frame units: w and b' steps per pixel */
+    int32_t c;                /* |m|^2 - R^2, frame units */
+    int32_t wb;               /* |w_k| <= wb on any hit */
+    int32_t r2s;              /* R^2 (frame units) shifted for the discriminant */
+    uint8_t qs, s2, xa;       /* frame shift, w reduction, a reduction */
+    uint8_t simple;           /* viewer outside, sphere within 0 < z < VP.z: outer hits only */
+    uint8_t twin;             /* lowest index of a sphere with the same centre and radius */
 } fk_prep;
 
 typedef struct {
-    int32_t wx, wy0, wz0;     /* the row's constant parts of m x d, Q.2F */
-    int32_t byz, ayz;         /* ... of d.m and |d|^2 */
+    int32_t wy, wz, b, a;     /* w.y, w.z, b', a at the current pixel, frame units */
+    int32_t wx;               /* constant along the row */
+    uint32_t lx;              /* (w.x >> s2)^2, or more than any rhs when |w.x| > wb */
 } fk_row;
 
 typedef struct {
@@ -55,33 +82,43 @@ typedef struct {
 
 typedef struct {
     int32_t p[3], rel[3];     /* p and p - C, coordinate format */
-    int32_t n[3], vu[3], lv[3];
-    bool have_v;
+    int32_t llen;             /* |L - p| of the last fk_light, coordinates */
+    fk_unit n, vu, lu;        /* normal (reversed inside), unit(VP - p), unit(L - p) */
+    bool have_v, inner;
     const fk_prep *pp;
 } fk_hit;
 
 typedef struct {
-    int32_t a[3], d[3];       /* origin and direction, coordinate format */
-    int32_t len_s;            /* |d| >> (e_d - 15) */
-    unsigned e_d;
+    int32_t a[3], d[3];       /* origin and direction (far end - origin), coordinates */
+    int32_t len;              /* |d| */
+    fk_unit u;                /* unit(d), Q.F, made when first needed */
+    uint8_t twin, have_u;
 } fk_seg;
 
 typedef struct {
     uint32_t acc[3], lit[3], dark[3], ks;   /* 255*Cp in Q.8 */
 } fk_acc;
 
-FR_INLINE int32_t fk_abs(int32_t x) { return x < 0 ? -x : x; }
+/* ---- 32-bit helpers ------------------------------------------------------- */
 
-/* number of bits of x >= 0 (0 for 0) */
-FR_INLINE unsigned fk_bits(uint32_t x)
+FK_AI int32_t fk_abs(int32_t x) { return x < 0 ? -x : x; }
+
+FK_AI int32_t fk_max(int32_t a, int32_t b) { return a > b ? a : b; }
+
+/* number of bits of x (0 for 0), by halving steps */
+FK_AI unsigned fk_bits(uint32_t x)
 {
     unsigned n = 0;
-    while (x) { x >>= 1; n++; }
-    return n;
+    if (x >= ((uint32_t)1 << 16)) { x >>= 16; n += 16; }
+    if (x >= ((uint32_t)1 << 8)) { x >>= 8; n += 8; }
+    if (x >= ((uint32_t)1 << 4)) { x >>= 4; n += 4; }
+    if (x >= ((uint32_t)1 << 2)) { x >>= 2; n += 2; }
+    if (x >= ((uint32_t)1 << 1)) { x >>= 1; n += 1; }
+    return n + (unsigned)x;
 }
 
 /* round-to-nearest x / 2^s for any sign, without shifting a negative value */
-FR_INLINE int32_t fk_rsr(int32_t x, unsigned s)
+FK_AI int32_t fk_rsr(int32_t x, unsigned s)
 {
     uint32_t u;
     if (s == 0) return x;
@@ -90,98 +127,182 @@ FR_INLINE int32_t fk_rsr(int32_t x, unsigned s)
     return -(int32_t)((u + ((uint32_t)1 << (s - 1)) - 1u) >> s);
 }
 
-FR_INLINE uint32_t fk_isqrt32(uint32_t x)
+/* x * 2^s for any sign (the caller keeps it in range) */
+FK_AI int32_t fk_shl(int32_t x, unsigned s) { return x * ((int32_t)1 << s); }
+
+/* |a| * |b| as two words, from four 16x16 products */
+FR_INLINE void fk_umul(uint32_t a, uint32_t b, uint32_t *hi, uint32_t *lo)
 {
-    uint32_t res = 0, bit = (uint32_t)1 << 30;
-    while (bit > x) bit >>= 2;
-    while (bit != 0) {
-        if (x >= res + bit) { x -= res + bit; res = (res >> 1) + bit; }
-        else res >>= 1;
-        bit >>= 2;
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
+    uint32_t mid = lh + hl, l;
+    hh += mid < lh ? ((uint32_t)1 << 16) : 0u;
+    l = ll + (mid << 16);
+    hh += (mid >> 16) + (l < ll ? 1u : 0u);
+    *hi = hh;
+    *lo = l;
+}
+
+/* two-word magnitude (hi, lo) >> s (0 <= s < 64), rounded; the result fits 32 bits */
+FR_INLINE uint32_t fk_shr2(uint32_t hi, uint32_t lo, unsigned s)
+{
+    if (s == 0) return lo;
+    if (s <= 32) {
+        uint32_t add = (uint32_t)1 << (s - 1), l = lo + add;
+        if (l < lo) hi++;
+        return s == 32 ? hi : (l >> s) | (hi << (32 - s));
     }
-    return res;
+    hi += (uint32_t)1 << (s - 33);
+    return hi >> (s - 32);
 }
 
-/* num / a in Q.15 for 0 <= num <= a: both scaled below 2^16 first */
-FR_INLINE int32_t fk_frac15(uint32_t num, uint32_t a)
+/* round(a * b / 2^s) for s >= 1 (the caller keeps the result within int32) */
+FR_INLINE int32_t fk_mulsh(int32_t a, int32_t b, unsigned s)
 {
-    while (a >= ((uint32_t)1 << 16)) { a >>= 1; num >>= 1; }
-    if (a == 0) return 0;
-    return (int32_t)((num << 15) / a);
+    uint32_t ua = a < 0 ? (uint32_t)0 - (uint32_t)a : (uint32_t)a;
+    uint32_t ub = b < 0 ? (uint32_t)0 - (uint32_t)b : (uint32_t)b;
+    uint32_t hi, lo, r;
+    fk_umul(ua, ub, &hi, &lo);
+    r = fk_shr2(hi, lo, s);
+    return (a < 0) != (b < 0) ? -(int32_t)r : (int32_t)r;
 }
 
-/* Unit vector in Q.F of an int32 vector (|v_i| < 2^30): the largest component
- * is brought into [2^14, 2^15), so the sum of squares fits 32 bits. */
-FR_INLINE void fk_unit3(const int32_t v[3], int32_t out[3])
+/* 2^15 / sqrt(x / 2^32) for x in [2^30, 2^32): a quadratic seed on [1/4, 1)
+ * (4.7% at worst) and two Newton steps, about 2^-16; never above the truth */
+FR_INLINE uint32_t fk_rsqrt_n(uint32_t x)
 {
-    uint32_t m[3], top, len, inv;
+    uint32_t g = x >> 16, g2 = (g * g) >> 16, y, h, t;
     int i;
-    for (i = 0; i < 3; i++) m[i] = (uint32_t)fk_abs(v[i]);
+    y = (uint32_t)41907u - ((48499u * g) >> 16) + ((23400u * g2) >> 16);   /* Q.14 */
+    y <<= 1;                                                                   /* Q.15 */
+    if (y > 65535u) y = 65535u;
+    for (i = 0; i < 2; i++) {
+        h = g * ((y * y) >> 16);                   /* g y^2, Q.30 */
+        t = (uint32_t)3221225472u - h;             /* 3 - g y^2, Q.30 */
+        y = (y * (t >> 16)) >> 15;
+    }
+    return y;
+}
+
+/* sqrt(x) to about 2^-15 relative */
+FR_INLINE uint32_t fk_sqrt32(uint32_t x)
+{
+    unsigned sh, h;
+    uint32_t xn, r;
+    if (x == 0) return 0;
+    sh = (32u - fk_bits(x)) & ~1u;
+    xn = x << sh;                                  /* [2^30, 2^32) */
+    r = ((xn >> 16) * fk_rsqrt_n(xn)) >> 15;       /* sqrt(xn), [2^15, 2^16] */
+    h = sh / 2;
+    return h ? (r + ((uint32_t)1 << (h - 1))) >> h : r;
+}
+
+/* Unit vector of v in Q.F (|v_i| < 2^31); returns |v| (to 2^-15 relative,
+ * saturating at 2^31 - 1). The largest component is brought into
+ * [2^14, 2^15), so the sum of squares fits 32 bits. */
+FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
+{
+    uint32_t m[3], top, S, y, len;
+    unsigned b, e = 0;
+    int sh = 0, k;
+    for (k = 0; k < 3; k++) m[k] = (uint32_t)fk_abs(v[k]);
     top = m[0] > m[1] ? m[0] : m[1];
     if (m[2] > top) top = m[2];
-    if (top == 0) { out[0] = out[1] = out[2] = 0; return; }
-    while (top >= ((uint32_t)1 << 15)) { for (i = 0; i < 3; i++) m[i] >>= 1; top >>= 1; }
-    while (top < ((uint32_t)1 << 14)) { for (i = 0; i < 3; i++) m[i] <<= 1; top <<= 1; }
-    len = fk_isqrt32(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);   /* [2^14, 2^15.8) */
-    inv = ((uint32_t)1 << 30) / len;                               /* (2^14.2, 2^16] */
-    for (i = 0; i < 3; i++) {
-        int32_t c = (int32_t)((m[i] * inv + ((uint32_t)1 << (29 - FK_F))) >> (30 - FK_F));
+    if (top == 0) { out[0] = out[1] = out[2] = 0; return 0; }
+    b = fk_bits(top);
+    if (b > 15) { sh = (int)b - 15; for (k = 0; k < 3; k++) m[k] >>= sh; }
+    else if (b < 15) { sh = (int)b - 15; for (k = 0; k < 3; k++) m[k] <<= -sh; }
+    S = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];   /* [2^28, 3 2^30] */
+    if (S < ((uint32_t)1 << 30)) { S <<= 2; e = 1; }
+    y = fk_rsqrt_n(S);                             /* 2^(31+e) / sqrt(S') ... */
+    for (k = 0; k < 3; k++) {
+        unsigned s = 31u - FK_F - e;
+        int32_t c = (int32_t)((m[k] * y + ((uint32_t)1 << (s - 1))) >> s);
         if (c > FK_ONE) c = FK_ONE;
-        out[i] = v[i] < 0 ? -c : c;
+        out[k] = (int16_t)(v[k] < 0 ? -c : c);
     }
+    len = ((S >> 16) * y) >> 15;                   /* sqrt(S'), = |m| 2^e */
+    sh -= (int)e;
+    if (sh >= 0) {
+        if (sh > 0 && len >= ((uint32_t)1 << (31 - sh))) return INT32_MAX;
+        return (int32_t)(len << sh);
+    }
+    return (int32_t)((len + ((uint32_t)1 << (-sh - 1))) >> -sh);
 }
 
-FR_INLINE int32_t fk_dotf(const int32_t a[3], const int32_t b[3])
+FK_AI int32_t fk_dotu(const int16_t a[3], const int16_t b[3])
 {
-    return fk_rsr(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], FK_F);
+    return fk_rsr((int32_t)a[0] * b[0] + (int32_t)a[1] * b[1] + (int32_t)a[2] * b[2], FK_F);
 }
 
-FR_INLINE int32_t fk_mulf(int32_t a, int32_t b) { return fk_rsr(a * b, FK_F); }
-
-/* smallest e >= F with every |x| < 2^(e-1): the sphere's scale */
-FR_INLINE unsigned fk_scale(uint32_t big)
-{
-    unsigned e = fk_bits(big) + 1;
-    return e < FK_F ? FK_F : e;
-}
+/* ---- frame and sphere set-up ---------------------------------------------- */
 
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f)
 {
-    /* the rays' largest component over the image: at a corner */
-    uint32_t big = (uint32_t)fk_abs(s->viewer[2]), v;
-    v = (uint32_t)fk_abs(s->viewer[0]); if (v > big) big = v;
-    v = (uint32_t)fk_abs((int32_t)(s->width - 1) * FK_CONE - s->viewer[0]); if (v > big) big = v;
-    v = (uint32_t)fk_abs(s->viewer[1]); if (v > big) big = v;
-    v = (uint32_t)fk_abs((int32_t)(s->height - 1) * FK_CONE - s->viewer[1]); if (v > big) big = v;
-    f->e_ray = fk_bits(big) + 1;
+    /* the rays' largest components over the image (at its corners) */
+    int32_t dx = fk_max(fk_abs(s->viewer[0]),
+                        fk_abs((int32_t)(s->width - 1) * FK_CONE - s->viewer[0]));
+    int32_t dy = fk_max(fk_abs(s->viewer[1]),
+                        fk_abs((int32_t)(s->height - 1) * FK_CONE - s->viewer[1]));
+    int32_t dz = fk_abs(s->viewer[2]);
+    int32_t mb = 0, amax;
+    int bd, bm, q, i, k;
+    for (i = 0; i < s->nspheres; i++) {
+        const fr_sphere *sp = &s->spheres[i];
+        mb = fk_max(mb, sp->radius);
+        for (k = 0; k < 3; k++) mb = fk_max(mb, fk_abs(s->viewer[k] - sp->center[k]));
+    }
+    bd = (int)fk_bits((uint32_t)fk_max(fk_max(dx, dy), dz));
+    bm = (int)fk_bits((uint32_t)mb);
+    /* products of two of m, d (Q.24, < 2^(bm+bd)) then sit below 2^26 in Q.(12-qs) */
+    q = bm + bd - 38;
+    if (2 * bd - 38 > q) q = 2 * bd - 38;
+    if (2 * bm - 38 > q) q = 2 * bm - 38;
+    if (q < 0) q = 0;
+    f->qs = (uint8_t)q;
+    amax = fk_mulsh(dx, dx, 12 + (unsigned)q) + fk_mulsh(dy, dy, 12 + (unsigned)q) +
+           fk_mulsh(dz, dz, 12 + (unsigned)q);
+    f->ba = (uint8_t)fk_bits((uint32_t)amax);
 }
 
 FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
                               fk_prep *p)
 {
-    uint32_t big = (uint32_t)sp->radius;
-    unsigned e, bb;
-    int32_t r;
-    int k;
+    unsigned q = f->qs, sq = 12 + f->qs, ba = f->ba, br2;
+    int32_t r = sp->radius, r2, mm = 0;
+    uint32_t rmax;
+    int k, t, y, idx = (int)(sp - s->spheres), j;
     for (k = 0; k < 3; k++) {
         p->mw[k] = s->viewer[k] - sp->center[k];
-        if ((uint32_t)fk_abs(p->mw[k]) > big) big = (uint32_t)fk_abs(p->mw[k]);
+        p->mq[k] = fk_rsr(p->mw[k], q);
+        mm += fk_mulsh(p->mw[k], p->mw[k], sq);
     }
-    e = fk_scale(big);
-    if (f->e_ray > e) e = f->e_ray;
-    p->sh = (uint8_t)(e - FK_F);
-    for (k = 0; k < 3; k++) p->m[k] = fk_rsr(p->mw[k], p->sh);
-    r = fk_rsr(sp->radius, p->sh);
-    p->c = p->m[0] * p->m[0] + p->m[1] * p->m[1] + p->m[2] * p->m[2] - r * r;
-    /* |m x d| <= |d| R < R * 2^F on a hit; s brings that bound below 2^14 */
-    p->bound = r << FK_F;
-    bb = fk_bits((uint32_t)p->bound);
-    p->s = (uint8_t)(bb > 14 ? bb - 14 : 0);
-    /* a R^2 >> 2s as (a >> s1) * (R^2 >> (2s - s1)), a < 2^2F */
-    p->s1 = (uint8_t)(2 * FK_F > 15 ? 2 * FK_F - 15 : 0);
-    if (p->s1 > 2 * p->s) p->s1 = (uint8_t)(2 * p->s);
-    p->r2s = (int32_t)(((uint32_t)(r * r)) >> (2 * p->s - p->s1));
+    r2 = fk_mulsh(r, r, sq);
+    p->c = mm - r2;
+    p->qs = (uint8_t)q;
+    /* |w|^2 <= a R^2 < 2^(ba + br2) on a hit: (w >> s2)^2 < 2^(2 RW) */
+    br2 = fk_bits((uint32_t)r2);
+    t = (int)(ba + br2) - 2 * FK_RW;
+    p->s2 = (uint8_t)(t > 0 ? (t + 1) / 2 : 0);
+    p->xa = (uint8_t)(ba > 16 ? ba - 16 : 0);
+    y = 2 * (int)p->s2 - (int)p->xa;
+    p->r2s = y >= 0 ? (int32_t)((uint32_t)r2 >> y) : fk_shl(r2, (unsigned)-y);
+    rmax = (((((uint32_t)1 << ba) - 1u) >> p->xa)) * (uint32_t)p->r2s;
+    p->wb = fk_shl((int32_t)fk_sqrt32(rmax) + 2, p->s2);
+    p->simple = (uint8_t)(p->c > 0 && sp->center[2] - r > 0 &&
+                          sp->center[2] + r < s->viewer[2]);
+    p->twin = (uint8_t)idx;
+    for (j = 0; j < idx; j++) {
+        const fr_sphere *o = &s->spheres[j];
+        if (o->radius == r && o->center[0] == sp->center[0] &&
+            o->center[1] == sp->center[1] && o->center[2] == sp->center[2]) {
+            p->twin = (uint8_t)j;
+            break;
+        }
+    }
 }
+
+/* ---- primary rays --------------------------------------------------------- */
 
 FR_INLINE void fk_ray_row(const fr_scene *s, uint16_t j, fk_ray *r)
 {
@@ -194,62 +315,112 @@ FR_INLINE void fk_ray_next(fk_ray *r) { r->d[0] += FK_CONE; }
 
 FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 {
-    int32_t dy = fk_rsr(r->d[1], p->sh), dz = fk_rsr(r->d[2], p->sh);
-    st->wx = p->m[1] * dz - p->m[2] * dy;
-    st->wy0 = -(p->m[0] * dz);
-    st->wz0 = p->m[0] * dy;
-    st->byz = p->m[1] * dy + p->m[2] * dz;
-    st->ayz = dy * dy + dz * dz;
+    unsigned sq = 12u + p->qs;
+    const int32_t *m = p->mw, *d = r->d;
+    st->wx = fk_mulsh(m[1], d[2], sq) - fk_mulsh(m[2], d[1], sq);
+    st->wy = fk_mulsh(m[2], d[0], sq) - fk_mulsh(m[0], d[2], sq);
+    st->wz = fk_mulsh(m[0], d[1], sq) - fk_mulsh(m[1], d[0], sq);
+    st->b = fk_mulsh(m[0], d[0], sq) + fk_mulsh(m[1], d[1], sq) + fk_mulsh(m[2], d[2], sq);
+    st->a = fk_mulsh(d[0], d[0], sq) + fk_mulsh(d[1], d[1], sq) + fk_mulsh(d[2], d[2], sq);
+    if (fk_abs(st->wx) > p->wb) st->lx = UINT32_MAX;
+    else {
+        int32_t ws = fk_rsr(st->wx, p->s2);
+        st->lx = (uint32_t)(ws * ws);
+    }
 }
 
+/* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
+ * root numerator in *key) and steps the row state to the next pixel. */
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
 {
-    int32_t dx = fk_rsr(r->d[0], p->sh);
-    int32_t wy = p->m[2] * dx + st->wy0, wz = st->wz0 - p->m[1] * dx;
-    int32_t a, b, c, g1, num, sq, wsx, wsy, wsz;
+    int32_t wy = st->wy, wz = st->wz, b = st->b, a = st->a, sq, num, ws;
     uint32_t lhs, rhs;
-    int hit = 0;
-    /* a component of m x d beyond R |d| already means a miss */
-    if (fk_abs(st->wx) > p->bound || fk_abs(wy) > p->bound || fk_abs(wz) > p->bound) return 0;
-    a = dx * dx + st->ayz;
-    wsx = fk_rsr(st->wx, p->s); wsy = fk_rsr(wy, p->s); wsz = fk_rsr(wz, p->s);
-    lhs = (uint32_t)(wsx * wsx) + (uint32_t)(wsy * wsy) + (uint32_t)(wsz * wsz);
-    rhs = ((uint32_t)a >> p->s1) * (uint32_t)p->r2s;
+    int hit;
+    st->wy = wy + p->mq[2];
+    st->wz = wz - p->mq[1];
+    st->b = b + p->mq[0];
+    st->a = a + fk_rsr(2 * r->d[0] + FK_CONE, p->qs);
+    rhs = ((uint32_t)a >> p->xa) * (uint32_t)p->r2s;
+    lhs = st->lx;
+    if (lhs > rhs || fk_abs(wy) > p->wb || fk_abs(wz) > p->wb) return 0;
+    ws = fk_rsr(wy, p->s2);
+    lhs += (uint32_t)(ws * ws);
+    ws = fk_rsr(wz, p->s2);
+    lhs += (uint32_t)(ws * ws);
     if (lhs > rhs) return 0;
-    sq = (int32_t)(fk_isqrt32(rhs - lhs) << p->s);    /* sqrt(D), Q.2F */
-    b = p->m[0] * dx + st->byz;
-    c = p->c;
-    g1 = a + 2 * b + c;
-    if (c > 0 && b < 0 && (g1 <= 0 || a + b >= 0)) hit = 1;
-    else if ((c < 0 || b < 0) && g1 >= 0 && a + b >= 0) hit = 2;
-    if (!hit) return 0;
+    sq = fk_shl((int32_t)fk_sqrt32(rhs - lhs), p->s2);     /* sqrt(D), frame units */
+    if (p->simple) hit = 1;
+    else {
+        int32_t c = p->c, g1 = a + 2 * b + c;
+        hit = 0;
+        if (c > 0 && b < 0 && (g1 <= 0 || a + b >= 0)) hit = 1;
+        else if ((c < 0 || b < 0) && g1 >= 0 && a + b >= 0) hit = 2;
+        if (!hit) return 0;
+    }
     num = hit == 1 ? -b - sq : -b + sq;
     if (num < 0) num = 0;
     if (num > a) num = a;
-    *key = fk_frac15((uint32_t)num, (uint32_t)a);
+    *key = num;
     return hit;
 }
 
-/* t15 * v / 2^15 for |v| < 2^30, exactly rounded, in 32-bit products */
-FR_INLINE int32_t fk_mul_t15(int32_t t15, int32_t v)
+/* ---- the hit ------------------------------------------------------------ */
+
+/* two's complement two-word a * b */
+FR_INLINE void fk_smul2(int32_t a, int32_t b, uint32_t *hi, uint32_t *lo)
 {
-    int32_t hi = fk_rsr(v, 15) , lo = v - hi * 32768;   /* v = hi 2^15 + lo, |lo| <= 2^14 */
-    return t15 * hi + fk_rsr(t15 * lo, 15);
+    uint32_t ua = a < 0 ? (uint32_t)0 - (uint32_t)a : (uint32_t)a;
+    uint32_t ub = b < 0 ? (uint32_t)0 - (uint32_t)b : (uint32_t)b;
+    fk_umul(ua, ub, hi, lo);
+    if ((a < 0) != (b < 0)) {
+        *lo = ~*lo + 1u;
+        *hi = ~*hi + (*lo == 0 ? 1u : 0u);
+    }
 }
 
+/* Normal: (p - C) a = m a + key d, formed in two words and reduced to 15 bits
+ * (no division); the hit point is C + R N. */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
-                         const fr_sphere *sp, bool inner, fk_key t15, const fk_ray *r,
+                         const fr_sphere *sp, bool inner, fk_key key, const fk_ray *r,
                          fk_hit *h)
 {
+    uint32_t hi[3], lo[3], top = 0;
+    int32_t v[3], a;
+    bool neg[3];
+    unsigned sq = 12u + pp->qs, tb, sh;
     int c;
     (void)s; (void)f;
+    a = fk_mulsh(r->d[0], r->d[0], sq) + fk_mulsh(r->d[1], r->d[1], sq) +
+        fk_mulsh(r->d[2], r->d[2], sq);
     for (c = 0; c < 3; c++) {
-        h->rel[c] = pp->mw[c] + fk_mul_t15(t15, r->d[c]);   /* p - C, exact sum */
-        h->p[c] = sp->center[c] + h->rel[c];
+        uint32_t h2, l2, l;
+        fk_smul2(pp->mw[c], a, &hi[c], &lo[c]);
+        fk_smul2(key, r->d[c], &h2, &l2);
+        l = lo[c] + l2;
+        hi[c] += h2 + (l < l2 ? 1u : 0u);
+        lo[c] = l;
+        neg[c] = (hi[c] >> 31) != 0;
+        if (neg[c]) { lo[c] = ~lo[c] + 1u; hi[c] = ~hi[c] + (lo[c] == 0 ? 1u : 0u); }
+        if (hi[c] > top) top = hi[c];
     }
-    fk_unit3(h->rel, h->n);
-    if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
+    if (top) tb = 32 + fk_bits(top);
+    else {
+        for (c = 0; c < 3; c++) if (lo[c] > top) top = lo[c];
+        tb = fk_bits(top);
+    }
+    sh = tb > 15 ? tb - 15 : 0;
+    for (c = 0; c < 3; c++) {
+        int32_t x = (int32_t)fk_shr2(hi[c], lo[c], sh);
+        v[c] = neg[c] ? -x : x;
+    }
+    fk_unit3(v, h->n);                                     /* outward */
+    for (c = 0; c < 3; c++) {
+        h->rel[c] = fk_mulsh(sp->radius, h->n[c], FK_F);  /* p - C = R N */
+        h->p[c] = sp->center[c] + h->rel[c];
+        if (inner) h->n[c] = (int16_t)-h->n[c];
+    }
     h->have_v = false;
+    h->inner = inner;
     h->pp = pp;
 }
 
@@ -259,19 +430,29 @@ FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
     for (k = 0; k < 3; k++) q[k] = h->p[k];
 }
 
+/* The hit is strictly between the plane and light l (as light_pixel asks): the
+ * row's candidates then hold every sphere that can block it. */
+FR_INLINE bool fk_hit_below(const fk_hit *h, const fr_scene *s, int l)
+{
+    return h->p[2] - 1 >= 0 && h->p[2] + 2 < s->lights[l][2];
+}
+
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,
                            fk_unit lu)
 {
+    int32_t lv[3];
     int c;
     (void)f;
-    for (c = 0; c < 3; c++) h->lv[c] = s->lights[l][c] - h->p[c];
-    fk_unit3(h->lv, lu);
-    return fk_dotf(h->n, lu);
+    for (c = 0; c < 3; c++) lv[c] = s->lights[l][c] - h->p[c];
+    h->llen = fk_unit3(lv, h->lu);
+    for (c = 0; c < 3; c++) lu[c] = h->lu[c];
+    return fk_dotu(h->n, lu);
 }
 
 FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
 {
-    int32_t hv[3], hu[3];
+    int32_t hv[3];
+    int16_t hu[3];
     int c;
     if (!h->have_v) {
         int32_t v[3];
@@ -279,20 +460,23 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
         fk_unit3(v, h->vu);
         h->have_v = true;
     }
-    for (c = 0; c < 3; c++) hv[c] = lu[c] + h->vu[c];
+    for (c = 0; c < 3; c++) hv[c] = (int32_t)lu[c] + h->vu[c];
     fk_unit3(hv, hu);
-    return fk_dotf(hu, h->n);
+    return fk_dotu(hu, h->n);
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
-    int32_t r = FK_ONE;
+    uint32_t r = (uint32_t)FK_ONE, ux = (uint32_t)x, half = (uint32_t)1 << (FK_F - 1);
     while (n != 0) {
-        if (n & 1u) r = fk_mulf(r, x);
+        if (n & 1u) r = (r * ux + half) >> FK_F;
         n >>= 1;
-        if (n != 0) x = fk_mulf(x, x);
+        if (n != 0) {
+            ux = (ux * ux + half) >> FK_F;
+            if (ux == 0) return 0;
+        }
     }
-    return r;
+    return (fk_frac)r;
 }
 
 /* 255*Cp in Q.8: each term k*colour (Q.8, < 2^17) times a Q.F factor (<= 2^14)
@@ -335,85 +519,73 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
     }
 }
 
-FR_INLINE void fk_seg_init(fk_seg *g, const int32_t a[3], const int32_t d[3])
-{
-    uint32_t big = 0;
-    int32_t ds[3];
-    unsigned sd;
-    int k;
-    for (k = 0; k < 3; k++) {
-        g->a[k] = a[k];
-        g->d[k] = d[k];
-        if ((uint32_t)fk_abs(d[k]) > big) big = (uint32_t)fk_abs(d[k]);
-    }
-    g->e_d = fk_bits(big) + 1;
-    sd = g->e_d > 15 ? g->e_d - 15 : 0;
-    for (k = 0; k < 3; k++) ds[k] = fk_rsr(d[k], sd);
-    g->len_s = (int32_t)fk_isqrt32((uint32_t)(ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2]));
-}
+/* ---- shadow segments ------------------------------------------------------ */
 
 FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
+    int k;
     (void)s; (void)f; (void)l;
-    fk_seg_init(g, h->p, h->lv);
+    for (k = 0; k < 3; k++) { g->a[k] = h->p[k]; g->u[k] = h->lu[k]; }
+    g->len = h->llen;
+    g->have_u = 1;
+    /* an identical sphere cannot shadow the outer surface (the segment leaves
+     * both at t = 0); on an inner hit it can (its far side) */
+    g->twin = (uint8_t)(h->inner ? FK_NOTWIN : h->pp->twin);
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
 {
-    int32_t a[3], d[3];
     int k;
     (void)f;
-    a[0] = (int32_t)i * FK_CONE;
-    a[1] = (int32_t)j * FK_CONE;
-    a[2] = 0;
-    for (k = 0; k < 3; k++) d[k] = s->lights[l][k] - a[k];
-    fk_seg_init(g, a, d);
+    g->a[0] = (int32_t)i * FK_CONE;
+    g->a[1] = (int32_t)j * FK_CONE;
+    g->a[2] = 0;
+    for (k = 0; k < 3; k++) g->d[k] = s->lights[l][k] - g->a[k];
+    g->have_u = 0;           /* unit(d) only if a candidate is tested */
+    g->twin = FK_NOTWIN;
 }
 
-/* A root t = u / |d|^2 in (eps/|d|, 1 - eps/|d|): the same normalised
- * discriminant as the primary rays, scaled per segment and sphere. */
+/* A root in (eps, |d| - eps) along the segment's unit direction u: with
+ * m = a - C scaled (with R) to 14 bits, D = R^2 - |m x u|^2 and the roots are
+ * -b +- sqrt(D), b = u.m. */
 FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
-    int32_t m[3], d[3], w[3], r, b, c, dd, bound, sq, u0, u1, lo, hi;
-    uint32_t big = (uint32_t)sp->radius, lhs = 0, rhs;
-    unsigned e, sh, s, s1, bb, k, lsh;
-    (void)pp;
+    int32_t m[3], w[3], rf, bb, lenf, dsc, sq, s0, s1, lo, hi;
+    uint32_t big = (uint32_t)sp->radius;
+    unsigned b, sh;
+    int k;
+    if (!g->have_u) {            /* the segment object is the caller's, not const */
+        fk_seg *gm = (fk_seg *)(uintptr_t)g;
+        gm->len = fk_unit3(gm->d, gm->u);
+        gm->have_u = 1;
+    }
+    if (pp->twin == g->twin) return false;
     for (k = 0; k < 3; k++) {
         m[k] = g->a[k] - sp->center[k];
         if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
-        if ((uint32_t)fk_abs(g->d[k]) > big) big = (uint32_t)fk_abs(g->d[k]);
     }
-    e = fk_scale(big);
-    sh = e - FK_F;
-    for (k = 0; k < 3; k++) { m[k] = fk_rsr(m[k], sh); d[k] = fk_rsr(g->d[k], sh); }
-    r = fk_rsr(sp->radius, sh);
-    b = d[0] * m[0] + d[1] * m[1] + d[2] * m[2];
-    c = m[0] * m[0] + m[1] * m[1] + m[2] * m[2] - r * r;
-    if (c > 0 && b >= 0) return false;          /* both roots behind the origin */
-    w[0] = m[1] * d[2] - m[2] * d[1];
-    w[1] = m[2] * d[0] - m[0] * d[2];
-    w[2] = m[0] * d[1] - m[1] * d[0];
-    bound = r << FK_F;
-    for (k = 0; k < 3; k++) if (fk_abs(w[k]) > bound) return false;
-    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    bb = fk_bits((uint32_t)bound);
-    s = bb > 14 ? bb - 14 : 0;
-    bb = fk_bits((uint32_t)dd);
-    s1 = bb > 15 ? bb - 15 : 0;
-    if (s1 > 2 * s) s1 = 2 * s;
-    for (k = 0; k < 3; k++) { int32_t ws = fk_rsr(w[k], s); lhs += (uint32_t)(ws * ws); }
-    rhs = ((uint32_t)dd >> s1) * (((uint32_t)(r * r)) >> (2 * s - s1));
-    if (lhs > rhs) return false;
-    sq = (int32_t)(fk_isqrt32(rhs - lhs) << s);
-    /* lo = eps |d| in Q.2F: |d| = len_s 2^(e_d-15) / 2^sh (Q.F), eps = 2^4 / 2^sh */
-    lsh = (g->e_d > 15 ? g->e_d - 15 : 0) + 4;
-    lo = 2 * sh >= lsh ? fk_rsr(g->len_s, 2 * sh - lsh) : g->len_s << (lsh - 2 * sh);
-    hi = dd - lo;
-    u0 = -b - sq;
-    u1 = -b + sq;
-    return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
+    b = fk_bits(big);
+    sh = b > 14 ? b - 14 : 0;
+    for (k = 0; k < 3; k++) m[k] = fk_rsr(m[k], sh);
+    rf = fk_rsr(sp->radius, sh);
+    bb = fk_rsr(m[0] * g->u[0] + m[1] * g->u[1] + m[2] * g->u[2], FK_F);
+    if (bb > rf + 1) return false;                      /* wholly behind the origin */
+    lenf = g->len >> sh;
+    if (-bb > lenf + rf + 1) return false;              /* wholly beyond the far end */
+    w[0] = fk_rsr(m[1] * g->u[2] - m[2] * g->u[1], FK_F);
+    w[1] = fk_rsr(m[2] * g->u[0] - m[0] * g->u[2], FK_F);
+    w[2] = fk_rsr(m[0] * g->u[1] - m[1] * g->u[0], FK_F);
+    for (k = 0; k < 3; k++) if (fk_abs(w[k]) > rf) return false;
+    dsc = rf * rf - (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    if (dsc < 0) return false;
+    sq = (int32_t)fk_sqrt32((uint32_t)dsc);
+    s0 = fk_shl(-bb - sq, sh);                          /* coordinates */
+    s1 = fk_shl(-bb + sq, sh);
+    lo = FK_EPS;
+    hi = g->len - FK_EPS;
+    return (s0 > lo && s0 < hi) || (s1 > lo && s1 < hi);
 }
 
 #endif

@@ -120,6 +120,7 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
     }
 }
 
+#ifndef FK_NO_LIGHT_BOX
 /* Pixel bounds of the sphere point whose coordinates' floor is q (coordinate
  * format) seen from light l, allowing for its rounding; false when it is not
  * below the light (then test everything). */
@@ -155,6 +156,7 @@ FR_NOINLINE static bool light_pixel(const fr_renderer *r, int l, const int64_t q
     }
     return true;
 }
+#endif /* FK_NO_LIGHT_BOX */
 #endif
 
 /* Shades the hit of sphere k at key (the kernel's root) on the ray. */
@@ -194,8 +196,17 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
         if (fctr > FK_ONE) fctr = FK_ONE;
 #if FR_FEATURE_SHADOWS
         if (r->fx & FR_FX_SHADOWS) {
-            fr_box at;
             fk_seg g;
+#ifdef FK_NO_LIGHT_BOX
+            /* a kernel whose segment test rejects cheaply: the row's candidates,
+             * without projecting the point from the light */
+            fk_seg_from_hit(&g, s, &r->frame, &h, l);
+            if (fk_hit_below(&h, s, l))
+                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], NULL);
+            else
+                lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
+#else
+            fr_box at;
             int64_t q[3];
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
             fk_hit_floor(&h, q);
@@ -203,6 +214,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
                 lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &at);
             else
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
+#endif
         }
 #endif
         fk_acc_diffuse(&acc, lit, fctr);
