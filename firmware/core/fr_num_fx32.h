@@ -57,6 +57,7 @@ typedef int16_t fk_unit[3];   /* Q.F */
 typedef struct {
     uint8_t qs;               /* primary quantities in Q.(12 - qs) world units^2 */
     uint8_t ba;               /* bits of the largest a = |d|^2 in those units */
+    uint8_t sd;               /* d >> sd fits 14 bits (the hit's normal) */
 } fk_frame;
 
 typedef struct {
@@ -84,9 +85,13 @@ typedef struct {
     int32_t p[3], rel[3];     /* p and p - C, coordinate format */
     int32_t llen;             /* |L - p| of the last fk_light, coordinates */
     fk_unit n, vu, lu;        /* normal (reversed inside), unit(VP - p), unit(L - p) */
+    fk_frac nl, nv;           /* N.L of the last fk_light, N.V */
     bool have_v, inner;
     const fk_prep *pp;
+    const fk_row *row;        /* the sphere's row state, stepped past the pixel */
 } fk_hit;
+
+#define FK_HIT_ROW 1          /* fr_render.c hands fk_hit_at the row state */
 
 typedef struct {
     int32_t a[3], d[3];       /* origin and direction (far end - origin), coordinates */
@@ -117,14 +122,14 @@ FK_AI unsigned fk_bits(uint32_t x)
     return n + (unsigned)x;
 }
 
-/* round-to-nearest x / 2^s for any sign, without shifting a negative value */
+/* round-to-nearest (half up) x / 2^s for |x| < 2^30, any sign, without
+ * shifting a negative value: x + 2^31 is shifted unsigned, 2^(31-s) taken off */
 FK_AI int32_t fk_rsr(int32_t x, unsigned s)
 {
     uint32_t u;
     if (s == 0) return x;
-    if (x >= 0) return (int32_t)(((uint32_t)x + ((uint32_t)1 << (s - 1))) >> s);
-    u = (uint32_t)0 - (uint32_t)x;
-    return -(int32_t)((u + ((uint32_t)1 << (s - 1)) - 1u) >> s);
+    u = (uint32_t)x + (((uint32_t)1 << 31) + ((uint32_t)1 << (s - 1)));
+    return (int32_t)(u >> s) - (int32_t)((uint32_t)1 << (31 - s));
 }
 
 /* x * 2^s for any sign (the caller keeps it in range) */
@@ -200,28 +205,34 @@ FR_INLINE uint32_t fk_sqrt32(uint32_t x)
 /* Unit vector of v in Q.F (|v_i| < 2^31); returns |v| (to 2^-15 relative,
  * saturating at 2^31 - 1). The largest component is brought into
  * [2^14, 2^15), so the sum of squares fits 32 bits. */
+FK_AI int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned s, int32_t sign)
+{
+    int32_t c = (int32_t)((m * y + ((uint32_t)1 << (s - 1))) >> s);
+    if (c > FK_ONE) c = FK_ONE;
+    return sign < 0 ? -c : c;
+}
+
 FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
 {
-    uint32_t m[3], top, S, y, len;
-    unsigned b, e = 0;
-    int sh = 0, k;
-    for (k = 0; k < 3; k++) m[k] = (uint32_t)fk_abs(v[k]);
-    top = m[0] > m[1] ? m[0] : m[1];
-    if (m[2] > top) top = m[2];
+    uint32_t m0 = (uint32_t)fk_abs(v[0]), m1 = (uint32_t)fk_abs(v[1]),
+             m2 = (uint32_t)fk_abs(v[2]), top, S, y, len;
+    unsigned b, e = 0, s;
+    int sh;
+    top = m0 > m1 ? m0 : m1;
+    if (m2 > top) top = m2;
     if (top == 0) { out[0] = out[1] = out[2] = 0; return 0; }
     b = fk_bits(top);
-    if (b > 15) { sh = (int)b - 15; for (k = 0; k < 3; k++) m[k] >>= sh; }
-    else if (b < 15) { sh = (int)b - 15; for (k = 0; k < 3; k++) m[k] <<= -sh; }
-    S = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];   /* [2^28, 3 2^30] */
+    sh = (int)b - 15;
+    if (sh > 0) { m0 >>= sh; m1 >>= sh; m2 >>= sh; }
+    else if (sh < 0) { m0 <<= -sh; m1 <<= -sh; m2 <<= -sh; }
+    S = m0 * m0 + m1 * m1 + m2 * m2;               /* [2^28, 3 2^30] */
     if (S < ((uint32_t)1 << 30)) { S <<= 2; e = 1; }
-    y = fk_rsqrt_n(S);                             /* 2^(31+e) / sqrt(S') ... */
-    for (k = 0; k < 3; k++) {
-        unsigned s = 31u - FK_F - e;
-        int32_t c = (int32_t)((m[k] * y + ((uint32_t)1 << (s - 1))) >> s);
-        if (c > FK_ONE) c = FK_ONE;
-        out[k] = (int16_t)(v[k] < 0 ? -c : c);
-    }
-    len = ((S >> 16) * y) >> 15;                   /* sqrt(S'), = |m| 2^e */
+    y = fk_rsqrt_n(S);                             /* 2^31 / sqrt(S'): 1/|m| = y 2^e / 2^31 */
+    s = 31u - FK_F - e;
+    out[0] = (int16_t)fk_unit_c(m0, y, s, v[0]);
+    out[1] = (int16_t)fk_unit_c(m1, y, s, v[1]);
+    out[2] = (int16_t)fk_unit_c(m2, y, s, v[2]);
+    len = ((S >> 16) * y) >> 15;                   /* sqrt(S') = |m| 2^e */
     sh -= (int)e;
     if (sh >= 0) {
         if (sh > 0 && len >= ((uint32_t)1 << (31 - sh))) return INT32_MAX;
@@ -263,6 +274,7 @@ FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f)
     amax = fk_mulsh(dx, dx, 12 + (unsigned)q) + fk_mulsh(dy, dy, 12 + (unsigned)q) +
            fk_mulsh(dz, dz, 12 + (unsigned)q);
     f->ba = (uint8_t)fk_bits((uint32_t)amax);
+    f->sd = (uint8_t)(bd > 14 ? bd - 14 : 0);
 }
 
 FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
@@ -366,56 +378,42 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 
 /* ---- the hit ------------------------------------------------------------ */
 
-/* two's complement two-word a * b */
-FR_INLINE void fk_smul2(int32_t a, int32_t b, uint32_t *hi, uint32_t *lo)
+FR_INLINE void fk_hit_row(fk_hit *h, const fk_row *st) { h->row = st; }
+
+/* R N in coordinates: R reduced to 16 bits, one product per component */
+FK_AI int32_t fk_rmul(int32_t r16, unsigned rk, int16_t n)
 {
-    uint32_t ua = a < 0 ? (uint32_t)0 - (uint32_t)a : (uint32_t)a;
-    uint32_t ub = b < 0 ? (uint32_t)0 - (uint32_t)b : (uint32_t)b;
-    fk_umul(ua, ub, hi, lo);
-    if ((a < 0) != (b < 0)) {
-        *lo = ~*lo + 1u;
-        *hi = ~*hi + (*lo == 0 ? 1u : 0u);
-    }
+    int32_t x = r16 * n;
+    return rk <= FK_F ? fk_rsr(x, FK_F - rk) : fk_shl(x, rk - FK_F);
 }
 
-/* Normal: (p - C) a = m a + key d, formed in two words and reduced to 15 bits
- * (no division); the hit point is C + R N. */
+/* The normal without a division: with w = m x d at this pixel,
+ * (p - C) a = d x w -+ sqrt(D) d (outer, inner), formed from w reduced as in
+ * fk_pixel, sqrt(D) and d reduced to 14 bits; the hit point is C + R N. */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
                          const fr_sphere *sp, bool inner, fk_key key, const fk_ray *r,
                          fk_hit *h)
 {
-    uint32_t hi[3], lo[3], top = 0;
-    int32_t v[3], a;
-    bool neg[3];
-    unsigned sq = 12u + pp->qs, tb, sh;
+    const fk_row *st = h->row;
+    int32_t wx = fk_rsr(st->wx, pp->s2), wy = fk_rsr(st->wy - pp->mq[2], pp->s2),
+            wz = fk_rsr(st->wz + pp->mq[1], pp->s2);
+    int32_t a = st->a - fk_rsr(2 * r->d[0] + FK_CONE, pp->qs);
+    int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
+            dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
+    uint32_t lhs = (uint32_t)(wx * wx) + (uint32_t)(wy * wy) + (uint32_t)(wz * wz);
+    uint32_t rhs = ((uint32_t)a >> pp->xa) * (uint32_t)pp->r2s;
+    unsigned rb = fk_bits((uint32_t)sp->radius), rk = rb > 16 ? rb - 16 : 0;
     int c;
-    (void)s; (void)f;
-    a = fk_mulsh(r->d[0], r->d[0], sq) + fk_mulsh(r->d[1], r->d[1], sq) +
-        fk_mulsh(r->d[2], r->d[2], sq);
-    for (c = 0; c < 3; c++) {
-        uint32_t h2, l2, l;
-        fk_smul2(pp->mw[c], a, &hi[c], &lo[c]);
-        fk_smul2(key, r->d[c], &h2, &l2);
-        l = lo[c] + l2;
-        hi[c] += h2 + (l < l2 ? 1u : 0u);
-        lo[c] = l;
-        neg[c] = (hi[c] >> 31) != 0;
-        if (neg[c]) { lo[c] = ~lo[c] + 1u; hi[c] = ~hi[c] + (lo[c] == 0 ? 1u : 0u); }
-        if (hi[c] > top) top = hi[c];
-    }
-    if (top) tb = 32 + fk_bits(top);
-    else {
-        for (c = 0; c < 3; c++) if (lo[c] > top) top = lo[c];
-        tb = fk_bits(top);
-    }
-    sh = tb > 15 ? tb - 15 : 0;
-    for (c = 0; c < 3; c++) {
-        int32_t x = (int32_t)fk_shr2(hi[c], lo[c], sh);
-        v[c] = neg[c] ? -x : x;
-    }
+    (void)s; (void)key;
+    sq = rhs > lhs ? (int32_t)fk_sqrt32(rhs - lhs) : 0;
+    if (inner) sq = -sq;
+    v[0] = dy * wz - dz * wy - sq * dx;
+    v[1] = dz * wx - dx * wz - sq * dy;
+    v[2] = dx * wy - dy * wx - sq * dz;
     fk_unit3(v, h->n);                                     /* outward */
+    r16 = fk_rsr(sp->radius, rk);
     for (c = 0; c < 3; c++) {
-        h->rel[c] = fk_mulsh(sp->radius, h->n[c], FK_F);  /* p - C = R N */
+        h->rel[c] = fk_rmul(r16, rk, h->n[c]);             /* p - C = R N */
         h->p[c] = sp->center[c] + h->rel[c];
         if (inner) h->n[c] = (int16_t)-h->n[c];
     }
@@ -446,23 +444,32 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     for (c = 0; c < 3; c++) lv[c] = s->lights[l][c] - h->p[c];
     h->llen = fk_unit3(lv, h->lu);
     for (c = 0; c < 3; c++) lu[c] = h->lu[c];
-    return fk_dotu(h->n, lu);
+    h->nl = fk_dotu(h->n, lu);
+    return h->nl;
 }
 
+/* H.N with H = unit(L + V), without forming H: |L + V|^2 = 2 + 2 L.V, so
+ * H.N = (N.L + N.V) / sqrt(2 + 2 L.V), one reciprocal square root */
 FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
 {
-    int32_t hv[3];
-    int16_t hu[3];
-    int c;
+    int32_t num, lvd;
+    uint32_t S, y;
+    unsigned e;
     if (!h->have_v) {
         int32_t v[3];
+        int c;
         for (c = 0; c < 3; c++) v[c] = h->pp->mw[c] - h->rel[c];   /* VP - p */
         fk_unit3(v, h->vu);
+        h->nv = fk_dotu(h->n, h->vu);
         h->have_v = true;
     }
-    for (c = 0; c < 3; c++) hv[c] = (int32_t)lu[c] + h->vu[c];
-    fk_unit3(hv, hu);
-    return fk_dotu(hu, h->n);
+    num = h->nl + h->nv;                          /* Q.F, <= 2^(F+1) */
+    lvd = (int32_t)lu[0] * h->vu[0] + (int32_t)lu[1] * h->vu[1] + (int32_t)lu[2] * h->vu[2];
+    if (num <= 0 || lvd <= -((int32_t)1 << (2 * FK_F))) return 0;
+    S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |L + V|^2, Q.2F, < 2^30 */
+    e = (32u - fk_bits(S)) >> 1;
+    y = fk_rsqrt_n(S << (2 * e));                 /* 1/sqrt(S) = y 2^e / 2^31 */
+    return (fk_frac)(((uint32_t)num * y) >> (31u - FK_F - e));
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)

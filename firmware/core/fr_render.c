@@ -180,6 +180,9 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
         for (c = 0; c < 3; c++) out[c] = sp->color[c];
         return;
     }
+#ifdef FK_HIT_ROW
+    fk_hit_row(&h, &r->row[k]);     /* a kernel that forms the hit from the row state */
+#endif
     fk_hit_at(s, &r->frame, &r->prep[k], sp, inner, key, ray, &h);
     fk_acc_init(&acc, s, sp, &r->prep[k]);
     FR_PROBE_HIT(i, k, inner, h.t30, h.n);
