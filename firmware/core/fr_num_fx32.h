@@ -106,6 +106,11 @@ typedef struct {
 
 /* ---- 32-bit helpers ------------------------------------------------------- */
 
+/* 16x16 -> 32 products, for operands known to fit 16 bits: on the AVR these
+ * are its hardware multiplies, where a 32x32 product is a library loop */
+#define FK_MULU(a, b) ((uint32_t)(uint16_t)(a) * (uint16_t)(b))
+#define FK_MULS(a, b) ((int32_t)(int16_t)(a) * (int16_t)(b))
+
 FK_AI int32_t fk_abs(int32_t x) { return x < 0 ? -x : x; }
 
 FK_AI int32_t fk_max(int32_t a, int32_t b) { return a > b ? a : b; }
@@ -122,24 +127,55 @@ FK_AI unsigned fk_bits(uint32_t x)
     return n + (unsigned)x;
 }
 
-/* round-to-nearest (half up) x / 2^s for |x| < 2^30, any sign, without
- * shifting a negative value: x + 2^31 is shifted unsigned, 2^(31-s) taken off */
+/* x >> s and x << s for s < 32 that the compiler cannot see: on the AVR a
+ * shift by a variable count is a loop of one bit per pass, so it goes by
+ * 16, 8, 4, 2, 1 (byte moves and a few single shifts) */
+#if defined(__AVR__)
+FR_INLINE uint32_t fk_shr(uint32_t x, unsigned s)
+{
+    if (s & 16u) x >>= 16;
+    if (s & 8u) x >>= 8;
+    if (s & 4u) x >>= 4;
+    if (s & 2u) x >>= 2;
+    if (s & 1u) x >>= 1;
+    return x;
+}
+
+FR_INLINE uint32_t fk_shlu(uint32_t x, unsigned s)
+{
+    if (s & 16u) x <<= 16;
+    if (s & 8u) x <<= 8;
+    if (s & 4u) x <<= 4;
+    if (s & 2u) x <<= 2;
+    if (s & 1u) x <<= 1;
+    return x;
+}
+#else
+FK_AI uint32_t fk_shr(uint32_t x, unsigned s) { return x >> s; }
+FK_AI uint32_t fk_shlu(uint32_t x, unsigned s) { return x << s; }
+#endif
+
+/* round-to-nearest x / 2^s (ties away from zero), any sign, without shifting
+ * a negative value: one shift of the magnitude */
 FK_AI int32_t fk_rsr(int32_t x, unsigned s)
 {
-    uint32_t u;
     if (s == 0) return x;
-    u = (uint32_t)x + (((uint32_t)1 << 31) + ((uint32_t)1 << (s - 1)));
-    return (int32_t)(u >> s) - (int32_t)((uint32_t)1 << (31 - s));
+    if (x >= 0) return (int32_t)((fk_shr((uint32_t)x, s - 1) + 1u) >> 1);
+    return -(int32_t)((fk_shr((uint32_t)0 - (uint32_t)x, s - 1) + 1u) >> 1);
 }
 
 /* x * 2^s for any sign (the caller keeps it in range) */
-FK_AI int32_t fk_shl(int32_t x, unsigned s) { return x * ((int32_t)1 << s); }
+FK_AI int32_t fk_shl(int32_t x, unsigned s)
+{
+    return x < 0 ? -(int32_t)fk_shlu((uint32_t)-x, s) : (int32_t)fk_shlu((uint32_t)x, s);
+}
 
 /* |a| * |b| as two words, from four 16x16 products */
 FR_INLINE void fk_umul(uint32_t a, uint32_t b, uint32_t *hi, uint32_t *lo)
 {
     uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
-    uint32_t ll = al * bl, lh = al * bh, hl = ah * bl, hh = ah * bh;
+    uint32_t ll = FK_MULU(al, bl), lh = FK_MULU(al, bh), hl = FK_MULU(ah, bl),
+             hh = FK_MULU(ah, bh);
     uint32_t mid = lh + hl, l;
     hh += mid < lh ? ((uint32_t)1 << 16) : 0u;
     l = ll + (mid << 16);
@@ -176,15 +212,15 @@ FR_INLINE int32_t fk_mulsh(int32_t a, int32_t b, unsigned s)
  * (4.7% at worst) and two Newton steps, about 2^-16; never above the truth */
 FR_INLINE uint32_t fk_rsqrt_n(uint32_t x)
 {
-    uint32_t g = x >> 16, g2 = (g * g) >> 16, y, h, t;
+    uint32_t g = x >> 16, g2 = FK_MULU(g, g) >> 16, y, h, t;
     int i;
-    y = (uint32_t)41907u - ((48499u * g) >> 16) + ((23400u * g2) >> 16);   /* Q.14 */
+    y = (uint32_t)41907u - (FK_MULU(48499u, g) >> 16) + (FK_MULU(23400u, g2) >> 16); /* Q.14 */
     y <<= 1;                                                                   /* Q.15 */
     if (y > 65535u) y = 65535u;
     for (i = 0; i < 2; i++) {
-        h = g * ((y * y) >> 16);                   /* g y^2, Q.30 */
+        h = FK_MULU(g, FK_MULU(y, y) >> 16);       /* g y^2, Q.30 */
         t = (uint32_t)3221225472u - h;             /* 3 - g y^2, Q.30 */
-        y = (y * (t >> 16)) >> 15;
+        y = FK_MULU(y, t >> 16) >> 15;
     }
     return y;
 }
@@ -196,18 +232,19 @@ FR_INLINE uint32_t fk_sqrt32(uint32_t x)
     uint32_t xn, r;
     if (x == 0) return 0;
     sh = (32u - fk_bits(x)) & ~1u;
-    xn = x << sh;                                  /* [2^30, 2^32) */
-    r = ((xn >> 16) * fk_rsqrt_n(xn)) >> 15;       /* sqrt(xn), [2^15, 2^16] */
+    xn = fk_shlu(x, sh);                           /* [2^30, 2^32) */
+    r = FK_MULU(xn >> 16, fk_rsqrt_n(xn)) >> 15;   /* sqrt(xn), [2^15, 2^16] */
     h = sh / 2;
-    return h ? (r + ((uint32_t)1 << (h - 1))) >> h : r;
+    return h ? (fk_shr(r, h - 1) + 1u) >> 1 : r;
 }
 
 /* Unit vector of v in Q.F (|v_i| < 2^31); returns |v| (to 2^-15 relative,
  * saturating at 2^31 - 1). The largest component is brought into
  * [2^14, 2^15), so the sum of squares fits 32 bits. */
-FK_AI int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned s, int32_t sign)
+FK_AI int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned e, int32_t sign)
 {
-    int32_t c = (int32_t)((m * y + ((uint32_t)1 << (s - 1))) >> s);
+    int32_t c = e ? (int32_t)((FK_MULU(m, y) + ((uint32_t)1 << (29 - FK_F))) >> (30 - FK_F))
+                  : (int32_t)((FK_MULU(m, y) + ((uint32_t)1 << (30 - FK_F))) >> (31 - FK_F));
     if (c > FK_ONE) c = FK_ONE;
     return sign < 0 ? -c : c;
 }
@@ -216,34 +253,35 @@ FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
 {
     uint32_t m0 = (uint32_t)fk_abs(v[0]), m1 = (uint32_t)fk_abs(v[1]),
              m2 = (uint32_t)fk_abs(v[2]), top, S, y, len;
-    unsigned b, e = 0, s;
+    unsigned b, e = 0;
     int sh;
     top = m0 > m1 ? m0 : m1;
     if (m2 > top) top = m2;
     if (top == 0) { out[0] = out[1] = out[2] = 0; return 0; }
     b = fk_bits(top);
     sh = (int)b - 15;
-    if (sh > 0) { m0 >>= sh; m1 >>= sh; m2 >>= sh; }
-    else if (sh < 0) { m0 <<= -sh; m1 <<= -sh; m2 <<= -sh; }
-    S = m0 * m0 + m1 * m1 + m2 * m2;               /* [2^28, 3 2^30] */
+    if (sh > 0) { m0 = fk_shr(m0, (unsigned)sh); m1 = fk_shr(m1, (unsigned)sh);
+                  m2 = fk_shr(m2, (unsigned)sh); }
+    else if (sh < 0) { m0 = fk_shlu(m0, (unsigned)-sh); m1 = fk_shlu(m1, (unsigned)-sh);
+                       m2 = fk_shlu(m2, (unsigned)-sh); }
+    S = FK_MULU(m0, m0) + FK_MULU(m1, m1) + FK_MULU(m2, m2);   /* [2^28, 3 2^30] */
     if (S < ((uint32_t)1 << 30)) { S <<= 2; e = 1; }
     y = fk_rsqrt_n(S);                             /* 2^31 / sqrt(S'): 1/|m| = y 2^e / 2^31 */
-    s = 31u - FK_F - e;
-    out[0] = (int16_t)fk_unit_c(m0, y, s, v[0]);
-    out[1] = (int16_t)fk_unit_c(m1, y, s, v[1]);
-    out[2] = (int16_t)fk_unit_c(m2, y, s, v[2]);
-    len = ((S >> 16) * y) >> 15;                   /* sqrt(S') = |m| 2^e */
+    out[0] = (int16_t)fk_unit_c(m0, y, e, v[0]);
+    out[1] = (int16_t)fk_unit_c(m1, y, e, v[1]);
+    out[2] = (int16_t)fk_unit_c(m2, y, e, v[2]);
+    len = FK_MULU(S >> 16, y) >> 15;               /* sqrt(S') = |m| 2^e */
     sh -= (int)e;
     if (sh >= 0) {
-        if (sh > 0 && len >= ((uint32_t)1 << (31 - sh))) return INT32_MAX;
-        return (int32_t)(len << sh);
+        if (sh > 0 && len >= fk_shlu(1u, 31u - (unsigned)sh)) return INT32_MAX;
+        return (int32_t)fk_shlu(len, (unsigned)sh);
     }
-    return (int32_t)((len + ((uint32_t)1 << (-sh - 1))) >> -sh);
+    return (int32_t)((fk_shr(len, (unsigned)(-sh - 1)) + 1u) >> 1);
 }
 
 FK_AI int32_t fk_dotu(const int16_t a[3], const int16_t b[3])
 {
-    return fk_rsr((int32_t)a[0] * b[0] + (int32_t)a[1] * b[1] + (int32_t)a[2] * b[2], FK_F);
+    return fk_rsr(FK_MULS(a[0], b[0]) + FK_MULS(a[1], b[1]) + FK_MULS(a[2], b[2]), FK_F);
 }
 
 /* ---- frame and sphere set-up ---------------------------------------------- */
@@ -296,10 +334,12 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     br2 = fk_bits((uint32_t)r2);
     t = (int)(ba + br2) - 2 * FK_RW;
     p->s2 = (uint8_t)(t > 0 ? (t + 1) / 2 : 0);
-    p->xa = (uint8_t)(ba > 16 ? ba - 16 : 0);
+    p->xa = (uint8_t)(ba > 15 ? ba - 15 : 0);     /* a >> xa < 2^16 with room for drift */
+    t = (int)(br2 + p->xa) - 16;                  /* ... and R^2 >> (2 s2 - xa) < 2^16 */
+    if (t > 2 * (int)p->s2) p->s2 = (uint8_t)((t + 1) / 2);
     y = 2 * (int)p->s2 - (int)p->xa;
     p->r2s = y >= 0 ? (int32_t)((uint32_t)r2 >> y) : fk_shl(r2, (unsigned)-y);
-    rmax = (((((uint32_t)1 << ba) - 1u) >> p->xa)) * (uint32_t)p->r2s;
+    rmax = FK_MULU((((uint32_t)1 << ba) - 1u) >> p->xa, p->r2s);
     p->wb = fk_shl((int32_t)fk_sqrt32(rmax) + 2, p->s2);
     p->simple = (uint8_t)(p->c > 0 && sp->center[2] - r > 0 &&
                           sp->center[2] + r < s->viewer[2]);
@@ -336,8 +376,8 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
     st->a = fk_mulsh(d[0], d[0], sq) + fk_mulsh(d[1], d[1], sq) + fk_mulsh(d[2], d[2], sq);
     if (fk_abs(st->wx) > p->wb) st->lx = UINT32_MAX;
     else {
-        int32_t ws = fk_rsr(st->wx, p->s2);
-        st->lx = (uint32_t)(ws * ws);
+        int32_t ws = fk_abs(fk_rsr(st->wx, p->s2));
+        st->lx = FK_MULU(ws, ws);
     }
 }
 
@@ -352,13 +392,13 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
     st->wz = wz - p->mq[1];
     st->b = b + p->mq[0];
     st->a = a + fk_rsr(2 * r->d[0] + FK_CONE, p->qs);
-    rhs = ((uint32_t)a >> p->xa) * (uint32_t)p->r2s;
+    rhs = FK_MULU(fk_shr((uint32_t)a, p->xa), p->r2s);
     lhs = st->lx;
     if (lhs > rhs || fk_abs(wy) > p->wb || fk_abs(wz) > p->wb) return 0;
-    ws = fk_rsr(wy, p->s2);
-    lhs += (uint32_t)(ws * ws);
-    ws = fk_rsr(wz, p->s2);
-    lhs += (uint32_t)(ws * ws);
+    ws = fk_abs(fk_rsr(wy, p->s2));
+    lhs += FK_MULU(ws, ws);
+    ws = fk_abs(fk_rsr(wz, p->s2));
+    lhs += FK_MULU(ws, ws);
     if (lhs > rhs) return 0;
     sq = fk_shl((int32_t)fk_sqrt32(rhs - lhs), p->s2);     /* sqrt(D), frame units */
     if (p->simple) hit = 1;
@@ -400,8 +440,9 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     int32_t a = st->a - fk_rsr(2 * r->d[0] + FK_CONE, pp->qs);
     int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
             dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
-    uint32_t lhs = (uint32_t)(wx * wx) + (uint32_t)(wy * wy) + (uint32_t)(wz * wz);
-    uint32_t rhs = ((uint32_t)a >> pp->xa) * (uint32_t)pp->r2s;
+    uint32_t lhs = FK_MULU(fk_abs(wx), fk_abs(wx)) + FK_MULU(fk_abs(wy), fk_abs(wy)) +
+                   FK_MULU(fk_abs(wz), fk_abs(wz));
+    uint32_t rhs = FK_MULU(fk_shr((uint32_t)a, pp->xa), pp->r2s);
     unsigned rb = fk_bits((uint32_t)sp->radius), rk = rb > 16 ? rb - 16 : 0;
     int c;
     (void)s; (void)key;
@@ -464,22 +505,22 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
         h->have_v = true;
     }
     num = h->nl + h->nv;                          /* Q.F, <= 2^(F+1) */
-    lvd = (int32_t)lu[0] * h->vu[0] + (int32_t)lu[1] * h->vu[1] + (int32_t)lu[2] * h->vu[2];
+    lvd = FK_MULS(lu[0], h->vu[0]) + FK_MULS(lu[1], h->vu[1]) + FK_MULS(lu[2], h->vu[2]);
     if (num <= 0 || lvd <= -((int32_t)1 << (2 * FK_F))) return 0;
     S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |L + V|^2, Q.2F, < 2^30 */
     e = (32u - fk_bits(S)) >> 1;
-    y = fk_rsqrt_n(S << (2 * e));                 /* 1/sqrt(S) = y 2^e / 2^31 */
-    return (fk_frac)(((uint32_t)num * y) >> (31u - FK_F - e));
+    y = fk_rsqrt_n(fk_shlu(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
+    return (fk_frac)fk_shr(FK_MULU(num, y), 31u - FK_F - e);
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
     uint32_t r = (uint32_t)FK_ONE, ux = (uint32_t)x, half = (uint32_t)1 << (FK_F - 1);
     while (n != 0) {
-        if (n & 1u) r = (r * ux + half) >> FK_F;
+        if (n & 1u) r = (FK_MULU(r, ux) + half) >> FK_F;
         n >>= 1;
         if (n != 0) {
-            ux = (ux * ux + half) >> FK_F;
+            ux = (FK_MULU(ux, ux) + half) >> FK_F;
             if (ux == 0) return 0;
         }
     }
@@ -577,15 +618,16 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
     sh = b > 14 ? b - 14 : 0;
     for (k = 0; k < 3; k++) m[k] = fk_rsr(m[k], sh);
     rf = fk_rsr(sp->radius, sh);
-    bb = fk_rsr(m[0] * g->u[0] + m[1] * g->u[1] + m[2] * g->u[2], FK_F);
+    bb = fk_rsr(FK_MULS(m[0], g->u[0]) + FK_MULS(m[1], g->u[1]) + FK_MULS(m[2], g->u[2]),
+                FK_F);
     if (bb > rf + 1) return false;                      /* wholly behind the origin */
-    lenf = g->len >> sh;
+    lenf = (int32_t)fk_shr((uint32_t)g->len, sh);
     if (-bb > lenf + rf + 1) return false;              /* wholly beyond the far end */
-    w[0] = fk_rsr(m[1] * g->u[2] - m[2] * g->u[1], FK_F);
-    w[1] = fk_rsr(m[2] * g->u[0] - m[0] * g->u[2], FK_F);
-    w[2] = fk_rsr(m[0] * g->u[1] - m[1] * g->u[0], FK_F);
+    w[0] = fk_rsr(FK_MULS(m[1], g->u[2]) - FK_MULS(m[2], g->u[1]), FK_F);
+    w[1] = fk_rsr(FK_MULS(m[2], g->u[0]) - FK_MULS(m[0], g->u[2]), FK_F);
+    w[2] = fk_rsr(FK_MULS(m[0], g->u[1]) - FK_MULS(m[1], g->u[0]), FK_F);
     for (k = 0; k < 3; k++) if (fk_abs(w[k]) > rf) return false;
-    dsc = rf * rf - (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    dsc = FK_MULS(rf, rf) - (FK_MULS(w[0], w[0]) + FK_MULS(w[1], w[1]) + FK_MULS(w[2], w[2]));
     if (dsc < 0) return false;
     sq = (int32_t)fk_sqrt32((uint32_t)dsc);
     s0 = fk_shl(-bb - sq, sh);                          /* coordinates */
