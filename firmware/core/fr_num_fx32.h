@@ -208,21 +208,26 @@ FR_INLINE int32_t fk_mulsh(int32_t a, int32_t b, unsigned s)
     return (a < 0) != (b < 0) ? -(int32_t)r : (int32_t)r;
 }
 
-/* 2^15 / sqrt(x / 2^32) for x in [2^30, 2^32): a quadratic seed on [1/4, 1)
- * (4.7% at worst) and two Newton steps, about 2^-16; never above the truth */
+/* 2^15 / sqrt(x / 2^32) for x in [2^30, 2^32), to about 2^-15: a quadratic
+ * seed on each quarter of [1/4, 1) (0.11% at worst) and one Newton step. The
+ * coefficients are Q.14; those above 2^16 are split so every product is
+ * 16x16 (no table: on the AVR one would sit in RAM). */
 FR_INLINE uint32_t fk_rsqrt_n(uint32_t x)
 {
     uint32_t g = x >> 16, g2 = FK_MULU(g, g) >> 16, y, h, t;
-    int i;
-    y = (uint32_t)41907u - (FK_MULU(48499u, g) >> 16) + (FK_MULU(23400u, g2) >> 16); /* Q.14 */
-    y <<= 1;                                                                   /* Q.15 */
+    if (g < 24576u)                      /* [1/4, 3/8) */
+        y = 55362u - g - (FK_MULU(53592u, g) >> 16) + g2 + (FK_MULU(48893u, g2) >> 16);
+    else if (g < 32768u)                 /* [3/8, 1/2) */
+        y = 46619u - g - (FK_MULU(5814u, g) >> 16) + (FK_MULU(48940u, g2) >> 16);
+    else if (g < 49152u)                 /* [1/2, 3/4) */
+        y = 39147u - (FK_MULU(42118u, g) >> 16) + (FK_MULU(20228u, g2) >> 16);
+    else                                 /* [3/4, 1) */
+        y = 32964u - (FK_MULU(25226u, g) >> 16) + (FK_MULU(8651u, g2) >> 16);
+    y <<= 1;                                               /* Q.15 */
     if (y > 65535u) y = 65535u;
-    for (i = 0; i < 2; i++) {
-        h = FK_MULU(g, FK_MULU(y, y) >> 16);       /* g y^2, Q.30 */
-        t = (uint32_t)3221225472u - h;             /* 3 - g y^2, Q.30 */
-        y = FK_MULU(y, t >> 16) >> 15;
-    }
-    return y;
+    h = FK_MULU(g, (FK_MULU(y, y) + 32768u) >> 16);        /* g y^2, Q.30 */
+    t = (uint32_t)3221225472u - h;                         /* 3 - g y^2, Q.30 */
+    return FK_MULU(y, (t + 32768u) >> 16) >> 15;
 }
 
 /* sqrt(x) to about 2^-15 relative */
@@ -610,10 +615,22 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
         gm->have_u = 1;
     }
     if (pp->twin == g->twin) return false;
-    for (k = 0; k < 3; k++) {
-        m[k] = g->a[k] - sp->center[k];
-        if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
+    for (k = 0; k < 3; k++) m[k] = g->a[k] - sp->center[k];
+    {
+        /* coarse first, in units of 2 world units (|m| < 2^29: fits 16 bits):
+         * a sphere clearly behind the origin, beyond the far end or off the
+         * line is rejected with constant shifts; the margins cover rounding */
+        int32_t c0 = fk_rsr(m[0], 13), c1 = fk_rsr(m[1], 13), c2 = fk_rsr(m[2], 13);
+        int32_t rc = (sp->radius >> 13) + 3, cb;
+        cb = fk_rsr(FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]), FK_F);
+        if (cb > rc || -cb > (g->len >> 13) + rc) return false;
+        if (fk_abs(fk_rsr(FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]), FK_F)) > rc ||
+            fk_abs(fk_rsr(FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]), FK_F)) > rc ||
+            fk_abs(fk_rsr(FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]), FK_F)) > rc)
+            return false;
     }
+    for (k = 0; k < 3; k++)
+        if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
     b = fk_bits(big);
     sh = b > 14 ? b - 14 : 0;
     for (k = 0; k < 3; k++) m[k] = fk_rsr(m[k], sh);
