@@ -62,15 +62,28 @@ def test_fx32_wider_is_better(fx32):
 
 
 def test_fx32_measured_floors(fx32):
-    # measured (docs/accuracy-vs-time.md): F >= 12 holds every scene, and each above 35 dB
-    # but 'overlap', whose coincident spheres are fx32's known weak case: segment roots
-    # near t = 0 are rounded at the light's distance, so a coincident twin shadows itself
+    # measured (docs/accuracy-vs-time.md): every width holds every bundled scene, and
+    # F >= 12 keeps each of them above 35 dB (overlap's coincident twin included: an
+    # identical sphere does not shadow the outer surface)
+    for f in (8, 10, 12, 14):
+        assert fx32[f][2] == [], (f, fx32[f][2])
     for f in (12, 14):
-        per, _, refused = fx32[f]
-        assert not refused
-        assert all(v >= 35 for k, v in per.items() if k != "overlap"), (f, per)
-    assert fx32[10][2] == ["flat"]
+        per, pooled, _ = fx32[f]
+        assert all(v >= 35 for v in per.values()), (f, per)
+        assert pooled >= 45, (f, pooled)
 
 
-def test_fx32_8_refuses_what_it_cannot_hold(fx32):
-    assert "flat" in fx32[8][2]
+def test_fx32_refuses_a_radius_its_frame_format_cannot_hold():
+    """fx32 holds R^2 in the frame's format (1/2^(12-qs) units^2): a viewer far away
+    raises qs, and a small sphere is then refused by name before anything is sent."""
+    from fixray.scene import parse_scene
+    scene = parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 20000],
+                         "light": [0, 0, 30000],
+                         "spheres": [{"center": [32, 24, 10], "radius": 40, "color": [9, 9, 9]},
+                                     {"center": [10, 10, 5], "radius": 1, "color": [9, 9, 9]}]},
+                        "far")
+    with open_link("sim:fx32-14") as link:
+        s = Session(link.port, timeout=10.0)
+        s.hello()
+        with pytest.raises(SceneError, match=r"spheres\[1\]\.radius.*too small for fx32-14"):
+            s.load_scene(scene)

@@ -339,7 +339,8 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     br2 = fk_bits((uint32_t)r2);
     t = (int)(ba + br2) - 2 * FK_RW;
     p->s2 = (uint8_t)(t > 0 ? (t + 1) / 2 : 0);
-    p->xa = (uint8_t)(ba > 15 ? ba - 15 : 0);     /* a >> xa < 2^16 with room for drift */
+    /* a >> xa < 2^RW (< 2^16 with room for drift), so R^2 keeps RW bits too */
+    p->xa = (uint8_t)(ba > FK_RW ? ba - FK_RW : 0);
     t = (int)(br2 + p->xa) - 16;                  /* ... and R^2 >> (2 s2 - xa) < 2^16 */
     if (t > 2 * (int)p->s2) p->s2 = (uint8_t)((t + 1) / 2);
     y = 2 * (int)p->s2 - (int)p->xa;

@@ -2,10 +2,14 @@
 
 The device announces its profile in HELLO (`fx64`, `fx32-F`, `f32`); every profile takes
 the same wire encoding (coordinates Q.12, coefficients Q.16, docs/protocol.md). fx64 and
-f32 hold every scene within the declared range. fx32 scales each sphere, with the rays,
-by one power of two so that they fit F fraction bits (firmware/core/fr_num_fx32.h); a
-sphere whose radius is then below 2 units of that scale would vanish or turn into a
-square, so the host refuses it, naming the sphere and the smallest radius that works.
+f32 hold every scene within the declared range. fx32 carries its per-pixel visibility
+quantities (products of the viewer offsets and the rays) in one frame-wide format,
+Q.(12 - qs) world units squared, with qs chosen so that the scene's largest products fit
+32 bits (firmware/core/fr_num_fx32.h, fk_frame_init); a sphere's R^2 is held in that
+format, so a radius below 2^(qs - 11) world units would be rounded by more than 1/8 of a
+unit: the host refuses it, naming the sphere and the smallest radius that works. The
+bundled scenes have qs <= 6 (radii down to 1/32 unit); a viewer thousands of units away
+raises it. The width F does not change what fx32 can hold, only how finely.
 """
 
 from __future__ import annotations
@@ -32,19 +36,18 @@ def _bits(x: int) -> int:
     return x.bit_length()
 
 
-def fx32_shifts(scene, frac: int) -> list[int]:
-    """Each sphere's scale shift, computed as fk_frame_init / fk_prep_sphere do."""
+def fx32_frame_shift(scene) -> int:
+    """qs of the scene, computed as fk_frame_init does."""
     one = 1 << COORD_FRAC
     vx, vy, vz = (_q(c) for c in scene.viewer)
-    big = max(abs(vz), abs(vx), abs((scene.width - 1) * one - vx), abs(vy),
-              abs((scene.height - 1) * one - vy))
-    e_ray = _bits(big) + 1
-    out = []
+    dx = max(abs(vx), abs((scene.width - 1) * one - vx))
+    dy = max(abs(vy), abs((scene.height - 1) * one - vy))
+    bd = _bits(max(dx, dy, abs(vz)))
+    mb = 0
     for s in scene.spheres:
-        b = max([_q(s.radius)] + [abs(v - _q(c)) for v, c in zip((vx, vy, vz), s.center)])
-        e = max(_bits(b) + 1, frac, e_ray)
-        out.append(e - frac)
-    return out
+        mb = max([mb, _q(s.radius)] + [abs(v - _q(c)) for v, c in zip((vx, vy, vz), s.center)])
+    bm = _bits(mb)
+    return max(0, bm + bd - 38, 2 * bd - 38, 2 * bm - 38)
 
 
 def check_profile(scene, profile: str) -> None:
@@ -52,9 +55,11 @@ def check_profile(scene, profile: str) -> None:
     frac = fx32_frac(profile)
     if frac is None:
         return
-    for i, (s, sh) in enumerate(zip(scene.spheres, fx32_shifts(scene, frac))):
-        if _q(s.radius) < 2 << sh:
-            need = (2 << sh) / (1 << COORD_FRAC)
+    qs = fx32_frame_shift(scene)
+    need_q = 1 << (qs + 1)             # 2^(qs - 11) world units, in Q.12
+    for i, s in enumerate(scene.spheres):
+        if _q(s.radius) < need_q:
+            need = need_q / (1 << COORD_FRAC)
             raise SceneError(f"spheres[{i}].radius",
                              f"{s.radius:g} is too small for {profile} at this scene's scale "
-                             f"(needs at least {need:g}; a wider profile holds it)")
+                             f"(needs at least {need:g}; fx64 or f32 holds it)")
