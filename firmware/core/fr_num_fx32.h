@@ -131,7 +131,7 @@ FK_AI unsigned fk_bits(uint32_t x)
  * shift by a variable count is a loop of one bit per pass, so it goes by
  * 16, 8, 4, 2, 1 (byte moves and a few single shifts) */
 #if defined(__AVR__)
-FR_INLINE uint32_t fk_shr(uint32_t x, unsigned s)
+FR_INLINE uint32_t fk_shr_v(uint32_t x, unsigned s)
 {
     if (s & 16u) x >>= 16;
     if (s & 8u) x >>= 8;
@@ -141,7 +141,7 @@ FR_INLINE uint32_t fk_shr(uint32_t x, unsigned s)
     return x;
 }
 
-FR_INLINE uint32_t fk_shlu(uint32_t x, unsigned s)
+FR_INLINE uint32_t fk_shl_v(uint32_t x, unsigned s)
 {
     if (s & 16u) x <<= 16;
     if (s & 8u) x <<= 8;
@@ -150,6 +150,18 @@ FR_INLINE uint32_t fk_shlu(uint32_t x, unsigned s)
     if (s & 1u) x <<= 1;
     return x;
 }
+
+/* a count the compiler knows: whole bytes first (register moves), then the
+ * rest on as few bytes as remain (avr-gcc -Os loops one bit per pass) */
+FK_AI uint32_t fk_shr_c(uint32_t x, unsigned s)
+{
+    if (s >= 16) return (uint16_t)(x >> 16) >> (s - 16);
+    if (s >= 8) return (x >> 8) >> (s - 8);
+    return x >> s;
+}
+
+#define fk_shr(x, s) (__builtin_constant_p(s) ? fk_shr_c((x), (s)) : fk_shr_v((x), (s)))
+#define fk_shlu(x, s) fk_shl_v((x), (s))
 #else
 FK_AI uint32_t fk_shr(uint32_t x, unsigned s) { return x >> s; }
 FK_AI uint32_t fk_shlu(uint32_t x, unsigned s) { return x << s; }
@@ -227,7 +239,7 @@ FR_INLINE uint32_t fk_rsqrt_n(uint32_t x)
     if (y > 65535u) y = 65535u;
     h = FK_MULU(g, (FK_MULU(y, y) + 32768u) >> 16);        /* g y^2, Q.30 */
     t = (uint32_t)3221225472u - h;                         /* 3 - g y^2, Q.30 */
-    return FK_MULU(y, (t + 32768u) >> 16) >> 15;
+    return fk_shr(FK_MULU(y, (t + 32768u) >> 16), 15);
 }
 
 /* sqrt(x) to about 2^-15 relative */
@@ -238,7 +250,7 @@ FR_INLINE uint32_t fk_sqrt32(uint32_t x)
     if (x == 0) return 0;
     sh = (32u - fk_bits(x)) & ~1u;
     xn = fk_shlu(x, sh);                           /* [2^30, 2^32) */
-    r = FK_MULU(xn >> 16, fk_rsqrt_n(xn)) >> 15;   /* sqrt(xn), [2^15, 2^16] */
+    r = fk_shr(FK_MULU(xn >> 16, fk_rsqrt_n(xn)), 15);   /* sqrt(xn), [2^15, 2^16] */
     h = sh / 2;
     return h ? (fk_shr(r, h - 1) + 1u) >> 1 : r;
 }
@@ -248,8 +260,8 @@ FR_INLINE uint32_t fk_sqrt32(uint32_t x)
  * [2^14, 2^15), so the sum of squares fits 32 bits. */
 FK_AI int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned e, int32_t sign)
 {
-    int32_t c = e ? (int32_t)((FK_MULU(m, y) + ((uint32_t)1 << (29 - FK_F))) >> (30 - FK_F))
-                  : (int32_t)((FK_MULU(m, y) + ((uint32_t)1 << (30 - FK_F))) >> (31 - FK_F));
+    int32_t c = e ? (int32_t)fk_shr(FK_MULU(m, y) + ((uint32_t)1 << (29 - FK_F)), 30 - FK_F)
+                  : (int32_t)fk_shr(FK_MULU(m, y) + ((uint32_t)1 << (30 - FK_F)), 31 - FK_F);
     if (c > FK_ONE) c = FK_ONE;
     return sign < 0 ? -c : c;
 }
@@ -275,7 +287,7 @@ FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
     out[0] = (int16_t)fk_unit_c(m0, y, e, v[0]);
     out[1] = (int16_t)fk_unit_c(m1, y, e, v[1]);
     out[2] = (int16_t)fk_unit_c(m2, y, e, v[2]);
-    len = FK_MULU(S >> 16, y) >> 15;               /* sqrt(S') = |m| 2^e */
+    len = fk_shr(FK_MULU(S >> 16, y), 15);         /* sqrt(S') = |m| 2^e */
     sh -= (int)e;
     if (sh >= 0) {
         if (sh > 0 && len >= fk_shlu(1u, 31u - (unsigned)sh)) return INT32_MAX;
