@@ -65,7 +65,8 @@ typedef struct {
     int32_t mq[3];            /* the same in frame units: w and b' steps per pixel */
     int32_t c;                /* |m|^2 - R^2, frame units */
     int32_t wb;               /* |w_k| <= wb on any hit */
-    int32_t r2s;              /* R^2 (frame units) shifted for the discriminant */
+    int32_t r2;               /* R^2, frame units */
+    int32_t r2s;              /* R^2 shifted for the discriminant */
     uint8_t qs, s2, xa;       /* frame shift, w reduction, a reduction */
     uint8_t simple;           /* viewer outside, sphere within 0 < z < VP.z: outer hits only */
     uint8_t twin;             /* lowest index of a sphere with the same centre and radius */
@@ -356,6 +357,7 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     t = (int)(br2 + p->xa) - 16;                  /* ... and R^2 >> (2 s2 - xa) < 2^16 */
     if (t > 2 * (int)p->s2) p->s2 = (uint8_t)((t + 1) / 2);
     y = 2 * (int)p->s2 - (int)p->xa;
+    p->r2 = r2;
     p->r2s = y >= 0 ? (int32_t)((uint32_t)r2 >> y) : fk_shl(r2, (unsigned)-y);
     rmax = FK_MULU((((uint32_t)1 << ba) - 1u) >> p->xa, p->r2s);
     p->wb = fk_shl((int32_t)fk_sqrt32(rmax) + 2, p->s2);
@@ -399,6 +401,24 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
     }
 }
 
+/* |w|^2 <= a R^2, all in frame units, in two-word products */
+FR_INLINE bool fk_tangent_hit(const fk_prep *p, int32_t wx, int32_t wy, int32_t wz, int32_t a)
+{
+    uint32_t ah, al, h, l, wh = 0, wl = 0, t;
+    int32_t w[3];
+    int k;
+    w[0] = wx; w[1] = wy; w[2] = wz;
+    fk_umul((uint32_t)a, (uint32_t)p->r2, &ah, &al);
+    for (k = 0; k < 3; k++) {
+        uint32_t m = (uint32_t)fk_abs(w[k]);
+        fk_umul(m, m, &h, &l);
+        t = wl + l;
+        wh += h + (t < l ? 1u : 0u);
+        wl = t;
+    }
+    return wh < ah || (wh == ah && wl <= al);
+}
+
 /* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
  * root numerator in *key) and steps the row state to the next pixel. */
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
@@ -417,7 +437,13 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
     lhs += FK_MULU(ws, ws);
     ws = fk_abs(fk_rsr(wz, p->s2));
     lhs += FK_MULU(ws, ws);
-    if (lhs > rhs) return 0;
+    /* within the reduction's rounding of tangency, decide on the unreduced
+     * a R^2 - |w|^2 in two words (a few pixels along each silhouette) */
+    if ((lhs > rhs ? lhs - rhs : rhs - lhs) <=
+        fk_shr(rhs, FK_RW - 3) + ((uint32_t)4 << FK_RW)) {
+        if (!fk_tangent_hit(p, st->wx, wy, wz, a)) return 0;
+        if (lhs > rhs) lhs = rhs;
+    } else if (lhs > rhs) return 0;
     sq = fk_shl((int32_t)fk_sqrt32(rhs - lhs), p->s2);     /* sqrt(D), frame units */
     if (p->simple) hit = 1;
     else {
