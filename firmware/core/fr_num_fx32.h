@@ -95,9 +95,11 @@ typedef struct {
 #define FK_HIT_ROW 1          /* fr_render.c hands fk_hit_at the row state */
 
 typedef struct {
-    int32_t a[3], d[3];       /* origin and direction (far end - origin), coordinates */
-    int32_t len;              /* |d| */
-    fk_unit u;                /* unit(d), Q.F, made when first needed */
+    int32_t a[3];             /* origin, coordinates */
+    int32_t len;              /* |far end - origin| */
+    const int32_t *far;       /* the far end (a light), until u is made */
+    fk_unit u;                /* unit(far end - origin), Q.F, made when first needed */
+    uint16_t i, j;            /* a plane point's pixel, until a is made */
     uint8_t twin, have_u;
 } fk_seg;
 
@@ -296,6 +298,13 @@ FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
     }
     return (int32_t)((fk_shr(len, (unsigned)(-sh - 1)) + 1u) >> 1);
 }
+
+/* a pixel index in coordinates (i * 4096, i < 4096): a 16-bit shift and a byte
+ * move rather than a 32-bit shift loop on the AVR */
+#if FR_COORD_FRAC != 12
+#error "fk_coord assumes Q.12 coordinates"
+#endif
+FK_AI int32_t fk_coord(uint16_t i) { return (int32_t)((uint32_t)(uint16_t)((unsigned)i << 4) << 8); }
 
 FK_AI int32_t fk_dotu(const int16_t a[3], const int16_t b[3])
 {
@@ -629,13 +638,11 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
 {
-    int k;
     (void)f;
-    g->a[0] = (int32_t)i * FK_CONE;
-    g->a[1] = (int32_t)j * FK_CONE;
-    g->a[2] = 0;
-    for (k = 0; k < 3; k++) g->d[k] = s->lights[l][k] - g->a[k];
-    g->have_u = 0;           /* unit(d) only if a candidate is tested */
+    g->far = s->lights[l];   /* the point and unit(d) only if a candidate is tested */
+    g->i = i;
+    g->j = j;
+    g->have_u = 0;
     g->twin = FK_NOTWIN;
 }
 
@@ -650,7 +657,12 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
     int k;
     if (!g->have_u) {            /* the segment object is the caller's, not const */
         fk_seg *gm = (fk_seg *)(uintptr_t)g;
-        gm->len = fk_unit3(gm->d, gm->u);
+        int32_t d[3];
+        gm->a[0] = fk_coord(g->i);
+        gm->a[1] = fk_coord(g->j);
+        gm->a[2] = 0;
+        for (k = 0; k < 3; k++) d[k] = g->far[k] - gm->a[k];
+        gm->len = fk_unit3(d, gm->u);
         gm->have_u = 1;
     }
     if (pp->twin == g->twin) return false;
@@ -660,9 +672,9 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
          * a sphere clearly behind the origin, beyond the far end or off the
          * line is rejected with constant shifts; the margins cover rounding */
         int32_t c0 = fk_rsr(m[0], 13), c1 = fk_rsr(m[1], 13), c2 = fk_rsr(m[2], 13);
-        int32_t rc = (sp->radius >> 13) + 3, cb;
+        int32_t rc = (int32_t)fk_shr((uint32_t)sp->radius, 13) + 3, cb;
         cb = fk_rsr(FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]), FK_F);
-        if (cb > rc || -cb > (g->len >> 13) + rc) return false;
+        if (cb > rc || -cb > (int32_t)fk_shr((uint32_t)g->len, 13) + rc) return false;
         if (fk_abs(fk_rsr(FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]), FK_F)) > rc ||
             fk_abs(fk_rsr(FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]), FK_F)) > rc ||
             fk_abs(fk_rsr(FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]), FK_F)) > rc)
