@@ -58,6 +58,7 @@ typedef struct {
     uint8_t qs;               /* primary quantities in Q.(12 - qs) world units^2 */
     uint8_t ba;               /* bits of the largest a = |d|^2 in those units */
     uint8_t sd;               /* d >> sd fits 14 bits (the hit's normal) */
+    uint8_t sc;               /* any segment's a - C >> sc fits 15 bits (coarse test) */
 } fk_frame;
 
 typedef struct {
@@ -100,7 +101,7 @@ typedef struct {
     const int32_t *far;       /* the far end (a light), until u is made */
     fk_unit u;                /* unit(far end - origin), Q.F, made when first needed */
     uint16_t i, j;            /* a plane point's pixel, until a is made */
-    uint8_t twin, have_u;
+    uint8_t twin, have_u, sc;
 } fk_seg;
 
 typedef struct {
@@ -340,6 +341,22 @@ FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f)
            fk_mulsh(dz, dz, 12 + (unsigned)q);
     f->ba = (uint8_t)fk_bits((uint32_t)amax);
     f->sd = (uint8_t)(bd > 14 ? bd - 14 : 0);
+    /* every segment's origin and every centre lie within `big` of 0 (points on
+     * spheres, on the image, lights), so |a - C| < 2 big */
+    {
+        int32_t big = fk_max(fk_max(dx, dy), dz), t;
+        unsigned bb;
+        big = fk_max(big, fk_max((int32_t)s->width, (int32_t)s->height) * FK_CONE);
+        for (i = 0; i < s->nlights; i++)
+            for (k = 0; k < 3; k++) big = fk_max(big, fk_abs(s->lights[i][k]));
+        for (i = 0; i < s->nspheres; i++)
+            for (k = 0; k < 3; k++) {
+                t = fk_abs(s->spheres[i].center[k]) + s->spheres[i].radius;
+                big = fk_max(big, t);
+            }
+        bb = fk_bits((uint32_t)big) + 1;
+        f->sc = (uint8_t)(bb > 15 ? bb - 15 : 0);
+    }
 }
 
 FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
@@ -626,10 +643,11 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
     int k;
-    (void)s; (void)f; (void)l;
+    (void)s; (void)l;
     for (k = 0; k < 3; k++) { g->a[k] = h->p[k]; g->u[k] = h->lu[k]; }
     g->len = h->llen;
     g->have_u = 1;
+    g->sc = f->sc;
     /* an identical sphere cannot shadow the outer surface (the segment leaves
      * both at t = 0); on an inner hit it can (its far side) */
     g->twin = (uint8_t)(h->inner ? FK_NOTWIN : h->pp->twin);
@@ -638,7 +656,7 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
 {
-    (void)f;
+    g->sc = f->sc;
     g->far = s->lights[l];   /* the point and unit(d) only if a candidate is tested */
     g->i = i;
     g->j = j;
@@ -668,13 +686,14 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
     if (pp->twin == g->twin) return false;
     for (k = 0; k < 3; k++) m[k] = g->a[k] - sp->center[k];
     {
-        /* coarse first, in units of 2 world units (|m| < 2^29: fits 16 bits):
+        /* coarse first, at the frame's segment scale (|m| >> sc fits 16 bits):
          * a sphere clearly behind the origin, beyond the far end or off the
-         * line is rejected with constant shifts; the margins cover rounding */
-        int32_t c0 = fk_rsr(m[0], 13), c1 = fk_rsr(m[1], 13), c2 = fk_rsr(m[2], 13);
-        int32_t rc = (int32_t)fk_shr((uint32_t)sp->radius, 13) + 3, cb;
+         * line is rejected with one shift per value; the margins cover rounding */
+        unsigned sc = g->sc;
+        int32_t c0 = fk_rsr(m[0], sc), c1 = fk_rsr(m[1], sc), c2 = fk_rsr(m[2], sc);
+        int32_t rc = (int32_t)fk_shr((uint32_t)sp->radius, sc) + 3, cb;
         cb = fk_rsr(FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]), FK_F);
-        if (cb > rc || -cb > (int32_t)fk_shr((uint32_t)g->len, 13) + rc) return false;
+        if (cb > rc || -cb > (int32_t)fk_shr((uint32_t)g->len, sc) + rc) return false;
         if (fk_abs(fk_rsr(FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]), FK_F)) > rc ||
             fk_abs(fk_rsr(FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]), FK_F)) > rc ||
             fk_abs(fk_rsr(FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]), FK_F)) > rc)
