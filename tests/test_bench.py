@@ -90,23 +90,24 @@ def test_missing_board_is_noted_or_an_error(monkeypatch, capsys):
 
 
 def test_unrepresentable_scene_is_refused_before_sending():
-    """A sphere too small for fx32's frame format (a viewer far away): a clear error,
-    no upload."""
+    """A sphere too large for fx32's frame format with the viewer this close: a clear
+    error, no upload."""
     from fixray.errors import SceneError
     from fixray.link import open_link
     from fixray.scene import parse_scene
     from fixray.session import Session
 
-    scene = parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 20000],
-                         "light": [0, 0, 30000],
-                         "spheres": [{"center": [32, 24, 10], "radius": 40, "color": [9, 9, 9]},
-                                     {"center": [10, 10, 5], "radius": 1, "color": [9, 9, 9]}]},
+    scene = parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 50],
+                         "light": [0, 0, 300],
+                         "spheres": [{"center": [10, 10, 5], "radius": 4, "color": [9, 9, 9]},
+                                     {"center": [32, 24, -20000], "radius": 20010,
+                                      "color": [9, 9, 9]}]},
                         "far")
     with open_link("sim:fx32-8") as link:
         s = Session(link.port, timeout=10.0)
         assert s.hello().profile == "fx32-8"
         sent = []
         s.send = lambda *a, **k: sent.append(a)
-        with pytest.raises(SceneError, match=r"spheres\[1\]\.radius.*too small for fx32-8"):
+        with pytest.raises(SceneError, match=r"spheres\[1\]\.radius.*too large for fx32-8"):
             s.load_scene(scene)
         assert sent == []

@@ -74,16 +74,18 @@ def test_fx32_measured_floors(fx32):
 
 
 def test_fx32_refuses_a_radius_its_frame_format_cannot_hold():
-    """fx32 holds R^2 in the frame's format (1/2^(12-qs) units^2): a viewer far away
-    raises qs, and a small sphere is then refused by name before anything is sent."""
+    """fx32 rounds a ray's |d|^2 to a unit of its frame format (2^(qs-12) units^2): a huge
+    sphere raises qs while a close viewer keeps the rays short, and that sphere is refused
+    by name before anything is sent."""
     from fixray.scene import parse_scene
-    scene = parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 20000],
-                         "light": [0, 0, 30000],
-                         "spheres": [{"center": [32, 24, 10], "radius": 40, "color": [9, 9, 9]},
-                                     {"center": [10, 10, 5], "radius": 1, "color": [9, 9, 9]}]},
+    scene = parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 50],
+                         "light": [0, 0, 300],
+                         "spheres": [{"center": [10, 10, 5], "radius": 4, "color": [9, 9, 9]},
+                                     {"center": [32, 24, -20000], "radius": 20010,
+                                      "color": [9, 9, 9]}]},
                         "far")
     with open_link("sim:fx32-14") as link:
         s = Session(link.port, timeout=10.0)
         s.hello()
-        with pytest.raises(SceneError, match=r"spheres\[1\]\.radius.*too small for fx32-14"):
+        with pytest.raises(SceneError, match=r"spheres\[1\]\.radius.*too large for fx32-14"):
             s.load_scene(scene)

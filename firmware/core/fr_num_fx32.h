@@ -69,9 +69,9 @@ typedef struct {
     int32_t mq[3];            /* the same in frame units: w and b' steps per pixel */
     int32_t c;                /* |m|^2 - R^2, frame units */
     int32_t wb;               /* |w_k| <= wb on any hit */
-    int32_t r2;               /* R^2, frame units */
-    int32_t r2s;              /* R^2 shifted for the discriminant */
-    uint8_t qs, s2, xa;       /* frame shift, w reduction, a reduction */
+    int32_t r2g;              /* R^2 in frame units times 2^(2 g), below 2^28 */
+    int32_t r2s;              /* R^2 shifted for the discriminant, from R exactly */
+    uint8_t qs, s2, xa, g;    /* frame shift, w and a reductions, r2g's extra bits */
     uint8_t simple;           /* viewer outside, sphere within 0 < z < VP.z: outer hits only */
     uint8_t twin;             /* lowest index of a sphere with the same centre and radius */
 } fk_prep;
@@ -386,8 +386,16 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     t = (int)(br2 + p->xa) - 16;                  /* ... and R^2 >> (2 s2 - xa) < 2^16 */
     if (t > 2 * (int)p->s2) p->s2 = (uint8_t)((t + 1) / 2);
     y = 2 * (int)p->s2 - (int)p->xa;
-    p->r2 = r2;
-    p->r2s = y >= 0 ? (int32_t)((uint32_t)r2 >> y) : fk_shl(r2, (unsigned)-y);
+    /* R^2 / 2^(12 + qs + y) straight from R, not from the rounded r2: a small
+     * sphere keeps RW bits whatever the frame's qs */
+    t = (int)sq + y;
+    p->r2s = t >= 0 ? fk_mulsh(r, r, (unsigned)t) : fk_shl(fk_mulsh(r, r, 0), (unsigned)-t);
+    /* for the tangent decision: R^2 with 2 g more fraction bits, below 2^28 */
+    t = (28 - (int)br2) / 2;
+    if (t > (int)sq / 2) t = (int)sq / 2;
+    if (t < 0) t = 0;
+    p->g = (uint8_t)t;
+    p->r2g = fk_mulsh(r, r, sq - 2u * (unsigned)t);
     rmax = FK_MULU((((uint32_t)1 << ba) - 1u) >> p->xa, p->r2s);
     p->wb = fk_shl((int32_t)fk_sqrt32(rmax) + 2, p->s2);
     p->simple = (uint8_t)(p->c > 0 && sp->center[2] - r > 0 &&
@@ -430,20 +438,25 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
     }
 }
 
-/* |w|^2 <= a R^2, all in frame units, in two-word products */
+/* |w|^2 2^(2g) <= a R^2 2^(2g), frame units, in two-word products */
 FR_INLINE bool fk_tangent_hit(const fk_prep *p, int32_t wx, int32_t wy, int32_t wz, int32_t a)
 {
     uint32_t ah, al, h, l, wh = 0, wl = 0, t;
+    unsigned g2 = 2u * p->g;
     int32_t w[3];
     int k;
     w[0] = wx; w[1] = wy; w[2] = wz;
-    fk_umul((uint32_t)a, (uint32_t)p->r2, &ah, &al);
+    fk_umul((uint32_t)a, (uint32_t)p->r2g, &ah, &al);
     for (k = 0; k < 3; k++) {
         uint32_t m = (uint32_t)fk_abs(w[k]);
         fk_umul(m, m, &h, &l);
         t = wl + l;
         wh += h + (t < l ? 1u : 0u);
         wl = t;
+    }
+    if (g2) {
+        wh = fk_shlu(wh, g2) | fk_shr(wl, 32u - g2);
+        wl = fk_shlu(wl, g2);
     }
     return wh < ah || (wh == ah && wl <= al);
 }

@@ -5,11 +5,13 @@ the same wire encoding (coordinates Q.12, coefficients Q.16, docs/protocol.md). 
 f32 hold every scene within the declared range. fx32 carries its per-pixel visibility
 quantities (products of the viewer offsets and the rays) in one frame-wide format,
 Q.(12 - qs) world units squared, with qs chosen so that the scene's largest products fit
-32 bits (firmware/core/fr_num_fx32.h, fk_frame_init); a sphere's R^2 is held in that
-format, so a radius below 2^(qs - 11) world units would be rounded by more than 1/8 of a
-unit: the host refuses it, naming the sphere and the smallest radius that works. The
-bundled scenes have qs <= 6 (radii down to 1/32 unit); a viewer thousands of units away
-raises it. The width F does not change what fx32 can hold, only how finely.
+32 bits (firmware/core/fr_num_fx32.h, fk_frame_init). There a ray's a = |d|^2 is rounded
+to one unit, which moves a sphere's silhouette by about R / (4 a) world units: a sphere
+with 2 R (world units) above the smallest a (the viewer's height squared, in that format)
+would be misplaced by more than 1/8 unit, so the host refuses it, naming the sphere. That
+happens only with huge spheres seen from close by (qs is raised by their size while the
+rays stay short); the bundled scenes are far inside the limit. The width F does not change
+what fx32 can hold, only how finely.
 """
 
 from __future__ import annotations
@@ -56,10 +58,11 @@ def check_profile(scene, profile: str) -> None:
     if frac is None:
         return
     qs = fx32_frame_shift(scene)
-    need_q = 1 << (qs + 1)             # 2^(qs - 11) world units, in Q.12
+    vz = _q(scene.viewer[2])
+    a_min = (vz * vz) >> (COORD_FRAC + qs)    # the shortest ray's |d|^2, frame units
     for i, s in enumerate(scene.spheres):
-        if _q(s.radius) < need_q:
-            need = need_q / (1 << COORD_FRAC)
+        if 2 * s.radius > a_min:
             raise SceneError(f"spheres[{i}].radius",
-                             f"{s.radius:g} is too small for {profile} at this scene's scale "
-                             f"(needs at least {need:g}; fx64 or f32 holds it)")
+                             f"{s.radius:g} is too large for {profile} with the viewer this "
+                             f"close (a radius up to {a_min / 2:g} at this distance; fx64 or "
+                             f"f32 holds it)")
