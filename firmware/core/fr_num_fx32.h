@@ -1,23 +1,36 @@
-/* fr_num_fx32.h - the fx32 kernel: every per-pixel operation in 32-bit
- * registers (no 64-bit intermediates), for the Cortex-M0 and 8-bit parts.
- * F = FR_FX32_FRAC (8..14) is the build parameter (docs/numerics.md, "fx32").
+/* fr_num_fx32.h - the fx32 kernel: every operation on 32-bit words (16x16
+ * and 32x32 products, shifts, adds; no int64, no division per pixel or per
+ * hit), for the Cortex-M0 and 8-bit parts. F = FR_FX32_FRAC (8..14) is the
+ * build parameter: the fraction bits of every unit vector and shading factor,
+ * and (plus one) the bits a normalised discriminant keeps (docs/numerics.md,
+ * "fx32").
  *
- * It cannot be exact, so visibility is decided from a normalised
- * discriminant: each sphere's viewer offset m, radius R and the rays d are
- * scaled by one power of two per sphere so that |m|, |d| < 1, and held in
- * Q.F. Written as D = |d|^2 R^2 - |m x d|^2 (Lagrange's identity), the test
- * avoids the cancellation of b^2 - a c: the cross product is exact in 32 bits
- * and small near the silhouette, so it is rescaled by a per-sphere shift
- * into 15 bits before squaring. The error is the rounding of m and d to F
- * bits at the sphere's scale. Hit points and light vectors are exact sums in
- * Q.12 world units (int32); unit vectors, N.L and H.N are Q.F. */
+ * Primary visibility is Lagrange's identity, D = a R^2 - |w|^2 with
+ * w = m x d (m = VP - C, d = P1 - VP): along a row w, b' = d.m and a = |d|^2
+ * are linear or quadratic in the column, so they are carried by additions in
+ * one frame-wide fixed format (world units squared, Q.(12 - qs)); each sphere
+ * reduces w by its own shift to F + 1 bits before squaring, and a ray within
+ * that rounding of tangency is decided on the unreduced values in two words.
+ * Roots are compared as numerators -b' -+ sqrt(D) (a is the same for every
+ * sphere on a ray), so no division is done per sphere. The winner's normal is
+ * the direction of d x w -+ sqrt(D) d (= (p - C) a), from its row state, and
+ * the hit point is C + R N, on the sphere to R 2^-F.
+ *
+ * Square roots and unit vectors use a reciprocal square root seeded by a
+ * quadratic per quarter of [1/4, 1) and one Newton step (no table: on the AVR
+ * a table would sit in RAM); normalisations count bits by halving steps.
+ * Shadow segments use the same identity with the segment's unit direction,
+ * first coarsely at one frame-wide scale, then scaled per sphere to the
+ * larger of |a - C| and R; a sphere identical to the one shaded (same centre
+ * and radius) never shadows its outer surface. On the AVR, products whose
+ * operands fit 16 bits use its multiplier and shifts go by whole bytes. */
 #ifndef FR_NUM_FX32_H
 #define FR_NUM_FX32_H
 
 #include "fr_scene.h"
 
 #if FR_FX32_FRAC < 8 || FR_FX32_FRAC > 14
-#error "FR_FX32_FRAC must be 8..14 (products of two Q.F values < 1 must fit 31 bits)"
+#error "FR_FX32_FRAC must be 8..14 (a product of two Q.F unit components must fit 29 bits)"
 #endif
 
 #define FK_F FR_FX32_FRAC
@@ -26,27 +39,47 @@
 #define FR_PROFILE_NAME "fx32-" FK_STR(FR_FX32_FRAC)
 #define FK_ONE ((int32_t)1 << FK_F)
 #define FK_CONE ((int32_t)FR_COORD_ONE)
+#define FK_RW (FK_F + 1)                      /* bits of a reduced w component */
+#define FK_EPS ((int32_t)FR_COORD_ONE / 256)  /* the segments' epsilon, coordinates */
+#define FK_NOTWIN 0xFFu
 
-typedef int32_t fk_key;       /* t in Q.15 */
+/* fr_render.c: the kernel's segment test rejects cheaply, so a sphere hit
+ * does not project its point from the light (64-bit divisions) to cull */
+#define FK_NO_LIGHT_BOX 1
+
+#if defined(__GNUC__) || defined(__clang__)
+#define FK_AI static inline __attribute__((always_inline))
+#else
+#define FK_AI static inline
+#endif
+
+typedef int32_t fk_key;       /* root numerator, frame units (Q.(12 - qs) world^2) */
 typedef int32_t fk_frac;      /* Q.F */
-typedef int32_t fk_unit[3];   /* Q.F */
+typedef int16_t fk_unit[3];   /* Q.F */
 
 typedef struct {
-    unsigned e_ray;           /* the rays' components < 2^(e_ray-1), coordinate format */
+    uint8_t qs;               /* primary quantities in Q.(12 - qs) world units^2 */
+    uint8_t ba;               /* bits of the largest a = |d|^2 in those units */
+    uint8_t sd;               /* d >> sd fits 14 bits (the hit's normal) */
+    uint8_t sc;               /* any segment's a - C >> sc fits 15 bits (coarse test) */
 } fk_frame;
 
 typedef struct {
-    int32_t m[3];             /* viewer - centre, Q.F at the sphere's scale */
-    int32_t c;                /* |m|^2 - R^2, Q.2F */
-    int32_t bound;            /* R * 2^F >= |m x d| on a hit, Q.2F */
-    int32_t r2s;              /* R^2 shifted for the discriminant */
-    uint8_t sh, s, s1;        /* scale shift (coordinates -> Q.F), cross and a shifts */
-    int32_t mw[3];            /* viewer - centre, coordinate format */
+    int32_t mw[3];            /* VP - C, coordinate format */
+    int32_t mq[3];            /* the same in frame units: w and b' steps per pixel */
+    int32_t c;                /* |m|^2 - R^2, frame units */
+    int32_t wb;               /* |w_k| <= wb on any hit */
+    int32_t r2g;              /* R^2 in frame units times 2^(2 g), below 2^28 */
+    int32_t r2s;              /* R^2 shifted for the discriminant, from R exactly */
+    uint8_t qs, s2, xa, g;    /* frame shift, w and a reductions, r2g's extra bits */
+    uint8_t simple;           /* viewer outside, sphere within 0 < z < VP.z: outer hits only */
+    uint8_t twin;             /* lowest index of a sphere with the same centre and radius */
 } fk_prep;
 
 typedef struct {
-    int32_t wx, wy0, wz0;     /* the row's constant parts of m x d, Q.2F */
-    int32_t byz, ayz;         /* ... of d.m and |d|^2 */
+    int32_t wy, wz, b, a;     /* w.y, w.z, b', a at the current pixel, frame units */
+    int32_t wx;               /* constant along the row */
+    uint32_t lx;              /* (w.x >> s2)^2, or more than any rhs when |w.x| > wb */
 } fk_row;
 
 typedef struct {
@@ -55,133 +88,330 @@ typedef struct {
 
 typedef struct {
     int32_t p[3], rel[3];     /* p and p - C, coordinate format */
-    int32_t n[3], vu[3], lv[3];
-    bool have_v;
+    int32_t llen;             /* |L - p| of the last fk_light, coordinates */
+    fk_unit n, vu, lu;        /* normal (reversed inside), unit(VP - p), unit(L - p) */
+    fk_frac nl, nv;           /* N.L of the last fk_light, N.V */
+    bool have_v, inner;
     const fk_prep *pp;
+    const fk_row *row;        /* the sphere's row state, stepped past the pixel */
 } fk_hit;
 
+#define FK_HIT_ROW 1          /* fr_render.c hands fk_hit_at the row state */
+
 typedef struct {
-    int32_t a[3], d[3];       /* origin and direction, coordinate format */
-    int32_t len_s;            /* |d| >> (e_d - 15) */
-    unsigned e_d;
+    int32_t a[3];             /* origin, coordinates */
+    int32_t len;              /* |far end - origin| */
+    const int32_t *far;       /* the far end (a light), until u is made */
+    fk_unit u;                /* unit(far end - origin), Q.F, made when first needed */
+    uint16_t i, j;            /* a plane point's pixel, until a is made */
+    uint8_t twin, have_u, sc;
 } fk_seg;
 
 typedef struct {
     uint32_t acc[3], lit[3], dark[3], ks;   /* 255*Cp in Q.8 */
 } fk_acc;
 
-FR_INLINE int32_t fk_abs(int32_t x) { return x < 0 ? -x : x; }
+/* ---- 32-bit helpers ------------------------------------------------------- */
 
-/* number of bits of x >= 0 (0 for 0) */
-FR_INLINE unsigned fk_bits(uint32_t x)
+/* 16x16 -> 32 products, for operands known to fit 16 bits: on the AVR these
+ * are its hardware multiplies, where a 32x32 product is a library loop */
+#define FK_MULU(a, b) ((uint32_t)(uint16_t)(a) * (uint16_t)(b))
+#define FK_MULS(a, b) ((int32_t)(int16_t)(a) * (int16_t)(b))
+
+FK_AI int32_t fk_abs(int32_t x) { return x < 0 ? -x : x; }
+
+FK_AI int32_t fk_max(int32_t a, int32_t b) { return a > b ? a : b; }
+
+/* number of bits of x (0 for 0), by halving steps */
+FK_AI unsigned fk_bits(uint32_t x)
 {
     unsigned n = 0;
-    while (x) { x >>= 1; n++; }
-    return n;
+    if (x >= ((uint32_t)1 << 16)) { x >>= 16; n += 16; }
+    if (x >= ((uint32_t)1 << 8)) { x >>= 8; n += 8; }
+    if (x >= ((uint32_t)1 << 4)) { x >>= 4; n += 4; }
+    if (x >= ((uint32_t)1 << 2)) { x >>= 2; n += 2; }
+    if (x >= ((uint32_t)1 << 1)) { x >>= 1; n += 1; }
+    return n + (unsigned)x;
 }
 
-/* round-to-nearest x / 2^s for any sign, without shifting a negative value */
-FR_INLINE int32_t fk_rsr(int32_t x, unsigned s)
+/* x >> s and x << s for s < 32 that the compiler cannot see: on the AVR a
+ * shift by a variable count is a loop of one bit per pass, so it goes by
+ * 16, 8, 4, 2, 1 (byte moves and a few single shifts) */
+#if defined(__AVR__)
+FR_INLINE uint32_t fk_shr_v(uint32_t x, unsigned s)
 {
-    uint32_t u;
+    if (s & 16u) x >>= 16;
+    if (s & 8u) x >>= 8;
+    if (s & 4u) x >>= 4;
+    if (s & 2u) x >>= 2;
+    if (s & 1u) x >>= 1;
+    return x;
+}
+
+FR_INLINE uint32_t fk_shl_v(uint32_t x, unsigned s)
+{
+    if (s & 16u) x <<= 16;
+    if (s & 8u) x <<= 8;
+    if (s & 4u) x <<= 4;
+    if (s & 2u) x <<= 2;
+    if (s & 1u) x <<= 1;
+    return x;
+}
+
+/* a count the compiler knows: whole bytes first (register moves), then the
+ * rest on as few bytes as remain (avr-gcc -Os loops one bit per pass) */
+FK_AI uint32_t fk_shr_c(uint32_t x, unsigned s)
+{
+    if (s >= 16) return (uint16_t)(x >> 16) >> (s - 16);
+    if (s >= 8) return (x >> 8) >> (s - 8);
+    return x >> s;
+}
+
+#define fk_shr(x, s) (__builtin_constant_p(s) ? fk_shr_c((x), (s)) : fk_shr_v((x), (s)))
+#define fk_shlu(x, s) fk_shl_v((x), (s))
+#else
+FK_AI uint32_t fk_shr(uint32_t x, unsigned s) { return x >> s; }
+FK_AI uint32_t fk_shlu(uint32_t x, unsigned s) { return x << s; }
+#endif
+
+/* round-to-nearest x / 2^s (ties away from zero), any sign, without shifting
+ * a negative value: one shift of the magnitude */
+FK_AI int32_t fk_rsr(int32_t x, unsigned s)
+{
     if (s == 0) return x;
-    if (x >= 0) return (int32_t)(((uint32_t)x + ((uint32_t)1 << (s - 1))) >> s);
-    u = (uint32_t)0 - (uint32_t)x;
-    return -(int32_t)((u + ((uint32_t)1 << (s - 1)) - 1u) >> s);
+    if (x >= 0) return (int32_t)((fk_shr((uint32_t)x, s - 1) + 1u) >> 1);
+    return -(int32_t)((fk_shr((uint32_t)0 - (uint32_t)x, s - 1) + 1u) >> 1);
 }
 
-FR_INLINE uint32_t fk_isqrt32(uint32_t x)
+/* x * 2^s for any sign (the caller keeps it in range) */
+FK_AI int32_t fk_shl(int32_t x, unsigned s)
 {
-    uint32_t res = 0, bit = (uint32_t)1 << 30;
-    while (bit > x) bit >>= 2;
-    while (bit != 0) {
-        if (x >= res + bit) { x -= res + bit; res = (res >> 1) + bit; }
-        else res >>= 1;
-        bit >>= 2;
+    return x < 0 ? -(int32_t)fk_shlu((uint32_t)-x, s) : (int32_t)fk_shlu((uint32_t)x, s);
+}
+
+/* |a| * |b| as two words, from four 16x16 products */
+FR_INLINE void fk_umul(uint32_t a, uint32_t b, uint32_t *hi, uint32_t *lo)
+{
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t ll = FK_MULU(al, bl), lh = FK_MULU(al, bh), hl = FK_MULU(ah, bl),
+             hh = FK_MULU(ah, bh);
+    uint32_t mid = lh + hl, l;
+    hh += mid < lh ? ((uint32_t)1 << 16) : 0u;
+    l = ll + (mid << 16);
+    hh += (mid >> 16) + (l < ll ? 1u : 0u);
+    *hi = hh;
+    *lo = l;
+}
+
+/* two-word magnitude (hi, lo) >> s (0 <= s < 64), rounded; the result fits 32 bits */
+FR_INLINE uint32_t fk_shr2(uint32_t hi, uint32_t lo, unsigned s)
+{
+    if (s == 0) return lo;
+    if (s <= 32) {
+        uint32_t add = (uint32_t)1 << (s - 1), l = lo + add;
+        if (l < lo) hi++;
+        return s == 32 ? hi : (l >> s) | (hi << (32 - s));
     }
-    return res;
+    hi += (uint32_t)1 << (s - 33);
+    return hi >> (s - 32);
 }
 
-/* num / a in Q.15 for 0 <= num <= a: both scaled below 2^16 first */
-FR_INLINE int32_t fk_frac15(uint32_t num, uint32_t a)
+/* round(a * b / 2^s) for s >= 1 (the caller keeps the result within int32) */
+FR_INLINE int32_t fk_mulsh(int32_t a, int32_t b, unsigned s)
 {
-    while (a >= ((uint32_t)1 << 16)) { a >>= 1; num >>= 1; }
-    if (a == 0) return 0;
-    return (int32_t)((num << 15) / a);
+    uint32_t ua = a < 0 ? (uint32_t)0 - (uint32_t)a : (uint32_t)a;
+    uint32_t ub = b < 0 ? (uint32_t)0 - (uint32_t)b : (uint32_t)b;
+    uint32_t hi, lo, r;
+    fk_umul(ua, ub, &hi, &lo);
+    r = fk_shr2(hi, lo, s);
+    return (a < 0) != (b < 0) ? -(int32_t)r : (int32_t)r;
 }
 
-/* Unit vector in Q.F of an int32 vector (|v_i| < 2^30): the largest component
- * is brought into [2^14, 2^15), so the sum of squares fits 32 bits. */
-FR_INLINE void fk_unit3(const int32_t v[3], int32_t out[3])
+/* 2^15 / sqrt(x / 2^32) for x in [2^30, 2^32), to about 2^-15: a quadratic
+ * seed on each quarter of [1/4, 1) (0.11% at worst) and one Newton step. The
+ * coefficients are Q.14; those above 2^16 are split so every product is
+ * 16x16 (no table: on the AVR one would sit in RAM). */
+FR_INLINE uint32_t fk_rsqrt_n(uint32_t x)
 {
-    uint32_t m[3], top, len, inv;
-    int i;
-    for (i = 0; i < 3; i++) m[i] = (uint32_t)fk_abs(v[i]);
-    top = m[0] > m[1] ? m[0] : m[1];
-    if (m[2] > top) top = m[2];
-    if (top == 0) { out[0] = out[1] = out[2] = 0; return; }
-    while (top >= ((uint32_t)1 << 15)) { for (i = 0; i < 3; i++) m[i] >>= 1; top >>= 1; }
-    while (top < ((uint32_t)1 << 14)) { for (i = 0; i < 3; i++) m[i] <<= 1; top <<= 1; }
-    len = fk_isqrt32(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);   /* [2^14, 2^15.8) */
-    inv = ((uint32_t)1 << 30) / len;                               /* (2^14.2, 2^16] */
-    for (i = 0; i < 3; i++) {
-        int32_t c = (int32_t)((m[i] * inv + ((uint32_t)1 << (29 - FK_F))) >> (30 - FK_F));
-        if (c > FK_ONE) c = FK_ONE;
-        out[i] = v[i] < 0 ? -c : c;
+    uint32_t g = x >> 16, g2 = FK_MULU(g, g) >> 16, y, h, t;
+    if (g < 24576u)                      /* [1/4, 3/8) */
+        y = 55362u - g - (FK_MULU(53592u, g) >> 16) + g2 + (FK_MULU(48893u, g2) >> 16);
+    else if (g < 32768u)                 /* [3/8, 1/2) */
+        y = 46619u - g - (FK_MULU(5814u, g) >> 16) + (FK_MULU(48940u, g2) >> 16);
+    else if (g < 49152u)                 /* [1/2, 3/4) */
+        y = 39147u - (FK_MULU(42118u, g) >> 16) + (FK_MULU(20228u, g2) >> 16);
+    else                                 /* [3/4, 1) */
+        y = 32964u - (FK_MULU(25226u, g) >> 16) + (FK_MULU(8651u, g2) >> 16);
+    y <<= 1;                                               /* Q.15 */
+    if (y > 65535u) y = 65535u;
+    h = FK_MULU(g, (FK_MULU(y, y) + 32768u) >> 16);        /* g y^2, Q.30 */
+    t = (uint32_t)3221225472u - h;                         /* 3 - g y^2, Q.30 */
+    return fk_shr(FK_MULU(y, (t + 32768u) >> 16), 15);
+}
+
+/* sqrt(x) to about 2^-15 relative */
+FR_INLINE uint32_t fk_sqrt32(uint32_t x)
+{
+    unsigned sh, h;
+    uint32_t xn, r;
+    if (x == 0) return 0;
+    sh = (32u - fk_bits(x)) & ~1u;
+    xn = fk_shlu(x, sh);                           /* [2^30, 2^32) */
+    r = fk_shr(FK_MULU(xn >> 16, fk_rsqrt_n(xn)), 15);   /* sqrt(xn), [2^15, 2^16] */
+    h = sh / 2;
+    return h ? (fk_shr(r, h - 1) + 1u) >> 1 : r;
+}
+
+/* Unit vector of v in Q.F (|v_i| < 2^31); returns |v| (to 2^-15 relative,
+ * saturating at 2^31 - 1). The largest component is brought into
+ * [2^14, 2^15), so the sum of squares fits 32 bits. */
+FK_AI int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned e, int32_t sign)
+{
+    int32_t c = e ? (int32_t)fk_shr(FK_MULU(m, y) + ((uint32_t)1 << (29 - FK_F)), 30 - FK_F)
+                  : (int32_t)fk_shr(FK_MULU(m, y) + ((uint32_t)1 << (30 - FK_F)), 31 - FK_F);
+    if (c > FK_ONE) c = FK_ONE;
+    return sign < 0 ? -c : c;
+}
+
+FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
+{
+    uint32_t m0 = (uint32_t)fk_abs(v[0]), m1 = (uint32_t)fk_abs(v[1]),
+             m2 = (uint32_t)fk_abs(v[2]), top, S, y, len;
+    unsigned b, e = 0;
+    int sh;
+    top = m0 > m1 ? m0 : m1;
+    if (m2 > top) top = m2;
+    if (top == 0) { out[0] = out[1] = out[2] = 0; return 0; }
+    b = fk_bits(top);
+    sh = (int)b - 15;
+    if (sh > 0) { m0 = fk_shr(m0, (unsigned)sh); m1 = fk_shr(m1, (unsigned)sh);
+                  m2 = fk_shr(m2, (unsigned)sh); }
+    else if (sh < 0) { m0 = fk_shlu(m0, (unsigned)-sh); m1 = fk_shlu(m1, (unsigned)-sh);
+                       m2 = fk_shlu(m2, (unsigned)-sh); }
+    S = FK_MULU(m0, m0) + FK_MULU(m1, m1) + FK_MULU(m2, m2);   /* [2^28, 3 2^30] */
+    if (S < ((uint32_t)1 << 30)) { S <<= 2; e = 1; }
+    y = fk_rsqrt_n(S);                             /* 2^31 / sqrt(S'): 1/|m| = y 2^e / 2^31 */
+    out[0] = (int16_t)fk_unit_c(m0, y, e, v[0]);
+    out[1] = (int16_t)fk_unit_c(m1, y, e, v[1]);
+    out[2] = (int16_t)fk_unit_c(m2, y, e, v[2]);
+    len = fk_shr(FK_MULU(S >> 16, y), 15);         /* sqrt(S') = |m| 2^e */
+    sh -= (int)e;
+    if (sh >= 0) {
+        if (sh > 0 && len >= fk_shlu(1u, 31u - (unsigned)sh)) return INT32_MAX;
+        return (int32_t)fk_shlu(len, (unsigned)sh);
     }
+    return (int32_t)((fk_shr(len, (unsigned)(-sh - 1)) + 1u) >> 1);
 }
 
-FR_INLINE int32_t fk_dotf(const int32_t a[3], const int32_t b[3])
+/* a pixel index in coordinates (i * 4096, i < 4096): a 16-bit shift and a byte
+ * move rather than a 32-bit shift loop on the AVR */
+#if FR_COORD_FRAC != 12
+#error "fk_coord assumes Q.12 coordinates"
+#endif
+FK_AI int32_t fk_coord(uint16_t i) { return (int32_t)((uint32_t)(uint16_t)((unsigned)i << 4) << 8); }
+
+FK_AI int32_t fk_dotu(const int16_t a[3], const int16_t b[3])
 {
-    return fk_rsr(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], FK_F);
+    return fk_rsr(FK_MULS(a[0], b[0]) + FK_MULS(a[1], b[1]) + FK_MULS(a[2], b[2]), FK_F);
 }
 
-FR_INLINE int32_t fk_mulf(int32_t a, int32_t b) { return fk_rsr(a * b, FK_F); }
-
-/* smallest e >= F with every |x| < 2^(e-1): the sphere's scale */
-FR_INLINE unsigned fk_scale(uint32_t big)
-{
-    unsigned e = fk_bits(big) + 1;
-    return e < FK_F ? FK_F : e;
-}
+/* ---- frame and sphere set-up ---------------------------------------------- */
 
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f)
 {
-    /* the rays' largest component over the image: at a corner */
-    uint32_t big = (uint32_t)fk_abs(s->viewer[2]), v;
-    v = (uint32_t)fk_abs(s->viewer[0]); if (v > big) big = v;
-    v = (uint32_t)fk_abs((int32_t)(s->width - 1) * FK_CONE - s->viewer[0]); if (v > big) big = v;
-    v = (uint32_t)fk_abs(s->viewer[1]); if (v > big) big = v;
-    v = (uint32_t)fk_abs((int32_t)(s->height - 1) * FK_CONE - s->viewer[1]); if (v > big) big = v;
-    f->e_ray = fk_bits(big) + 1;
+    /* the rays' largest components over the image (at its corners) */
+    int32_t dx = fk_max(fk_abs(s->viewer[0]),
+                        fk_abs((int32_t)(s->width - 1) * FK_CONE - s->viewer[0]));
+    int32_t dy = fk_max(fk_abs(s->viewer[1]),
+                        fk_abs((int32_t)(s->height - 1) * FK_CONE - s->viewer[1]));
+    int32_t dz = fk_abs(s->viewer[2]);
+    int32_t mb = 0, amax;
+    int bd, bm, q, i, k;
+    for (i = 0; i < s->nspheres; i++) {
+        const fr_sphere *sp = &s->spheres[i];
+        mb = fk_max(mb, sp->radius);
+        for (k = 0; k < 3; k++) mb = fk_max(mb, fk_abs(s->viewer[k] - sp->center[k]));
+    }
+    bd = (int)fk_bits((uint32_t)fk_max(fk_max(dx, dy), dz));
+    bm = (int)fk_bits((uint32_t)mb);
+    /* products of two of m, d (Q.24, < 2^(bm+bd)) then sit below 2^26 in Q.(12-qs) */
+    q = bm + bd - 38;
+    if (2 * bd - 38 > q) q = 2 * bd - 38;
+    if (2 * bm - 38 > q) q = 2 * bm - 38;
+    if (q < 0) q = 0;
+    f->qs = (uint8_t)q;
+    amax = fk_mulsh(dx, dx, 12 + (unsigned)q) + fk_mulsh(dy, dy, 12 + (unsigned)q) +
+           fk_mulsh(dz, dz, 12 + (unsigned)q);
+    f->ba = (uint8_t)fk_bits((uint32_t)amax);
+    f->sd = (uint8_t)(bd > 14 ? bd - 14 : 0);
+    /* every segment's origin and every centre lie within `big` of 0 (points on
+     * spheres, on the image, lights), so |a - C| < 2 big */
+    {
+        int32_t big = fk_max(fk_max(dx, dy), dz), t;
+        unsigned bb;
+        big = fk_max(big, fk_max((int32_t)s->width, (int32_t)s->height) * FK_CONE);
+        for (i = 0; i < s->nlights; i++)
+            for (k = 0; k < 3; k++) big = fk_max(big, fk_abs(s->lights[i][k]));
+        for (i = 0; i < s->nspheres; i++)
+            for (k = 0; k < 3; k++) {
+                t = fk_abs(s->spheres[i].center[k]) + s->spheres[i].radius;
+                big = fk_max(big, t);
+            }
+        bb = fk_bits((uint32_t)big) + 1;
+        f->sc = (uint8_t)(bb > 15 ? bb - 15 : 0);
+    }
 }
 
 FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
                               fk_prep *p)
 {
-    uint32_t big = (uint32_t)sp->radius;
-    unsigned e, bb;
-    int32_t r;
-    int k;
+    unsigned q = f->qs, sq = 12 + f->qs, ba = f->ba, br2;
+    int32_t r = sp->radius, r2, mm = 0;
+    uint32_t rmax;
+    int k, t, y, idx = (int)(sp - s->spheres), j;
     for (k = 0; k < 3; k++) {
         p->mw[k] = s->viewer[k] - sp->center[k];
-        if ((uint32_t)fk_abs(p->mw[k]) > big) big = (uint32_t)fk_abs(p->mw[k]);
+        p->mq[k] = fk_rsr(p->mw[k], q);
+        mm += fk_mulsh(p->mw[k], p->mw[k], sq);
     }
-    e = fk_scale(big);
-    if (f->e_ray > e) e = f->e_ray;
-    p->sh = (uint8_t)(e - FK_F);
-    for (k = 0; k < 3; k++) p->m[k] = fk_rsr(p->mw[k], p->sh);
-    r = fk_rsr(sp->radius, p->sh);
-    p->c = p->m[0] * p->m[0] + p->m[1] * p->m[1] + p->m[2] * p->m[2] - r * r;
-    /* |m x d| <= |d| R < R * 2^F on a hit; s brings that bound below 2^14 */
-    p->bound = r << FK_F;
-    bb = fk_bits((uint32_t)p->bound);
-    p->s = (uint8_t)(bb > 14 ? bb - 14 : 0);
-    /* a R^2 >> 2s as (a >> s1) * (R^2 >> (2s - s1)), a < 2^2F */
-    p->s1 = (uint8_t)(2 * FK_F > 15 ? 2 * FK_F - 15 : 0);
-    if (p->s1 > 2 * p->s) p->s1 = (uint8_t)(2 * p->s);
-    p->r2s = (int32_t)(((uint32_t)(r * r)) >> (2 * p->s - p->s1));
+    r2 = fk_mulsh(r, r, sq);
+    p->c = mm - r2;
+    p->qs = (uint8_t)q;
+    /* |w|^2 <= a R^2 < 2^(ba + br2) on a hit: (w >> s2)^2 < 2^(2 RW) */
+    br2 = fk_bits((uint32_t)r2);
+    t = (int)(ba + br2) - 2 * FK_RW;
+    p->s2 = (uint8_t)(t > 0 ? (t + 1) / 2 : 0);
+    /* a >> xa < 2^RW (< 2^16 with room for drift), so R^2 keeps RW bits too */
+    p->xa = (uint8_t)(ba > FK_RW ? ba - FK_RW : 0);
+    t = (int)(br2 + p->xa) - 16;                  /* ... and R^2 >> (2 s2 - xa) < 2^16 */
+    if (t > 2 * (int)p->s2) p->s2 = (uint8_t)((t + 1) / 2);
+    y = 2 * (int)p->s2 - (int)p->xa;
+    /* R^2 / 2^(12 + qs + y) straight from R, not from the rounded r2: a small
+     * sphere keeps RW bits whatever the frame's qs */
+    t = (int)sq + y;
+    p->r2s = t >= 0 ? fk_mulsh(r, r, (unsigned)t) : fk_shl(fk_mulsh(r, r, 0), (unsigned)-t);
+    /* for the tangent decision: R^2 with 2 g more fraction bits, below 2^28 */
+    t = (28 - (int)br2) / 2;
+    if (t > (int)sq / 2) t = (int)sq / 2;
+    if (t < 0) t = 0;
+    p->g = (uint8_t)t;
+    p->r2g = fk_mulsh(r, r, sq - 2u * (unsigned)t);
+    rmax = FK_MULU((((uint32_t)1 << ba) - 1u) >> p->xa, p->r2s);
+    p->wb = fk_shl((int32_t)fk_sqrt32(rmax) + 2, p->s2);
+    p->simple = (uint8_t)(p->c > 0 && sp->center[2] - r > 0 &&
+                          sp->center[2] + r < s->viewer[2]);
+    p->twin = (uint8_t)idx;
+    for (j = 0; j < idx; j++) {
+        const fr_sphere *o = &s->spheres[j];
+        if (o->radius == r && o->center[0] == sp->center[0] &&
+            o->center[1] == sp->center[1] && o->center[2] == sp->center[2]) {
+            p->twin = (uint8_t)j;
+            break;
+        }
+    }
 }
+
+/* ---- primary rays --------------------------------------------------------- */
 
 FR_INLINE void fk_ray_row(const fr_scene *s, uint16_t j, fk_ray *r)
 {
@@ -194,62 +424,128 @@ FR_INLINE void fk_ray_next(fk_ray *r) { r->d[0] += FK_CONE; }
 
 FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 {
-    int32_t dy = fk_rsr(r->d[1], p->sh), dz = fk_rsr(r->d[2], p->sh);
-    st->wx = p->m[1] * dz - p->m[2] * dy;
-    st->wy0 = -(p->m[0] * dz);
-    st->wz0 = p->m[0] * dy;
-    st->byz = p->m[1] * dy + p->m[2] * dz;
-    st->ayz = dy * dy + dz * dz;
+    unsigned sq = 12u + p->qs;
+    const int32_t *m = p->mw, *d = r->d;
+    st->wx = fk_mulsh(m[1], d[2], sq) - fk_mulsh(m[2], d[1], sq);
+    st->wy = fk_mulsh(m[2], d[0], sq) - fk_mulsh(m[0], d[2], sq);
+    st->wz = fk_mulsh(m[0], d[1], sq) - fk_mulsh(m[1], d[0], sq);
+    st->b = fk_mulsh(m[0], d[0], sq) + fk_mulsh(m[1], d[1], sq) + fk_mulsh(m[2], d[2], sq);
+    st->a = fk_mulsh(d[0], d[0], sq) + fk_mulsh(d[1], d[1], sq) + fk_mulsh(d[2], d[2], sq);
+    if (fk_abs(st->wx) > p->wb) st->lx = UINT32_MAX;
+    else {
+        int32_t ws = fk_abs(fk_rsr(st->wx, p->s2));
+        st->lx = FK_MULU(ws, ws);
+    }
 }
 
+/* |w|^2 2^(2g) <= a R^2 2^(2g), frame units, in two-word products */
+FR_INLINE bool fk_tangent_hit(const fk_prep *p, int32_t wx, int32_t wy, int32_t wz, int32_t a)
+{
+    uint32_t ah, al, h, l, wh = 0, wl = 0, t;
+    unsigned g2 = 2u * p->g;
+    int32_t w[3];
+    int k;
+    w[0] = wx; w[1] = wy; w[2] = wz;
+    fk_umul((uint32_t)a, (uint32_t)p->r2g, &ah, &al);
+    for (k = 0; k < 3; k++) {
+        uint32_t m = (uint32_t)fk_abs(w[k]);
+        fk_umul(m, m, &h, &l);
+        t = wl + l;
+        wh += h + (t < l ? 1u : 0u);
+        wl = t;
+    }
+    if (g2) {
+        wh = fk_shlu(wh, g2) | fk_shr(wl, 32u - g2);
+        wl = fk_shlu(wl, g2);
+    }
+    return wh < ah || (wh == ah && wl <= al);
+}
+
+/* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
+ * root numerator in *key) and steps the row state to the next pixel. */
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
 {
-    int32_t dx = fk_rsr(r->d[0], p->sh);
-    int32_t wy = p->m[2] * dx + st->wy0, wz = st->wz0 - p->m[1] * dx;
-    int32_t a, b, c, g1, num, sq, wsx, wsy, wsz;
+    int32_t wy = st->wy, wz = st->wz, b = st->b, a = st->a, sq, num, ws;
     uint32_t lhs, rhs;
-    int hit = 0;
-    /* a component of m x d beyond R |d| already means a miss */
-    if (fk_abs(st->wx) > p->bound || fk_abs(wy) > p->bound || fk_abs(wz) > p->bound) return 0;
-    a = dx * dx + st->ayz;
-    wsx = fk_rsr(st->wx, p->s); wsy = fk_rsr(wy, p->s); wsz = fk_rsr(wz, p->s);
-    lhs = (uint32_t)(wsx * wsx) + (uint32_t)(wsy * wsy) + (uint32_t)(wsz * wsz);
-    rhs = ((uint32_t)a >> p->s1) * (uint32_t)p->r2s;
-    if (lhs > rhs) return 0;
-    sq = (int32_t)(fk_isqrt32(rhs - lhs) << p->s);    /* sqrt(D), Q.2F */
-    b = p->m[0] * dx + st->byz;
-    c = p->c;
-    g1 = a + 2 * b + c;
-    if (c > 0 && b < 0 && (g1 <= 0 || a + b >= 0)) hit = 1;
-    else if ((c < 0 || b < 0) && g1 >= 0 && a + b >= 0) hit = 2;
-    if (!hit) return 0;
+    int hit;
+    st->wy = wy + p->mq[2];
+    st->wz = wz - p->mq[1];
+    st->b = b + p->mq[0];
+    st->a = a + fk_rsr(2 * r->d[0] + FK_CONE, p->qs);
+    rhs = FK_MULU(fk_shr((uint32_t)a, p->xa), p->r2s);
+    lhs = st->lx;
+    if (lhs > rhs || fk_abs(wy) > p->wb || fk_abs(wz) > p->wb) return 0;
+    ws = fk_abs(fk_rsr(wy, p->s2));
+    lhs += FK_MULU(ws, ws);
+    ws = fk_abs(fk_rsr(wz, p->s2));
+    lhs += FK_MULU(ws, ws);
+    /* within the reduction's rounding of tangency, decide on the unreduced
+     * a R^2 - |w|^2 in two words (a few pixels along each silhouette) */
+    if ((lhs > rhs ? lhs - rhs : rhs - lhs) <=
+        fk_shr(rhs, FK_RW - 3) + ((uint32_t)4 << FK_RW)) {
+        if (!fk_tangent_hit(p, st->wx, wy, wz, a)) return 0;
+        if (lhs > rhs) lhs = rhs;
+    } else if (lhs > rhs) return 0;
+    sq = fk_shl((int32_t)fk_sqrt32(rhs - lhs), p->s2);     /* sqrt(D), frame units */
+    if (p->simple) hit = 1;
+    else {
+        int32_t c = p->c, g1 = a + 2 * b + c;
+        hit = 0;
+        if (c > 0 && b < 0 && (g1 <= 0 || a + b >= 0)) hit = 1;
+        else if ((c < 0 || b < 0) && g1 >= 0 && a + b >= 0) hit = 2;
+        if (!hit) return 0;
+    }
     num = hit == 1 ? -b - sq : -b + sq;
     if (num < 0) num = 0;
     if (num > a) num = a;
-    *key = fk_frac15((uint32_t)num, (uint32_t)a);
+    *key = num;
     return hit;
 }
 
-/* t15 * v / 2^15 for |v| < 2^30, exactly rounded, in 32-bit products */
-FR_INLINE int32_t fk_mul_t15(int32_t t15, int32_t v)
+/* ---- the hit ------------------------------------------------------------ */
+
+FR_INLINE void fk_hit_row(fk_hit *h, const fk_row *st) { h->row = st; }
+
+/* R N in coordinates: R reduced to 16 bits, one product per component */
+FK_AI int32_t fk_rmul(int32_t r16, unsigned rk, int16_t n)
 {
-    int32_t hi = fk_rsr(v, 15) , lo = v - hi * 32768;   /* v = hi 2^15 + lo, |lo| <= 2^14 */
-    return t15 * hi + fk_rsr(t15 * lo, 15);
+    int32_t x = r16 * n;
+    return rk <= FK_F ? fk_rsr(x, FK_F - rk) : fk_shl(x, rk - FK_F);
 }
 
+/* The normal without a division: with w = m x d at this pixel,
+ * (p - C) a = d x w -+ sqrt(D) d (outer, inner), formed from w reduced as in
+ * fk_pixel, sqrt(D) and d reduced to 14 bits; the hit point is C + R N. */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
-                         const fr_sphere *sp, bool inner, fk_key t15, const fk_ray *r,
+                         const fr_sphere *sp, bool inner, fk_key key, const fk_ray *r,
                          fk_hit *h)
 {
+    const fk_row *st = h->row;
+    int32_t wx = fk_rsr(st->wx, pp->s2), wy = fk_rsr(st->wy - pp->mq[2], pp->s2),
+            wz = fk_rsr(st->wz + pp->mq[1], pp->s2);
+    int32_t a = st->a - fk_rsr(2 * r->d[0] + FK_CONE, pp->qs);
+    int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
+            dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
+    uint32_t lhs = FK_MULU(fk_abs(wx), fk_abs(wx)) + FK_MULU(fk_abs(wy), fk_abs(wy)) +
+                   FK_MULU(fk_abs(wz), fk_abs(wz));
+    uint32_t rhs = FK_MULU(fk_shr((uint32_t)a, pp->xa), pp->r2s);
+    unsigned rb = fk_bits((uint32_t)sp->radius), rk = rb > 16 ? rb - 16 : 0;
     int c;
-    (void)s; (void)f;
+    (void)s; (void)key;
+    sq = rhs > lhs ? (int32_t)fk_sqrt32(rhs - lhs) : 0;
+    if (inner) sq = -sq;
+    v[0] = dy * wz - dz * wy - sq * dx;
+    v[1] = dz * wx - dx * wz - sq * dy;
+    v[2] = dx * wy - dy * wx - sq * dz;
+    fk_unit3(v, h->n);                                     /* outward */
+    r16 = fk_rsr(sp->radius, rk);
     for (c = 0; c < 3; c++) {
-        h->rel[c] = pp->mw[c] + fk_mul_t15(t15, r->d[c]);   /* p - C, exact sum */
+        h->rel[c] = fk_rmul(r16, rk, h->n[c]);             /* p - C = R N */
         h->p[c] = sp->center[c] + h->rel[c];
+        if (inner) h->n[c] = (int16_t)-h->n[c];
     }
-    fk_unit3(h->rel, h->n);
-    if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
     h->have_v = false;
+    h->inner = inner;
     h->pp = pp;
 }
 
@@ -259,40 +555,62 @@ FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
     for (k = 0; k < 3; k++) q[k] = h->p[k];
 }
 
+/* The hit is strictly between the plane and light l (as light_pixel asks): the
+ * row's candidates then hold every sphere that can block it. */
+FR_INLINE bool fk_hit_below(const fk_hit *h, const fr_scene *s, int l)
+{
+    return h->p[2] - 1 >= 0 && h->p[2] + 2 < s->lights[l][2];
+}
+
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,
                            fk_unit lu)
 {
+    int32_t lv[3];
     int c;
     (void)f;
-    for (c = 0; c < 3; c++) h->lv[c] = s->lights[l][c] - h->p[c];
-    fk_unit3(h->lv, lu);
-    return fk_dotf(h->n, lu);
+    for (c = 0; c < 3; c++) lv[c] = s->lights[l][c] - h->p[c];
+    h->llen = fk_unit3(lv, h->lu);
+    for (c = 0; c < 3; c++) lu[c] = h->lu[c];
+    h->nl = fk_dotu(h->n, lu);
+    return h->nl;
 }
 
+/* H.N with H = unit(L + V), without forming H: |L + V|^2 = 2 + 2 L.V, so
+ * H.N = (N.L + N.V) / sqrt(2 + 2 L.V), one reciprocal square root */
 FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
 {
-    int32_t hv[3], hu[3];
-    int c;
+    int32_t num, lvd;
+    uint32_t S, y;
+    unsigned e;
     if (!h->have_v) {
         int32_t v[3];
+        int c;
         for (c = 0; c < 3; c++) v[c] = h->pp->mw[c] - h->rel[c];   /* VP - p */
         fk_unit3(v, h->vu);
+        h->nv = fk_dotu(h->n, h->vu);
         h->have_v = true;
     }
-    for (c = 0; c < 3; c++) hv[c] = lu[c] + h->vu[c];
-    fk_unit3(hv, hu);
-    return fk_dotf(hu, h->n);
+    num = h->nl + h->nv;                          /* Q.F, <= 2^(F+1) */
+    lvd = FK_MULS(lu[0], h->vu[0]) + FK_MULS(lu[1], h->vu[1]) + FK_MULS(lu[2], h->vu[2]);
+    if (num <= 0 || lvd <= -((int32_t)1 << (2 * FK_F))) return 0;
+    S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |L + V|^2, Q.2F, < 2^30 */
+    e = (32u - fk_bits(S)) >> 1;
+    y = fk_rsqrt_n(fk_shlu(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
+    return (fk_frac)fk_shr(FK_MULU(num, y), 31u - FK_F - e);
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
-    int32_t r = FK_ONE;
+    uint32_t r = (uint32_t)FK_ONE, ux = (uint32_t)x, half = (uint32_t)1 << (FK_F - 1);
     while (n != 0) {
-        if (n & 1u) r = fk_mulf(r, x);
+        if (n & 1u) r = (FK_MULU(r, ux) + half) >> FK_F;
         n >>= 1;
-        if (n != 0) x = fk_mulf(x, x);
+        if (n != 0) {
+            ux = (FK_MULU(ux, ux) + half) >> FK_F;
+            if (ux == 0) return 0;
+        }
     }
-    return r;
+    return (fk_frac)r;
 }
 
 /* 255*Cp in Q.8: each term k*colour (Q.8, < 2^17) times a Q.F factor (<= 2^14)
@@ -335,85 +653,91 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
     }
 }
 
-FR_INLINE void fk_seg_init(fk_seg *g, const int32_t a[3], const int32_t d[3])
-{
-    uint32_t big = 0;
-    int32_t ds[3];
-    unsigned sd;
-    int k;
-    for (k = 0; k < 3; k++) {
-        g->a[k] = a[k];
-        g->d[k] = d[k];
-        if ((uint32_t)fk_abs(d[k]) > big) big = (uint32_t)fk_abs(d[k]);
-    }
-    g->e_d = fk_bits(big) + 1;
-    sd = g->e_d > 15 ? g->e_d - 15 : 0;
-    for (k = 0; k < 3; k++) ds[k] = fk_rsr(d[k], sd);
-    g->len_s = (int32_t)fk_isqrt32((uint32_t)(ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2]));
-}
+/* ---- shadow segments ------------------------------------------------------ */
 
 FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
-    (void)s; (void)f; (void)l;
-    fk_seg_init(g, h->p, h->lv);
+    int k;
+    (void)s; (void)l;
+    for (k = 0; k < 3; k++) { g->a[k] = h->p[k]; g->u[k] = h->lu[k]; }
+    g->len = h->llen;
+    g->have_u = 1;
+    g->sc = f->sc;
+    /* an identical sphere cannot shadow the outer surface (the segment leaves
+     * both at t = 0); on an inner hit it can (its far side) */
+    g->twin = (uint8_t)(h->inner ? FK_NOTWIN : h->pp->twin);
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
 {
-    int32_t a[3], d[3];
-    int k;
-    (void)f;
-    a[0] = (int32_t)i * FK_CONE;
-    a[1] = (int32_t)j * FK_CONE;
-    a[2] = 0;
-    for (k = 0; k < 3; k++) d[k] = s->lights[l][k] - a[k];
-    fk_seg_init(g, a, d);
+    g->sc = f->sc;
+    g->far = s->lights[l];   /* the point and unit(d) only if a candidate is tested */
+    g->i = i;
+    g->j = j;
+    g->have_u = 0;
+    g->twin = FK_NOTWIN;
 }
 
-/* A root t = u / |d|^2 in (eps/|d|, 1 - eps/|d|): the same normalised
- * discriminant as the primary rays, scaled per segment and sphere. */
+/* A root in (eps, |d| - eps) along the segment's unit direction u: with
+ * m = a - C scaled (with R) to 14 bits, D = R^2 - |m x u|^2 and the roots are
+ * -b +- sqrt(D), b = u.m. */
 FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
-    int32_t m[3], d[3], w[3], r, b, c, dd, bound, sq, u0, u1, lo, hi;
-    uint32_t big = (uint32_t)sp->radius, lhs = 0, rhs;
-    unsigned e, sh, s, s1, bb, k, lsh;
-    (void)pp;
-    for (k = 0; k < 3; k++) {
-        m[k] = g->a[k] - sp->center[k];
-        if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
-        if ((uint32_t)fk_abs(g->d[k]) > big) big = (uint32_t)fk_abs(g->d[k]);
+    int32_t m[3], w[3], rf, bb, lenf, dsc, sq, s0, s1, lo, hi;
+    uint32_t big = (uint32_t)sp->radius;
+    unsigned b, sh;
+    int k;
+    if (!g->have_u) {            /* the segment object is the caller's, not const */
+        fk_seg *gm = (fk_seg *)(uintptr_t)g;
+        int32_t d[3];
+        gm->a[0] = fk_coord(g->i);
+        gm->a[1] = fk_coord(g->j);
+        gm->a[2] = 0;
+        for (k = 0; k < 3; k++) d[k] = g->far[k] - gm->a[k];
+        gm->len = fk_unit3(d, gm->u);
+        gm->have_u = 1;
     }
-    e = fk_scale(big);
-    sh = e - FK_F;
-    for (k = 0; k < 3; k++) { m[k] = fk_rsr(m[k], sh); d[k] = fk_rsr(g->d[k], sh); }
-    r = fk_rsr(sp->radius, sh);
-    b = d[0] * m[0] + d[1] * m[1] + d[2] * m[2];
-    c = m[0] * m[0] + m[1] * m[1] + m[2] * m[2] - r * r;
-    if (c > 0 && b >= 0) return false;          /* both roots behind the origin */
-    w[0] = m[1] * d[2] - m[2] * d[1];
-    w[1] = m[2] * d[0] - m[0] * d[2];
-    w[2] = m[0] * d[1] - m[1] * d[0];
-    bound = r << FK_F;
-    for (k = 0; k < 3; k++) if (fk_abs(w[k]) > bound) return false;
-    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    bb = fk_bits((uint32_t)bound);
-    s = bb > 14 ? bb - 14 : 0;
-    bb = fk_bits((uint32_t)dd);
-    s1 = bb > 15 ? bb - 15 : 0;
-    if (s1 > 2 * s) s1 = 2 * s;
-    for (k = 0; k < 3; k++) { int32_t ws = fk_rsr(w[k], s); lhs += (uint32_t)(ws * ws); }
-    rhs = ((uint32_t)dd >> s1) * (((uint32_t)(r * r)) >> (2 * s - s1));
-    if (lhs > rhs) return false;
-    sq = (int32_t)(fk_isqrt32(rhs - lhs) << s);
-    /* lo = eps |d| in Q.2F: |d| = len_s 2^(e_d-15) / 2^sh (Q.F), eps = 2^4 / 2^sh */
-    lsh = (g->e_d > 15 ? g->e_d - 15 : 0) + 4;
-    lo = 2 * sh >= lsh ? fk_rsr(g->len_s, 2 * sh - lsh) : g->len_s << (lsh - 2 * sh);
-    hi = dd - lo;
-    u0 = -b - sq;
-    u1 = -b + sq;
-    return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
+    if (pp->twin == g->twin) return false;
+    for (k = 0; k < 3; k++) m[k] = g->a[k] - sp->center[k];
+    {
+        /* coarse first, at the frame's segment scale (|m| >> sc fits 16 bits):
+         * a sphere clearly behind the origin, beyond the far end or off the
+         * line is rejected with one shift per value; the margins cover rounding */
+        unsigned sc = g->sc;
+        int32_t c0 = fk_rsr(m[0], sc), c1 = fk_rsr(m[1], sc), c2 = fk_rsr(m[2], sc);
+        int32_t rc = (int32_t)fk_shr((uint32_t)sp->radius, sc) + 3, cb;
+        cb = fk_rsr(FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]), FK_F);
+        if (cb > rc || -cb > (int32_t)fk_shr((uint32_t)g->len, sc) + rc) return false;
+        if (fk_abs(fk_rsr(FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]), FK_F)) > rc ||
+            fk_abs(fk_rsr(FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]), FK_F)) > rc ||
+            fk_abs(fk_rsr(FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]), FK_F)) > rc)
+            return false;
+    }
+    for (k = 0; k < 3; k++)
+        if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
+    b = fk_bits(big);
+    sh = b > 14 ? b - 14 : 0;
+    for (k = 0; k < 3; k++) m[k] = fk_rsr(m[k], sh);
+    rf = fk_rsr(sp->radius, sh);
+    bb = fk_rsr(FK_MULS(m[0], g->u[0]) + FK_MULS(m[1], g->u[1]) + FK_MULS(m[2], g->u[2]),
+                FK_F);
+    if (bb > rf + 1) return false;                      /* wholly behind the origin */
+    lenf = (int32_t)fk_shr((uint32_t)g->len, sh);
+    if (-bb > lenf + rf + 1) return false;              /* wholly beyond the far end */
+    w[0] = fk_rsr(FK_MULS(m[1], g->u[2]) - FK_MULS(m[2], g->u[1]), FK_F);
+    w[1] = fk_rsr(FK_MULS(m[2], g->u[0]) - FK_MULS(m[0], g->u[2]), FK_F);
+    w[2] = fk_rsr(FK_MULS(m[0], g->u[1]) - FK_MULS(m[1], g->u[0]), FK_F);
+    for (k = 0; k < 3; k++) if (fk_abs(w[k]) > rf) return false;
+    dsc = FK_MULS(rf, rf) - (FK_MULS(w[0], w[0]) + FK_MULS(w[1], w[1]) + FK_MULS(w[2], w[2]));
+    if (dsc < 0) return false;
+    sq = (int32_t)fk_sqrt32((uint32_t)dsc);
+    s0 = fk_shl(-bb - sq, sh);                          /* coordinates */
+    s1 = fk_shl(-bb + sq, sh);
+    lo = FK_EPS;
+    hi = g->len - FK_EPS;
+    return (s0 > lo && s0 < hi) || (s1 > lo && s1 < hi);
 }
 
 #endif
