@@ -413,20 +413,25 @@ FR_INLINE bool fk_bg_row_init(fk_bgrow *b, const fr_scene *s, int l, const fr_sp
     return true;
 }
 
-/* Is pixel i (>= the state's pixel, within its span) in the sphere's shadow? */
-FR_INLINE bool fk_bg_row_blocked(fk_bgrow *b, int32_t i)
+/* the next pixel: two additions */
+FR_INLINE void fk_bg_row_step(fk_bgrow *b)
+{
+    b->disc = fr_i128_add(b->disc, b->delta);
+    b->delta = fr_i128_add(b->delta, b->d2);
+    b->i++;
+}
+
+/* pixel i > b->i + 1 at once (the row spent the pixels between on spheres) */
+FR_INLINE void fk_bg_row_to(fk_bgrow *b, int32_t i)
 {
     uint32_t k = (uint32_t)(i - b->i);
-    if (k == 1) {
-        b->disc = fr_i128_add(b->disc, b->delta);
-        b->delta = fr_i128_add(b->delta, b->d2);
-    } else if (k > 1) {   /* pixels the row spent on spheres: jump */
-        b->disc = fr_i128_add(b->disc, fr_i128_add(fr_i128_mul_u32(b->delta, k),
-                                                   fr_i128_mul_u32(b->d2, k * (k - 1) / 2)));
-        b->delta = fr_i128_add(b->delta, fr_i128_mul_u32(b->d2, k));
-    }
+    b->disc = fr_i128_add(b->disc, fr_i128_add(fr_i128_mul_u32(b->delta, k),
+                                               fr_i128_mul_u32(b->d2, k * (k - 1) / 2)));
+    b->delta = fr_i128_add(b->delta, fr_i128_mul_u32(b->d2, k));
     b->i = i;
-    return !fr_i128_neg_p(b->disc);
 }
+
+/* is the state's pixel in the sphere's shadow? */
+FR_INLINE bool fk_bg_row_shadowed(const fk_bgrow *b) { return !fr_i128_neg_p(b->disc); }
 
 #endif

@@ -244,6 +244,27 @@ typedef struct {
 } fr_bg_sweep;
 
 #ifdef FR_BG_ROWS
+/* the row start and the jumps out of line: their temporaries stay off the
+ * stack of the per-pixel path (which goes on to segment tests) */
+FR_NOINLINE static bool bg_row_start(fk_bgrow *b, const fr_scene *s, int l, int q, int i0,
+                                     int i1, int j)
+{
+    return fk_bg_row_init(b, s, l, &s->spheres[q], i0, i1, j);
+}
+
+FR_NOINLINE static void bg_row_jump(fk_bgrow *b, int i)
+{
+    fk_bg_row_to(b, i);
+}
+
+/* Is plane pixel i in the shadow the row state b steps? */
+static bool bg_row_shadowed(fk_bgrow *b, int i)
+{
+    if (i == b->i + 1) fk_bg_row_step(b);
+    else if (i > b->i) bg_row_jump(b, i);
+    return fk_bg_row_shadowed(b);
+}
+
 /* the slot stepping sphere q's footprint for light l, or -1 */
 static int bg_slot_of(const fr_renderer *r, int l, int q)
 {
@@ -281,8 +302,8 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
                 unsigned f = r->bg_free[l], slot = 0;
                 if (f) {
                     while (!(f & (1u << slot))) slot++;
-                    if (fk_bg_row_init(&r->bg_row[l][slot], s, l, &s->spheres[q], i,
-                                       x1 < (int)s->width ? x1 : (int)s->width - 1, j)) {
+                    if (bg_row_start(&r->bg_row[l][slot], s, l, q, i,
+                                     x1 < (int)s->width ? x1 : (int)s->width - 1, j)) {
                         r->bg_of[l][slot] = (fr_sidx)q;
                         r->bg_free[l] = (uint16_t)(f & ~(1u << slot));
                     }
@@ -307,7 +328,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
 #ifdef FR_BG_ROWS
             for (k = sw->start[l]; k < sw->next[l] && !blocked; k++) {
                 int slot = bg_slot_of(r, l, cand[k]);
-                if (slot >= 0) blocked = fk_bg_row_blocked(&r->bg_row[l][slot], i);
+                if (slot >= 0) blocked = bg_row_shadowed(&r->bg_row[l][slot], i);
                 else unstated[n_unstated++] = cand[k];
             }
             cand_n = unstated;
