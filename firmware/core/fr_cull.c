@@ -2,6 +2,7 @@
 
 static const fr_box full_box = {FR_BOX_MIN, FR_BOX_MAX, FR_BOX_MIN, FR_BOX_MAX};
 
+#ifndef FR_NO_CULLING
 /* floor and ceiling of a / b for b > 0, any sign of a */
 static int64_t div_floor(int64_t a, int64_t b)
 {
@@ -31,6 +32,7 @@ static int64_t project(int64_t e, int64_t x, int64_t ez, int64_t z, bool hi)
     int64_t num = fr_smul32((int32_t)e, (int32_t)(ez - z)) + fr_smul32((int32_t)(x - e), (int32_t)ez);
     return hi ? div_ceil(num, den) + 1 : div_floor(num, den) - 1;
 }
+#endif
 
 fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
 {
@@ -64,23 +66,4 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
     b.y0 = clamp_px(y0); b.y1 = clamp_px(y1);
     return b;
 #endif
-}
-
-/* A pixel coordinate e + (x - e) * ez / (ez - z) grows with x, and with z
- * where x > e (the factor ez / (ez - z) grows with z): the low bound is at
- * x = lo and the z that makes (lo - e) * factor smallest, the high one at
- * x = hi and the z that makes it largest. */
-bool fr_cull_cube(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out)
-{
-    int64_t zlo = lo[2], zhi = hi[2];
-    int16_t b[4];
-    int a;
-    if (zhi >= eye[2] || zlo < 0) return false;
-    for (a = 0; a < 2; a++) {
-        int64_t z0 = lo[a] >= eye[a] ? zlo : zhi, z1 = hi[a] >= eye[a] ? zhi : zlo;
-        b[2 * a] = clamp_px(project(eye[a], lo[a], eye[2], z0, false));
-        b[2 * a + 1] = clamp_px(project(eye[a], hi[a], eye[2], z1, true));
-    }
-    out->x0 = b[0]; out->x1 = b[1]; out->y0 = b[2]; out->y1 = b[3];
-    return true;
 }

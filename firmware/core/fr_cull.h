@@ -24,12 +24,6 @@ typedef struct {
 /* Bounds of the pixels whose segment towards eye can meet the sphere. */
 fr_box fr_cull_sphere(const int32_t eye[3], const int32_t center[3], int32_t radius);
 
-/* Projects the axis-aligned box [lo, hi] (coordinate format, 0 <= lo.z,
- * hi.z < eye.z) from eye onto the plane: the union of its corners' boxes,
- * found from the two corners that bound each axis, four divisions instead
- * of thirty-two; false if it does not exist. */
-bool fr_cull_cube(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out);
-
 FR_INLINE bool fr_box_has_row(const fr_box *b, int j)
 {
     return b->x0 <= b->x1 && b->y0 <= j && j <= b->y1;

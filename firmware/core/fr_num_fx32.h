@@ -555,7 +555,7 @@ FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
     for (k = 0; k < 3; k++) q[k] = h->p[k];
 }
 
-/* The hit is strictly between the plane and light l (as light_pixel asks): the
+/* The hit is strictly between the plane and light l (as fr_render.c asks): the
  * row's candidates then hold every sphere that can block it. */
 FR_INLINE bool fk_hit_below(const fk_hit *h, const fr_scene *s, int l)
 {

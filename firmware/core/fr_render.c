@@ -55,20 +55,20 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
             r->by_x0[q] = r->by_x0[q - 1];
         r->by_x0[q] = (fr_sidx)i;
 #if FR_FEATURE_SHADOWS
-        for (k = 0; k < s->nlights; k++)
+        for (k = 0; k < s->nlights; k++) {
             r->light_box[k][i] = fr_cull_sphere(s->lights[k], sp->center, sp->radius);
+            /* and by the footprint's left edge, so each row's candidate lists
+             * come out sorted without a sort per row */
+            for (q = i; q > 0 && r->light_box[k][r->by_lx0[k][q - 1]].x0 > r->light_box[k][i].x0; q--)
+                r->by_lx0[k][q] = r->by_lx0[k][q - 1];
+            r->by_lx0[k][q] = (fr_sidx)i;
+        }
 #endif
     }
     return FR_OK;
 }
 
 #if FR_FEATURE_SHADOWS
-/* Up to this many candidates a sphere point's shadow ray tests them all:
- * the light-space box that would filter them costs four divisions, more
- * than the tests it saves (measured on the Cortex-M0, make profile). */
-#ifndef FR_SHADOW_BOX_MIN
-#define FR_SHADOW_BOX_MIN 4
-#endif
 
 /* Is the segment g blocked by one of the n candidate spheres cand[] other than
  * skip? With `at` (the segment's pixel as seen from the light) only spheres
@@ -77,11 +77,25 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, int skip,
                             const fr_sidx *cand, int n, const fr_box *at)
 {
-    int ci;
-    for (ci = 0; ci < n; ci++) {
+    int ci = 0;
+    if (at) {
+        /* cand (sp_cand) is sorted by x0 and no footprint is wider than
+         * sp_w: those that can reach the pixel start in [at.x0 - sp_w, at.x1] */
+        int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
+        while (lo < hi) {
+            int mid = (lo + hi) / 2;
+            if (r->light_box[l][cand[mid]].x0 < from) lo = mid + 1;
+            else hi = mid;
+        }
+        ci = lo;
+    }
+    for (; ci < n; ci++) {
         int q = cand[ci];
         if (q == skip) continue;
-        if (at && !fr_box_overlap(at, &r->light_box[l][q])) continue;
+        if (at) {
+            if (r->light_box[l][q].x0 > at->x1) break;
+            if (!fr_box_overlap(at, &r->light_box[l][q])) continue;
+        }
         if (fk_seg_hits(g, &r->scene->spheres[q], &r->prep[q])) return true;
     }
     return false;
@@ -95,11 +109,11 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, 
 FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
 {
     const fr_scene *s = r->scene;
-    int l, q;
+    int l, q, k;
     for (l = 0; l < s->nlights; l++) {
         fr_box region;
         bool any = false;
-        int nb = 0, ns = 0;
+        int nb = 0, ns = 0, w = 0;
         region.x0 = region.y0 = FR_BOX_MAX;
         region.x1 = region.y1 = FR_BOX_MIN;
         for (q = 0; q < s->nspheres; q++) {
@@ -112,16 +126,16 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
             if (b->y0 < region.y0) region.y0 = b->y0;
             if (b->y1 > region.y1) region.y1 = b->y1;
         }
-        for (q = 0; q < s->nspheres; q++) {
+        for (k = 0; k < s->nspheres; k++) {
+            fr_sidx q = r->by_lx0[l][k];
             const fr_box *b = &r->light_box[l][q];
-            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width) {
-                int at = nb++;
-                for (; at > 0 && r->light_box[l][r->bg_cand[l][at - 1]].x0 > b->x0; at--)
-                    r->bg_cand[l][at] = r->bg_cand[l][at - 1];
-                r->bg_cand[l][at] = (fr_sidx)q;
+            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width) r->bg_cand[l][nb++] = q;
+            if (any && fr_box_overlap(b, &region)) {
+                r->sp_cand[l][ns++] = q;
+                if (b->x1 - b->x0 > w) w = b->x1 - b->x0;
             }
-            if (any && fr_box_overlap(b, &region)) r->sp_cand[l][ns++] = (fr_sidx)q;
         }
+        r->sp_w[l] = (int16_t)w;
         r->n_bg[l] = (uint16_t)nb;
         r->n_sp[l] = (uint16_t)ns;
 #ifdef FR_BG_ROWS
@@ -130,22 +144,6 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
     }
 }
 
-#ifndef FK_NO_LIGHT_BOX
-/* Pixel bounds of the sphere point whose coordinates' floor is q (coordinate
- * format) seen from light l, allowing for its rounding; false when it is not
- * below the light (then test everything). */
-FR_NOINLINE static bool light_pixel(const fr_renderer *r, int l, const int64_t q[3], fr_box *out)
-{
-    int64_t lo[3], hi[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        lo[k] = q[k] - 1;
-        hi[k] = q[k] + 2;
-    }
-    /* the box [lo, hi]^3 around p projects inside the union of its corners' */
-    return fr_cull_cube(r->scene->lights[l], lo, hi, out);
-}
-#endif /* FK_NO_LIGHT_BOX */
 #endif
 
 /* Shades the hit of sphere k at key (the kernel's root) on the ray. */
@@ -198,18 +196,13 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
             else
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
 #else
-            fr_box at;
             int64_t q[3];
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
             fk_hit_floor(&h, q);
             if (q[2] + 2 >= s->lights[l][2] || q[2] - 1 < 0)   /* not below the light */
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
-            else if (r->n_sp[l] <= FR_SHADOW_BOX_MIN)   /* few: a box costs more than their tests */
-                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], NULL);
-            else if (light_pixel(r, l, q, &at))
-                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &at);
-            else
-                lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
+            else   /* p and its blockers all shade the plane point behind p: k's footprint */
+                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &r->light_box[l][k]);
 #endif
         }
 #endif

@@ -39,9 +39,11 @@ typedef struct {
     fr_sidx active[FR_MAX_SPHERES];     /* spheres whose span covers the pixel */
 #if FR_FEATURE_SHADOWS
     fr_box light_box[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* shadow footprints */
-    fr_sidx bg_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* footprints on this row */
-    fr_sidx sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits */
+    fr_sidx by_lx0[FR_MAX_LIGHTS][FR_MAX_SPHERES];  /* spheres by footprint x0, per frame */
+    fr_sidx bg_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* footprints on this row, by x0 */
+    fr_sidx sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits, by x0 */
     uint16_t n_bg[FR_MAX_LIGHTS], n_sp[FR_MAX_LIGHTS];
+    int16_t sp_w[FR_MAX_LIGHTS];                     /* widest sp_cand footprint - 1 */
 #if defined(FK_BG_ROW) && FR_BG_SLOTS > 0
 #define FR_BG_ROWS 1
     fk_bgrow bg_row[FR_MAX_LIGHTS][FR_BG_SLOTS];   /* exact plane shadows along the row */
