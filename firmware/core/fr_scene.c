@@ -11,8 +11,10 @@ static bool coef_ok(int32_t k, int32_t max)
     return k >= 0 && k <= max;
 }
 
+/* the field's name is an FR_STR string (in flash where the port keeps
+ * constants there: fr_util.h) */
 #define FAIL(err, name, idx) \
-    return fail((err), (name), (idx), bad_field, bad_index)
+    return fail((err), FR_STR(name), (idx), bad_field, bad_index)
 
 static int fail(int err, const char *name, int idx, const char **bad_field,
                 int *bad_index)

@@ -84,7 +84,7 @@ void fr_cobs_tx_bytes(fr_cobs_tx *tx, const uint8_t *p, size_t n)
 
 int fr_cobs_tx_end(fr_cobs_tx *tx)
 {
-    static const uint8_t delim = 0;
+    const uint8_t delim = 0;
     int e;
     /* a frame ending right after a full block needs no empty final block
      * (the canonical encoding, as the host's cobs package produces) */
@@ -94,4 +94,90 @@ int fr_cobs_tx_end(fr_cobs_tx *tx)
         if (e < 0) tx->err = e;
     }
     return tx->err;
+}
+
+/* --- encoding in place, from a list of spans ------------------------------- */
+
+/* a position in the span list: span s, byte off of it; at the end when
+ * left == 0 (always normalised past exhausted spans) */
+typedef struct {
+    const fr_span *s;
+    size_t left;
+    size_t off;
+} span_pos;
+
+static void normalise(span_pos *c)
+{
+    while (c->left > 0 && c->off == c->s->n) {
+        c->s++;
+        c->left--;
+        c->off = 0;
+    }
+}
+
+static uint8_t byte_at(const span_pos *c)
+{
+    return c->s->rom ? FR_ROM_READ_U8(c->s->p + c->off) : c->s->p[c->off];
+}
+
+/* how many non-zero bytes follow c, at most 254 */
+static size_t run_length(span_pos c)
+{
+    size_t n = 0;
+    for (;;) {
+        normalise(&c);
+        if (c.left == 0) return n;
+        for (; c.off < c.s->n; c.off++, n++)
+            if (n == 254 || byte_at(&c) == 0) return n;
+    }
+}
+
+/* writes the next n bytes after c (none of them zero) and moves c past them */
+static int put_bytes(fr_write_fn write, void *ctx, span_pos *c, size_t n)
+{
+    while (n > 0) {
+        size_t k;
+        int e;
+        normalise(c);
+        k = c->s->n - c->off;
+        if (k > n) k = n;
+        if (c->s->rom) {
+            uint8_t tmp[16];
+            size_t i, m = k < sizeof tmp ? k : sizeof tmp;
+            for (i = 0; i < m; i++) tmp[i] = FR_ROM_READ_U8(c->s->p + c->off + i);
+            k = m;
+            e = write(ctx, tmp, k);
+        } else {
+            e = write(ctx, c->s->p + c->off, k);
+        }
+        if (e < 0) return e;
+        c->off += k;
+        n -= k;
+    }
+    return 0;
+}
+
+int fr_cobs_send(fr_write_fn write, void *ctx, const fr_span *spans, size_t count)
+{
+    const uint8_t delim = 0;
+    span_pos c;
+    int e;
+    c.s = spans;
+    c.left = count;
+    c.off = 0;
+    for (;;) {
+        /* a block: its code byte, then the non-zero bytes up to the next zero
+         * (which the code byte stands for) or 254 of them (code 0xFF: no zero) */
+        size_t n = run_length(c);
+        uint8_t code = (uint8_t)(n + 1);
+        e = write(ctx, &code, 1);
+        if (e == 0) e = put_bytes(write, ctx, &c, n);
+        if (e < 0) return e;
+        normalise(&c);
+        if (c.left == 0) break;   /* a frame ending after a full block needs no empty one */
+        if (n < 254) {             /* step over the zero; a zero last still gets its block */
+            c.off++;
+        }
+    }
+    return write(ctx, &delim, 1);
 }

@@ -2,8 +2,14 @@
  *
  * Decoding accumulates one encoded frame in a caller buffer and decodes it in
  * place at the delimiter; an over-long frame is dropped whole and the decoder
- * resynchronises at the next delimiter. Encoding needs one 255-byte block, so
- * a 12 KB line leaves the device without ever being buffered whole. */
+ * resynchronises at the next delimiter.
+ *
+ * Two encoders give the same (canonical) bytes. fr_cobs_send, which the device
+ * uses, encodes a frame straight from where its pieces already are (a list of
+ * spans: header fields, the line buffer, the CRC): it looks ahead for the next
+ * zero instead of holding a block back, so it needs no buffer at all, which
+ * is what a 2 KB board cannot spare. The streaming fr_cobs_tx_* takes bytes
+ * as they come through one 255-byte block (the tests' and fuzzers' frames). */
 #ifndef FR_COBS_H
 #define FR_COBS_H
 #include <stdint.h>
@@ -29,6 +35,21 @@ FR_WARN_UNUSED int fr_cobs_rx_byte(fr_cobs_rx *rx, uint8_t byte);
 FR_WARN_UNUSED int fr_cobs_decode(uint8_t *buf, size_t n);
 
 typedef int (*fr_write_fn)(void *ctx, const uint8_t *buf, size_t n);
+
+/* One piece of a frame: n bytes at p, in RAM, or (rom) in FR_ROM, read
+ * through FR_ROM_READ_U8 (fr_util.h). */
+typedef struct {
+    const uint8_t *p;
+    size_t n;
+    bool rom;
+} fr_span;
+
+/* Sends the bytes of spans[0..count), in order, as one canonically COBS-coded
+ * frame and its 0x00 delimiter through write: RAM spans are written where they
+ * are, in runs between zeros, ROM spans through a few bytes of stack. Stops at
+ * the first write error and returns it; 0 when all was sent. */
+FR_WARN_UNUSED int fr_cobs_send(fr_write_fn write, void *ctx, const fr_span *spans,
+                                size_t count);
 
 typedef struct {
     uint8_t block[255];  /* block[0] is the code byte */

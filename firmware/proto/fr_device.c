@@ -35,71 +35,90 @@ void fr_device_init(fr_device *d, const fr_port *port, uint8_t *rx_buf,
     d->pending = 0;
     d->scene_err = FR_OK;
     d->scene_err_index = -1;
-    d->scene_err_what = "";
+    d->scene_err_what = FR_STR("");
     memset(&d->job, 0, sizeof d->job);
 }
 
-/* --- framing out: type, seq, body..., crc; streamed through COBS --- */
+/* --- framing out: type, seq, body..., crc; COBS-coded straight from where
+ * the pieces are (fr_cobs_send), so the device holds no transmit buffer --- */
 
-static void frame_begin(fr_device *d, uint8_t type)
+#define BODY_SPANS_MAX 8
+
+static fr_span ram_span(const void *p, size_t n)
 {
-    uint8_t head[2];
+    fr_span s;
+    s.p = (const uint8_t *)p;
+    s.n = n;
+    s.rom = false;
+    return s;
+}
+
+/* a str field (len:u8, then the bytes) of an FR_STR string: two spans, the
+ * length byte kept in *len */
+static void str_spans(fr_span *sp, uint8_t *len, const char *s)
+{
+    size_t n = fr_rom_strlen(s);
+    *len = (uint8_t)(n > 255 ? 255 : n);
+    sp[0] = ram_span(len, 1);
+    sp[1].p = (const uint8_t *)s;
+    sp[1].n = *len;
+    sp[1].rom = true;
+}
+
+static int send_frame(fr_device *d, uint8_t type, const fr_span *body, size_t nbody)
+{
+    fr_span sp[BODY_SPANS_MAX + 2];
+    uint8_t head[2], crc[4];
+    uint32_t reg;
+    size_t i, k;
     head[0] = type;
     head[1] = d->tx_seq++;
-    fr_cobs_tx_begin(&d->tx, d->port->write, d->port->ctx);
-    d->tx_crc = fr_crc32_update(FR_CRC32_INIT, head, 2);
-    fr_cobs_tx_bytes(&d->tx, head, 2);
-}
-
-static void frame_bytes(fr_device *d, const uint8_t *p, size_t n)
-{
-    d->tx_crc = fr_crc32_update(d->tx_crc, p, n);
-    fr_cobs_tx_bytes(&d->tx, p, n);
-}
-
-static void frame_str(fr_device *d, const char *s)
-{
-    size_t n = strlen(s);
-    uint8_t len = (uint8_t)(n > 255 ? 255 : n);
-    frame_bytes(d, &len, 1);
-    frame_bytes(d, (const uint8_t *)s, len);
-}
-
-static int frame_end(fr_device *d)
-{
-    uint8_t crc[4];
-    fr_put_u32(crc, FR_CRC32_FINAL(d->tx_crc));
-    fr_cobs_tx_bytes(&d->tx, crc, 4);
-    return fr_cobs_tx_end(&d->tx);
+    sp[0] = ram_span(head, 2);
+    reg = fr_crc32_update(FR_CRC32_INIT, head, 2);
+    for (i = 0; i < nbody; i++) {
+        sp[i + 1] = body[i];
+        if (!body[i].rom) {
+            reg = fr_crc32_update(reg, body[i].p, body[i].n);
+        } else {
+            for (k = 0; k < body[i].n; k++) {
+                uint8_t b = FR_ROM_READ_U8(body[i].p + k);
+                reg = fr_crc32_update(reg, &b, 1);
+            }
+        }
+    }
+    fr_put_u32(crc, FR_CRC32_FINAL(reg));
+    sp[nbody + 1] = ram_span(crc, 4);
+    return fr_cobs_send(d->port->write, d->port->ctx, sp, nbody + 2);
 }
 
 static int send_error(fr_device *d, int code, uint8_t req, int index,
                       const char *what)
 {
-    uint8_t b[5];
+    uint8_t b[5], len;
+    fr_span sp[3];
     int16_t c = (int16_t)code;
     fr_put_u16(b, (uint16_t)c);
     b[2] = req;
     fr_put_u16(b + 3, (uint16_t)(int16_t)index);
-    frame_begin(d, FR_MSG_ERROR);
-    frame_bytes(d, b, 5);
-    frame_str(d, what);
-    return frame_end(d);
+    sp[0] = ram_span(b, 5);
+    str_spans(sp + 1, &len, what);
+    return send_frame(d, FR_MSG_ERROR, sp, 3);
 }
 
 static int send_ack(fr_device *d, uint8_t req, uint16_t value)
 {
     uint8_t b[3];
+    fr_span sp;
     b[0] = req;
     fr_put_u16(b + 1, value);
-    frame_begin(d, FR_MSG_ACK);
-    frame_bytes(d, b, 3);
-    return frame_end(d);
+    sp = ram_span(b, 3);
+    return send_frame(d, FR_MSG_ACK, &sp, 1);
 }
 
 static int hello(fr_device *d, uint8_t boot)
 {
-    uint8_t b[14];
+    uint8_t b[14], len[3];
+    fr_span sp[8];
     b[0] = FR_PROTO_VERSION;
     b[1] = FR_PROFILE;          /* fr_config.h: 1 fx64, 2 fx32, 3 f32 */
     b[2] = FR_COORD_FRAC;
@@ -111,14 +130,13 @@ static int hello(fr_device *d, uint8_t boot)
     b[10] = FR_PIX_RGB888 | FR_PIX_RGB565;
     fr_put_u16(b + 11, (uint16_t)fr_device_rx_max(d));
     b[13] = (1u << FR_COMP_NONE) | (1u << FR_COMP_RLE);  /* compressions */
-    frame_begin(d, FR_MSG_HELLO);
-    frame_bytes(d, b, sizeof b);
-    frame_str(d, FR_PROFILE_NAME);
-    frame_str(d, d->port->board);
-    frame_str(d, d->port->tick_unit);
+    sp[0] = ram_span(b, sizeof b);
+    str_spans(sp + 1, &len[0], FR_STR(FR_PROFILE_NAME));
+    str_spans(sp + 3, &len[1], d->port->board);
+    str_spans(sp + 5, &len[2], d->port->tick_unit);
     /* 1 at boot: a host tells a device that reset from a late answer */
-    frame_bytes(d, &boot, 1);
-    return frame_end(d);
+    sp[7] = ram_span(&boot, 1);
+    return send_frame(d, FR_MSG_HELLO, sp, 8);
 }
 
 int fr_device_hello(fr_device *d)
@@ -173,27 +191,25 @@ static int take_input(fr_device *d, bool block)
     }
 }
 
-static void emit(void *ctx, const uint8_t *p, size_t n)
-{
-    frame_bytes((fr_device *)ctx, p, n);
-}
-
+/* The row is in d->line + FR_RLE_SLACK(width) as RGB888 (do_render); RGB565
+ * and RLE code it in place (fr_pixels.h), and the frame is sent from there. */
 static int send_line(fr_device *d, uint16_t j)
 {
     uint8_t head[4];
+    fr_span sp[2];
     uint16_t w = d->scene->width;
+    uint8_t *px = d->line + FR_RLE_SLACK(w);
     size_t bpp = 3;
-    if (d->job.format == FR_PIX_RGB565) bpp = fr_pixels_to_rgb565(d->line, w);
+    if (d->job.format == FR_PIX_RGB565) bpp = fr_pixels_to_rgb565(px, w);
     fr_put_u16(head, j);
     head[2] = d->job.format;
     head[3] = d->job.compress;
-    frame_begin(d, FR_MSG_LINE);
-    frame_bytes(d, head, 4);
+    sp[0] = ram_span(head, 4);
     if (d->job.compress == FR_COMP_RLE)
-        fr_pixels_rle(d->line, w, bpp, emit, d);
+        sp[1] = ram_span(d->line, fr_pixels_rle(d->line, w, bpp));
     else
-        frame_bytes(d, d->line, bpp * w);
-    return frame_end(d);
+        sp[1] = ram_span(px, bpp * w);
+    return send_frame(d, FR_MSG_LINE, sp, 2);
 }
 
 static bool wanted(const fr_device *d, uint16_t k)
@@ -206,11 +222,12 @@ static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
     fr_render_job *job = &d->job;
     uint16_t k;
     uint64_t busy = 0, start;
-    uint8_t done[20];
+    uint8_t done[20], len;
+    fr_span sp[3];
     int err;
     size_t mask_bytes;
-    if (n < FR_RENDER_FIXED) return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, "render");
-    if (!d->ready) return send_error(d, FR_ERR_NOSCENE, FR_MSG_RENDER, -1, "scene");
+    if (n < FR_RENDER_FIXED) return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, FR_STR("render"));
+    if (!d->ready) return send_error(d, FR_ERR_NOSCENE, FR_MSG_RENDER, -1, FR_STR("scene"));
     /* copy the request: reading CREDIT frames reuses the receive buffer */
     job->row0 = fr_get_u16(b);
     job->count = fr_get_u16(b + 2);
@@ -220,19 +237,19 @@ static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
     job->seq = seq;
     job->sent = job->consumed = 0;
     if (job->format != FR_PIX_RGB888 && job->format != FR_PIX_RGB565)
-        return send_error(d, FR_ERR_NOTSUP, FR_MSG_RENDER, -1, "format");
+        return send_error(d, FR_ERR_NOTSUP, FR_MSG_RENDER, -1, FR_STR("format"));
     if (job->compress != FR_COMP_NONE && job->compress != FR_COMP_RLE)
-        return send_error(d, FR_ERR_NOTSUP, FR_MSG_RENDER, -1, "compress");
-    if (job->window == 0) return send_error(d, FR_ERR_RANGE, FR_MSG_RENDER, -1, "window");
+        return send_error(d, FR_ERR_NOTSUP, FR_MSG_RENDER, -1, FR_STR("compress"));
+    if (job->window == 0) return send_error(d, FR_ERR_RANGE, FR_MSG_RENDER, -1, FR_STR("window"));
     if (job->count == 0 || (uint32_t)job->row0 + job->count > d->scene->height)
-        return send_error(d, FR_ERR_RANGE, FR_MSG_RENDER, -1, "rows");
+        return send_error(d, FR_ERR_RANGE, FR_MSG_RENDER, -1, FR_STR("rows"));
     mask_bytes = n - FR_RENDER_FIXED;
     job->masked = mask_bytes != 0;
     if (job->masked) {
         if (mask_bytes != ((size_t)job->count + 7) / 8)
-            return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, "mask");
+            return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, FR_STR("mask"));
         if (mask_bytes > sizeof d->mask)
-            return send_error(d, FR_ERR_TOOBIG, FR_MSG_RENDER, -1, "mask");
+            return send_error(d, FR_ERR_TOOBIG, FR_MSG_RENDER, -1, FR_STR("mask"));
         memcpy(d->mask, b + FR_RENDER_FIXED, mask_bytes);
     }
     start = d->port->ticks(d->port->ctx);
@@ -243,9 +260,9 @@ static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
         /* render row j before waiting: the port may still be sending the
          * previous line while this one is computed */
         t0 = d->port->ticks(d->port->ctx);
-        err = fr_render_row(d->renderer, j, d->line);
+        err = fr_render_row(d->renderer, j, d->line + FR_RLE_SLACK(d->scene->width));
         busy += d->port->ticks(d->port->ctx) - t0;
-        if (err != FR_OK) return send_error(d, err, FR_MSG_RENDER, j, "row");
+        if (err != FR_OK) return send_error(d, err, FR_MSG_RENDER, j, FR_STR("row"));
         err = take_input(d, false);
         if (err == 0) err = take_input(d, true);
         if (err != 0) return err < 0 ? err : 0;   /* stopped by a new request */
@@ -260,10 +277,9 @@ static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
     fr_put_u32(done + 12, (uint32_t)(busy >> 32));
     fr_put_u16(done + 16, job->row0);
     fr_put_u16(done + 18, job->count);
-    frame_begin(d, FR_MSG_DONE);
-    frame_bytes(d, done, sizeof done);
-    frame_str(d, d->port->tick_unit);
-    return frame_end(d);
+    sp[0] = ram_span(done, sizeof done);
+    str_spans(sp + 1, &len, d->port->tick_unit);
+    return send_frame(d, FR_MSG_DONE, sp, 3);
 }
 
 /* A SCENE_SPHERES chunk the device already has (its ACK, or the ERROR that
@@ -283,7 +299,7 @@ int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
     uint8_t type;
     const uint8_t *body;
     size_t blen;
-    const char *bad = "?";
+    const char *bad = FR_STR("?");
     int err, index = -1;
     if (n < FR_FRAME_OVERHEAD) return FR_ERR_PROTO;
     if (!crc_ok(f, n))
@@ -306,7 +322,7 @@ int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
         return send_ack(d, type, 0);
     case FR_MSG_SCENE_SPHERES:
         if (!d->have_header)
-            return send_error(d, FR_ERR_BUSY, type, -1, "header");
+            return send_error(d, FR_ERR_BUSY, type, -1, FR_STR("header"));
         if (is_repeat(d, body, blen)) {
             if (d->scene_err != FR_OK)
                 return send_error(d, d->scene_err, type, d->scene_err_index,
@@ -323,7 +339,7 @@ int fr_device_handle(fr_device *d, uint8_t *f, size_t n)
     case FR_MSG_CREDIT:
         return FR_OK;   /* for a render that has ended: nothing to do */
     default:
-        return send_error(d, FR_ERR_PROTO, type, -1, "type");
+        return send_error(d, FR_ERR_PROTO, type, -1, FR_STR("type"));
     }
 complete:
     err = fr_scene_check(d->scene, &bad, &index);
@@ -359,7 +375,7 @@ void fr_device_set_poll(fr_device *d, fr_poll_fn poll)
 
 int fr_device_run(fr_device *d)
 {
-    static const uint8_t delim = 0;
+    const uint8_t delim = 0;
     int err = d->port->write(d->port->ctx, &delim, 1);
     if (err == 0) err = hello(d, 1);
     for (;;) {

@@ -2,11 +2,11 @@
  * rows rendered and streamed out under the host's credit (flow control). It knows neither the board nor how a pixel
  * is computed; a port supplies the callbacks and the static buffers.
  *
- *     static uint8_t rx[FR_RX_MAX + 8], line[3 * FR_MAX_WIDTH];
+ *     static uint8_t rx[FR_RX_MAX + 8], line[FR_DEVICE_LINE_BYTES];
  *     static fr_scene scene;
  *     static fr_renderer renderer;
  *     static fr_device dev;
- *     const fr_port port = { my_getc, my_write, my_ticks, "board", "unit", 0 };
+ *     fr_port port = { my_getc, my_write, my_ticks, "board", "unit", 0 };
  *     fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
  *     fr_device_set_poll(&dev, my_poll);   // optional, see below
  *     fr_device_run(&dev);   // returns only when getc reports failure
@@ -19,6 +19,12 @@
 #define FR_DEVICE_H
 #include "../core/fr_render.h"
 #include "fr_cobs.h"
+#include "fr_pixels.h"
+
+/* The line buffer a port supplies: one RGB888 row, and the few bytes in front
+ * of it that RLE coding in place needs (fr_pixels.h). It is all the device
+ * holds of a LINE frame: the frame is COBS-coded from there (fr_cobs_send). */
+#define FR_DEVICE_LINE_BYTES (3u * FR_MAX_WIDTH + FR_RLE_SLACK(FR_MAX_WIDTH))
 
 /* Largest decoded frame the device accepts (type+seq+body+crc), bytes.
  * Announced in HELLO; the host chunks SCENE_SPHERES to fit. */
@@ -35,6 +41,7 @@ typedef struct {
     /* Free-running tick counter, monotonic, 64-bit (the port extends any
      * narrower hardware counter). */
     uint64_t (*ticks)(void *ctx);
+    /* FR_STR strings (fr_util.h: in flash where the port keeps constants there) */
     const char *board;       /* e.g. "posix", "microbit" */
     const char *tick_unit;   /* what one tick is, e.g. "ns-cpu", "instructions" */
     void *ctx;
@@ -61,8 +68,6 @@ typedef struct {
     const fr_port *port;
     fr_poll_fn poll;     /* optional (NULL) */
     fr_cobs_rx rx;
-    fr_cobs_tx tx;
-    uint32_t tx_crc;
     uint8_t tx_seq;
     uint8_t *line;
     fr_scene *scene;
@@ -72,7 +77,7 @@ typedef struct {
     bool ready;
     int scene_err;       /* how the last upload ended, repeated for a repeat */
     int scene_err_index;
-    const char *scene_err_what;
+    const char *scene_err_what;   /* an FR_STR string */
     size_t pending;      /* a frame in rx.buf that interrupted a render */
     fr_render_job job;
     uint8_t mask[FR_MASK_MAX];

@@ -18,27 +18,33 @@ static bool same(const uint8_t *px, size_t bpp, size_t a, size_t b)
     return memcmp(px + a * bpp, px + b * bpp, bpp) == 0;
 }
 
-void fr_pixels_rle(const uint8_t *px, uint16_t width, size_t bpp, fr_emit_fn emit,
-                   void *ctx)
+size_t fr_pixels_rle(uint8_t *buf, uint16_t width, size_t bpp)
 {
-    size_t i = 0, n = width;
+    const uint8_t *px = buf + FR_RLE_SLACK(width);
+    size_t i = 0, n = width, out = 0;
     while (i < n) {
         size_t j = i + 1;
-        uint8_t h;
         while (j < n && j - i < 128 && same(px, bpp, i, j)) j++;
         if (j - i >= 2) {             /* a run of j - i copies */
-            h = (uint8_t)(0x80 | (j - i - 1));
-            emit(ctx, &h, 1);
-            emit(ctx, px + i * bpp, bpp);
+            /* the pixel first: the header may cover its first byte (the
+             * copy ends within the run's second pixel, already compared) */
+            FR_ASSERT(buf + out + 1 + bpp <= px + j * bpp);
+            memmove(buf + out + 1, px + i * bpp, bpp);
+            buf[out] = (uint8_t)(0x80 | (j - i - 1));
+            out += 1 + bpp;
             i = j;
             continue;
         }
         /* a literal: up to the next pair of equal pixels, at most 128 */
         j = i + 1;
         while (j < n && j - i < 128 && !(j + 1 < n && same(px, bpp, j, j + 1))) j++;
-        h = (uint8_t)(j - i - 1);
-        emit(ctx, &h, 1);
-        emit(ctx, px + i * bpp, (j - i) * bpp);
+        /* moved down by at least one byte (fr_pixels.h): the header goes
+         * where no pixel is left to read */
+        FR_ASSERT(buf + out + 1 <= px + i * bpp);
+        memmove(buf + out + 1, px + i * bpp, (j - i) * bpp);
+        buf[out] = (uint8_t)(j - i - 1);
+        out += 1 + (j - i) * bpp;
         i = j;
     }
+    return out;
 }

@@ -11,12 +11,20 @@
  * safe: pixel i is read from 3i..3i+2 before 2i..2i+1 is written. */
 size_t fr_pixels_to_rgb565(uint8_t *line, uint16_t width);
 
-typedef void (*fr_emit_fn)(void *ctx, const uint8_t *p, size_t n);
+/* RLE packets: a header byte h, then for h < 0x80 a literal of h+1 pixels,
+ * for h >= 0x80 one pixel repeated (h & 0x7F) + 1 times. Runs of 2 or more
+ * identical pixels become runs; a packet holds at most 128 pixels.
+ *
+ * Coded in place: the pixels lie FR_RLE_SLACK(width) bytes into a buffer and
+ * the packets are written from its start. Only a literal's header makes the
+ * code outgrow the pixels, and every literal but one cut at 128 pixels is
+ * followed by a run, which saves at least a byte (bpp >= 2); so the write
+ * position never passes a pixel not yet read, and the code fits in
+ * FR_RLE_SLACK(width) + bpp * width bytes. */
+#define FR_RLE_SLACK(width) ((size_t)(width) / 128u + 1u)
 
-/* Emits width pixels of bpp bytes as RLE packets: a header byte h, then for
- * h < 0x80 a literal of h+1 pixels, for h >= 0x80 one pixel repeated
- * (h & 0x7F) + 1 times. Runs of 2 or more identical pixels become runs. */
-void fr_pixels_rle(const uint8_t *px, uint16_t width, size_t bpp, fr_emit_fn emit,
-                   void *ctx);
+/* Codes the width pixels of bpp (2 or 3) bytes at buf + FR_RLE_SLACK(width)
+ * into buf; returns the length of the code. */
+size_t fr_pixels_rle(uint8_t *buf, uint16_t width, size_t bpp);
 
 #endif

@@ -15,6 +15,7 @@
 #include "../../firmware/proto/fr_cobs.h"
 #include "../../firmware/proto/fr_crc32.h"
 #include "../../firmware/proto/fr_device.h"
+#include "../../firmware/proto/fr_pixels.h"
 #include "../../firmware/proto/fr_scene_decode.h"
 #include "../../firmware/proto/fr_wire.h"
 
@@ -134,7 +135,7 @@ static void test_unit_and_pow(void)
  * whose ray passes within R of its centre. */
 static fr_scene scene;
 static fr_renderer renderer;
-static uint8_t line[3 * FR_MAX_WIDTH];
+static uint8_t line[FR_DEVICE_LINE_BYTES];
 
 static void base_scene(void)
 {
@@ -279,6 +280,27 @@ static void test_frame_vectors(const char *dir)
         err = fr_cobs_tx_end(&tx);
         CHECK(err == 0 && sink.len == nf && memcmp(sink.buf, frame, nf) == 0,
               "%s: encoded frame differs from the vector", name);
+        /* the device's encoder, from spans: the payload cut at each point (at
+         * most 300 of them), its second part marked as in ROM, then the crc */
+        {
+            size_t cut, step = np / 300 + 1;
+            for (cut = 0; cut <= np; cut += step) {
+                fr_span sp[3];
+                sp[0].p = payload;
+                sp[0].n = cut;
+                sp[0].rom = false;
+                sp[1].p = payload + cut;
+                sp[1].n = np - cut;
+                sp[1].rom = true;
+                sp[2].p = crc;
+                sp[2].n = 4;
+                sp[2].rom = false;
+                sink.len = 0;
+                err = fr_cobs_send(sink_write, &sink, sp, 3);
+                CHECK(err == 0 && sink.len == nf && memcmp(sink.buf, frame, nf) == 0,
+                      "%s: span-encoded frame (cut at %zu) differs from the vector", name, cut);
+            }
+        }
         /* decode: byte by byte through the receiver */
         fr_cobs_rx_init(&rx, work, sizeof work);
         for (i = 0; i < nf; i++) {
@@ -323,6 +345,140 @@ static void test_scene_vectors(const char *dir)
     }
     fclose(f);
     CHECK(count >= 3, "only %d scene vectors", count);
+}
+
+/* COBS from spans on every short pattern of zero and non-zero bytes, and on
+ * long runs around the 254-byte block: decodes to the input, and matches the
+ * streaming encoder byte for byte (canonical). A failing write stops it. */
+static void test_cobs_send(void)
+{
+    static mem_sink a, b;
+    static uint8_t in[1200], dec[1400];
+    size_t lens[] = {1, 2, 253, 254, 255, 256, 508, 509, 510, 1000};
+    size_t li, i;
+    unsigned pat;
+    for (pat = 0; pat < (1u << 10); pat++) {
+        for (li = 0; li < 3; li++) {
+            size_t n = li == 0 ? 10 : (li == 1 ? 9 : 5);
+            fr_span sp[2];
+            fr_cobs_tx tx;
+            int n2;
+            for (i = 0; i < n; i++) in[i] = (pat >> i) & 1u ? (uint8_t)(i + 1) : 0;
+            sp[0].p = in;
+            sp[0].n = n / 2;
+            sp[0].rom = false;
+            sp[1].p = in + n / 2;
+            sp[1].n = n - n / 2;
+            sp[1].rom = (pat & 1u) != 0;
+            a.len = b.len = 0;
+            CHECK(fr_cobs_send(sink_write, &a, sp, 2) == 0, "send");
+            fr_cobs_tx_begin(&tx, sink_write, &b);
+            fr_cobs_tx_bytes(&tx, in, n);
+            CHECK(fr_cobs_tx_end(&tx) == 0, "tx");
+            CHECK(a.len == b.len && memcmp(a.buf, b.buf, a.len) == 0,
+                  "pattern %#x/%zu: the span encoder differs from the streaming one", pat, n);
+            memcpy(dec, a.buf, a.len);
+            n2 = fr_cobs_decode(dec, a.len - 1);
+            CHECK(n2 == (int)n && memcmp(dec, in, n) == 0 && a.buf[a.len - 1] == 0,
+                  "pattern %#x: decodes back", pat);
+        }
+    }
+    for (li = 0; li < sizeof lens / sizeof lens[0]; li++) {
+        size_t n = lens[li], z;
+        for (z = 0; z < 4; z++) {
+            fr_span sp;
+            fr_cobs_tx tx;
+            for (i = 0; i < n; i++) in[i] = (uint8_t)(1 + i % 200);
+            if (z == 1) in[n - 1] = 0;          /* a zero last */
+            if (z == 2 && n > 254) in[254] = 0; /* a zero right after a full block */
+            if (z == 3) in[0] = 0;
+            sp.p = in;
+            sp.n = n;
+            sp.rom = false;
+            a.len = b.len = 0;
+            CHECK(fr_cobs_send(sink_write, &a, &sp, 1) == 0, "send");
+            fr_cobs_tx_begin(&tx, sink_write, &b);
+            fr_cobs_tx_bytes(&tx, in, n);
+            CHECK(fr_cobs_tx_end(&tx) == 0, "tx");
+            CHECK(a.len == b.len && memcmp(a.buf, b.buf, a.len) == 0,
+                  "run of %zu (case %zu): the span encoder differs from the streaming one", n, z);
+        }
+    }
+    {
+        /* a full sink: the write error comes back */
+        fr_span sp;
+        a.len = sizeof a.buf - 3;
+        sp.p = in;
+        sp.n = 100;
+        sp.rom = false;
+        CHECK(fr_cobs_send(sink_write, &a, &sp, 1) == FR_ERR_IO, "write error returned");
+    }
+}
+
+/* RLE as the protocol defines it, written plainly (not in place), to check
+ * the device's in-place coder against */
+static size_t rle_reference(const uint8_t *px, size_t n, size_t bpp, uint8_t *out)
+{
+    size_t i = 0, o = 0;
+    while (i < n) {
+        size_t j = i + 1;
+        while (j < n && j - i < 128 && memcmp(px + i * bpp, px + j * bpp, bpp) == 0) j++;
+        if (j - i >= 2) {
+            out[o++] = (uint8_t)(0x80 | (j - i - 1));
+            memcpy(out + o, px + i * bpp, bpp);
+            o += bpp;
+            i = j;
+            continue;
+        }
+        j = i + 1;
+        while (j < n && j - i < 128 &&
+               !(j + 1 < n && memcmp(px + j * bpp, px + (j + 1) * bpp, bpp) == 0)) j++;
+        out[o++] = (uint8_t)(j - i - 1);
+        memcpy(out + o, px + i * bpp, (j - i) * bpp);
+        o += (j - i) * bpp;
+        i = j;
+    }
+    return o;
+}
+
+/* In-place RLE: the same code as the reference, on lines of distinct pixels
+ * (long literals, cut at 128), runs, alternations and random mixes, for
+ * widths around the 128-pixel packet limit, in a buffer of exactly
+ * FR_RLE_SLACK + bpp * width bytes (ASan sees any write past it). */
+static void test_rle_in_place(void)
+{
+    static uint8_t px[3 * 1100], want[3 * 1100 + 16];
+    uint16_t widths[] = {1, 2, 3, 64, 127, 128, 129, 255, 256, 257, 300, 1024};
+    size_t wi, bpp, kind;
+    for (wi = 0; wi < sizeof widths / sizeof widths[0]; wi++) {
+        uint16_t w = widths[wi];
+        for (bpp = 2; bpp <= 3; bpp++) {
+            for (kind = 0; kind < 6; kind++) {
+                size_t i, k, nw, ng, slack = FR_RLE_SLACK(w);
+                uint8_t *buf = malloc(slack + bpp * w);
+                for (i = 0; i < w; i++) {
+                    uint32_t v;
+                    switch (kind) {
+                    case 0: v = (uint32_t)i; break;                       /* all distinct */
+                    case 1: v = 7; break;                                  /* one run */
+                    case 2: v = (uint32_t)(i / 2); break;                  /* pairs */
+                    case 3: v = (uint32_t)((i % 3) == 2 ? i : i / 3 * 3); break; /* pair, single */
+                    case 4: v = (uint32_t)(i < 128 || (i >= 130 && i < 258) ? i : 0); break;
+                    default: v = (uint32_t)(rnd() % 3); break;             /* random mix */
+                    }
+                    for (k = 0; k < bpp; k++) px[i * bpp + k] = (uint8_t)(v >> (8 * k));
+                }
+                nw = rle_reference(px, w, bpp, want);
+                CHECK(nw <= slack + bpp * w, "width %u: reference code %zu bytes", w, nw);
+                memcpy(buf + slack, px, bpp * w);
+                ng = fr_pixels_rle(buf, w, (size_t)bpp);
+                CHECK(ng == nw && memcmp(buf, want, nw) == 0,
+                      "width %u bpp %zu kind %zu: in-place RLE differs (%zu vs %zu bytes)",
+                      w, bpp, kind, ng, nw);
+                free(buf);
+            }
+        }
+    }
 }
 
 /* The device loop, driven through a memory port: HELLO_REQ gets HELLO, a bad
@@ -437,6 +593,8 @@ int main(int argc, char **argv)
     test_render_diffuse_center();
     test_scene_check();
     test_frame_vectors(dir);
+    test_cobs_send();
+    test_rle_in_place();
     test_device_credit();
     test_scene_vectors(dir);
     test_device_loop();

@@ -8,7 +8,7 @@
 #include "fuzz_check.h"
 
 static uint8_t rx[FR_RX_MAX];
-static uint8_t line[3 * FR_MAX_WIDTH];
+static uint8_t line[FR_DEVICE_LINE_BYTES];
 static fr_scene scene;
 static fr_renderer renderer;
 static fr_device dev;

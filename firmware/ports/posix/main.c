@@ -252,7 +252,7 @@ static int open_tcp(int port)
 }
 
 static uint8_t rx_buf[FR_RX_MAX];
-static uint8_t line[3 * FR_MAX_WIDTH];
+static uint8_t line[FR_DEVICE_LINE_BYTES];
 static fr_scene scene;
 static fr_renderer renderer;
 static fr_device dev;

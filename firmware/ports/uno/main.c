@@ -11,7 +11,7 @@
 #include "../../proto/fr_device.h"
 
 static uint8_t rx_buf[FR_RX_MAX];
-static uint8_t line[3 * FR_MAX_WIDTH];
+static uint8_t line[FR_DEVICE_LINE_BYTES];
 static fr_scene scene;
 static fr_renderer renderer;
 static fr_device dev;
@@ -44,8 +44,8 @@ int main(void)
     port.getc = port_getc;
     port.write = port_write;
     port.ticks = port_ticks;
-    port.board = "uno";
-    port.tick_unit = "cycles";
+    port.board = FR_STR("uno");        /* in flash: uno_rom.h */
+    port.tick_unit = FR_STR("cycles");
     port.ctx = NULL;
     fr_device_init(&dev, &port, rx_buf, sizeof rx_buf, line, &scene, &renderer);
     fr_device_run(&dev);   /* getc never fails on a board: serves forever */

@@ -41,7 +41,7 @@ UNO_OPT := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
            -fno-tree-loop-optimize -ffunction-sections -fdata-sections
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
-             $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS)
+             $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
 UNO_LDFLAGS := -mmcu=$(UNO_MCU) -Wl,--gc-sections -Wl,--relax
 
 UNO_FW    := $(FW)/uno

@@ -1,0 +1,18 @@
+/* uno_rom.h - the AVR's constants in flash: the core's FR_ROM hooks
+ * (firmware/core/fr_util.h) bound to avr-libc's PROGMEM and pgm_read_*.
+ *
+ * Included before every source of the Uno image (uno.mk: -include), so the
+ * CRC table and every error, profile and board name stay in flash instead of
+ * being copied into the 2 KB of RAM at start-up (they took 330 bytes there).
+ * PSTR is a GNU statement expression; avr-libc marks it __extension__, so
+ * -pedantic accepts it. */
+#ifndef UNO_ROM_H
+#define UNO_ROM_H
+#include <avr/pgmspace.h>
+
+#define FR_ROM PROGMEM
+#define FR_ROM_READ_U8(p) pgm_read_byte(p)
+#define FR_ROM_READ_U32(p) pgm_read_dword(p)
+#define FR_STR(s) PSTR(s)
+
+#endif
