@@ -2,12 +2,15 @@
  * running the very ELF that avrdude would flash, its USART0 bridged to a
  * pseudo-terminal that the host opens with pyserial.
  *
- *     simavr-uno [--stats FILE] [--mcu atmega328p] [--freq 16000000] fixray.elf
+ *     simavr-uno [--stats FILE] [--profile FILE] [--mcu atmega328p] [--freq 16000000] fixray.elf
  *
  * prints "fixray-simavr: pty /dev/pts/N" and runs until SIGTERM/SIGINT or the
  * AVR stops. With --stats it then writes one JSON line: the cycles simulated
  * and the lowest stack pointer seen, which is how tests/test_uno.py measures
  * the firmware's stack (the firmware itself has no spare RAM to report it).
+ * With --profile it also writes, per instruction address that ran, the
+ * cycles spent there ("ADDR CYCLES" lines, byte addresses in hex): a flat
+ * profile that tools/uno_profile.py sums per function.
  *
  * The USART is reached through libsimavr's IRQs: UART_IRQ_OUTPUT hands us each
  * byte the firmware transmits (at the baud rate it programmed: simavr delays
@@ -134,6 +137,17 @@ static void sleep_until_input(avr_t *avr, avr_cycle_count_t how_long)
     ppoll(&p, 1, &ts, NULL);
 }
 
+/* The I/O address (0..63) that the instruction at pc writes with OUT, or -1.
+ * OUT A, Rr is 1011 1AAr rrrr AAAA. */
+static int out_port(const avr_t *avr, avr_flashaddr_t pc)
+{
+    unsigned op;
+    if (pc + 1 > avr->flashend) return -1;
+    op = (unsigned)avr->flash[pc] | ((unsigned)avr->flash[pc + 1] << 8);
+    if ((op & 0xF800u) != 0xB800u) return -1;
+    return (int)(((op >> 5) & 0x30u) | (op & 0x0Fu));
+}
+
 static int open_pty(int *keep_slave)
 {
     struct termios t;
@@ -160,24 +174,31 @@ static int open_pty(int *keep_slave)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: simavr-uno [--stats FILE] [--mcu NAME] [--freq HZ] FIRMWARE.elf\n");
+    fprintf(stderr, "usage: simavr-uno [--stats FILE] [--profile FILE] [--mcu NAME] [--freq HZ] FIRMWARE.elf\n");
     exit(2);
 }
 
 int main(int argc, char **argv)
 {
-    const char *stats = NULL, *mcu = "atmega328p", *elf = NULL;
+    const char *stats = NULL, *profile = NULL, *mcu = "atmega328p", *elf = NULL;
+    static uint64_t pc_cycles[1u << 15];   /* per flash word: 32 KB of flash */
     unsigned long freq = 16000000ul;
     elf_firmware_t fw;
     avr_t *avr;
     bridge b;
     uint32_t flags = 0;
     uint16_t min_sp, sp;
-    int slave = -1, state = cpu_Running, i;
+    /* the stack's bytes when it was deepest, and the pc then: the return
+     * addresses in it name the call chain (tools/uno_profile.py --stack) */
+    static uint8_t deepest[4096];
+    unsigned deepest_len = 0;
+    avr_flashaddr_t deepest_pc = 0;
+    int slave = -1, state = cpu_Running, i, sp_half_written = 0;
     struct sigaction sa;
 
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--stats") == 0 && i + 1 < argc) stats = argv[++i];
+        else if (strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = argv[++i];
         else if (strcmp(argv[i], "--mcu") == 0 && i + 1 < argc) mcu = argv[++i];
         else if (strcmp(argv[i], "--freq") == 0 && i + 1 < argc) freq = strtoul(argv[++i], NULL, 10);
         else if (argv[i][0] != '-' && !elf) elf = argv[i];
@@ -232,11 +253,30 @@ int main(int argc, char **argv)
     min_sp = (uint16_t)(avr->data[R_SPL] | (avr->data[R_SPH] << 8));
     while (!stop_requested && state != cpu_Done && state != cpu_Crashed) {
         for (i = 0; i < RUN_SLICE; i++) {
+            avr_flashaddr_t pc = avr->pc;
+            avr_cycle_count_t c0 = avr->cycle;
+            int io = out_port(avr, pc);
             state = avr_run(avr);
+            if (profile) pc_cycles[(pc >> 1) & ((1u << 15) - 1)] += avr->cycle - c0;
+            /* A frame is made by writing SPH, then SREG, then SPL (interrupts
+             * off): in between, SP is the new high byte with the old low
+             * byte, up to 255 bytes off. Samples wait for the SPL write. */
+            if (io == R_SPH - 0x20) sp_half_written = 1;
+            else if (io == R_SPL - 0x20) sp_half_written = 0;
+            if (sp_half_written) {
+                if (state != cpu_Running) break;
+                continue;
+            }
             /* the stack pointer after every instruction: its low-water mark
              * is the deepest the stack went, interrupts included */
             sp = (uint16_t)(avr->data[R_SPL] | (avr->data[R_SPH] << 8));
-            if (sp < min_sp) min_sp = sp;
+            if (sp < min_sp) {
+                min_sp = sp;
+                deepest_pc = avr->pc;
+                deepest_len = avr->ramend > sp ? (unsigned)(avr->ramend - sp) : 0;
+                if (deepest_len > sizeof deepest) deepest_len = sizeof deepest;
+                memcpy(deepest, avr->data + sp + 1, deepest_len);
+            }
             if (state != cpu_Running) break;   /* asleep or stopped: see to the pty */
         }
         if (b.out_len) flush_out(&b);
@@ -247,10 +287,24 @@ int main(int argc, char **argv)
     if (stats) {
         FILE *f = fopen(stats, "w");
         if (f) {
+            unsigned k;
             fprintf(f, "{\"mcu\": \"%s\", \"frequency\": %lu, \"cycles\": %llu, "
-                       "\"ramend\": %u, \"min_sp\": %u, \"crashed\": %s}\n",
+                       "\"ramend\": %u, \"min_sp\": %u, \"crashed\": %s, "
+                       "\"min_sp_pc\": %u, \"min_sp_stack\": \"",
                     fw.mmcu, freq, (unsigned long long)avr->cycle, (unsigned)avr->ramend,
-                    (unsigned)min_sp, state == cpu_Crashed ? "true" : "false");
+                    (unsigned)min_sp, state == cpu_Crashed ? "true" : "false",
+                    (unsigned)deepest_pc);
+            for (k = 0; k < deepest_len; k++) fprintf(f, "%02x", deepest[k]);
+            fprintf(f, "\"}\n");
+            fclose(f);
+        }
+    }
+    if (profile) {
+        FILE *f = fopen(profile, "w");
+        if (f) {
+            unsigned w;
+            for (w = 0; w < (1u << 15); w++)
+                if (pc_cycles[w]) fprintf(f, "%x %llu\n", w << 1, (unsigned long long)pc_cycles[w]);
             fclose(f);
         }
     }

@@ -2,19 +2,6 @@
 
 static const fr_box full_box = {FR_BOX_MIN, FR_BOX_MAX, FR_BOX_MIN, FR_BOX_MAX};
 
-/* floor and ceiling of a / b for b > 0, any sign of a */
-static int64_t div_floor(int64_t a, int64_t b)
-{
-    int64_t q = a / b;
-    return (a % b != 0 && a < 0) ? q - 1 : q;
-}
-
-static int64_t div_ceil(int64_t a, int64_t b)
-{
-    int64_t q = a / b;
-    return (a % b != 0 && a > 0) ? q + 1 : q;
-}
-
 static int16_t clamp_px(int64_t v)
 {
     if (v < FR_BOX_MIN) return FR_BOX_MIN;
@@ -22,13 +9,19 @@ static int16_t clamp_px(int64_t v)
     return (int16_t)v;
 }
 
-/* pixel coordinate of e + (x - e) * ez / (ez - z), rounded
- * down (lo) or up (hi) and widened by one pixel; coordinate-format inputs */
-static int64_t project(int64_t e, int64_t x, int64_t ez, int64_t z, bool hi)
+/* pixel coordinate of e + (x - e) * ez / (ez - z), 0 <= z < ez, rounded down
+ * (*lo) and up (*hi) and widened by one pixel; coordinate-format inputs. One
+ * division gives both roundings, and the remainder comes from a multiply: on
+ * a core without a 64-bit divide (AVR, Cortex-M0) the divisions were most of
+ * what culling cost, and avr-gcc does not merge a / b with a % b. */
+static void project(int64_t e, int64_t x, int64_t ez, int64_t z, int64_t *lo, int64_t *hi)
 {
     int64_t den = (ez - z) * FR_COORD_ONE;
     int64_t num = e * (ez - z) + (x - e) * ez;   /* = pixel * one * (ez - z) */
-    return hi ? div_ceil(num, den) + 1 : div_floor(num, den) - 1;
+    int64_t q = num / den, r = num - q * den;    /* q rounded towards 0 */
+    if (r < 0) q--;                              /* floor (den > 0) */
+    *lo = q - 1;
+    *hi = q + (r != 0 ? 1 : 0) + 1;
 }
 
 fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
@@ -52,11 +45,13 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
         for (s = -1; s <= 1; s += 2) {
             int64_t px = (int64_t)c[0] + s * (int64_t)radius;
             int64_t py = (int64_t)c[1] + s * (int64_t)radius;
-            int64_t v;
-            v = project(eye[0], px, eye[2], z, false); if (v < x0) x0 = v;
-            v = project(eye[0], px, eye[2], z, true);  if (v > x1) x1 = v;
-            v = project(eye[1], py, eye[2], z, false); if (v < y0) y0 = v;
-            v = project(eye[1], py, eye[2], z, true);  if (v > y1) y1 = v;
+            int64_t lo, hi;
+            project(eye[0], px, eye[2], z, &lo, &hi);
+            if (lo < x0) x0 = lo;
+            if (hi > x1) x1 = hi;
+            project(eye[1], py, eye[2], z, &lo, &hi);
+            if (lo < y0) y0 = lo;
+            if (hi > y1) y1 = hi;
         }
     }
     b.x0 = clamp_px(x0); b.x1 = clamp_px(x1);
@@ -67,10 +62,13 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
 
 bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out)
 {
+    int64_t lo, hi;
     if (p[2] >= eye[2] || p[2] < 0) return false;
-    out->x0 = clamp_px(project(eye[0], p[0], eye[2], p[2], false));
-    out->x1 = clamp_px(project(eye[0], p[0], eye[2], p[2], true));
-    out->y0 = clamp_px(project(eye[1], p[1], eye[2], p[2], false));
-    out->y1 = clamp_px(project(eye[1], p[1], eye[2], p[2], true));
+    project(eye[0], p[0], eye[2], p[2], &lo, &hi);
+    out->x0 = clamp_px(lo);
+    out->x1 = clamp_px(hi);
+    project(eye[1], p[1], eye[2], p[2], &lo, &hi);
+    out->y0 = clamp_px(lo);
+    out->y1 = clamp_px(hi);
     return true;
 }

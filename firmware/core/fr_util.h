@@ -12,6 +12,8 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "fr_rom.h"   /* FR_ROM, FR_STR: constants kept in flash where a port asks */
+
 /* Fallible functions return a negative fr_err; ignoring one is a bug. */
 #ifndef FR_WARN_UNUSED
 #if defined(__GNUC__) || defined(__clang__)
@@ -47,35 +49,5 @@ void FR_ASSERT_HOOK(const char *file, int line);
 #define FR_NOINLINE
 #endif
 #endif
-
-/* Constant tables and strings. On a Harvard machine (AVR) a plain `const`
- * object still takes RAM, since the C start-up code copies .data there; a
- * port keeps them in flash instead by defining, before inclusion (e.g. with
- * -include), FR_ROM (avr-libc: PROGMEM), the readers FR_ROM_READ_U8 and
- * FR_ROM_READ_U32 (pgm_read_byte, pgm_read_dword) and FR_STR (PSTR: a string
- * literal placed in FR_ROM, usable inside functions only). Everywhere else
- * they are plain const data and plain loads. Whatever holds an FR_STR pointer
- * (an error's field name, the port's board and tick unit names) reads its
- * bytes through FR_ROM_READ_U8 only. */
-#ifndef FR_ROM
-#define FR_ROM
-#endif
-#ifndef FR_ROM_READ_U8
-#define FR_ROM_READ_U8(p) (*(const uint8_t *)(p))
-#endif
-#ifndef FR_ROM_READ_U32
-#define FR_ROM_READ_U32(p) (*(const uint32_t *)(p))
-#endif
-#ifndef FR_STR
-#define FR_STR(s) (s)
-#endif
-
-/* Length of an FR_STR string. */
-FR_INLINE size_t fr_rom_strlen(const char *s)
-{
-    size_t n = 0;
-    while (FR_ROM_READ_U8(s + n) != 0) n++;
-    return n;
-}
 
 #endif

@@ -217,18 +217,33 @@ static bool wanted(const fr_device *d, uint16_t k)
     return !d->job.masked || (d->mask[k >> 3] >> (k & 7)) & 1u;
 }
 
-static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
+/* Kept out of do_render, whose frame is on the stack while rows render: the
+ * stack's deepest point is under fr_render_row. */
+FR_NOINLINE static int send_done(fr_device *d, uint64_t busy, uint64_t total)
 {
-    fr_render_job *job = &d->job;
-    uint16_t k;
-    uint64_t busy = 0, start;
     uint8_t done[20], len;
     fr_span sp[3];
-    int err;
+    fr_put_u32(done, (uint32_t)busy);
+    fr_put_u32(done + 4, (uint32_t)(busy >> 32));
+    fr_put_u32(done + 8, (uint32_t)total);
+    fr_put_u32(done + 12, (uint32_t)(total >> 32));
+    fr_put_u16(done + 16, d->job.row0);
+    fr_put_u16(done + 18, d->job.count);
+    sp[0] = ram_span(done, sizeof done);
+    str_spans(sp + 1, &len, d->port->tick_unit);
+    return send_frame(d, FR_MSG_DONE, sp, 3);
+}
+
+/* Checks the request and copies it to d->job (reading CREDIT frames reuses
+ * the receive buffer); 0, or what sending the ERROR returned. */
+FR_NOINLINE static int start_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq,
+                                    bool *ok)
+{
+    fr_render_job *job = &d->job;
     size_t mask_bytes;
+    *ok = false;
     if (n < FR_RENDER_FIXED) return send_error(d, FR_ERR_INVAL, FR_MSG_RENDER, -1, FR_STR("render"));
     if (!d->ready) return send_error(d, FR_ERR_NOSCENE, FR_MSG_RENDER, -1, FR_STR("scene"));
-    /* copy the request: reading CREDIT frames reuses the receive buffer */
     job->row0 = fr_get_u16(b);
     job->count = fr_get_u16(b + 2);
     job->format = b[4];
@@ -252,16 +267,28 @@ static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
             return send_error(d, FR_ERR_TOOBIG, FR_MSG_RENDER, -1, FR_STR("mask"));
         memcpy(d->mask, b + FR_RENDER_FIXED, mask_bytes);
     }
-    start = d->port->ticks(d->port->ctx);
-    for (k = 0; k < job->count; k++) {
-        uint16_t j = (uint16_t)(job->row0 + k);
-        uint64_t t0;
-        if (!wanted(d, k)) continue;
+    *ok = true;
+    return 0;
+}
+
+/* Rows rendered and sent under credit. Its state is in d->job, not in
+ * locals: this frame is on the stack under fr_render_row, the deepest path. */
+FR_NOINLINE static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
+{
+    fr_render_job *job = &d->job;
+    bool ok;
+    int err = start_render(d, b, n, seq, &ok);
+    if (!ok) return err;
+    job->busy = 0;
+    job->start = d->port->ticks(d->port->ctx);
+    for (job->k = 0; job->k < job->count; job->k++) {
+        uint16_t j = (uint16_t)(job->row0 + job->k);
+        if (!wanted(d, job->k)) continue;
         /* render row j before waiting: the port may still be sending the
          * previous line while this one is computed */
-        t0 = d->port->ticks(d->port->ctx);
+        job->busy -= d->port->ticks(d->port->ctx);
         err = fr_render_row(d->renderer, j, d->line + FR_RLE_SLACK(d->scene->width));
-        busy += d->port->ticks(d->port->ctx) - t0;
+        job->busy += d->port->ticks(d->port->ctx);
         if (err != FR_OK) return send_error(d, err, FR_MSG_RENDER, j, FR_STR("row"));
         err = take_input(d, false);
         if (err == 0) err = take_input(d, true);
@@ -270,16 +297,7 @@ static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
         if (err < 0) return err;
         job->sent++;
     }
-    fr_put_u32(done, (uint32_t)busy);
-    fr_put_u32(done + 4, (uint32_t)(busy >> 32));
-    busy = d->port->ticks(d->port->ctx) - start;
-    fr_put_u32(done + 8, (uint32_t)busy);
-    fr_put_u32(done + 12, (uint32_t)(busy >> 32));
-    fr_put_u16(done + 16, job->row0);
-    fr_put_u16(done + 18, job->count);
-    sp[0] = ram_span(done, sizeof done);
-    str_spans(sp + 1, &len, d->port->tick_unit);
-    return send_frame(d, FR_MSG_DONE, sp, 3);
+    return send_done(d, job->busy, d->port->ticks(d->port->ctx) - job->start);
 }
 
 /* A SCENE_SPHERES chunk the device already has (its ACK, or the ERROR that

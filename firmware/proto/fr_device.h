@@ -58,6 +58,9 @@ typedef struct {
     bool masked;
     uint16_t sent;       /* LINE frames sent so far */
     uint16_t consumed;   /* lines the host has consumed (CREDIT), cumulative */
+    uint16_t k;          /* the row being rendered, from row0 */
+    uint64_t start;      /* ticks at the request */
+    uint64_t busy;       /* ticks spent in fr_render_row */
 } fr_render_job;
 
 /* the largest row mask a RENDER that fits FR_RX_MAX can carry (6 bytes of

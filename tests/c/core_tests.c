@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../../firmware/core/fr_cull.h"
 #include "../../firmware/core/fr_render.h"
 #include "../../firmware/proto/fr_cobs.h"
 #include "../../firmware/proto/fr_crc32.h"
@@ -347,6 +348,106 @@ static void test_scene_vectors(const char *dir)
     CHECK(count >= 3, "only %d scene vectors", count);
 }
 
+/* Culling's projections, against the plain formula with separate 64-bit
+ * floor and ceiling divisions (what fr_cull.c computed before both came from
+ * one division): the same boxes, for points and spheres in range, near the
+ * eye's height, projecting near the image, and far out of range. */
+static int64_t ref_div(int64_t a, int64_t b, bool up)
+{
+    int64_t q = a / b;
+    if (a % b != 0 && (up ? a > 0 : a < 0)) q += up ? 1 : -1;
+    return q;
+}
+
+static int16_t ref_px(int64_t e, int64_t x, int64_t ez, int64_t z, bool hi)
+{
+    int64_t den = (ez - z) * FR_COORD_ONE, num = e * (ez - z) + (x - e) * ez;
+    int64_t v = hi ? ref_div(num, den, true) + 1 : ref_div(num, den, false) - 1;
+    return (int16_t)(v < FR_BOX_MIN ? FR_BOX_MIN : v > FR_BOX_MAX ? FR_BOX_MAX : v);
+}
+
+static int64_t rnd_coord(int64_t span)
+{
+    return (int64_t)(rnd() % (uint64_t)(2 * span + 1)) - span;
+}
+
+static void test_cull_projections(void)
+{
+    int i, bad = 0;
+    for (i = 0; i < 300000 && bad < 5; i++) {
+        int32_t eye[3];
+        int64_t p[3], span = (i % 3 == 0) ? FR_COORD_MAX : (i % 3 == 1) ? 64 * FR_COORD_ONE
+                                                                       : ((int64_t)1 << 40);
+        fr_box got;
+        bool ok;
+        eye[0] = (int32_t)rnd_coord(FR_COORD_MAX);
+        eye[1] = (int32_t)rnd_coord(FR_COORD_MAX);
+        eye[2] = 1 + (int32_t)(rnd() % (uint64_t)FR_COORD_MAX);
+        p[0] = rnd_coord(span);
+        p[1] = rnd_coord(span);
+        p[2] = (i % 5 == 0) ? eye[2] - 1 - (int64_t)(rnd() % 4) : (int64_t)(rnd() % (uint64_t)eye[2]);
+        if (i % 4 == 3 && p[2] >= 0) {
+            /* a point that projects near a pixel within the boxes' range,
+             * whatever the eye's height: the 64-bit division's case too */
+            int k;
+            for (k = 0; k < 2; k++) {
+                int64_t target = (int64_t)(rnd() % 4110) - 6;
+                p[k] = eye[k] + (target * FR_COORD_ONE - eye[k]) * (eye[2] - p[2]) / eye[2] +
+                       rnd_coord(3);
+            }
+        }
+        ok = fr_cull_point(eye, p, &got);
+        if (p[2] < 0) continue;
+        if (!ok || got.x0 != ref_px(eye[0], p[0], eye[2], p[2], false) ||
+            got.x1 != ref_px(eye[0], p[0], eye[2], p[2], true) ||
+            got.y0 != ref_px(eye[1], p[1], eye[2], p[2], false) ||
+            got.y1 != ref_px(eye[1], p[1], eye[2], p[2], true)) {
+            bad++;
+            CHECK(0, "cull point (%lld %lld %lld) from (%ld %ld %ld): [%d %d]x[%d %d]",
+                  (long long)p[0], (long long)p[1], (long long)p[2], (long)eye[0],
+                  (long)eye[1], (long)eye[2], got.x0, got.x1, got.y0, got.y1);
+        }
+    }
+    CHECK(bad == 0, "cull point boxes");
+    for (i = 0; i < 100000 && bad < 5; i++) {
+        int32_t eye[3], c[3], r;
+        int64_t zlo, zhi, x0 = INT64_MAX, x1 = INT64_MIN, y0 = INT64_MAX, y1 = INT64_MIN;
+        int64_t span = (i & 1) ? 200 * FR_COORD_ONE : FR_COORD_MAX;
+        fr_box got, want;
+        int zi, sg;
+        eye[0] = (int32_t)rnd_coord(span);
+        eye[1] = (int32_t)rnd_coord(span);
+        eye[2] = 1 + (int32_t)(rnd() % (uint64_t)span);
+        c[0] = (int32_t)rnd_coord(span);
+        c[1] = (int32_t)rnd_coord(span);
+        c[2] = (int32_t)rnd_coord(span);
+        r = 1 + (int32_t)(rnd() % (uint64_t)(span / 4));
+        got = fr_cull_sphere(eye, c, r);
+        zlo = (int64_t)c[2] - r;
+        zhi = (int64_t)c[2] + r;
+        if (zhi < 0 || zhi >= eye[2]) continue;   /* empty or unbounded: no division */
+        if (zlo < 0) zlo = 0;
+        for (zi = 0; zi < 2; zi++) {
+            int64_t z = zi ? zhi : zlo;
+            for (sg = -1; sg <= 1; sg += 2) {
+                int64_t px = (int64_t)c[0] + sg * (int64_t)r, py = (int64_t)c[1] + sg * (int64_t)r;
+                int64_t v;
+                v = ref_px(eye[0], px, eye[2], z, false); if (v < x0) x0 = v;
+                v = ref_px(eye[0], px, eye[2], z, true);  if (v > x1) x1 = v;
+                v = ref_px(eye[1], py, eye[2], z, false); if (v < y0) y0 = v;
+                v = ref_px(eye[1], py, eye[2], z, true);  if (v > y1) y1 = v;
+            }
+        }
+        want.x0 = (int16_t)x0; want.x1 = (int16_t)x1; want.y0 = (int16_t)y0; want.y1 = (int16_t)y1;
+        if (memcmp(&got, &want, sizeof got) != 0) {
+            bad++;
+            CHECK(0, "cull sphere: [%d %d]x[%d %d], want [%d %d]x[%d %d]", got.x0, got.x1,
+                  got.y0, got.y1, want.x0, want.x1, want.y0, want.y1);
+        }
+    }
+    CHECK(bad == 0, "cull sphere boxes");
+}
+
 /* COBS from spans on every short pattern of zero and non-zero bytes, and on
  * long runs around the 254-byte block: decodes to the input, and matches the
  * streaming encoder byte for byte (canonical). A failing write stops it. */
@@ -594,6 +695,7 @@ int main(int argc, char **argv)
     test_scene_check();
     test_frame_vectors(dir);
     test_cobs_send();
+    test_cull_projections();
     test_rle_in_place();
     test_device_credit();
     test_scene_vectors(dir);

@@ -19,9 +19,11 @@ UNO_BAUD    ?= 115200
 UNO_DIR     := firmware/ports/uno
 
 # The limits the Uno announces in HELLO: the tier's scene (64x64, four spheres,
-# one light, so multilight is compiled out). A 64-byte receive buffer takes the 51-byte SCENE_HEADER with its
-# one light and one 41-byte SCENE_SPHERES frame at a time; the host chunks to it.
-UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=64
+# one light, so multilight is compiled out). A 52-byte receive buffer (rx_max 51)
+# takes the 51-byte SCENE_HEADER with its one light, one 41-byte SCENE_SPHERES
+# frame at a time (the host chunks to it) and a RENDER with a mask of 39 bytes
+# (312 rows: the whole of any 64-row image).
+UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=52
 
 # --- precision profile ---------------------------------------------------------------
 # UNO_PROFILE picks the core's number formats for both the image and sim:uno, so the two
@@ -34,11 +36,16 @@ UNO_PROFILE_FLAGS = $(if $(filter fx32-%,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_FX3
 # `int i < s->nspheres` loops warn under -Wextra (harmless: both sides are
 # 0..4096). -Wno-sign-compare on this target only, until the core casts.
 UNO_WAIVERS := -Wno-sign-compare
-# Size: fx64's 64- and 128-bit arithmetic is ~35 KB of AVR code at plain -Os.
-# Out-of-line helpers (-fno-inline), shared prologues and no loop rewriting
-# bring it under the 32 KB (minus the 512-byte Optiboot bootloader).
-UNO_OPT := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
-           -fno-tree-loop-optimize -ffunction-sections -fdata-sections
+# Optimisation, measured on uno4 under simavr (tools/uno_profile.py, README):
+# fx32 and f32 at plain -Os: 26.6 KB of flash. -O2 does not fit the 32 KB even
+# for fr_render.c alone (it is 6% faster and takes 120 more bytes of stack);
+# -mcall-prologues saves 1.5 KB of flash for 0.5% more cycles, not needed here.
+# fx64's 64- and 128-bit arithmetic is ~35 KB at plain -Os: out-of-line helpers
+# (-fno-inline), shared prologues and no loop rewriting bring it under the 32 KB
+# (minus the 512-byte Optiboot bootloader), at some speed.
+UNO_OPT_SMALL := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
+                 -fno-tree-loop-optimize
+UNO_OPT ?= $(if $(filter fx64,$(UNO_PROFILE)),$(UNO_OPT_SMALL),-Os) -ffunction-sections -fdata-sections
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
              $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
