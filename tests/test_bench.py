@@ -104,3 +104,40 @@ def test_unrepresentable_scene_is_refused_before_sending():
         with pytest.raises(SceneError, match=r"spheres\[3\]\.radius.*too small for fx32-8"):
             s.load_scene(load_scene("flat"))
         assert sent == []
+
+
+def _avr_missing():
+    from fixray import simavr
+    missing = simavr.missing_tools()
+    if missing and os.environ.get("FIXRAY_REQUIRE_AVR") != "1":
+        pytest.skip(f"the avr rows need {', '.join(missing)} (Debian: gcc-avr avr-libc "
+                    f"libsimavr-dev)")
+
+
+def test_quick_avr_rows_are_the_uno_on_uno4():
+    """The avr target: fx64 and fx32-12 on simavr-uno, measured on uno4 in cycles (exact:
+    simavr is cycle-accurate), and the suite's scenes refused by the Uno's limits, said
+    in the report rather than dropped."""
+    from fixray.bench_report import markdown
+
+    _avr_missing()
+    rows, notes = bench.run(["avr"], quick=True, repeats=1, effects_target="host")
+    assert notes == [], notes
+    got = {(r.profile, r.frac_bits, r.scene): r for r in rows}
+    for prof, frac in (("fx64", 12), ("fx32", 12)):
+        r = got[(prof, frac, "uno4")]
+        assert r.error is None and r.target == "avr" and r.tick_unit == "cycles", r
+        assert r.device == ("simavr-uno:fx64" if prof == "fx64" else "simavr-uno:fx32-12")
+        assert r.ticks_per_pixel > 1000 and r.pixels == 64 * 64
+        assert r.frame_ms == pytest.approx(r.ticks / 16e3)
+        assert r.psnr_db is None or r.psnr_db >= 35.0, r
+        assert 0 < r.flash_bytes <= 32 * 1024 - 512
+        for sc in bench.SCENES_QUICK:
+            lim = got[(prof, frac, sc)]
+            assert lim.limited and "exceeds the device's limits" in lim.error, lim
+    agg = bench.suite_rows(rows)
+    pooled = [a for a in agg if a.target == "avr"]
+    assert len(pooled) == 2 and all(a.error is None and a.pixels == 64 * 64 for a in pooled)
+    md = markdown(rows, agg, notes, "fixray bench --quick --targets avr", "host")
+    assert "every profile on avr: 2 scene(s) exceed the device's limits" in md, md
+    assert "| fx32-12 | 12 | avr |" in md

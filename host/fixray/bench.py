@@ -3,12 +3,20 @@ and scored against the float64 reference (docs/accuracy-vs-time.md is this modul
 
 A target is a list of device names, one per profile: the host build is `sim` / `sim:VARIANT`
 (Makefile SIM_FLAGS_*), a board is `qemu-BOARD` / `qemu-BOARD:PROFILE` (its image built
-with that profile). A device that cannot start is reported and skipped; with
-FIXRAY_REQUIRE_BOARDS=1 a board that cannot start is an error.
+with that profile), the Arduino Uno `simavr-uno:PROFILE`. A device that cannot start is
+reported and skipped; with FIXRAY_REQUIRE_BOARDS=1 a Cortex-M board that cannot start is an
+error, with FIXRAY_REQUIRE_AVR=1 the Uno.
 
 Ticks are the device's own render ticks (DONE) per pixel: CPU nanoseconds on the host
 (noisy: the minimum of `repeats` runs), instructions under QEMU `-icount shift=0` (exact,
-one run). Frame time is derived only where the tick is a time on the real machine.
+one run), ATmega328P cycles under simavr (cycle-accurate, one run). Frame time is derived
+only where the tick is a time on the real machine: the host's CPU time, and the Uno's
+cycles at its 16 MHz.
+
+The Uno's limits (4 spheres, 1 light, width 64) refuse every scene of the suite; the host
+says so before sending, and those rows record it (`limited`). Its rows are the tier's own
+scene, uno4 (64x64, four spheres, every effect), so they compare profiles on the Uno with
+each other, not with the other targets' suite.
 """
 
 from __future__ import annotations
@@ -25,7 +33,7 @@ from . import perf, reference
 from .compare import metrics, save_rgb
 from .errors import FixrayError, LinkError, SceneError
 from .link import open_link
-from .scene import load_scene, parse_scene
+from .scene import check_limits, load_scene, parse_scene
 from .session import Session
 
 # (profile, fraction bits, variant suffix); fraction bits: fx64 coordinates are Q.12 and
@@ -40,7 +48,14 @@ TARGETS = {
     "cortex-m0": ("qemu-microbit", "microbit", "Cortex-M0, soft-float"),
     "cortex-m3": ("qemu-mps2-an385", "mps2-an385", "Cortex-M3, soft-float"),
     "cortex-m4f": ("qemu-mps2-an386", "mps2-an386", "Cortex-M4F, hardware float"),
+    "avr": ("simavr-uno", "uno", "ATmega328P at 16 MHz, 8-bit, soft-float, simavr"),
 }
+
+# scenes a target renders besides the suite (which its limits may refuse), and the
+# profiles it is measured with in a quick run (each is an image of its own to build)
+TARGET_SCENES = {"avr": ["uno4"]}
+QUICK_PROFILES = {"avr": ["fx64", "fx32-12"]}
+AVR_HZ = 16_000_000
 
 SCENES_FULL = ["demo", "diffuse", "flat", "highlights", "inside", "many", "multilight",
                "overlap", "shadows"]
@@ -49,6 +64,8 @@ SCENES_QUICK = ["diffuse", "shadows"]
 
 def device_for(target: str, variant: str) -> str:
     prefix = TARGETS[target][0]
+    if target == "avr":   # simavr-uno alone is the build's default profile, not fx64
+        return f"{prefix}:{variant or 'fx64'}"
     return f"{prefix}:{variant}" if variant else prefix
 
 
@@ -69,6 +86,7 @@ class Row:
     frame_ms: float | None = None     # None: not derivable
     flash_bytes: int | None = None
     error: str | None = None
+    limited: bool = False             # refused by the device's limits, not the profile
     sq_err: float = field(default=0.0, repr=False)   # for pooling "all" rows
     over2_px: int = field(default=0, repr=False)
 
@@ -87,17 +105,24 @@ def _psnr(sq_err: float, n_values: int) -> float | None:
 
 
 def _frame_ms(unit: str, ticks: float | None) -> float | None:
-    # only a CPU-time tick is a time on the machine that ran it; instructions under
-    # icount are not cycles (no honest CPI), so board rows say "not derivable"
-    if ticks is None or unit != "ns-cpu":
+    # only a CPU-time tick is a time on the machine that ran it, and the Uno's cycles
+    # (simavr is cycle-accurate, the chip runs at 16 MHz); instructions under icount are
+    # not cycles (no honest CPI), so the Cortex-M rows say "not derivable"
+    if ticks is None:
         return None
-    return ticks / 1e6
+    if unit == "ns-cpu":
+        return ticks / 1e6
+    if unit == "cycles":
+        return ticks / AVR_HZ * 1e3
+    return None
 
 
 def tick_scale(target: str, unit: str) -> tuple[float, str]:
     """Board ticks -> instructions: under -icount shift=0 one instruction is 1 ns of
     virtual time, so a timer at tick_hz counts 1e9/tick_hz instructions per tick."""
     board = TARGETS[target][1]
+    if target == "avr":
+        return 1.0, unit   # cycles already
     if board:
         try:
             from . import qemu
@@ -110,6 +135,15 @@ def tick_scale(target: str, unit: str) -> tuple[float, str]:
 def flash_bytes(device: str) -> int | None:
     """Code + initialised data of the device's image, when there is an image to measure."""
     path = None
+    if device.startswith("simavr-uno"):
+        from . import simavr
+        path = simavr.image(device.partition(":")[2])
+        if not path.exists() or shutil.which("avr-size") is None:
+            return None
+        out = subprocess.run(["avr-size", "-A", str(path)], capture_output=True, text=True).stdout
+        sizes = {p[0]: int(p[1]) for p in (l.split() for l in out.splitlines())
+                 if len(p) >= 2 and p[1].isdigit()}
+        return (sizes.get(".text", 0) + sizes.get(".data", 0)) or None
     if device.startswith("sim"):
         from . import sim
         variant = device[4:] if device.startswith("sim:") else ""
@@ -143,27 +177,36 @@ def _effect_scenes():
 
 
 def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progress=None,
-        require_boards: bool = False, effects_target: str | None = None):
+        require_boards: bool = False, effects_target: str | None = None,
+        require_avr: bool | None = None):
     """Returns (rows, notes). rows: one per profile x target x scene, plus per-effect rows."""
     progress = progress or (lambda s: None)
     scenes = [(n, load_scene(n)) for n in (SCENES_QUICK if quick else SCENES_FULL)]
     refs = {n: reference.render(s) for n, s in scenes}
+    extra = {t: [(n, load_scene(n)) for n in TARGET_SCENES.get(t, [])] for t in targets}
+    for t in targets:
+        refs.update({n: reference.render(s) for n, s in extra[t] if n not in refs})
     effects = _effect_scenes()
     refs.update({n: reference.render(s) for n, s in effects})
     rows, notes = [], []
     eff_target = effects_target or targets[0]
+    if require_avr is None:
+        require_avr = os.environ.get("FIXRAY_REQUIRE_AVR") == "1"
     for target in targets:
         started = False
+        required = require_avr if target == "avr" else (require_boards and TARGETS[target][1])
         for prof, frac, variant in PROFILES:
+            if quick and target in QUICK_PROFILES and (variant or prof) not in QUICK_PROFILES[target]:
+                continue
             dev = device_for(target, variant)
-            todo = scenes + (effects if target == eff_target else [])
+            todo = scenes + extra[target] + (effects if target == eff_target else [])
             try:
                 link = open_link(dev)
             except FixrayError as exc:
                 msg = f"{dev}: cannot start ({str(exc).splitlines()[0]})"
-                if require_boards and TARGETS[target][1]:
+                if required:
                     raise LinkError(msg) from None
-                if not started and not variant:   # the target itself is absent
+                if not started and (not variant or target == "avr"):   # the target is absent
                     msg = f"{target}: no device ({msg}); its rows are missing"
                     notes.append(msg)
                     progress(f"  skipped {msg}")
@@ -180,6 +223,14 @@ def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progr
                 for name, scene in todo:
                     row = Row(prof, frac, target, name, dev, flash_bytes=flash,
                               pixels=scene.width * scene.height)
+                    try:
+                        check_limits(scene, sess.hello_info)
+                    except SceneError as exc:
+                        row.error = f"exceeds the device's limits: {exc}"
+                        row.limited = True
+                        rows.append(row)
+                        progress(f"  {dev:24} {name:20} {row.error}")
+                        continue
                     try:
                         sess.load_scene(scene)
                     except SceneError as exc:
@@ -232,13 +283,13 @@ def suite_rows(rows):
               and not r.scene.startswith("effects-")]
         if not rs:
             continue
-        bad = [r for r in rs if r.error]
+        # a scene the device's limits refuse is the target's, not the profile's: the
+        # pooled row is then over the others (the report lists what each target refused)
+        bad = [r for r in rs if r.error and not r.limited]
         agg = Row(k[0], k[1], k[2], "all", k[3], flash_bytes=rs[0].flash_bytes)
+        ok = [r for r in rs if not r.error]
         if bad:
             agg.error = f"{len(bad)} scene(s) not representable: " + ", ".join(r.scene for r in bad)
-            ok = [r for r in rs if not r.error]
-        else:
-            ok = rs
         if ok:
             agg.pixels = sum(r.pixels for r in ok)
             agg.ticks = sum(r.ticks for r in ok)

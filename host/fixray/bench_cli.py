@@ -19,7 +19,7 @@ def add_parser(sub) -> None:
                                    "against the float64 reference.")
     b.add_argument("--quick", action="store_true", help="two small scenes, one run each")
     b.add_argument("--json", action="store_true", help="print the rows as a JSON list")
-    b.add_argument("--targets", default="host,cortex-m0,cortex-m3,cortex-m4f",
+    b.add_argument("--targets", default="host,cortex-m0,cortex-m3,cortex-m4f,avr",
                    help="comma-separated: " + ", ".join(bench.TARGETS))
     b.add_argument("--effects-target", default=None,
                    help="target of the per-effect rows (default: the first that starts)")
@@ -52,7 +52,8 @@ def cmd_bench(args) -> int:
     rows, notes = bench.run(targets, args.quick, args.repeats,
                             Path(args.images) if args.images else None,
                             progress=lambda s: print(s, file=sys.stderr),
-                            require_boards=require, effects_target=args.effects_target)
+                            require_boards=require, effects_target=args.effects_target,
+                            require_avr=os.environ.get("FIXRAY_REQUIRE_AVR") == "1")
     measured = [t for t in targets if any(r.target == t for r in rows)]
     eff_target = args.effects_target or (measured[0] if measured else targets[0])
     agg = bench.suite_rows(rows)

@@ -13,6 +13,7 @@ from .bench import TARGETS, pareto
 UNIT_NOTE = {
     "ns-cpu": "CPU nanoseconds of the host build (noisy)",
     "insn": "instructions under QEMU -icount shift=0 (exact; not cycles)",
+    "cycles": "ATmega328P cycles under simavr (cycle-accurate; seconds = cycles / 16e6)",
 }
 
 
@@ -74,9 +75,12 @@ def markdown(rows, agg, notes, command, effects_target):
            "ticks are the device's own render ticks (DONE) per pixel, accuracy is against "
            "the float64 reference (`fixray compare`'s figures). A row pools a profile's "
            "scenes: ticks and squared errors summed over all their pixels. Frame time is "
-           "given only where the tick is real time on that machine (the host's CPU time); "
-           "QEMU counts instructions, which are not cycles of a real chip, so board rows "
-           "say *not derivable*. Flash: code + read-only + initialised data of the image.",
+           "given only where the tick is real time on that machine (the host's CPU time, "
+           "the Uno's cycles at 16 MHz: simavr is cycle-accurate); QEMU counts "
+           "instructions, which are not cycles of a real chip, so the Cortex-M rows say "
+           "*not derivable*. The avr rows pool the Uno's own scene, uno4, only: its "
+           "limits refuse the suite (listed below). Flash: code + read-only + initialised "
+           "data of the image.",
            "", "| profile | fraction bits | target | ticks per pixel | tick unit | "
            "PSNR dB | max err | % off by >2 | flash bytes | Pareto |",
            "|---|---:|---|---:|---|---:|---:|---:|---:|:-:|"]
@@ -86,9 +90,17 @@ def markdown(rows, agg, notes, command, effects_target):
                    f"{_f(r.over2_pct, '{:.3f}')} | {_f(r.flash_bytes, '{}')} | "
                    f"{'*' if id(r) in front else ''} |")
     errs = [r for r in agg if r.error]
-    if errs:
+    limited = {}
+    for r in rows:
+        if r.limited:
+            limited.setdefault(r.target, {}).setdefault(r.scene, r.error)
+    if errs or limited:
         out += ["", "Not representable (the host refuses these before sending):", ""]
         out += [f"- {_name(r)} on {r.target}: {r.error}" for r in errs]
+        for t, sc in limited.items():
+            why = ", ".join(f"{n} ({e.split(': ', 1)[1]})" for n, e in sc.items())
+            out.append(f"- every profile on {t}: {len(sc)} scene(s) exceed the device's "
+                       f"limits: {why}")
     eff = [r for r in rows if r.scene.startswith("effects-") and r.target == effects_target]
     if eff:
         levels = [s for s in dict.fromkeys(r.scene for r in eff)]

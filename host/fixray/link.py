@@ -4,7 +4,8 @@
     sim-tcp        the same behind a TCP socket (socket://)
     qemu-microbit, qemu-mps2-an385, qemu-mps2-an386
                    the board's firmware image under QEMU, its UART on a socket (qemu.py)
-    simavr-uno     the Arduino Uno's firmware ELF under simavr, its USART on a pty (simavr.py)
+    simavr-uno, simavr-uno:PROFILE
+                   the Arduino Uno's firmware ELF under simavr, its USART on a pty (simavr.py)
     /dev/ttyACM0   a real board on a serial port
     socket://h:p, loop://, rfc2217://...   any pyserial URL
     usb, usb:VID:PID[:SERIAL]   a board over libusb (host/fixray/usb), no serial driver
@@ -32,6 +33,7 @@ NAMED = {
     **{f"qemu-{b}": f"the {b} firmware image ({q.cpu}) under QEMU"
        for b, q in qemu.BOARDS.items()},
     "simavr-uno": "the Arduino Uno firmware image (ATmega328P, 16 MHz) under simavr, cycle-exact",
+    "simavr-uno:PROFILE": "the same, built with number profile PROFILE (fx64, fx32-F, f32)",
 }
 
 
@@ -79,8 +81,8 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
         qproc, url = qemu.start(board, profile=profile)
         cleanup.append(lambda: qemu.stop(qproc))
         note = qemu.tick_note(board)
-    elif device == "simavr-uno":
-        proc, url = simavr.start()
+    elif device == "simavr-uno" or device.startswith("simavr-uno:"):
+        proc, url = simavr.start(profile=device.partition(":")[2])
         cleanup.append(lambda: simavr.stop(proc))
         note = simavr.tick_note()
     elif device in ("sim", "sim-tcp") or device.startswith("sim:"):

@@ -224,6 +224,15 @@ class Compiled:
 
 def check_for_device(scene: Scene, hello: P.Hello) -> None:
     """Refuses, naming the culprit, what this device cannot render."""
+    check_limits(scene, hello)
+    from .profiles import check_profile
+
+    check_profile(scene, hello.profile)
+
+
+def check_limits(scene: Scene, hello: P.Hello) -> None:
+    """Refuses, naming the culprit, what exceeds the limits and features the device
+    announced in HELLO (not yet its number profile: check_for_device)."""
     if scene.width > hello.max_width:
         raise SceneError("width", f"{scene.width} exceeds this device's limit of {hello.max_width}")
     if len(scene.spheres) > hello.max_spheres:
@@ -238,9 +247,6 @@ def check_for_device(scene: Scene, hello: P.Hello) -> None:
         if not hello.features & need[e]:
             raise SceneError(f"effects", f"'{e}' is not compiled into this device "
                                          f"(it has: {', '.join(hello.feature_names) or 'flat only'})")
-    from .profiles import check_profile
-
-    check_profile(scene, hello.profile)
 
 
 def compile_scene(scene: Scene, coord_frac: int = 12, coef_frac: int = 16) -> Compiled:

@@ -6,6 +6,10 @@ on the ELF and returns the process and the pty pyserial opens, as it would open 
 /dev/ttyACM0. `stop()` ends it; with `stats=PATH` the harness then writes the cycles it
 simulated and the lowest stack pointer it saw (`read_stats`).
 
+`simavr-uno` is the image of the build's UNO_PROFILE (default fx32-12, out/fw/uno/);
+`simavr-uno:PROFILE` one built with that number profile (out/fw/uno-PROFILE/), as
+`fixray bench` uses them.
+
 simavr is cycle-accurate, and the firmware's ticks are Timer1 at the CPU clock, so DONE's
 tick counts are ATmega328P cycles at 16 MHz: real, not emulated time.
 """
@@ -31,8 +35,12 @@ def harness() -> Path:
     return project.out_dir() / "tools" / "simavr-uno"
 
 
-def image() -> Path:
-    return project.out_dir() / "fw" / "uno" / "fixray.elf"
+def image_dir(profile: str = "") -> Path:
+    return project.out_dir() / "fw" / (f"uno-{profile}" if profile else "uno")
+
+
+def image(profile: str = "") -> Path:
+    return image_dir(profile) / "fixray.elf"
 
 
 def missing_tools() -> list[str]:
@@ -46,20 +54,23 @@ def missing_tools() -> list[str]:
     return missing
 
 
-def ensure_built() -> tuple[Path, Path]:
-    if shutil.which("make") is None and harness().exists() and image().exists():
-        return harness(), image()
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), "simavr-uno"],
-                         capture_output=True, text=True)
+def ensure_built(profile: str = "") -> tuple[Path, Path]:
+    if shutil.which("make") is None and harness().exists() and image(profile).exists():
+        return harness(), image(profile)
+    args = ["make", "-s", "-C", str(project.root()), "simavr-uno"]
+    if profile:
+        args += [f"UNO_PROFILE={profile}", f"UNO_FW={image_dir(profile)}"]
+    res = subprocess.run(args, capture_output=True, text=True)
     if res.returncode != 0:
-        raise LinkError(f"building the Uno firmware or the simavr harness failed:\n"
-                        f"{res.stderr.strip()}")
-    return harness(), image()
+        raise LinkError(f"building the Uno firmware{f' ({profile})' if profile else ''} or the "
+                        f"simavr harness failed:\n{res.stderr.strip()[-2000:]}")
+    return harness(), image(profile)
 
 
-def start(stats: Path | None = None) -> tuple[subprocess.Popen, str]:
-    """Boots the Uno image under simavr; returns (process, pty path)."""
-    exe, elf = ensure_built()
+def start(stats: Path | None = None, profile: str = "") -> tuple[subprocess.Popen, str]:
+    """Boots the Uno image (of `profile`, default the build's) under simavr; returns
+    (process, pty path)."""
+    exe, elf = ensure_built(profile)
     args = [str(exe)] + (["--stats", str(stats)] if stats else []) + [str(elf)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     said = []
