@@ -37,6 +37,7 @@ help:
 	@echo "make profile [PROFILE_SCENE=demo PROFILE_BOARD=microbit PROFILE=fx64 PROFILE_SCALE=0.25]"
 	@echo "               instructions per function and source line of a board image under QEMU"
 	@echo "make firmware BOARD=uno [UNO_PROFILE=fx32-12]   Arduino Uno image; make test-uno runs it under simavr"
+	@echo "make uno-report  re-measure the README's Uno figures (simavr)"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -92,7 +93,7 @@ test-c: $(OUT)/test/core_tests
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py
 
-test: test-c test-py test-usb sanitize test-boards fuzz-replay test-fuzz
+test: test-c test-py test-usb sanitize test-boards test-uno fuzz-replay test-fuzz
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim

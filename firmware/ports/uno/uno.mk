@@ -5,6 +5,7 @@
 #                          out/fw/uno/fixray.{elf,hex,bin}: the image avrdude flashes
 #   make simavr-uno        out/tools/simavr-uno: the harness that runs that ELF
 #   make test-uno          the uno tier (tests/test_uno.py) under simavr
+#   make uno-report        re-measures the README's Uno figures (tools/uno_report.py)
 
 #
 # Built with Debian's gcc-avr and avr-libc (its start-up code and ISR
@@ -73,7 +74,7 @@ $(UNO_FW)/fixray.bin: $(UNO_FW)/fixray.elf
 
 # --- the simulated Uno: simavr running that ELF -------------------------------------
 SIMAVR_UNO := $(OUT)/tools/simavr-uno
-.PHONY: simavr-uno test-uno size-uno flash-uno
+.PHONY: simavr-uno test-uno size-uno flash-uno uno-report
 
 simavr-uno: $(SIMAVR_UNO) $(UNO_FW)/fixray.elf
 
@@ -87,8 +88,13 @@ $(SIMAVR_UNO): tools/simavr_uno.c
 # profile; it must be rebuilt when they change
 $(OUT)/sim/fixray-sim-uno: $(UNO_STAMP)
 
-test-uno: venv sim $(OUT)/sim/fixray-sim-uno simavr-uno
-	UNO_PROFILE=$(UNO_PROFILE) $(PY) -m pytest -q -rx tests/test_uno.py
+# without the AVR tools the tests skip (or, under FIXRAY_REQUIRE_AVR=1, fail) and say
+# why, so nothing AVR is built here: the tests build what they use through make
+test-uno: venv sim
+	UNO_PROFILE=$(UNO_PROFILE) $(PY) -m pytest -q tests/test_uno.py
+
+uno-report: venv sim
+	UNO_PROFILE=$(UNO_PROFILE) $(PY) tools/uno_report.py
 
 # flash = .text + .data's initial values; RAM = .data + .bss (the stack is
 # measured under simavr: tests/test_uno.py, README)
