@@ -71,6 +71,7 @@ static int send_frame(fr_device *d, uint8_t type, const fr_span *body, size_t nb
     uint8_t head[2], crc[4];
     uint32_t reg;
     size_t i, k;
+    FR_ASSERT(nbody <= BODY_SPANS_MAX);
     head[0] = type;
     head[1] = d->tx_seq++;
     sp[0] = ram_span(head, 2);
