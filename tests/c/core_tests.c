@@ -377,7 +377,7 @@ static void test_cull_projections(void)
     for (i = 0; i < 300000 && bad < 5; i++) {
         int32_t eye[3];
         int64_t p[3], span = (i % 3 == 0) ? FR_COORD_MAX : (i % 3 == 1) ? 64 * FR_COORD_ONE
-                                                                       : ((int64_t)1 << 40);
+                                                                       : 4 * (int64_t)FR_COORD_MAX;
         fr_box got;
         bool ok;
         eye[0] = (int32_t)rnd_coord(FR_COORD_MAX);
