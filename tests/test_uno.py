@@ -153,9 +153,10 @@ def test_uno4_psnr_at_least_35_db(measured):
 
 def test_a_quarter_of_the_ram_stays_free(measured):
     """.data + .bss plus the deepest stack simavr saw while rendering uno4 (every effect,
-    four spheres: the announced limits), interrupts included."""
+    four spheres: the announced limits): the main line's plus the deepest interrupt's."""
     st = measured.stats
-    assert not st["crashed"] and 0 < st["stack_bytes"] < simavr.RAM_BYTES
+    assert not st["crashed"] and 0 < st["stack_bytes"] <= st["stack_worst"] < simavr.RAM_BYTES
+    assert 0 < st["isr_depth"] < 40, st["isr_depth"]
     assert measured.used <= 0.75 * simavr.RAM_BYTES, \
         f"{measured.static} static + {measured.stack} stack = {measured.used} bytes, " \
         f"{measured.free_pct:.1f}% free"

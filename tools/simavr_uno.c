@@ -7,7 +7,10 @@
  * prints "fixray-simavr: pty /dev/pts/N" and runs until SIGTERM/SIGINT or the
  * AVR stops. With --stats it then writes one JSON line: the cycles simulated
  * and the lowest stack pointer seen, which is how tests/test_uno.py measures
- * the firmware's stack (the firmware itself has no spare RAM to report it).
+ * the firmware's stack (the firmware itself has no spare RAM to report it):
+ * overall (min_sp), outside interrupts (main_min_sp) and the deepest an
+ * interrupt went below its entry (isr_depth), so that the worst case does not
+ * depend on when the interrupts happened to come.
  * With --profile it also writes, per instruction address that ran, the
  * cycles spent there ("ADDR CYCLES" lines, byte addresses in hex): a flat
  * profile that tools/uno_profile.py sums per function.
@@ -137,6 +140,15 @@ static void sleep_until_input(avr_t *avr, avr_cycle_count_t how_long)
     ppoll(&p, 1, &ts, NULL);
 }
 
+/* The ATmega328P's 26 interrupt vectors, 4 bytes each, from address 0. */
+#define VECTORS_END (26u * 4u)
+
+static int is_reti(const avr_t *avr, avr_flashaddr_t pc)
+{
+    if (pc + 1 > avr->flashend) return 0;
+    return ((unsigned)avr->flash[pc] | ((unsigned)avr->flash[pc + 1] << 8)) == 0x9518u;
+}
+
 /* The I/O address (0..63) that the instruction at pc writes with OUT, or -1.
  * OUT A, Rr is 1011 1AAr rrrr AAAA. */
 static int out_port(const avr_t *avr, avr_flashaddr_t pc)
@@ -194,6 +206,11 @@ int main(int argc, char **argv)
     unsigned deepest_len = 0;
     avr_flashaddr_t deepest_pc = 0;
     int slave = -1, state = cpu_Running, i, sp_half_written = 0;
+    /* the stack outside interrupts and the deepest any interrupt went below
+     * its entry: a worst case is the first plus the second, whether or not
+     * an interrupt happened to arrive at the main line's deepest point */
+    uint16_t main_min_sp, isr_entry_sp = 0, isr_min_sp = 0, isr_depth = 0;
+    int in_isr = 0;
     struct sigaction sa;
 
     for (i = 1; i < argc; i++) {
@@ -251,11 +268,13 @@ int main(int argc, char **argv)
     clock_hz = (uint32_t)freq;
     avr->sleep = sleep_until_input;
     min_sp = (uint16_t)(avr->data[R_SPL] | (avr->data[R_SPH] << 8));
+    main_min_sp = min_sp;
     while (!stop_requested && state != cpu_Done && state != cpu_Crashed) {
         for (i = 0; i < RUN_SLICE; i++) {
             avr_flashaddr_t pc = avr->pc;
             avr_cycle_count_t c0 = avr->cycle;
             int io = out_port(avr, pc);
+            int reti = is_reti(avr, pc);
             state = avr_run(avr);
             if (profile) pc_cycles[(pc >> 1) & ((1u << 15) - 1)] += avr->cycle - c0;
             /* A frame is made by writing SPH, then SREG, then SPL (interrupts
@@ -270,6 +289,22 @@ int main(int argc, char **argv)
             /* the stack pointer after every instruction: its low-water mark
              * is the deepest the stack went, interrupts included */
             sp = (uint16_t)(avr->data[R_SPL] | (avr->data[R_SPH] << 8));
+            if (in_isr && reti) {
+                if ((uint16_t)(isr_entry_sp - isr_min_sp) > isr_depth)
+                    isr_depth = (uint16_t)(isr_entry_sp - isr_min_sp);
+                in_isr = 0;
+            }
+            if (!in_isr && avr->pc > 0 && avr->pc < VECTORS_END && !(pc > 0 && pc < VECTORS_END)) {
+                /* taken after the instruction at pc: its return address is pushed */
+                in_isr = 1;
+                isr_entry_sp = (uint16_t)(sp + 2);
+                isr_min_sp = sp;
+                if (isr_entry_sp < main_min_sp) main_min_sp = isr_entry_sp;
+            } else if (in_isr) {
+                if (sp < isr_min_sp) isr_min_sp = sp;
+            } else if (sp < main_min_sp) {
+                main_min_sp = sp;
+            }
             if (sp < min_sp) {
                 min_sp = sp;
                 deepest_pc = avr->pc;
@@ -290,10 +325,11 @@ int main(int argc, char **argv)
             unsigned k;
             fprintf(f, "{\"mcu\": \"%s\", \"frequency\": %lu, \"cycles\": %llu, "
                        "\"ramend\": %u, \"min_sp\": %u, \"crashed\": %s, "
+                       "\"main_min_sp\": %u, \"isr_depth\": %u, "
                        "\"min_sp_pc\": %u, \"min_sp_stack\": \"",
                     fw.mmcu, freq, (unsigned long long)avr->cycle, (unsigned)avr->ramend,
                     (unsigned)min_sp, state == cpu_Crashed ? "true" : "false",
-                    (unsigned)deepest_pc);
+                    (unsigned)main_min_sp, (unsigned)isr_depth, (unsigned)deepest_pc);
             for (k = 0; k < deepest_len; k++) fprintf(f, "%02x", deepest[k]);
             fprintf(f, "\"}\n");
             fclose(f);

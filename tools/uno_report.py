@@ -2,8 +2,9 @@
 """Measures the Arduino Uno image and writes the figures into README.md (`make uno-report`).
 
 Flash and static RAM (.data + .bss) from avr-size on the ELF avrdude flashes; the peak stack
-from the simavr harness's lowest stack pointer while the Uno renders uno4 (64x64, four
-spheres, every effect: the announced limits); the render's cycles from DONE (Timer1 at the
+from the simavr harness while the Uno renders uno4 (64x64, four spheres, every effect: the
+announced limits): the lowest stack pointer outside interrupts plus the deepest any interrupt
+went, so the figure holds wherever the interrupts come; the render's cycles from DONE (Timer1 at the
 CPU clock, simavr cycle-accurate); bit-identity against `--device sim:uno` (the host build
 with the same limits and profile) and PSNR against the float64 reference. The block between
 the markers in README.md is replaced; tests/test_uno.py checks it matches a fresh measurement
@@ -62,7 +63,7 @@ class Measurement:
 
     @property
     def stack(self) -> int:
-        return self.stats["stack_bytes"]
+        return self.stats["stack_worst"]
 
     @property
     def used(self) -> int:
@@ -138,8 +139,9 @@ def block(m: Measurement) -> str:
         BEGIN,
         f"Measured with `{m.profile}` (`make uno-report`, tools/uno_report.py): flash {m.flash} bytes of the "
         f"{budget} beside Optiboot; RAM {m.static} bytes static (.data + .bss) + "
-        f"{m.stack} bytes of stack at its deepest (simavr's lowest stack pointer while "
-        f"rendering {SCENE}, the announced limits) = {m.used} of {simavr.RAM_BYTES} bytes, "
+        f"{m.stack} bytes of stack (simavr: the lowest stack pointer outside interrupts "
+        f"while rendering {SCENE} at the announced limits, plus the deepest interrupt, "
+        f"{m.stats['isr_depth']} bytes) = {m.used} of {simavr.RAM_BYTES} bytes, "
         f"{m.free_pct:.1f}% free (target 25%: {met(m.free_pct >= 100 * TARGET_FREE)}). "
         f"{SCENE} ({scene.width}x{scene.height}, {len(scene.spheres)} spheres, every effect, "
         f"one light): {m.render_ticks} render cycles = {m.seconds:.2f} s at 16 MHz "

@@ -88,9 +88,12 @@ def stop(proc: subprocess.Popen) -> None:
 
 
 def read_stats(path: Path) -> dict:
-    """The harness's exit record, plus the stack depth it implies."""
+    """The harness's exit record, plus the stack depths it implies: `stack_bytes`, the
+    deepest seen; `stack_worst`, the main line's deepest plus the deepest any interrupt
+    went (what the stack needs wherever the interrupts come)."""
     st = json.loads(Path(path).read_text())
     st["stack_bytes"] = st["ramend"] - st["min_sp"]
+    st["stack_worst"] = st["ramend"] - st["main_min_sp"] + st["isr_depth"]
     return st
 
 
