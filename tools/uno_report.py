@@ -94,7 +94,10 @@ def profile() -> str:
 
 
 def render_on_uno(scene_name: str = SCENE, renders: int = 1):
-    """Boots a fresh simavr Uno with --stats; returns ([render results], stats)."""
+    """Boots a fresh simavr Uno with --stats; returns ([render results], stats). The host
+    grants the whole render up front (window_limit=255), so no CREDIT's receive interrupt
+    lands inside a row's timing, wherever the host's wall-clock latency puts it: the
+    cycles depend on the code alone."""
     import serial
 
     scene = load_scene(scene_name)
@@ -103,7 +106,7 @@ def render_on_uno(scene_name: str = SCENE, renders: int = 1):
         proc, url = simavr.start(stats=stats)
         port = serial.serial_for_url(url, timeout=0.2)
         try:
-            sess = Session(port, timeout=60.0, retries=1)
+            sess = Session(port, timeout=60.0, retries=1, window_limit=255)
             sess.hello()
             sess.load_scene(scene)
             results = [sess.render(scene) for _ in range(renders)]

@@ -217,7 +217,10 @@ def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progr
             started = True
             flash = flash_bytes(dev)
             try:
-                sess = Session(link.port, timeout=60.0)
+                # the Uno's cycles are exact only without CREDIT frames mid-render (their
+                # receive interrupt would land in a row's timing): one grant for all rows
+                sess = Session(link.port, timeout=60.0,
+                               **({"window_limit": 255} if target == "avr" else {}))
                 sess.hello()
                 reps = 1 if (TARGETS[target][1] or quick) else repeats
                 for name, scene in todo:
