@@ -99,4 +99,4 @@ def read_stats(path: Path) -> dict:
 
 def tick_note() -> str:
     return (f"ATmega328P cycles counted by Timer1 under simavr (cycle-accurate); "
-            f"seconds at {CLOCK_HZ / 1e6:g} MHz = ticks / {CLOCK_HZ:g}")
+            f"seconds at {CLOCK_HZ / 1e6:g} MHz = ticks / {CLOCK_HZ}")

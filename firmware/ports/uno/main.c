@@ -30,6 +30,13 @@ static int port_write(void *ctx, const uint8_t *p, size_t n)
     return 0;
 }
 
+/* CREDIT frames between lines, so the small ring never holds more than one */
+static int port_poll(void *ctx)
+{
+    (void)ctx;
+    return uno_uart_poll();
+}
+
 static uint64_t port_ticks(void *ctx)
 {
     (void)ctx;
@@ -48,6 +55,7 @@ int main(void)
     port.tick_unit = FR_STR("cycles");
     port.ctx = NULL;
     fr_device_init(&dev, &port, rx_buf, sizeof rx_buf, line, &scene, &renderer);
+    fr_device_set_poll(&dev, port_poll);
     fr_device_run(&dev);   /* getc never fails on a board: serves forever */
     for (;;) {}
 }

@@ -4,9 +4,13 @@
  * busy for milliseconds at a time (decoding a frame, preparing a scene) and
  * the USART holds only two bytes. The host sends a frame and waits for the
  * answer, so the ring needs to absorb only the bytes that arrive while one
- * frame is handled; when it is full the receive interrupt is switched off
- * and the USART holds the bytes (under simavr its input FIFO then signals
- * XOFF and the harness stops sending, so no byte is lost there either).
+ * frame is handled, or while one row renders: the device polls the ring
+ * between lines (uno_uart_poll), and the host sends one CREDIT (11 bytes on
+ * the wire) per 4 lines at most. When it is full the receive interrupt is
+ * switched off and the USART holds two more bytes; a real Uno's bridge has
+ * no flow control, so beyond that bytes would be lost (and the frame asked
+ * for again), while under simavr the input FIFO signals XOFF and the harness
+ * stops sending.
  *
  * Transmit polls the data register: a LINE frame leaves byte by byte while
  * the renderer waits, and a transmit ring would cost RAM the Uno lacks. */
@@ -59,6 +63,22 @@ ISR(USART_RX_vect)
     rx_head = (uint8_t)(head + 1u);
     /* full: leave the next bytes in the USART until the main loop reads one */
     if ((uint8_t)(rx_head - rx_tail) >= RX_RING_SIZE) UCSR0B &= (uint8_t)~_BV(RXCIE0);
+}
+
+int uno_uart_poll(void)
+{
+    uint8_t b;
+    uint8_t sreg = SREG;
+    cli();
+    if (rx_head == rx_tail) {
+        SREG = sreg;
+        return -1;
+    }
+    b = rx_ring[rx_tail % RX_RING_SIZE];
+    rx_tail = (uint8_t)(rx_tail + 1u);
+    UCSR0B |= _BV(RXCIE0);        /* there is room again */
+    SREG = sreg;
+    return b;
 }
 
 uint8_t uno_uart_getc(void)

@@ -14,6 +14,9 @@ void uno_uart_init(void);
  * put one in the ring. */
 uint8_t uno_uart_getc(void);
 
+/* The next received byte, or -1 when the ring is empty: never waits. */
+int uno_uart_poll(void);
+
 /* Sends n bytes, waiting on the data register; never drops a byte. */
 void uno_uart_write(const uint8_t *p, size_t n);
 
