@@ -43,7 +43,7 @@ PROFILE = uno_report.profile()
 # uno4's render cycles may only go down: measured (tools/uno_report.py) plus 2%, per
 # profile. The issue asks for 2.5 s (40e6 cycles); README's generated block says how far
 # the image is from it.
-CYCLE_CEILING = {"fx32-12": 87_100_000, "fx64": 241_600_000}
+CYCLE_CEILING = {"fx32-12": 86_200_000, "fx64": 241_600_000}
 
 
 def _sizes() -> tuple[int, int]:

@@ -28,6 +28,11 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t center[3], int32_t rad
  * rounded outwards into [x0, x1] x [y0, y1]; false if it does not exist. */
 bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out);
 
+/* The union of fr_cull_point over the eight corners of the box with corners
+ * lo and hi, from eight projections instead of sixteen; false if some corner
+ * has no projection (its z is not in [0, eye z)). */
+bool fr_cull_box(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out);
+
 FR_INLINE bool fr_box_has_row(const fr_box *b, int j)
 {
     return b->x0 <= b->x1 && b->y0 <= j && j <= b->y1;

@@ -446,6 +446,44 @@ static void test_cull_projections(void)
         }
     }
     CHECK(bad == 0, "cull sphere boxes");
+    /* a box's corners: the union of their point boxes */
+    for (i = 0; i < 100000 && bad < 5; i++) {
+        int32_t eye[3];
+        int64_t lo[3], hi[3], span = (i & 1) ? 64 * FR_COORD_ONE : FR_COORD_MAX;
+        fr_box got, want, b;
+        bool ok, want_ok = true;
+        int k, c;
+        eye[0] = (int32_t)rnd_coord(span);
+        eye[1] = (int32_t)rnd_coord(span);
+        eye[2] = 1 + (int32_t)(rnd() % (uint64_t)span);
+        for (k = 0; k < 3; k++) {
+            lo[k] = k < 2 ? rnd_coord(span) : (int64_t)(rnd() % (uint64_t)eye[2]) - (i % 7 == 0);
+            hi[k] = lo[k] + (int64_t)(rnd() % 8) - (i % 5 == 0 ? 3 : 0);
+        }
+        if (i % 3 == 0) lo[2] = (int64_t)(rnd() % 5) - 2;               /* at the plane */
+        if (i % 3 == 1) lo[2] = eye[2] - 3 + (int64_t)(rnd() % 5);     /* at the eye */
+        if (i % 3 != 2) hi[2] = lo[2] + (int64_t)(rnd() % 7) - 3;
+        want.x0 = want.y0 = FR_BOX_MAX;
+        want.x1 = want.y1 = FR_BOX_MIN;
+        for (c = 0; c < 8; c++) {
+            int64_t p[3];
+            p[0] = (c & 1) ? hi[0] : lo[0];
+            p[1] = (c & 2) ? hi[1] : lo[1];
+            p[2] = (c & 4) ? hi[2] : lo[2];
+            if (!fr_cull_point(eye, p, &b)) { want_ok = false; break; }
+            if (b.x0 < want.x0) want.x0 = b.x0;
+            if (b.x1 > want.x1) want.x1 = b.x1;
+            if (b.y0 < want.y0) want.y0 = b.y0;
+            if (b.y1 > want.y1) want.y1 = b.y1;
+        }
+        ok = fr_cull_box(eye, lo, hi, &got);
+        if (ok != want_ok || (ok && memcmp(&got, &want, sizeof got) != 0)) {
+            bad++;
+            CHECK(0, "cull box: %d [%d %d]x[%d %d], want %d [%d %d]x[%d %d]", ok, got.x0,
+                  got.x1, got.y0, got.y1, want_ok, want.x0, want.x1, want.y0, want.y1);
+        }
+    }
+    CHECK(bad == 0, "cull box = union of its corners");
 }
 
 /* COBS from spans on every short pattern of zero and non-zero bytes, and on

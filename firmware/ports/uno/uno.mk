@@ -40,8 +40,8 @@ UNO_WAIVERS := -Wno-sign-compare
 # Optimisation, measured on uno4 (fx32-12) under simavr (tools/uno_profile.py):
 #   everything -fno-inline -Os (fx64's flags)         150.1 M cycles
 #   plain -Os                                          91.4 M, 27.3 KB flash
-#   and fr_render.c (with the kernel) -O2, inlining    85.4 M, 29.4 KB, +12 B stack
-#     limited, shared prologues (UNO_OPT_HOT)
+#   and fr_render.c (with the kernel) and fr_cull.c    84.8 M, 28.5 KB, same stack
+#     at -O2, inlining limited, shared prologues (UNO_OPT_HOT)
 # fr_render.c at plain -O2 does not fit the 32 KB (-O2 everywhere is 2 KB over).
 # fx64's 64- and 128-bit arithmetic is ~35 KB at plain -Os: out-of-line helpers
 # (-fno-inline), shared prologues and no loop rewriting bring it under the 32 KB
@@ -50,7 +50,7 @@ UNO_OPT_SMALL := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invaria
                  -fno-tree-loop-optimize
 UNO_OPT ?= $(if $(filter fx64,$(UNO_PROFILE)),$(UNO_OPT_SMALL),-Os) -ffunction-sections -fdata-sections
 UNO_OPT_HOT ?= $(if $(filter fx64,$(UNO_PROFILE)),,-O2 -finline-limit=40 -mcall-prologues)
-UNO_HOT_SRC := firmware/core/fr_render.c
+UNO_HOT_SRC := firmware/core/fr_render.c firmware/core/fr_cull.c
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
              $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
@@ -66,9 +66,10 @@ $(shell mkdir -p $(UNO_FW) && { test "$$(cat $(UNO_STAMP) 2>/dev/null)" = "$(str
 $(UNO_FW)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(wildcard $(UNO_DIR)/*.c $(UNO_DIR)/*.h) \
                       $(UNO_DIR)/uno.mk $(UNO_STAMP)
 	@mkdir -p $(dir $@)
-	$(AVR_CC) $(UNO_CFLAGS) $(UNO_OPT_HOT) -c -o $(UNO_FW)/hot.o $(UNO_HOT_SRC)
+	$(foreach f,$(UNO_HOT_SRC),$(AVR_CC) $(UNO_CFLAGS) $(UNO_OPT_HOT) -c -o $(UNO_FW)/hot-$(notdir $(f:.c=.o)) $(f) &&) true
 	$(AVR_CC) $(UNO_CFLAGS) $(UNO_LDFLAGS) -Wl,-Map=$(UNO_FW)/fixray.map -o $@ \
-	  $(wildcard $(UNO_DIR)/*.c) $(PROTO) $(filter-out $(UNO_HOT_SRC),$(CORE)) $(UNO_FW)/hot.o
+	  $(wildcard $(UNO_DIR)/*.c) $(PROTO) $(filter-out $(UNO_HOT_SRC),$(CORE)) \
+	  $(foreach f,$(UNO_HOT_SRC),$(UNO_FW)/hot-$(notdir $(f:.c=.o)))
 
 # explicit rules: they take precedence over boards.mk's ARM pattern rules
 $(UNO_FW)/fixray.hex: $(UNO_FW)/fixray.elf
