@@ -77,21 +77,20 @@ bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out)
 
 bool fr_cull_box(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out)
 {
-    int zi, ci;
-    if (lo[2] < 0 || lo[2] >= eye[2] || hi[2] < 0 || hi[2] >= eye[2]) return false;
-    out->x0 = out->y0 = FR_BOX_MAX;
-    out->x1 = out->y1 = FR_BOX_MIN;
-    /* the x bounds depend on the corners' x and z only, the y bounds on y and z:
-     * four projections each, not two for each of the eight corners */
-    for (zi = 0; zi < 2; zi++) {
-        int64_t z = zi ? hi[2] : lo[2];
-        for (ci = 0; ci < 2; ci++) {
-            int16_t a, b;
-            project(eye[0], ci ? hi[0] : lo[0], eye[2], z, &a, &b);
-            widen(&out->x0, &out->x1, a, b);
-            project(eye[1], ci ? hi[1] : lo[1], eye[2], z, &a, &b);
-            widen(&out->y0, &out->y1, a, b);
-        }
+    int64_t za = lo[2] < hi[2] ? lo[2] : hi[2], zb = lo[2] < hi[2] ? hi[2] : lo[2];
+    int16_t unused;
+    int k;
+    if (za < 0 || zb >= eye[2]) return false;
+    /* A corner projects to e + (x - e) ez / (ez - z): increasing in x, and in z
+     * where x > e, decreasing where x < e. So the least of the eight is at the
+     * least x, with the least z if that x is right of the eye and the greatest
+     * if left of it; the greatest likewise. Rounding is monotonic too: the
+     * union of the corners' boxes from two projections per axis. */
+    for (k = 0; k < 2; k++) {
+        int64_t xa = lo[k] < hi[k] ? lo[k] : hi[k], xb = lo[k] < hi[k] ? hi[k] : lo[k];
+        int16_t *b0 = k ? &out->y0 : &out->x0, *b1 = k ? &out->y1 : &out->x1;
+        project(eye[k], xa, eye[2], xa >= eye[k] ? za : zb, b0, &unused);
+        project(eye[k], xb, eye[2], xb >= eye[k] ? zb : za, &unused, b1);
     }
     return true;
 }

@@ -29,7 +29,7 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t center[3], int32_t rad
 bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out);
 
 /* The union of fr_cull_point over the eight corners of the box with corners
- * lo and hi, from eight projections instead of sixteen; false if some corner
+ * lo and hi, from four projections instead of sixteen; false if some corner
  * has no projection (its z is not in [0, eye z)). */
 bool fr_cull_box(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out);
 
