@@ -27,12 +27,6 @@ static void project(int64_t e, int64_t x, int64_t ez, int64_t z, int16_t *lo, in
     *hi = clamp_px(q + (r != 0 ? 1 : 0) + 1);
 }
 
-/* widens [*a, *b] to hold [lo, hi] */
-static void widen(int16_t *a, int16_t *b, int16_t lo, int16_t hi)
-{
-    if (lo < *a) *a = lo;
-    if (hi > *b) *b = hi;
-}
 
 fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
 {
@@ -58,9 +52,11 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
             int64_t py = (int64_t)c[1] + s * (int64_t)radius;
             int16_t lo, hi;
             project(eye[0], px, eye[2], z, &lo, &hi);
-            widen(&b.x0, &b.x1, lo, hi);
+            if (lo < b.x0) b.x0 = lo;
+            if (hi > b.x1) b.x1 = hi;
             project(eye[1], py, eye[2], z, &lo, &hi);
-            widen(&b.y0, &b.y1, lo, hi);
+            if (lo < b.y0) b.y0 = lo;
+            if (hi > b.y1) b.y1 = hi;
         }
     }
     return b;
