@@ -141,6 +141,50 @@ def test_uno4_cycles_are_exact_across_renders_and_boots(measured):
 
 
 @pytest.mark.skipif(PROFILE not in CYCLE_CEILING, reason=f"no cycle ceiling measured for {PROFILE}")
+def test_uno4_over_a_real_link_loses_no_byte(measured):
+    """As over a real Uno's USB bridge (harness --wire: bytes paced at the baud rate, no
+    flow control, a byte that finds the USART's two-byte buffer full is lost) and with the
+    host's default window, so CREDIT frames arrive while rows render: the device takes
+    them between lines, nothing overruns, nothing is asked for twice."""
+    from fixray.session import MAX_WINDOW
+
+    (res,), st = uno_report.render_on_uno(wire=True, window_limit=MAX_WINDOW)
+    assert st["overruns"] == 0
+    assert res.stats.retransmits == 0 and res.stats.crc_errors == 0, res.stats
+    assert np.array_equal(res.image, measured.image)
+
+
+def test_the_real_link_model_does_lose_what_the_device_cannot_take():
+    """The --wire model bites: 64 bytes sent while the Uno renders its first row overrun
+    its 16-byte ring and the USART's two bytes (the host never does this: one request at
+    a time, one 11-byte CREDIT per 4 lines)."""
+    import serial
+    import tempfile
+    from pathlib import Path
+
+    from fixray import protocol as P
+
+    scene = load_scene("uno4")
+    with tempfile.TemporaryDirectory() as d:
+        stats = Path(d) / "stats.json"
+        proc, url = simavr.start(stats=stats, wire=True)
+        port = serial.serial_for_url(url, timeout=0.2)
+        try:
+            sess = Session(port, timeout=60.0, retries=1)
+            sess.hello()
+            sess.load_scene(scene)
+            port.write(P.encode_frame(P.RENDER, 9, bytes([0, 0, 1, 0, 1, 0, 1])) +
+                       bytes(range(1, 65)))
+            port.flush()
+            port.read(4096)   # the row takes ~1.3 M cycles; the burst needs ~90 k
+        finally:
+            port.close()
+            simavr.stop(proc)
+        st = simavr.read_stats(stats)
+    assert st["overruns"] >= 40, st["overruns"]   # 64 - 16 - 2, bar what it read first
+
+
+@pytest.mark.skipif(PROFILE not in CYCLE_CEILING, reason=f"no cycle ceiling measured for {PROFILE}")
 def test_uno4_render_cycles_do_not_grow(measured):
     ceiling = CYCLE_CEILING[PROFILE]
     assert measured.render_ticks <= ceiling, \

@@ -2,7 +2,7 @@
  * running the very ELF that avrdude would flash, its USART0 bridged to a
  * pseudo-terminal that the host opens with pyserial.
  *
- *     simavr-uno [--stats FILE] [--profile FILE] [--mcu atmega328p] [--freq 16000000] fixray.elf
+ *     simavr-uno [--stats FILE] [--profile FILE] [--wire] [--mcu atmega328p] [--freq 16000000] fixray.elf
  *
  * prints "fixray-simavr: pty /dev/pts/N" and runs until SIGTERM/SIGINT or the
  * AVR stops. With --stats it then writes one JSON line: the cycles simulated
@@ -19,7 +19,13 @@
  * byte the firmware transmits (at the baud rate it programmed: simavr delays
  * UDRE by one character time); bytes for the firmware go in with
  * UART_IRQ_INPUT only while the USART's input FIFO signals XON, so a byte is
- * never pushed into a full FIFO and lost. */
+ * never pushed into a full FIFO and lost.
+ *
+ * With --wire the host's bytes arrive as over a real Uno's USB bridge instead:
+ * one per character time at the programmed baud rate, with no flow control,
+ * and a byte that completes while the USART already holds two unread ones is
+ * lost (a data overrun, as on the ATmega328P's two-byte receive buffer); the
+ * stats count them ("overruns"). */
 #define _XOPEN_SOURCE 700
 #define _DEFAULT_SOURCE
 #define _GNU_SOURCE   /* ppoll */
@@ -52,6 +58,10 @@ typedef struct {
     size_t out_len;
     int xon;                    /* the USART's input FIFO has room */
     avr_irq_t *uart_in;
+    int wire;                   /* --wire: paced, no flow control, overruns lose bytes */
+    int wire_busy;              /* a byte is on the wire (its timer is registered) */
+    avr_uart_t *uart;
+    unsigned long overruns;
 } bridge;
 
 static volatile sig_atomic_t stop_requested;
@@ -108,14 +118,43 @@ static void uart_xoff(struct avr_irq_t *irq, uint32_t value, void *param)
     ((bridge *)param)->xon = 0;
 }
 
+/* --wire: the byte on the wire completes; the next one starts */
+static avr_cycle_count_t wire_byte(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    bridge *b = param;
+    unsigned held;
+    (void)avr;
+    if (b->in_pos >= b->in_len) {
+        b->wire_busy = 0;
+        return 0;
+    }
+    /* unread bytes in the USART: simavr's input FIFO (64 deep) stands for the
+     * chip's two-byte buffer */
+    held = ((unsigned)b->uart->input.write + uart_fifo_fifo_size - b->uart->input.read) &
+           (uart_fifo_fifo_size - 1);
+    if (held >= 2) b->overruns++;
+    else avr_raise_irq(b->uart_in, b->in[b->in_pos]);
+    b->in_pos++;
+    return when + b->uart->cycles_per_byte;
+}
+
 /* Reads what the host sent and feeds the USART while it says XON; raising
- * UART_IRQ_INPUT may itself signal XOFF, which stops the loop. */
-static void service_input(bridge *b)
+ * UART_IRQ_INPUT may itself signal XOFF, which stops the loop. With --wire
+ * the bytes go out one character time apart instead (wire_byte). */
+static void service_input(bridge *b, avr_t *avr)
 {
     if (b->in_pos == b->in_len) {
         ssize_t n = read(b->fd, b->in, sizeof b->in);
         b->in_pos = 0;
         b->in_len = n > 0 ? (size_t)n : 0;
+    }
+    if (b->wire) {
+        if (!b->wire_busy && b->in_pos < b->in_len) {
+            b->wire_busy = 1;
+            avr_cycle_timer_register(avr, b->uart->cycles_per_byte ? b->uart->cycles_per_byte : 1,
+                                     wire_byte, b);
+        }
+        return;
     }
     while (b->xon && b->in_pos < b->in_len)
         avr_raise_irq(b->uart_in, b->in[b->in_pos++]);
@@ -132,7 +171,7 @@ static void sleep_until_input(avr_t *avr, avr_cycle_count_t how_long)
     struct timespec ts;
     unsigned long long ns = how_long * 1000000000ull / clock_hz;
     (void)avr;
-    if (the_bridge->in_pos < the_bridge->in_len) return;   /* bytes wait for XON */
+    if (the_bridge->in_pos < the_bridge->in_len) return;   /* bytes wait for XON or the wire */
     p.fd = the_bridge->fd;
     p.events = POLLIN;
     ts.tv_sec = (time_t)(ns / 1000000000ull);
@@ -186,13 +225,16 @@ static int open_pty(int *keep_slave)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: simavr-uno [--stats FILE] [--profile FILE] [--mcu NAME] [--freq HZ] FIRMWARE.elf\n");
+    fprintf(stderr, "usage: simavr-uno [--stats FILE] [--profile FILE] [--wire] [--mcu NAME] "
+                    "[--freq HZ] FIRMWARE.elf\n");
     exit(2);
 }
 
 int main(int argc, char **argv)
 {
     const char *stats = NULL, *profile = NULL, *mcu = "atmega328p", *elf = NULL;
+    int wire = 0;
+    avr_io_t *io;
     static uint64_t pc_cycles[1u << 15];   /* per flash word: 32 KB of flash */
     unsigned long freq = 16000000ul;
     elf_firmware_t fw;
@@ -216,6 +258,7 @@ int main(int argc, char **argv)
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--stats") == 0 && i + 1 < argc) stats = argv[++i];
         else if (strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = argv[++i];
+        else if (strcmp(argv[i], "--wire") == 0) wire = 1;
         else if (strcmp(argv[i], "--mcu") == 0 && i + 1 < argc) mcu = argv[++i];
         else if (strcmp(argv[i], "--freq") == 0 && i + 1 < argc) freq = strtoul(argv[++i], NULL, 10);
         else if (argv[i][0] != '-' && !elf) elf = argv[i];
@@ -249,6 +292,14 @@ int main(int argc, char **argv)
 
     memset(&b, 0, sizeof b);
     b.xon = 1;   /* the FIFO starts empty; XOFF arrives when it fills */
+    b.wire = wire;
+    for (io = avr->io_port; io; io = io->next)   /* USART0's state, for --wire */
+        if (io->kind && strcmp(io->kind, "uart") == 0 && ((avr_uart_t *)io)->name == '0')
+            b.uart = (avr_uart_t *)io;
+    if (wire && !b.uart) {
+        fprintf(stderr, "simavr-uno: no USART0 in this part\n");
+        return 1;
+    }
     b.uart_in = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
                             uart_output, &b);
@@ -315,7 +366,7 @@ int main(int argc, char **argv)
             if (state != cpu_Running) break;   /* asleep or stopped: see to the pty */
         }
         if (b.out_len) flush_out(&b);
-        service_input(&b);
+        service_input(&b, avr);
     }
     if (b.out_len) flush_out(&b);
     if (state == cpu_Crashed) fprintf(stderr, "simavr-uno: the AVR crashed at pc 0x%04x\n", avr->pc);
@@ -325,11 +376,12 @@ int main(int argc, char **argv)
             unsigned k;
             fprintf(f, "{\"mcu\": \"%s\", \"frequency\": %lu, \"cycles\": %llu, "
                        "\"ramend\": %u, \"min_sp\": %u, \"crashed\": %s, "
-                       "\"main_min_sp\": %u, \"isr_depth\": %u, "
+                       "\"main_min_sp\": %u, \"isr_depth\": %u, \"overruns\": %lu, "
                        "\"min_sp_pc\": %u, \"min_sp_stack\": \"",
                     fw.mmcu, freq, (unsigned long long)avr->cycle, (unsigned)avr->ramend,
                     (unsigned)min_sp, state == cpu_Crashed ? "true" : "false",
-                    (unsigned)main_min_sp, (unsigned)isr_depth, (unsigned)deepest_pc);
+                    (unsigned)main_min_sp, (unsigned)isr_depth, b.overruns,
+                    (unsigned)deepest_pc);
             for (k = 0; k < deepest_len; k++) fprintf(f, "%02x", deepest[k]);
             fprintf(f, "\"}\n");
             fclose(f);

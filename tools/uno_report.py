@@ -93,20 +93,22 @@ def profile() -> str:
     return os.environ.get("UNO_PROFILE", "fx32-12")
 
 
-def render_on_uno(scene_name: str = SCENE, renders: int = 1):
+def render_on_uno(scene_name: str = SCENE, renders: int = 1, wire: bool = False,
+                  window_limit: int = 255):
     """Boots a fresh simavr Uno with --stats; returns ([render results], stats). The host
     grants the whole render up front (window_limit=255), so no CREDIT's receive interrupt
     lands inside a row's timing, wherever the host's wall-clock latency puts it: the
-    cycles depend on the code alone."""
+    cycles depend on the code alone. `wire`, a smaller `window_limit`: see
+    tests/test_uno.py (a real Uno's link, CREDIT frames mid-render)."""
     import serial
 
     scene = load_scene(scene_name)
     with tempfile.TemporaryDirectory() as d:
         stats = Path(d) / "stats.json"
-        proc, url = simavr.start(stats=stats)
+        proc, url = simavr.start(stats=stats, wire=wire)
         port = serial.serial_for_url(url, timeout=0.2)
         try:
-            sess = Session(port, timeout=60.0, retries=1, window_limit=255)
+            sess = Session(port, timeout=60.0, retries=1, window_limit=window_limit)
             sess.hello()
             sess.load_scene(scene)
             results = [sess.render(scene) for _ in range(renders)]

@@ -24,6 +24,7 @@ from .scene import Scene, check_for_device, compile_scene
 # lines the host lets the device have in flight: bounded by what the host side buffers
 HOST_BUFFER_BYTES = 32768
 MAX_WINDOW = 16
+BOOT_GRACE_S = 0.5   # how long hello() waits for the answer behind a boot HELLO
 
 
 @dataclass
@@ -176,6 +177,20 @@ class Session:
     # --- messages ------------------------------------------------------------------
     def hello(self) -> P.Hello:
         frame = self.request(P.HELLO_REQ, b"", P.HELLO, "HELLO")
+        if _is_boot(frame):
+            # The device booted around our request: that was its greeting, and its answer
+            # to HELLO_REQ may be on the way. Take it before sending anything else: a
+            # device with little receive buffering (the Uno: 18 bytes) cannot take a
+            # frame while it is still transmitting one. If the request was lost to the
+            # boot, nothing comes, and BOOT_GRACE_S is all it costs.
+            deadline = time.monotonic() + min(self.timeout, BOOT_GRACE_S)
+            while (left := deadline - time.monotonic()) > 0:
+                late = self.read_frame(timeout=left)
+                if late is None:
+                    break
+                if late.type == P.HELLO and not _is_boot(late):
+                    frame = late
+                    break
         self._set_hello(P.parse_hello(frame.body))
         return self.hello_info
 

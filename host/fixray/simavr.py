@@ -67,11 +67,15 @@ def ensure_built(profile: str = "") -> tuple[Path, Path]:
     return harness(), image(profile)
 
 
-def start(stats: Path | None = None, profile: str = "") -> tuple[subprocess.Popen, str]:
+def start(stats: Path | None = None, profile: str = "",
+          wire: bool = False) -> tuple[subprocess.Popen, str]:
     """Boots the Uno image (of `profile`, default the build's) under simavr; returns
-    (process, pty path)."""
+    (process, pty path). With `wire` the host's bytes reach the USART as over a real
+    Uno's bridge: paced at the baud rate, no flow control, overruns lost (and counted in
+    the stats' `overruns`)."""
     exe, elf = ensure_built(profile)
-    args = [str(exe)] + (["--stats", str(stats)] if stats else []) + [str(elf)]
+    args = [str(exe)] + (["--stats", str(stats)] if stats else []) + \
+        (["--wire"] if wire else []) + [str(elf)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     said = []
     for line in proc.stdout:   # libsimavr's loader talks first ("Loaded ... .text")
