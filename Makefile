@@ -87,8 +87,14 @@ $(OUT)/test/core_tests-asan: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
-test-c: $(OUT)/test/core_tests
+# and as the Uno builds culling (one division for both roundings: firmware/ports/uno/uno.mk)
+$(OUT)/test/core_tests-onediv: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 -g -DFR_CULL_ONE_DIVISION=1 -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
+
+test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-onediv
 	$(OUT)/test/core_tests tests/vectors
+	$(OUT)/test/core_tests-onediv tests/vectors
 
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py

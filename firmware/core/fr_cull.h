@@ -29,8 +29,9 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t center[3], int32_t rad
 bool fr_cull_point(const int32_t eye[3], const int64_t p[3], fr_box *out);
 
 /* The union of fr_cull_point over the eight corners of the box with corners
- * lo and hi, from four projections instead of sixteen; false if some corner
- * has no projection (its z is not in [0, eye z)). */
+ * lo and hi, from four projections (fr_cull_point on each corner: 32, or 16
+ * with FR_CULL_ONE_DIVISION); false if some corner has no projection (its z
+ * is not in [0, eye z)). */
 bool fr_cull_box(const int32_t eye[3], const int64_t lo[3], const int64_t hi[3], fr_box *out);
 
 FR_INLINE bool fr_box_has_row(const fr_box *b, int j)

@@ -25,6 +25,9 @@ UNO_DIR     := firmware/ports/uno
 # frame at a time (the host chunks to it) and a RENDER with a mask of 39 bytes
 # (312 rows: the whole of any 64-row image).
 UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=52
+# avr-gcc divides a / b and a % b with two 64-bit calls: culling's projections
+# take both roundings from one (firmware/core/fr_cull.c)
+UNO_TUNING := -DFR_CULL_ONE_DIVISION=1
 
 # --- precision profile ---------------------------------------------------------------
 # UNO_PROFILE picks the core's number formats for both the image and sim:uno, so the two
@@ -53,7 +56,7 @@ UNO_OPT_HOT ?= $(if $(filter fx64,$(UNO_PROFILE)),,-O2 -finline-limit=40 -mcall-
 UNO_HOT_SRC := firmware/core/fr_render.c firmware/core/fr_cull.c
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
-             $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
+             $(UNO_OPT) $(UNO_LIMITS) $(UNO_TUNING) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
 UNO_LDFLAGS := -mmcu=$(UNO_MCU) -Wl,--gc-sections -Wl,--relax
 
 UNO_FW    := $(FW)/uno
