@@ -43,7 +43,7 @@ UNO_WAIVERS := -Wno-sign-compare
 # Optimisation, measured on uno4 (fx32-12) under simavr (tools/uno_profile.py):
 #   everything -fno-inline -Os (fx64's flags)         150.1 M cycles
 #   plain -Os                                          91.4 M, 27.3 KB flash
-#   and fr_render.c (with the kernel) and fr_cull.c    84.8 M, 28.5 KB, same stack
+#   and fr_render.c (with the kernel) and fr_cull.c    84.5 M, 29.6 KB, same stack
 #     at -O2, inlining limited, shared prologues (UNO_OPT_HOT)
 # fr_render.c at plain -O2 does not fit the 32 KB (-O2 everywhere is 2 KB over).
 # fx64's 64- and 128-bit arithmetic is ~35 KB at plain -Os: out-of-line helpers
