@@ -78,6 +78,7 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, 
                             const fr_sidx *cand, int n, const fr_box *at)
 {
     int ci = 0;
+#if FR_MAX_SPHERES > 8   /* a handful of candidates: the scan below is enough */
     if (at) {
         /* cand (sp_cand) is sorted by x0 and no footprint is wider than
          * sp_w: those that can reach the pixel start in [at.x0 - sp_w, at.x1] */
@@ -89,6 +90,7 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, 
         }
         ci = lo;
     }
+#endif
     for (; ci < n; ci++) {
         int q = cand[ci];
         if (q == skip) continue;

@@ -12,6 +12,8 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "fr_rom.h"   /* FR_ROM, FR_STR: constants kept in flash where a port asks */
+
 /* Fallible functions return a negative fr_err; ignoring one is a bug. */
 #ifndef FR_WARN_UNUSED
 #if defined(__GNUC__) || defined(__clang__)

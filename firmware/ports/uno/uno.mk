@@ -5,6 +5,7 @@
 #                          out/fw/uno/fixray.{elf,hex,bin}: the image avrdude flashes
 #   make simavr-uno        out/tools/simavr-uno: the harness that runs that ELF
 #   make test-uno          the uno tier (tests/test_uno.py) under simavr
+#   make uno-report        re-measures the README's Uno figures (tools/uno_report.py)
 
 #
 # Built with Debian's gcc-avr and avr-libc (its start-up code and ISR
@@ -19,9 +20,11 @@ UNO_BAUD    ?= 115200
 UNO_DIR     := firmware/ports/uno
 
 # The limits the Uno announces in HELLO: the tier's scene (64x64, four spheres,
-# one light, so multilight is compiled out). A 64-byte receive buffer takes the 51-byte SCENE_HEADER with its
-# one light and one 41-byte SCENE_SPHERES frame at a time; the host chunks to it.
-UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=64
+# one light, so multilight is compiled out). A 52-byte receive buffer (rx_max 51)
+# takes the 51-byte SCENE_HEADER with its one light, one 41-byte SCENE_SPHERES
+# frame at a time (the host chunks to it) and a RENDER with a mask of 39 bytes
+# (312 rows: the whole of any 64-row image).
+UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=52
 
 # --- precision profile ---------------------------------------------------------------
 # UNO_PROFILE picks the core's number formats for both the image and sim:uno, so the two
@@ -34,28 +37,41 @@ UNO_PROFILE_FLAGS = $(if $(filter fx32-%,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_FX3
 # `int i < s->nspheres` loops warn under -Wextra (harmless: both sides are
 # 0..4096). -Wno-sign-compare on this target only, until the core casts.
 UNO_WAIVERS := -Wno-sign-compare
-# Size: fx64's 64- and 128-bit arithmetic is ~35 KB of AVR code at plain -Os.
-# Out-of-line helpers (-fno-inline), shared prologues and no loop rewriting
-# bring it under the 32 KB (minus the 512-byte Optiboot bootloader).
-UNO_OPT := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
-           -fno-tree-loop-optimize -ffunction-sections -fdata-sections
+# Optimisation, measured on uno4 (fx32-12) under simavr (tools/uno_profile.py):
+#   everything -fno-inline -Os (fx64's flags)         150.1 M cycles
+#   plain -Os                                          91.4 M, 27.3 KB flash
+#   and fr_render.c (with the kernel) and fr_cull.c    84.5 M, 29.6 KB, same stack
+#     at -O2, inlining limited, shared prologues (UNO_OPT_HOT)
+# fr_render.c at plain -O2 does not fit the 32 KB (-O2 everywhere is 2 KB over).
+# Since the fx32 kernel forms normals from the row state and steps its discriminant
+# (more code, fewer cycles) even plain -Os is over: every profile builds small.
+# fx64's 64- and 128-bit arithmetic is ~35 KB at plain -Os: out-of-line helpers
+# (-fno-inline), shared prologues and no loop rewriting bring it under the 32 KB
+# (minus the 512-byte Optiboot bootloader), at some speed, and nothing is -O2.
+UNO_OPT_SMALL := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
+                 -fno-tree-loop-optimize
+UNO_OPT ?= $(UNO_OPT_SMALL) -ffunction-sections -fdata-sections
+UNO_OPT_HOT ?=
+UNO_HOT_SRC := firmware/core/fr_render.c firmware/core/fr_cull.c
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
-             $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS)
+             $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
 UNO_LDFLAGS := -mmcu=$(UNO_MCU) -Wl,--gc-sections -Wl,--relax
 
 UNO_FW    := $(FW)/uno
 # a stamp that changes only when the flags do, so UNO_PROFILE=... or UNO_BAUD=...
 # rebuilds the image and sim:uno instead of reusing a stale one
 UNO_STAMP := $(UNO_FW)/build-flags
-UNO_FLAGS_NOW = $(UNO_CFLAGS)
+UNO_FLAGS_NOW = $(UNO_CFLAGS) hot: $(UNO_OPT_HOT)
 $(shell mkdir -p $(UNO_FW) && { test "$$(cat $(UNO_STAMP) 2>/dev/null)" = "$(strip $(UNO_FLAGS_NOW))" || echo "$(strip $(UNO_FLAGS_NOW))" > $(UNO_STAMP); })
 
 $(UNO_FW)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(wildcard $(UNO_DIR)/*.c $(UNO_DIR)/*.h) \
                       $(UNO_DIR)/uno.mk $(UNO_STAMP)
 	@mkdir -p $(dir $@)
+	$(foreach f,$(UNO_HOT_SRC),$(AVR_CC) $(UNO_CFLAGS) $(UNO_OPT_HOT) -c -o $(UNO_FW)/hot-$(notdir $(f:.c=.o)) $(f) &&) true
 	$(AVR_CC) $(UNO_CFLAGS) $(UNO_LDFLAGS) -Wl,-Map=$(UNO_FW)/fixray.map -o $@ \
-	  $(wildcard $(UNO_DIR)/*.c) $(PROTO) $(CORE)
+	  $(wildcard $(UNO_DIR)/*.c) $(PROTO) $(filter-out $(UNO_HOT_SRC),$(CORE)) \
+	  $(foreach f,$(UNO_HOT_SRC),$(UNO_FW)/hot-$(notdir $(f:.c=.o)))
 
 # explicit rules: they take precedence over boards.mk's ARM pattern rules
 $(UNO_FW)/fixray.hex: $(UNO_FW)/fixray.elf
@@ -66,7 +82,7 @@ $(UNO_FW)/fixray.bin: $(UNO_FW)/fixray.elf
 
 # --- the simulated Uno: simavr running that ELF -------------------------------------
 SIMAVR_UNO := $(OUT)/tools/simavr-uno
-.PHONY: simavr-uno test-uno size-uno flash-uno
+.PHONY: simavr-uno test-uno size-uno flash-uno uno-report
 
 simavr-uno: $(SIMAVR_UNO) $(UNO_FW)/fixray.elf
 
@@ -80,8 +96,13 @@ $(SIMAVR_UNO): tools/simavr_uno.c
 # profile; it must be rebuilt when they change
 $(OUT)/sim/fixray-sim-uno: $(UNO_STAMP)
 
-test-uno: venv sim $(OUT)/sim/fixray-sim-uno simavr-uno
-	UNO_PROFILE=$(UNO_PROFILE) $(PY) -m pytest -q -rx tests/test_uno.py
+# without the AVR tools the tests skip (or, under FIXRAY_REQUIRE_AVR=1, fail) and say
+# why, so nothing AVR is built here: the tests build what they use through make
+test-uno: venv sim
+	UNO_PROFILE=$(UNO_PROFILE) $(PY) -m pytest -q tests/test_uno.py
+
+uno-report: venv sim
+	UNO_PROFILE=$(UNO_PROFILE) $(PY) tools/uno_report.py
 
 # flash = .text + .data's initial values; RAM = .data + .bss (the stack is
 # measured under simavr: tests/test_uno.py, README)
