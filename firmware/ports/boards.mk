@@ -29,7 +29,7 @@ PORT_HEADERS := $(wildcard firmware/ports/*/*.h)
 # a 32-byte ring suffices because the host waits for each answer. The MPS2
 # keeps the defaults.
 microbit_PORT    := microbit
-microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_MAX_LIGHTS=3 -DFR_BG_SLOTS=0 \
+microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_MAX_LIGHTS=3 -DFR_BG_SLOTS=1 \
                     -DFR_RX_MAX=128 -DRX_RING_SIZE=32u
 mps2-an385_PORT  := mps2
 mps2-an385_FLAGS := -mcpu=cortex-m3 -DMPS2_BOARD_NAME='"mps2-an385"'

@@ -4,9 +4,10 @@ MEMORY
     FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 256K
     RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 16K
 }
-/* The deepest call chain (fr_device_handle 96 -> fr_render_row 176 -> shade_hit
- * 336 -> segment_blocked 256 -> fr_mul128 72 -> libgcc, plus an interrupt
- * frame) needs about 1.1 KB by gcc -fstack-usage (-Os, Cortex-M0); this is
- * what is left of 8 KB after .data and .bss. */
-STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 1448;
+/* The deepest call chain (main 24 -> fr_device_run 24 -> fr_device_handle 48
+ * -> do_render 72 -> fr_render_row 360 -> shade_hit 480 -> segment_blocked 176
+ * -> fr_mul128 96, plus an interrupt frame) needs about 1.32 KB by gcc
+ * -fstack-usage (-Os, Cortex-M0); this is what is left of 8 KB after .data and
+ * .bss, with one plane-shadow row slot per light (FR_BG_SLOTS=1). */
+STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 1416;
 INCLUDE sections.ld
