@@ -526,13 +526,19 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     int32_t a = st->a - fk_rsr(2 * r->d[0] + FK_CONE, pp->qs);
     int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
             dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
-    uint32_t lhs = FK_MULU(fk_abs(wx), fk_abs(wx)) + FK_MULU(fk_abs(wy), fk_abs(wy)) +
-                   FK_MULU(fk_abs(wz), fk_abs(wz));
-    uint32_t rhs = FK_MULU(fk_shr((uint32_t)a, pp->xa), pp->r2s);
     unsigned rb = fk_bits((uint32_t)sp->radius), rk = rb > 16 ? rb - 16 : 0;
     int c;
-    (void)s; (void)key;
-    sq = rhs > lhs ? (int32_t)fk_sqrt32(rhs - lhs) : 0;
+    (void)s;
+    /* fk_pixel's sqrt(D) << s2 is in the key, unless it clamped it */
+    if (key > 0 && key < a) {
+        int32_t b = st->b - pp->mq[0];
+        sq = (int32_t)fk_shr((uint32_t)(inner ? key + b : -b - key), pp->s2);
+    } else {
+        uint32_t lhs = FK_MULU(fk_abs(wx), fk_abs(wx)) + FK_MULU(fk_abs(wy), fk_abs(wy)) +
+                       FK_MULU(fk_abs(wz), fk_abs(wz));
+        uint32_t rhs = FK_MULU(fk_shr((uint32_t)a, pp->xa), pp->r2s);
+        sq = rhs > lhs ? (int32_t)fk_sqrt32(rhs - lhs) : 0;
+    }
     if (inner) sq = -sq;
     v[0] = dy * wz - dz * wy - sq * dx;
     v[1] = dz * wx - dx * wz - sq * dy;
