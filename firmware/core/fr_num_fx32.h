@@ -708,18 +708,27 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
     if (pp->twin == g->twin) return false;
     for (k = 0; k < 3; k++) m[k] = g->a[k] - sp->center[k];
     {
-        /* coarse first, at the frame's segment scale (|m| >> sc fits 16 bits):
-         * a sphere clearly behind the origin, beyond the far end or off the
-         * line is rejected with one shift per value; the margins cover rounding */
+        /* coarse first, at the frame's segment scale (|m| >> sc fits 16 bits,
+         * rounded half up through a bias, no sign test): a sphere clearly
+         * behind the origin, beyond the far end or off the line is rejected,
+         * the products compared unshifted with the bound times 2^F; the
+         * margin of 3 units covers the rounding */
         unsigned sc = g->sc;
-        int32_t c0 = fk_rsr(m[0], sc), c1 = fk_rsr(m[1], sc), c2 = fk_rsr(m[2], sc);
-        int32_t rc = (int32_t)fk_shr((uint32_t)sp->radius, sc) + 3, cb;
-        cb = fk_rsr(FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]), FK_F);
-        if (cb > rc || -cb > (int32_t)fk_shr((uint32_t)g->len, sc) + rc) return false;
-        if (fk_abs(fk_rsr(FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]), FK_F)) > rc ||
-            fk_abs(fk_rsr(FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]), FK_F)) > rc ||
-            fk_abs(fk_rsr(FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]), FK_F)) > rc)
+        const uint32_t bias = (uint32_t)1 << 30;       /* |m| < 2^28: m + bias > 0 */
+        uint32_t hb = bias + (((uint32_t)1 << sc) >> 1), bs = fk_shr(bias, sc);
+        int32_t c0 = (int32_t)(fk_shr((uint32_t)m[0] + hb, sc) - bs),
+                c1 = (int32_t)(fk_shr((uint32_t)m[1] + hb, sc) - bs),
+                c2 = (int32_t)(fk_shr((uint32_t)m[2] + hb, sc) - bs);
+        int32_t rc = (int32_t)fk_shl((int32_t)fk_shr((uint32_t)sp->radius, sc) + 3, FK_F), x;
+        x = FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]);
+        if (x > rc || -x > (int32_t)fk_shlu(fk_shr((uint32_t)g->len, sc), FK_F) + rc)
             return false;
+        x = FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]);
+        if (x > rc || -x > rc) return false;
+        x = FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]);
+        if (x > rc || -x > rc) return false;
+        x = FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]);
+        if (x > rc || -x > rc) return false;
     }
     for (k = 0; k < 3; k++)
         if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
