@@ -104,7 +104,8 @@ typedef struct {
     const int32_t *far;       /* the far end (a light), until u is made */
     fk_unit u;                /* unit(far end - origin), Q.F, made when first needed */
     uint16_t i, j;            /* a plane point's pixel, until a is made */
-    uint8_t twin, have_u, sc;
+    uint8_t twin, have_u, sc; /* have_u: 0 none, 1 u and len, 2 a plane point's
+                               * d reduced in u, |d|^2 in len (fk_seg_hits) */
 } fk_seg;
 
 typedef struct {
@@ -688,26 +689,63 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
 
 /* A root in (eps, |d| - eps) along the segment's unit direction u: with
  * m = a - C scaled (with R) to 14 bits, D = R^2 - |m x u|^2 and the roots are
- * -b +- sqrt(D), b = u.m. */
-FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+ * -b +- sqrt(D), b = u.m.
+ *
+ * A plane point's segment and a sphere strictly between the plane and the
+ * light (a world unit clear of both) need neither u nor a root: any point
+ * where the line meets the sphere lies inside the segment, well clear of the
+ * eps window, so it is blocked exactly when R^2 |d|^2 - |m x d|^2 >= 0
+ * (Lagrange again). d = L - a is then reduced to 14 bits once per segment
+ * (kept in u, |d|^2 in len: have_u = 2) and m and R are scaled as below, so
+ * the resolution is the same, max(|m|, R) 2^-14. */
+/* v reduced by one shift so that the larger of its components and lo fits
+ * 14 bits; returns the shift */
+FR_INLINE unsigned fk_reduce14(int32_t v[3], uint32_t lo)
 {
-    int32_t m[3], w[3], rf, bb, lenf, dsc, sq, s0, s1, lo, hi;
-    uint32_t big = (uint32_t)sp->radius;
     unsigned b, sh;
     int k;
-    if (!g->have_u) {            /* the segment object is the caller's, not const */
-        fk_seg *gm = (fk_seg *)(uintptr_t)g;
+    for (k = 0; k < 3; k++)
+        if ((uint32_t)fk_abs(v[k]) > lo) lo = (uint32_t)fk_abs(v[k]);
+    b = fk_bits(lo);
+    sh = b > 14 ? b - 14 : 0;
+    for (k = 0; k < 3; k++) v[k] = fk_rsr(v[k], sh);
+    return sh;
+}
+
+FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+{
+    fk_seg *gm = (fk_seg *)(uintptr_t)g;   /* the segment object is the caller's, not const */
+    int32_t m[3], w[3], rf, bb = 0, lenf, sq, s0, s1, lo, hi, lim;
+    uint32_t w2;
+    unsigned sh;
+    int k;
+    bool plane = false;
+    if (g->have_u != 1) {
         int32_t d[3];
-        gm->a[0] = fk_coord(g->i);
-        gm->a[1] = fk_coord(g->j);
-        gm->a[2] = 0;
-        for (k = 0; k < 3; k++) d[k] = g->far[k] - gm->a[k];
-        gm->len = fk_unit3(d, gm->u);
-        gm->have_u = 1;
+        if (!g->have_u) {
+            gm->a[0] = fk_coord(g->i);
+            gm->a[1] = fk_coord(g->j);
+            gm->a[2] = 0;
+        }
+        plane = sp->center[2] - sp->radius >= FK_CONE &&
+                sp->center[2] + sp->radius <= g->far[2] - FK_CONE;
+        if (!plane || !g->have_u) {
+            for (k = 0; k < 3; k++) d[k] = g->far[k] - g->a[k];
+            if (plane) {
+                (void)fk_reduce14(d, 0);
+                for (k = 0; k < 3; k++) gm->u[k] = (int16_t)d[k];
+                gm->len = FK_MULS(g->u[0], g->u[0]) + FK_MULS(g->u[1], g->u[1]) +
+                          FK_MULS(g->u[2], g->u[2]);          /* < 3 2^28 */
+                gm->have_u = 2;
+            } else {
+                gm->len = fk_unit3(d, gm->u);
+                gm->have_u = 1;
+            }
+        }
     }
     if (pp->twin == g->twin) return false;
     for (k = 0; k < 3; k++) m[k] = g->a[k] - sp->center[k];
-    {
+    if (!plane) {
         /* coarse first, at the frame's segment scale (|m| >> sc fits 16 bits,
          * rounded half up through a bias, no sign test): a sphere clearly
          * behind the origin, beyond the far end or off the line is rejected,
@@ -730,24 +768,35 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
         x = FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]);
         if (x > rc || -x > rc) return false;
     }
-    for (k = 0; k < 3; k++)
-        if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
-    b = fk_bits(big);
-    sh = b > 14 ? b - 14 : 0;
-    for (k = 0; k < 3; k++) m[k] = fk_rsr(m[k], sh);
+    sh = fk_reduce14(m, (uint32_t)sp->radius);
     rf = fk_rsr(sp->radius, sh);
-    bb = fk_rsr(FK_MULS(m[0], g->u[0]) + FK_MULS(m[1], g->u[1]) + FK_MULS(m[2], g->u[2]),
-                FK_F);
-    if (bb > rf + 1) return false;                      /* wholly behind the origin */
-    lenf = (int32_t)fk_shr((uint32_t)g->len, sh);
-    if (-bb > lenf + rf + 1) return false;              /* wholly beyond the far end */
-    w[0] = fk_rsr(FK_MULS(m[1], g->u[2]) - FK_MULS(m[2], g->u[1]), FK_F);
-    w[1] = fk_rsr(FK_MULS(m[2], g->u[0]) - FK_MULS(m[0], g->u[2]), FK_F);
-    w[2] = fk_rsr(FK_MULS(m[0], g->u[1]) - FK_MULS(m[1], g->u[0]), FK_F);
-    for (k = 0; k < 3; k++) if (fk_abs(w[k]) > rf) return false;
-    dsc = FK_MULS(rf, rf) - (FK_MULS(w[0], w[0]) + FK_MULS(w[1], w[1]) + FK_MULS(w[2], w[2]));
-    if (dsc < 0) return false;
-    sq = (int32_t)fk_sqrt32((uint32_t)dsc);
+    if (plane) {
+        lim = 2 * rf + 1;                     /* |w| <= rf |d| 2^-14 < 2 rf on a hit */
+    } else {
+        bb = fk_rsr(FK_MULS(m[0], g->u[0]) + FK_MULS(m[1], g->u[1]) + FK_MULS(m[2], g->u[2]),
+                    FK_F);
+        if (bb > rf + 1) return false;                  /* wholly behind the origin */
+        lenf = (int32_t)fk_shr((uint32_t)g->len, sh);
+        if (-bb > lenf + rf + 1) return false;          /* wholly beyond the far end */
+        lim = rf;
+    }
+    w[0] = FK_MULS(m[1], g->u[2]) - FK_MULS(m[2], g->u[1]);
+    w[1] = FK_MULS(m[2], g->u[0]) - FK_MULS(m[0], g->u[2]);
+    w[2] = FK_MULS(m[0], g->u[1]) - FK_MULS(m[1], g->u[0]);
+    for (k = 0; k < 3; k++) w[k] = plane ? fk_rsr(w[k], 14) : fk_rsr(w[k], FK_F);
+    w2 = 0;
+    for (k = 0; k < 3; k++) {
+        int32_t a = fk_abs(w[k]);
+        if (a > lim) return false;
+        w2 += FK_MULU(a, a);                  /* < 2^32 */
+    }
+    if (plane) {
+        uint32_t l2, h2;
+        fk_umul(FK_MULU(rf, rf), (uint32_t)g->len, &h2, &l2);         /* rf^2 |d|^2 */
+        return w2 <= fk_shr2(h2, l2, 28);
+    }
+    if (w2 > FK_MULU(rf, rf)) return false;
+    sq = (int32_t)fk_sqrt32(FK_MULU(rf, rf) - w2);
     s0 = fk_shl(-bb - sq, sh);                          /* coordinates */
     s1 = fk_shl(-bb + sq, sh);
     lo = FK_EPS;
