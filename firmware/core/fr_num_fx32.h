@@ -109,7 +109,8 @@ typedef struct {
 } fk_seg;
 
 typedef struct {
-    uint32_t acc[3], lit[3], dark[3], ks;   /* 255*Cp in Q.8 */
+    uint32_t acc[3], lit[3], ks;   /* 255*Cp in Q.8 */
+    uint32_t sd8;                  /* shadowed diffuse strength, Q.8 (dark terms made when met) */
 } fk_acc;
 
 /* ---- 32-bit helpers ------------------------------------------------------- */
@@ -625,23 +626,23 @@ FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
                            const fk_prep *pp)
 {
-    uint32_t sd8 = ((uint32_t)s->shadow_sd + 128u) >> 8;
     int c;
     (void)pp;
+    a->sd8 = ((uint32_t)s->shadow_sd + 128u) >> 8;
     a->ks = ((uint32_t)sp->ks * 255u + 128u) >> 8;
     for (c = 0; c < 3; c++) {
         a->acc[c] = ((uint32_t)sp->ka * sp->color[c] + 128u) >> 8;
         a->lit[c] = ((uint32_t)sp->kd * sp->color[c] + 128u) >> 8;
-        a->dark[c] = (a->lit[c] * sd8 + 128u) >> 8;
     }
 }
 
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 {
     int c;
-    for (c = 0; c < 3; c++)
-        a->acc[c] += ((lit ? a->lit[c] : a->dark[c]) * (uint32_t)fctr +
-                      ((uint32_t)1 << (FK_F - 1))) >> FK_F;
+    for (c = 0; c < 3; c++) {
+        uint32_t k = lit ? a->lit[c] : (a->lit[c] * a->sd8 + 128u) >> 8;
+        a->acc[c] += (k * (uint32_t)fctr + ((uint32_t)1 << (FK_F - 1))) >> FK_F;
+    }
 }
 
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
