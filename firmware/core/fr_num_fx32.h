@@ -22,7 +22,9 @@
  * Shadow segments use the same identity with the segment's unit direction,
  * first coarsely at one frame-wide scale, then scaled per sphere to the
  * larger of |a - C| and R; a sphere identical to the one shaded (same centre
- * and radius) never shadows its outer surface. On the AVR, products whose
+ * and radius) never shadows its outer surface. A plane point and a sphere
+ * strictly between the plane and the light need only the sign of
+ * R^2 |d|^2 - |m x d|^2: no unit vector and no root. On the AVR, products whose
  * operands fit 16 bits use its multiplier and shifts go by whole bytes. */
 #ifndef FR_NUM_FX32_H
 #define FR_NUM_FX32_H
