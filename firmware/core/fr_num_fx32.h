@@ -793,11 +793,9 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
         if (a > lim) return false;
         w2 += FK_MULU(a, a);                  /* < 2^32 */
     }
-    if (plane) {
-        uint32_t l2, h2;
-        fk_umul(FK_MULU(rf, rf), (uint32_t)g->len, &h2, &l2);         /* rf^2 |d|^2 */
-        return w2 <= fk_shr2(h2, l2, 28);
-    }
+    if (plane)   /* rf^2 |d|^2 / 2^28 in two rounded 32-bit products (|d|^2 >= 2^26) */
+        return w2 <= (uint32_t)rf * (((uint32_t)rf * (((uint32_t)g->len + 2048u) >> 12) +
+                                      32768u) >> 16);
     if (w2 > FK_MULU(rf, rf)) return false;
     sq = (int32_t)fk_sqrt32(FK_MULU(rf, rf) - w2);
     s0 = fk_shl(-bb - sq, sh);                          /* coordinates */
