@@ -22,7 +22,9 @@
  * Shadow segments use the same identity with the segment's unit direction,
  * first coarsely at one frame-wide scale, then scaled per sphere to the
  * larger of |a - C| and R; a sphere identical to the one shaded (same centre
- * and radius) never shadows its outer surface. On the AVR, products whose
+ * and radius) never shadows its outer surface. A plane point and a sphere
+ * strictly between the plane and the light need only the sign of
+ * R^2 |d|^2 - |m x d|^2: no unit vector and no root. On the AVR, products whose
  * operands fit 16 bits use its multiplier and shifts go by whole bytes. */
 #ifndef FR_NUM_FX32_H
 #define FR_NUM_FX32_H
@@ -104,11 +106,13 @@ typedef struct {
     const int32_t *far;       /* the far end (a light), until u is made */
     fk_unit u;                /* unit(far end - origin), Q.F, made when first needed */
     uint16_t i, j;            /* a plane point's pixel, until a is made */
-    uint8_t twin, have_u, sc;
+    uint8_t twin, have_u, sc; /* have_u: 0 none, 1 u and len, 2 a plane point's
+                               * d reduced in u, |d|^2 in len (fk_seg_hits) */
 } fk_seg;
 
 typedef struct {
-    uint32_t acc[3], lit[3], dark[3], ks;   /* 255*Cp in Q.8 */
+    uint32_t acc[3], lit[3], ks;   /* 255*Cp in Q.8 */
+    uint32_t sd8;                  /* shadowed diffuse strength, Q.8 (dark terms made when met) */
 } fk_acc;
 
 /* ---- 32-bit helpers ------------------------------------------------------- */
@@ -526,13 +530,19 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     int32_t a = st->a - fk_rsr(2 * r->d[0] + FK_CONE, pp->qs);
     int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
             dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
-    uint32_t lhs = FK_MULU(fk_abs(wx), fk_abs(wx)) + FK_MULU(fk_abs(wy), fk_abs(wy)) +
-                   FK_MULU(fk_abs(wz), fk_abs(wz));
-    uint32_t rhs = FK_MULU(fk_shr((uint32_t)a, pp->xa), pp->r2s);
     unsigned rb = fk_bits((uint32_t)sp->radius), rk = rb > 16 ? rb - 16 : 0;
     int c;
-    (void)s; (void)key;
-    sq = rhs > lhs ? (int32_t)fk_sqrt32(rhs - lhs) : 0;
+    (void)s;
+    /* fk_pixel's sqrt(D) << s2 is in the key, unless it clamped it */
+    if (key > 0 && key < a) {
+        int32_t b = st->b - pp->mq[0];
+        sq = (int32_t)fk_shr((uint32_t)(inner ? key + b : -b - key), pp->s2);
+    } else {
+        uint32_t lhs = FK_MULU(fk_abs(wx), fk_abs(wx)) + FK_MULU(fk_abs(wy), fk_abs(wy)) +
+                       FK_MULU(fk_abs(wz), fk_abs(wz));
+        uint32_t rhs = FK_MULU(fk_shr((uint32_t)a, pp->xa), pp->r2s);
+        sq = rhs > lhs ? (int32_t)fk_sqrt32(rhs - lhs) : 0;
+    }
     if (inner) sq = -sq;
     v[0] = dy * wz - dz * wy - sq * dx;
     v[1] = dz * wx - dx * wz - sq * dy;
@@ -618,23 +628,23 @@ FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
                            const fk_prep *pp)
 {
-    uint32_t sd8 = ((uint32_t)s->shadow_sd + 128u) >> 8;
     int c;
     (void)pp;
+    a->sd8 = ((uint32_t)s->shadow_sd + 128u) >> 8;
     a->ks = ((uint32_t)sp->ks * 255u + 128u) >> 8;
     for (c = 0; c < 3; c++) {
         a->acc[c] = ((uint32_t)sp->ka * sp->color[c] + 128u) >> 8;
         a->lit[c] = ((uint32_t)sp->kd * sp->color[c] + 128u) >> 8;
-        a->dark[c] = (a->lit[c] * sd8 + 128u) >> 8;
     }
 }
 
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 {
     int c;
-    for (c = 0; c < 3; c++)
-        a->acc[c] += ((lit ? a->lit[c] : a->dark[c]) * (uint32_t)fctr +
-                      ((uint32_t)1 << (FK_F - 1))) >> FK_F;
+    for (c = 0; c < 3; c++) {
+        uint32_t k = lit ? a->lit[c] : (a->lit[c] * a->sd8 + 128u) >> 8;
+        a->acc[c] += (k * (uint32_t)fctr + ((uint32_t)1 << (FK_F - 1))) >> FK_F;
+    }
 }
 
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
@@ -682,57 +692,112 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
 
 /* A root in (eps, |d| - eps) along the segment's unit direction u: with
  * m = a - C scaled (with R) to 14 bits, D = R^2 - |m x u|^2 and the roots are
- * -b +- sqrt(D), b = u.m. */
-FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+ * -b +- sqrt(D), b = u.m.
+ *
+ * A plane point's segment and a sphere strictly between the plane and the
+ * light (a world unit clear of both) need neither u nor a root: any point
+ * where the line meets the sphere lies inside the segment, well clear of the
+ * eps window, so it is blocked exactly when R^2 |d|^2 - |m x d|^2 >= 0
+ * (Lagrange again). d = L - a is then reduced to 14 bits once per segment
+ * (kept in u, |d|^2 in len: have_u = 2) and m and R are scaled as below, so
+ * the resolution is the same, max(|m|, R) 2^-14. */
+/* v reduced by one shift so that the larger of its components and lo fits
+ * 14 bits; returns the shift */
+FR_INLINE unsigned fk_reduce14(int32_t v[3], uint32_t lo)
 {
-    int32_t m[3], w[3], rf, bb, lenf, dsc, sq, s0, s1, lo, hi;
-    uint32_t big = (uint32_t)sp->radius;
     unsigned b, sh;
     int k;
-    if (!g->have_u) {            /* the segment object is the caller's, not const */
-        fk_seg *gm = (fk_seg *)(uintptr_t)g;
+    for (k = 0; k < 3; k++)
+        if ((uint32_t)fk_abs(v[k]) > lo) lo = (uint32_t)fk_abs(v[k]);
+    b = fk_bits(lo);
+    sh = b > 14 ? b - 14 : 0;
+    for (k = 0; k < 3; k++) v[k] = fk_rsr(v[k], sh);
+    return sh;
+}
+
+FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+{
+    fk_seg *gm = (fk_seg *)(uintptr_t)g;   /* the segment object is the caller's, not const */
+    int32_t m[3], w[3], rf, bb = 0, lenf, sq, s0, s1, lo, hi, lim;
+    uint32_t w2;
+    unsigned sh;
+    int k;
+    bool plane = false;
+    if (g->have_u != 1) {
         int32_t d[3];
-        gm->a[0] = fk_coord(g->i);
-        gm->a[1] = fk_coord(g->j);
-        gm->a[2] = 0;
-        for (k = 0; k < 3; k++) d[k] = g->far[k] - gm->a[k];
-        gm->len = fk_unit3(d, gm->u);
-        gm->have_u = 1;
+        if (!g->have_u) {
+            gm->a[0] = fk_coord(g->i);
+            gm->a[1] = fk_coord(g->j);
+            gm->a[2] = 0;
+        }
+        plane = sp->center[2] - sp->radius >= FK_CONE &&
+                sp->center[2] + sp->radius <= g->far[2] - FK_CONE;
+        if (!plane || !g->have_u) {
+            for (k = 0; k < 3; k++) d[k] = g->far[k] - g->a[k];
+            if (plane) {
+                (void)fk_reduce14(d, 0);
+                for (k = 0; k < 3; k++) gm->u[k] = (int16_t)d[k];
+                gm->len = FK_MULS(g->u[0], g->u[0]) + FK_MULS(g->u[1], g->u[1]) +
+                          FK_MULS(g->u[2], g->u[2]);          /* < 3 2^28 */
+                gm->have_u = 2;
+            } else {
+                gm->len = fk_unit3(d, gm->u);
+                gm->have_u = 1;
+            }
+        }
     }
     if (pp->twin == g->twin) return false;
     for (k = 0; k < 3; k++) m[k] = g->a[k] - sp->center[k];
-    {
-        /* coarse first, at the frame's segment scale (|m| >> sc fits 16 bits):
-         * a sphere clearly behind the origin, beyond the far end or off the
-         * line is rejected with one shift per value; the margins cover rounding */
+    if (!plane) {
+        /* coarse first, at the frame's segment scale (|m| >> sc fits 16 bits,
+         * rounded half up through a bias, no sign test): a sphere clearly
+         * behind the origin, beyond the far end or off the line is rejected,
+         * the products compared unshifted with the bound times 2^F; the
+         * margin of 3 units covers the rounding */
         unsigned sc = g->sc;
-        int32_t c0 = fk_rsr(m[0], sc), c1 = fk_rsr(m[1], sc), c2 = fk_rsr(m[2], sc);
-        int32_t rc = (int32_t)fk_shr((uint32_t)sp->radius, sc) + 3, cb;
-        cb = fk_rsr(FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]), FK_F);
-        if (cb > rc || -cb > (int32_t)fk_shr((uint32_t)g->len, sc) + rc) return false;
-        if (fk_abs(fk_rsr(FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]), FK_F)) > rc ||
-            fk_abs(fk_rsr(FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]), FK_F)) > rc ||
-            fk_abs(fk_rsr(FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]), FK_F)) > rc)
+        const uint32_t bias = (uint32_t)1 << 30;       /* |m| < 2^28: m + bias > 0 */
+        uint32_t hb = bias + (((uint32_t)1 << sc) >> 1), bs = fk_shr(bias, sc);
+        int32_t c0 = (int32_t)(fk_shr((uint32_t)m[0] + hb, sc) - bs),
+                c1 = (int32_t)(fk_shr((uint32_t)m[1] + hb, sc) - bs),
+                c2 = (int32_t)(fk_shr((uint32_t)m[2] + hb, sc) - bs);
+        int32_t rc = (int32_t)fk_shl((int32_t)fk_shr((uint32_t)sp->radius, sc) + 3, FK_F), x;
+        x = FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]);
+        if (x > rc || -x > (int32_t)fk_shlu(fk_shr((uint32_t)g->len, sc), FK_F) + rc)
             return false;
+        x = FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]);
+        if (x > rc || -x > rc) return false;
+        x = FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]);
+        if (x > rc || -x > rc) return false;
+        x = FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]);
+        if (x > rc || -x > rc) return false;
     }
-    for (k = 0; k < 3; k++)
-        if ((uint32_t)fk_abs(m[k]) > big) big = (uint32_t)fk_abs(m[k]);
-    b = fk_bits(big);
-    sh = b > 14 ? b - 14 : 0;
-    for (k = 0; k < 3; k++) m[k] = fk_rsr(m[k], sh);
+    sh = fk_reduce14(m, (uint32_t)sp->radius);
     rf = fk_rsr(sp->radius, sh);
-    bb = fk_rsr(FK_MULS(m[0], g->u[0]) + FK_MULS(m[1], g->u[1]) + FK_MULS(m[2], g->u[2]),
-                FK_F);
-    if (bb > rf + 1) return false;                      /* wholly behind the origin */
-    lenf = (int32_t)fk_shr((uint32_t)g->len, sh);
-    if (-bb > lenf + rf + 1) return false;              /* wholly beyond the far end */
-    w[0] = fk_rsr(FK_MULS(m[1], g->u[2]) - FK_MULS(m[2], g->u[1]), FK_F);
-    w[1] = fk_rsr(FK_MULS(m[2], g->u[0]) - FK_MULS(m[0], g->u[2]), FK_F);
-    w[2] = fk_rsr(FK_MULS(m[0], g->u[1]) - FK_MULS(m[1], g->u[0]), FK_F);
-    for (k = 0; k < 3; k++) if (fk_abs(w[k]) > rf) return false;
-    dsc = FK_MULS(rf, rf) - (FK_MULS(w[0], w[0]) + FK_MULS(w[1], w[1]) + FK_MULS(w[2], w[2]));
-    if (dsc < 0) return false;
-    sq = (int32_t)fk_sqrt32((uint32_t)dsc);
+    if (plane) {
+        lim = 2 * rf + 1;                     /* |w| <= rf |d| 2^-14 < 2 rf on a hit */
+    } else {
+        bb = fk_rsr(FK_MULS(m[0], g->u[0]) + FK_MULS(m[1], g->u[1]) + FK_MULS(m[2], g->u[2]),
+                    FK_F);
+        if (bb > rf + 1) return false;                  /* wholly behind the origin */
+        lenf = (int32_t)fk_shr((uint32_t)g->len, sh);
+        if (-bb > lenf + rf + 1) return false;          /* wholly beyond the far end */
+        lim = rf;
+    }
+    w[0] = FK_MULS(m[1], g->u[2]) - FK_MULS(m[2], g->u[1]);
+    w[1] = FK_MULS(m[2], g->u[0]) - FK_MULS(m[0], g->u[2]);
+    w[2] = FK_MULS(m[0], g->u[1]) - FK_MULS(m[1], g->u[0]);
+    for (k = 0; k < 3; k++) w[k] = plane ? fk_rsr(w[k], 14) : fk_rsr(w[k], FK_F);
+    w2 = 0;
+    for (k = 0; k < 3; k++) {
+        int32_t a = fk_abs(w[k]);
+        if (a > lim) return false;
+        w2 += FK_MULU(a, a);                  /* < 2^32 */
+    }
+    if (plane)   /* rf^2 |d|^2 / 2^28 in two rounded 32-bit products (|d|^2 >= 2^26) */
+        return w2 <= (uint32_t)rf * (((uint32_t)rf * (((uint32_t)g->len + 2048u) >> 12) +
+                                      32768u) >> 16);
+    if (w2 > FK_MULU(rf, rf)) return false;
+    sq = (int32_t)fk_sqrt32(FK_MULU(rf, rf) - w2);
     s0 = fk_shl(-bb - sq, sh);                          /* coordinates */
     s1 = fk_shl(-bb + sq, sh);
     lo = FK_EPS;
