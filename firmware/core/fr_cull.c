@@ -3,19 +3,6 @@
 static const fr_box full_box = {FR_BOX_MIN, FR_BOX_MAX, FR_BOX_MIN, FR_BOX_MAX};
 
 #ifndef FR_NO_CULLING
-/* floor and ceiling of a / b for b > 0, any sign of a */
-static int64_t div_floor(int64_t a, int64_t b)
-{
-    int64_t q = a / b;
-    return (a % b != 0 && a < 0) ? q - 1 : q;
-}
-
-static int64_t div_ceil(int64_t a, int64_t b)
-{
-    int64_t q = a / b;
-    return (a % b != 0 && a > 0) ? q + 1 : q;
-}
-
 static int16_t clamp_px(int64_t v)
 {
     if (v < FR_BOX_MIN) return FR_BOX_MIN;
@@ -23,14 +10,19 @@ static int16_t clamp_px(int64_t v)
     return (int16_t)v;
 }
 
-/* pixel coordinate of e + (x - e) * ez / (ez - z), rounded
- * down (lo) or up (hi) and widened by one pixel; coordinate-format inputs */
-static int64_t project(int64_t e, int64_t x, int64_t ez, int64_t z, bool hi)
+/* Pixel coordinate of e + (x - e) * ez / (ez - z), 0 <= z < ez, rounded down
+ * into *lo and up into *hi, each widened by one pixel; coordinate-format
+ * inputs. One division gives both roundings (its remainder from a multiply):
+ * on an 8-bit core each 64-bit division call site costs code as well. */
+static void project(int64_t e, int64_t x, int64_t ez, int64_t z, int64_t *lo, int64_t *hi)
 {
     int64_t den = (ez - z) * FR_COORD_ONE;
     /* = pixel * one * (ez - z); |e|, ez - z, |x - e| < 2^30: 32-bit factors */
     int64_t num = fr_smul32((int32_t)e, (int32_t)(ez - z)) + fr_smul32((int32_t)(x - e), (int32_t)ez);
-    return hi ? div_ceil(num, den) + 1 : div_floor(num, den) - 1;
+    int64_t q = num / den, r = num - q * den;   /* q rounded towards zero */
+    if (r < 0) q--;                             /* floor (den > 0) */
+    *lo = q - 1;
+    *hi = q + (r != 0 ? 1 : 0) + 1;
 }
 #endif
 
@@ -42,28 +34,26 @@ fr_box fr_cull_sphere(const int32_t eye[3], const int32_t c[3], int32_t radius)
 #else
     fr_box b;
     int64_t zlo = (int64_t)c[2] - radius, zhi = (int64_t)c[2] + radius;
-    int64_t x0 = INT64_MAX, x1 = INT64_MIN, y0 = INT64_MAX, y1 = INT64_MIN;
-    int zi, s;
+    int64_t lo[2], hi[2];
+    int k;
     if (zhi < 0) {            /* wholly behind the plane: no segment reaches it */
         b.x0 = 1; b.x1 = 0; b.y0 = 1; b.y1 = 0;
         return b;
     }
     if (zhi >= eye[2]) return full_box;   /* reaches the eye's height: unbounded */
     if (zlo < 0) zlo = 0;
-    for (zi = 0; zi < 2; zi++) {
-        int64_t z = zi ? zhi : zlo;
-        for (s = -1; s <= 1; s += 2) {
-            int64_t px = (int64_t)c[0] + s * (int64_t)radius;
-            int64_t py = (int64_t)c[1] + s * (int64_t)radius;
-            int64_t v;
-            v = project(eye[0], px, eye[2], z, false); if (v < x0) x0 = v;
-            v = project(eye[0], px, eye[2], z, true);  if (v > x1) x1 = v;
-            v = project(eye[1], py, eye[2], z, false); if (v < y0) y0 = v;
-            v = project(eye[1], py, eye[2], z, true);  if (v > y1) y1 = v;
-        }
+    lo[0] = lo[1] = INT64_MAX;   /* assigned, not initialised: no copy in .data on AVR */
+    hi[0] = hi[1] = INT64_MIN;
+    /* the bounding box's corners at both heights, per axis: k = (z, side, axis) */
+    for (k = 0; k < 8; k++) {
+        int a = k & 1;
+        int64_t p = (int64_t)c[a] + ((k & 2) ? (int64_t)radius : -(int64_t)radius), v0, v1;
+        project(eye[a], p, eye[2], (k & 4) ? zhi : zlo, &v0, &v1);
+        if (v0 < lo[a]) lo[a] = v0;
+        if (v1 > hi[a]) hi[a] = v1;
     }
-    b.x0 = clamp_px(x0); b.x1 = clamp_px(x1);
-    b.y0 = clamp_px(y0); b.y1 = clamp_px(y1);
+    b.x0 = clamp_px(lo[0]); b.x1 = clamp_px(hi[0]);
+    b.y0 = clamp_px(lo[1]); b.y1 = clamp_px(hi[1]);
     return b;
 #endif
 }
