@@ -155,7 +155,7 @@ def test_uno4_over_a_real_link_loses_no_byte(measured):
 
 
 def test_the_real_link_model_does_lose_what_the_device_cannot_take():
-    """The --wire model bites: 64 bytes sent while the Uno renders its first row overrun
+    """The --wire model bites: 64 bytes sent while the Uno renders a row overrun
     its 16-byte ring and the USART's two bytes (the host never does this: one request at
     a time, one 11-byte CREDIT per 4 lines)."""
     import serial
@@ -173,7 +173,8 @@ def test_the_real_link_model_does_lose_what_the_device_cannot_take():
             sess = Session(port, timeout=60.0, retries=1)
             sess.hello()
             sess.load_scene(scene)
-            port.write(P.encode_frame(P.RENDER, 9, bytes([0, 0, 1, 0, 1, 0, 1])) +
+            # row 32 crosses the spheres: it renders for longer than the burst takes
+            port.write(P.encode_frame(P.RENDER, 9, P.render_request(32, 1)) +
                        bytes(range(1, 65)))
             port.flush()
             port.read(4096)   # the row takes ~1.3 M cycles; the burst needs ~90 k
