@@ -122,16 +122,17 @@ def _avr_missing():
 
 
 def test_quick_avr_rows_are_the_uno_on_uno4():
-    """The avr target: fx64 and fx32-12 on simavr-uno, measured on uno4 in cycles (exact:
-    simavr is cycle-accurate), and the suite's scenes refused by the Uno's limits, said
-    in the report rather than dropped."""
+    """The avr target: fx32-12 on simavr-uno, measured on uno4 in cycles (exact: simavr is
+    cycle-accurate), the suite's scenes refused by the Uno's limits and fx64 (which does not
+    run in 2 KB), each said in the report rather than dropped."""
     from fixray.bench_report import markdown
 
     _avr_missing()
     rows, notes = bench.run(["avr"], quick=True, repeats=1, effects_target="host")
-    assert notes == [], notes
+    assert notes == [bench.CANNOT_RUN[("avr", "fx64")]], notes
     got = {(r.profile, r.frac_bits, r.scene): r for r in rows}
-    for prof, frac in (("fx64", 12), ("fx32", 12)):
+    assert not any(r.profile == "fx64" for r in rows)
+    for prof, frac in (("fx32", 12),):
         r = got[(prof, frac, "uno4")]
         assert r.error is None and r.target == "avr" and r.tick_unit == "cycles", r
         assert r.device == ("simavr-uno:fx64" if prof == "fx64" else "simavr-uno:fx32-12")
@@ -144,7 +145,8 @@ def test_quick_avr_rows_are_the_uno_on_uno4():
             assert lim.limited and "exceeds the device's limits" in lim.error, lim
     agg = bench.suite_rows(rows)
     pooled = [a for a in agg if a.target == "avr"]
-    assert len(pooled) == 2 and all(a.error is None and a.pixels == 64 * 64 for a in pooled)
+    assert len(pooled) == 1 and all(a.error is None and a.pixels == 64 * 64 for a in pooled)
     md = markdown(rows, agg, notes, "fixray bench --quick --targets avr", "host")
+    assert "fx64 on avr: " in md
     assert "every profile on avr: 2 scene(s) exceed the device's limits" in md, md
     assert "| fx32-12 | 12 | avr |" in md

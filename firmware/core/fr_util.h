@@ -43,7 +43,7 @@ void FR_ASSERT_HOOK(const char *file, int line);
 /* For the few tiny arithmetic helpers whose call would cost as much as
  * their body on a core without a widening multiply. */
 #ifndef FR_ALWAYS_INLINE
-#if defined(__GNUC__) || defined(__clang__)
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(__AVR__)   /* AVR: flash first */
 #define FR_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
 #define FR_ALWAYS_INLINE static inline

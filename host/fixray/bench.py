@@ -55,6 +55,10 @@ TARGETS = {
 # profiles it is measured with in a quick run (each is an image of its own to build)
 TARGET_SCENES = {"avr": ["uno4"]}
 QUICK_PROFILES = {"avr": ["fx64", "fx32-12"]}
+# profiles a target cannot run, and why (said in the report's notes, never dropped silently)
+CANNOT_RUN = {("avr", "fx64"): "fx64 on avr: the image fits the flash (31.8 KB) but its render "
+                               "overruns the 2 KB RAM (64- and 128-bit frames on an 8-bit core): "
+                               "under simavr it stops answering at uno4's line 17, so no row"}
 AVR_HZ = 16_000_000
 
 SCENES_FULL = ["demo", "diffuse", "flat", "highlights", "inside", "many", "multilight",
@@ -197,6 +201,10 @@ def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progr
         required = require_avr if target == "avr" else (require_boards and TARGETS[target][1])
         for prof, frac, variant in PROFILES:
             if quick and target in QUICK_PROFILES and (variant or prof) not in QUICK_PROFILES[target]:
+                continue
+            if (target, variant or prof) in CANNOT_RUN:
+                notes.append(CANNOT_RUN[(target, variant or prof)])
+                progress(f"  skipped {notes[-1]}")
                 continue
             dev = device_for(target, variant)
             todo = scenes + extra[target] + (effects if target == eff_target else [])
