@@ -28,3 +28,15 @@ def session():
 def render_on(session: Session, scene) -> np.ndarray:
     session.load_scene(scene)
     return session.render(scene).image
+
+
+def huge_close_sphere():
+    """A scene fx32 refuses by name: a huge sphere (R = 20010) raises its frame format's
+    scale while a close viewer keeps the rays short (docs/numerics.md, fx32)."""
+    from fixray.scene import parse_scene
+    return parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 50],
+                        "light": [0, 0, 300],
+                        "spheres": [{"center": [10, 10, 5], "radius": 4, "color": [9, 9, 9]},
+                                    {"center": [32, 24, -20000], "radius": 20010,
+                                     "color": [9, 9, 9]}]},
+                       "far")

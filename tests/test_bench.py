@@ -8,6 +8,7 @@ import pytest
 
 from fixray import bench
 from fixray.cli import main
+from conftest import huge_close_sphere
 
 
 @pytest.fixture(scope="module")
@@ -94,15 +95,9 @@ def test_unrepresentable_scene_is_refused_before_sending():
     error, no upload."""
     from fixray.errors import SceneError
     from fixray.link import open_link
-    from fixray.scene import parse_scene
     from fixray.session import Session
 
-    scene = parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 50],
-                         "light": [0, 0, 300],
-                         "spheres": [{"center": [10, 10, 5], "radius": 4, "color": [9, 9, 9]},
-                                     {"center": [32, 24, -20000], "radius": 20010,
-                                      "color": [9, 9, 9]}]},
-                        "far")
+    scene = huge_close_sphere()
     with open_link("sim:fx32-8") as link:
         s = Session(link.port, timeout=10.0)
         assert s.hello().profile == "fx32-8"

@@ -10,6 +10,7 @@ from fixray.errors import SceneError
 from fixray.link import open_link
 from fixray.scene import bundled_scenes, load_scene
 from fixray.session import Session
+from conftest import huge_close_sphere
 
 SCENES = bundled_scenes()
 REFS = {}
@@ -77,13 +78,7 @@ def test_fx32_refuses_a_radius_its_frame_format_cannot_hold():
     """fx32 rounds a ray's |d|^2 to a unit of its frame format (2^(qs-12) units^2): a huge
     sphere raises qs while a close viewer keeps the rays short, and that sphere is refused
     by name before anything is sent."""
-    from fixray.scene import parse_scene
-    scene = parse_scene({"width": 64, "height": 48, "viewer": [32, 24, 50],
-                         "light": [0, 0, 300],
-                         "spheres": [{"center": [10, 10, 5], "radius": 4, "color": [9, 9, 9]},
-                                     {"center": [32, 24, -20000], "radius": 20010,
-                                      "color": [9, 9, 9]}]},
-                        "far")
+    scene = huge_close_sphere()
     with open_link("sim:fx32-14") as link:
         s = Session(link.port, timeout=10.0)
         s.hello()
