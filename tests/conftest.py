@@ -16,13 +16,21 @@ def device_name() -> str:
     return os.environ.get("FIXRAY_TEST_DEVICE", "sim")
 
 
+def session_on(device: str, **kw):
+    """A Session on a fresh link to `device`, HELLO done, for a fixture to `yield from`: the
+    link closes when the fixture ends. Keyword arguments go to Session (timeout 10 s)."""
+    link = open_link(device)
+    try:
+        sess = Session(link.port, **{"timeout": 10.0, **kw})
+        sess.hello()
+        yield sess
+    finally:
+        link.close()
+
+
 @pytest.fixture(scope="session")
 def session():
-    link = open_link(device_name())
-    sess = Session(link.port, timeout=10.0)
-    sess.hello()
-    yield sess
-    link.close()
+    yield from session_on(device_name())
 
 
 def render_on(session: Session, scene) -> np.ndarray:

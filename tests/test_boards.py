@@ -26,6 +26,7 @@ from fixray import hardcases
 from fixray.errors import SceneError
 from fixray.scene import bundled_scenes, load_scene, parse_scene
 from fixray.session import Session
+from conftest import session_on
 
 _missing = qemu.missing_tools() + [t for t in ("arm-none-eabi-nm", "arm-none-eabi-size")
                                    if not shutil.which(t)]
@@ -52,11 +53,7 @@ def render(sess: Session, scene):
 
 @pytest.fixture(scope="module")
 def sim():
-    link = open_link("sim")
-    sess = Session(link.port, timeout=10.0, window_limit=255)
-    sess.hello()
-    yield sess
-    link.close()
+    yield from session_on("sim", window_limit=255)
 
 
 @pytest.fixture(scope="module", params=BOARDS)

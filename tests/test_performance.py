@@ -39,10 +39,10 @@ def test_every_target_is_met(rows):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "not met since plane shadows step exactly along the row: the 8-sphere frame fell from "
-    "23.3 to 5.0 ticks/px (mostly background), the 256-sphere frame from 83.9 to 28.7, which "
-    "is now shading 25x more sphere pixels: 5.78x (docs/performance.md). Strict: it fails "
-    "loudly once the ratio is met again."))
+    "not met since plane shadows step exactly along the row: the 8-sphere frame is now mostly "
+    "nearly free background, so the ratio is set by shading the 256-sphere frame's many more "
+    "sphere pixels (figures: docs/performance.md, make perf). Strict: it fails loudly once the "
+    "ratio is met again."))
 def test_256_small_spheres_cost_at_most_4x_of_8(rows):
     (measured, ok), = [(m, ok) for t, m, ok in perf.verdicts(rows) if t == MANY]
     assert ok, measured

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from conftest import render_on
+from conftest import render_on, session_on
 from fixray.cli import main
 from fixray.link import open_link
 from fixray.scene import bundled_scenes, load_scene, parse_scene
@@ -40,10 +40,7 @@ HARD = [
 
 @pytest.fixture(scope="module")
 def nocull():
-    with open_link("sim:nocull") as link:
-        sess = Session(link.port, timeout=10.0)
-        sess.hello()
-        yield sess
+    yield from session_on("sim:nocull")
 
 
 def same_with_and_without_culling(session, nocull, scene):

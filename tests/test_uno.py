@@ -27,6 +27,7 @@ from fixray.cli import main
 from fixray.link import open_link
 from fixray.scene import load_scene
 from fixray.session import Session
+from conftest import session_on
 
 _missing = simavr.missing_tools()
 if _missing:
@@ -63,11 +64,7 @@ def measured():
 
 @pytest.fixture(scope="module")
 def uno():
-    link = open_link("simavr-uno")
-    sess = Session(link.port, timeout=60.0, retries=1)
-    sess.hello()
-    yield sess
-    link.close()
+    yield from session_on("simavr-uno", timeout=60.0, retries=1)
 
 
 def test_hello_announces_the_uno_and_its_limits(uno):

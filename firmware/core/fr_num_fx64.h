@@ -77,6 +77,12 @@ FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
     return fr_rsr(s, FR_UNIT_FRAC);
 }
 
+/* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves */
+FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
+{
+    return fr_i128_sub(fr_mul128(b, b), fr_mul128(a, c));
+}
+
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
 
 FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
@@ -122,7 +128,7 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
     fr_i128 dd = fr_i128_add(fr_mul128(2 * step, bh), fr_mul128(step, step));
     dd = fr_i128_sub(dd, fr_mul128(p->c, 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ));
     st->bh = bh;
-    st->disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(r->a, p->c));
+    st->disc = fk_disc(bh, r->a, p->c);
     st->ddisc = dd;
 }
 
@@ -329,7 +335,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
                     m[2] > rad || -m[2] > rad)) return false;
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
     if (c > 0 && bh >= 0) return false;
-    disc = fr_i128_sub(fr_mul128(bh, bh), fr_mul128(g->dd, c));
+    disc = fk_disc(bh, g->dd, c);
     if (fr_i128_neg_p(disc)) return false;
     sq = (int64_t)fr_isqrt128(disc);
     if (g->len8 < 0) g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
@@ -362,17 +368,14 @@ typedef struct {
  * with no scaling (the caller has checked the bounds) */
 FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t i, int32_t j)
 {
-    int64_t d[3], m[3], bh, dd, c, rad = fr_shl(sp->radius, FK_TO_Q16);
-    d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, FK_TO_Q16);
-    d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
-    d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
-    m[0] = fr_shl(i, 16) - fr_shl(sp->center[0], FK_TO_Q16);
-    m[1] = fr_shl(j, 16) - fr_shl(sp->center[1], FK_TO_Q16);
-    m[2] = -fr_shl(sp->center[2], FK_TO_Q16);
-    bh = fk_dot3s(d, m);
-    dd = fk_dot3s(d, d);
+    int64_t m[3], bh, c, rad = fr_shl(sp->radius, FK_TO_Q16);
+    fk_seg g;
+    int k;
+    fk_seg_from_bg(&g, s, NULL, l, (uint16_t)i, (uint16_t)j);   /* fx64 needs no frame */
+    for (k = 0; k < 3; k++) m[k] = g.a[k] - fr_shl(sp->center[k], FK_TO_Q16);
+    bh = fk_dot3s(g.d, m);
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
-    return fr_i128_sub(fr_mul128(bh, bh), fr_mul128(dd, c));
+    return fk_disc(bh, g.dd, c);
 }
 
 FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }

@@ -525,6 +525,17 @@ static mem_sink dev_out;
 static uint64_t fake_ticks(void *ctx) { (void)ctx; return 42; }
 static int no_getc(void *ctx) { (void)ctx; return -1; }
 
+/* a memory port: nothing to read, output into dev_out, ticks constant */
+static void test_port(fr_port *port)
+{
+    port->getc = no_getc;
+    port->write = sink_write;
+    port->ticks = fake_ticks;
+    port->board = "test";
+    port->tick_unit = "fake";
+    port->ctx = &dev_out;
+}
+
 static void send_to(fr_device *d, uint8_t type, const uint8_t *body, size_t n, int corrupt)
 {
     static mem_sink enc;
@@ -553,12 +564,7 @@ static void test_device_loop(void)
     static fr_device dev;
     fr_port port;
     int n;
-    port.getc = no_getc;
-    port.write = sink_write;
-    port.ticks = fake_ticks;
-    port.board = "test";
-    port.tick_unit = "fake";
-    port.ctx = &dev_out;
+    test_port(&port);
     fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
     dev_out.len = 0;
     send_to(&dev, FR_MSG_HELLO_REQ, NULL, 0, 0);
@@ -594,12 +600,7 @@ static void test_device_credit(void)
     uint8_t req[7] = {2, 0, 10, 0, FR_PIX_RGB565, FR_COMP_RLE, 3};
     size_t i, start = 0;
     int lines = 0, other = 0;
-    port.getc = no_getc;
-    port.write = sink_write;
-    port.ticks = fake_ticks;
-    port.board = "test";
-    port.tick_unit = "fake";
-    port.ctx = &dev_out;
+    test_port(&port);
     fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
     base_scene();
     CHECK(fr_render_begin(&renderer, &scene) == FR_OK, "scene for the credit test");
