@@ -72,6 +72,47 @@ def parse(log: Path) -> collections.Counter:
     return per_pc
 
 
+def by_symbol(elf: Path, per_pc: collections.Counter) -> collections.Counter:
+    """Instructions per out-of-line function (the ELF symbol whose range holds
+    the pc): what a call costs, everything it inlined included."""
+    nm = subprocess.run(["arm-none-eabi-nm", "-S", "--defined-only", str(elf)],
+                        capture_output=True, text=True).stdout.split("\n")
+    spans = []
+    for row in nm:
+        f = row.split()
+        if len(f) == 4 and f[2] in "tTwW":
+            start = int(f[0], 16) & ~1   # the Thumb bit
+            spans.append((start, start + int(f[1], 16), f[3]))
+    out: collections.Counter = collections.Counter()
+    for pc, n in per_pc.items():
+        name = next((s for a, b, s in spans if a <= pc < b), "?")
+        out[name] += n
+    return out
+
+
+def inclusive(elf: Path, per_pc: collections.Counter) -> collections.Counter:
+    """Instructions per function with everything it inlined, counted once for
+    each function on the pc's inline chain (addr2line -i): what an inlined
+    step such as a kernel's fk_* function costs at all its call sites."""
+    addrs = sorted(per_pc)
+    out = subprocess.run(["arm-none-eabi-addr2line", "-f", "-i", "-a", "-e", str(elf)] +
+                         [hex(x) for x in addrs], capture_output=True, text=True).stdout
+    incl: collections.Counter = collections.Counter()
+    chain: list[str] = []
+    pc = None
+    lines = out.split("\n")
+    for i, row in enumerate(lines + ["0x"]):
+        if row.startswith("0x"):
+            if pc is not None:
+                for name in set(chain):
+                    incl[name] += per_pc[pc]
+            pc = int(row, 16) if len(row) > 2 else None
+            chain = []
+        elif i % 1 == 0 and row and not row.startswith("/") and ":" not in row:
+            chain.append(row)
+    return incl
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scene", help="bundled scene name or .json path")
@@ -102,13 +143,17 @@ def main(argv=None) -> int:
     out = subprocess.run(["arm-none-eabi-addr2line", "-f", "-e", str(elf)] +
                          [hex(x) for x in addrs], capture_output=True, text=True).stdout.split("\n")
     total = sum(per_pc.values())
+    by_sym = by_symbol(elf, per_pc)
+    by_incl = inclusive(elf, per_pc)
     by_fn: collections.Counter = collections.Counter()
     by_line: collections.Counter = collections.Counter()
     for i, pc in enumerate(addrs):
         by_fn[out[2 * i]] += per_pc[pc]
         by_line[out[2 * i + 1].rsplit("/", 1)[-1].split(" ")[0]] += per_pc[pc]
     print(f"{total} instructions executed (boot, link and render) on {dev}")
-    for title, table in (("function", by_fn), ("source line", by_line)):
+    for title, table in (("function, inlined code in its caller", by_sym),
+                         ("function and all it inlined (a pc counts for each)", by_incl),
+                         ("function, inlined code in itself", by_fn), ("source line", by_line)):
         print(f"\n  share  {title}")
         for k, v in table.most_common(a.lines):
             print(f"{100 * v / total:6.2f}%  {k}")

@@ -60,8 +60,7 @@ uint32_t fr_rsqrt32(uint32_t x)
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
 }
 
-/* Q.30 of 2^32 / d for 2^31 <= d < 2^32, in (2^30, 2^31] */
-static uint32_t recip_q30(uint32_t d)
+uint32_t fr_recip_q30(uint32_t d)
 {
     uint32_t y = fr_rsqrt32(d), z, w;
     z = (uint32_t)(fr_umul32(y, y) >> 30);
@@ -74,7 +73,7 @@ uint32_t fr_ratio_q30(uint64_t num, uint64_t den)
     unsigned e = fr_clz64(den);
     uint32_t d = (uint32_t)((den << e) >> 32);          /* [2^31, 2^32) */
     uint32_t n = (uint32_t)((num << e) >> 32);          /* <= d */
-    uint32_t t = (uint32_t)(fr_umul32(n, recip_q30(d)) >> 32);
+    uint32_t t = (uint32_t)(fr_umul32(n, fr_recip_q30(d)) >> 32);
     return t > (uint32_t)FR_UNIT_ONE ? (uint32_t)FR_UNIT_ONE : t;
 }
 
@@ -127,19 +126,16 @@ uint64_t fr_isqrt128(fr_i128 x)
     return (uint64_t)fr_isqrt64(x.lo) << k;
 }
 
-void fr_unit3(const int64_t v[3], int32_t out[3])
+bool fr_dir3(const int64_t v[3], fr_dir *d)
 {
     uint64_t m[3], top, s;
-    uint32_t w[3], y;
+    uint32_t w[3];
     unsigned bits, e;
     int i;
     for (i = 0; i < 3; i++) m[i] = mag64(v[i]);
     top = m[0] > m[1] ? m[0] : m[1];
     if (m[2] > top) top = m[2];
-    if (top == 0) {
-        out[0] = out[1] = out[2] = 0;
-        return;
-    }
+    if (top == 0) return false;
     /* bring the largest magnitude into [2^29, 2^30): the sum of squares then
      * lies in [2^58, 3 * 2^60) */
     /* (32-bit shifts when they suffice: a 64-bit one is a call on the M0) */
@@ -152,15 +148,39 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
         for (i = 0; i < 3; i++) w[i] = (uint32_t)(m[i] >> (bits - 30));
     }
     s = fr_umul32(w[0], w[0]) + fr_umul32(w[1], w[1]) + fr_umul32(w[2], w[2]);
-    /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2 */
+    /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
+     * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
     e = (s >> 60) == 0 ? 4u : 2u;
-    y = fr_rsqrt32(e == 4 ? (uint32_t)(s >> 28) : (uint32_t)(s >> 30));
-    /* w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
+    d->y = fr_rsqrt32(e == 4 ? (uint32_t)(s >> 28) : (uint32_t)(s >> 30));
+    d->sh = e == 4 ? 30u : 31u;
+    for (i = 0; i < 3; i++) d->w[i] = v[i] < 0 ? -(int32_t)w[i] : (int32_t)w[i];
+    return true;
+}
+
+int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3])
+{
+    /* |n . w| <= |n| |w| < 2^30.01 * 2^30.8: the dot fits, and so does it
+     * rounded to Q.30 of |w| (< 2^31) */
+    int64_t dot = fr_smul32(n[0], d->w[0]) + fr_smul32(n[1], d->w[1]) + fr_smul32(n[2], d->w[2]);
+    int32_t d30 = (int32_t)fr_rsr(dot, 30);
+    uint32_t mag = d30 < 0 ? 0u - (uint32_t)d30 : (uint32_t)d30;
+    uint32_t r = (uint32_t)((fr_umul32(mag, d->y) + ((uint64_t)1 << (d->sh - 1))) >> d->sh);
+    return d30 < 0 ? -(int32_t)r : (int32_t)r;
+}
+
+void fr_unit3(const int64_t v[3], int32_t out[3])
+{
+    fr_dir d;
+    int i;
+    if (!fr_dir3(v, &d)) {
+        out[0] = out[1] = out[2] = 0;
+        return;
+    }
     for (i = 0; i < 3; i++) {
-        uint64_t c = fr_umul32(w[i], y);
-        c = e == 4 ? (c + ((uint64_t)1 << 29)) >> 30 : (c + ((uint64_t)1 << 30)) >> 31;
+        uint32_t w = d.w[i] < 0 ? 0u - (uint32_t)d.w[i] : (uint32_t)d.w[i];
+        uint64_t c = (fr_umul32(w, d.y) + ((uint64_t)1 << (d.sh - 1))) >> d.sh;
         if (c > (uint64_t)FR_UNIT_ONE) c = FR_UNIT_ONE;
-        out[i] = v[i] < 0 ? -(int32_t)c : (int32_t)c;
+        out[i] = d.w[i] < 0 ? -(int32_t)c : (int32_t)c;
     }
 }
 

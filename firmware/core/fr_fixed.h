@@ -142,6 +142,26 @@ uint32_t fr_isqrt64(uint64_t x);
  * bits: exact below 2^62, relative error < 2^-30 above. */
 uint64_t fr_isqrt128(fr_i128 x);
 
+/* Q.30 of 2^32 / d for 2^31 <= d < 2^32, in (2^30, 2^31]: relative error
+ * < 2^-29 (tests/c/core_tests.c). */
+uint32_t fr_recip_q30(uint32_t d);
+
+/* A direction as its unit vector's pieces: v cut to 30 bits (w, signed, the
+ * largest magnitude in [2^29, 2^30)) and y with v / |v| = w y / 2^sh in Q.30.
+ * Enough to take dot products with v / |v| without forming it. */
+typedef struct {
+    int32_t w[3];
+    uint32_t y;
+    unsigned sh;
+} fr_dir;
+
+/* v's direction; false (and no direction) when v is zero. |v_i| < 2^62. */
+FR_WARN_UNUSED bool fr_dir3(const int64_t v[3], fr_dir *d);
+
+/* n . (v / |v|) in Q.30 for a Q.30 vector n with |n| <= 2^30 (1 + 2^-8):
+ * error < 2^-28 of 1.0 (one rounding of the dot, one of the scale). */
+int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3]);
+
 /* Unit vector of v in Q.30, or the zero vector when v is zero. Any scale of
  * input works; |v_i| < 2^62. Error of each component < 2^-27 of 1.0. */
 void fr_unit3(const int64_t v[3], int32_t out[3]);

@@ -27,6 +27,7 @@ typedef struct { int unused; } fk_frame;
 
 typedef struct {
     int32_t m[3];        /* viewer - centre, coordinate format */
+    uint32_t inv_r;      /* fr_recip_q30 of the Q.16 radius shifted to [2^31, 2^32), 0 if R = 0 */
     int64_t c;           /* |m|^2 - R^2: its sign says viewer outside */
     fr_i128 d2;          /* constant second difference of the discriminant */
 } fk_prep;
@@ -45,10 +46,14 @@ typedef struct {
 typedef struct {
     int64_t rel[3], p[3];   /* p - C and p, Q.16 */
     int32_t n[3];           /* normal, Q.30 */
-    int32_t vu[3];          /* unit(VP - p), once a highlight needs it */
+    int32_t vu[3];          /* unit(VP - p) = -d / |d|, once a highlight needs it */
+    int32_t nv;             /* N.V, with vu */
     bool have_v;
     int64_t t30;            /* t in Q.30 (for the probe) */
     int64_t lv[3];          /* light - p, Q.16, of the last fk_light */
+    fr_dir ld;              /* ... its direction */
+    int32_t nl;             /* ... and N.L, unclamped */
+    const fk_ray *ray;
     const fk_prep *pp;
 } fk_hit;
 
@@ -56,12 +61,23 @@ typedef struct {
     int64_t a[3];           /* origin, Q.16 */
     int64_t d[3], dd, len8; /* direction (Q.(16-sd)), |d|^2, |d| (-1 until a test needs it) */
     unsigned sd;
+    /* for fk_seg_misses: the light, d cut to 14 bits, |v|^2 (0: no filter),
+     * and the part of the error margin that depends on the segment alone */
+    const int32_t *light;
+    int32_t v[3];
+    uint32_t vv, slack;
 } fk_seg;
 
+/* Every term but the highlight is the sphere's colour times a scalar, so the
+ * channels share one sum: out = colour * diff + spec, 255*Cp in Q.46 (the
+ * same integers as three per-channel sums, one product per light fewer). */
 typedef struct {
-    int64_t acc[3], kd_lit[3], kd_dark[3];   /* 255*Cp in Q.46 */
-    int32_t ks;
+    int64_t diff, spec;      /* ka + sum of kd N.L (Q.46 / colour), sum of 255 ks hf */
+    int32_t kd, kd_dark, ks;
+    const uint8_t *color;
 } fk_acc;
+
+FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
 
 /* a.b for vectors whose components are known to fit 31 bits: 32x32
  * products (fr_smul32), which a Cortex-M0 does in a third of the time */
@@ -96,6 +112,11 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
         mm += (int64_t)p->m[k] * p->m[k];
     }
     p->c = mm - (int64_t)sp->radius * sp->radius;
+    /* 1/R for the normal (fk_hit_at): R < 2^27 is < 2^31 in Q.16 */
+    {
+        uint32_t r16 = (uint32_t)sp->radius << FK_TO_Q16;
+        p->inv_r = r16 ? fr_recip_q30(r16 << FR_CLZ32(r16)) : 0u;
+    }
     /* second difference of the discriminant along x: 2*one^2*(mx^2 - c) */
     mx2 = (int64_t)p->m[0] * p->m[0];
     p->d2 = fr_mul128(mx2 - p->c, 2 * FK_ONE_SQ);
@@ -157,6 +178,31 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
     return hit;
 }
 
+/* The normal (p - C) / R in Q.30: a product by 1/R, since |p - C| is R to
+ * within the hit point's error (the bound of docs/numerics.md is the same as
+ * normalising's); components clamped to 1.0. Normalised instead in the
+ * never-seen case of an offset beyond 32 bits. */
+FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t rel[3],
+                         int32_t n[3])
+{
+    const int64_t lim = (int64_t)1 << 31;
+    unsigned sh;
+    int c;
+    if (pp->inv_r == 0 || !(fk_abs_below(rel[0], lim) && fk_abs_below(rel[1], lim) &&
+                            fk_abs_below(rel[2], lim))) {
+        fr_unit3(rel, n);
+        return;
+    }
+    /* rel / R16 = rel 2^e inv_r / 2^62, e = clz(R16) >= 1: Q.30 is >> (32 - e) */
+    sh = 32u - FR_CLZ32((uint32_t)sp->radius << FK_TO_Q16);
+    for (c = 0; c < 3; c++) {
+        uint32_t m = rel[c] < 0 ? (uint32_t)-rel[c] : (uint32_t)rel[c];
+        uint64_t q = (fr_umul32(m, pp->inv_r) + ((uint64_t)1 << (sh - 1))) >> sh;
+        if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
+        n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
+    }
+}
+
 /* Hit point, offset from the centre and normal of the hit at t = num / a. */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
                          const fr_sphere *sp, bool inner, fk_key num, const fk_ray *r,
@@ -173,9 +219,10 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
                                                        14 + FR_COORD_FRAC);   /* |d| < 2^28 */
         h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + h->rel[c];
     }
-    fr_unit3(h->rel, h->n);
+    fk_normal(pp, sp, h->rel, h->n);
     if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
     h->have_v = false;
+    h->ray = r;
     h->pp = pp;
 }
 
@@ -192,26 +239,64 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
 {
     int c;
     (void)f;
+    (void)lu;   /* the direction is kept as its pieces (h->ld) instead */
     for (c = 0; c < 3; c++) h->lv[c] = fr_shl(s->lights[l][c], FK_TO_Q16) - h->p[c];
-    fr_unit3(h->lv, lu);
-    return fk_dot_q30(h->n, lu);
+    h->nl = fr_dir3(h->lv, &h->ld) ? fr_dir_dot(&h->ld, h->n) : 0;
+    return h->nl;
+}
+
+/* V = -d / |d| from the ray (VP - p = -t d): a = |d|^2 exactly, so one
+ * reciprocal square root and no sum of squares */
+FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
+{
+    unsigned ea, sh;
+    uint32_t y;
+    int c;
+    if (r->a <= 0) {
+        vu[0] = vu[1] = vu[2] = 0;
+        return;
+    }
+    ea = fr_clz64((uint64_t)r->a) & ~1u;     /* a << ea in [2^62, 2^64) */
+    y = fr_rsqrt32((uint32_t)(((uint64_t)r->a << ea) >> 32));
+    sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
+    for (c = 0; c < 3; c++) {
+        uint32_t m = r->d[c] < 0 ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
+        uint64_t q = (fr_umul32(m, y) + ((uint64_t)1 << (sh - 1))) >> sh;
+        if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
+        vu[c] = r->d[c] < 0 ? (int32_t)q : -(int32_t)q;
+    }
 }
 
 /* H.N for the light whose unit vector is lu */
+/* H.N = (N.L + N.V) / |L + V|, |L + V| = 2 sqrt((1 + L.V) / 2): three dot
+ * products and a reciprocal square root, no half vector. Where L.V < -1/2
+ * (L and V more than 120 degrees apart) |L + V| loses bits to cancellation,
+ * so the half vector is normalised as before. */
 FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
 {
-    int64_t hv[3];
-    int32_t hu[3];
+    int64_t x, sum;
+    uint32_t ry;
     int c;
+    (void)lu;
     if (!h->have_v) {
-        int64_t v[3];
-        for (c = 0; c < 3; c++) v[c] = fr_shl(h->pp->m[c], FK_TO_Q16) - h->rel[c];  /* VP - p */
-        fr_unit3(v, h->vu);
+        fk_view_unit(h->ray, h->vu);
+        h->nv = (int32_t)fk_dot_q30(h->n, h->vu);
         h->have_v = true;
     }
-    for (c = 0; c < 3; c++) hv[c] = (int64_t)lu[c] + h->vu[c];
-    fr_unit3(hv, hu);
-    return fk_dot_q30(hu, h->n);
+    x = FK_ONE + fr_dir_dot(&h->ld, h->vu);          /* 1 + L.V, Q.30 */
+    if (x < FK_ONE / 2) {
+        int64_t hv[3];
+        int32_t lu2[3], hu[3];
+        fr_unit3(h->lv, lu2);
+        for (c = 0; c < 3; c++) hv[c] = (int64_t)lu2[c] + h->vu[c];
+        fr_unit3(hv, hu);
+        return fk_dot_q30(hu, h->n);
+    }
+    /* (1 + L.V) / 2 in Q.32 is x * 2, in [2^30, 2^32]: clamped below 2^32 */
+    ry = fr_rsqrt32(x >= FK_ONE * 2 ? 0xffffffffu : (uint32_t)(x * 2));
+    sum = (int64_t)h->nl + h->nv;                    /* |sum| < 2^31.1 */
+    if (sum <= 0) return 0;
+    return (fk_frac)((fr_umul32((uint32_t)sum, ry) + ((uint64_t)1 << 30)) >> 31);
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
@@ -222,39 +307,32 @@ FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
                            const fk_prep *pp)
 {
-    /* coefficients <= 2^17 (Q.16), colours <= 255: every product but the
-     * first fits 31 bits */
-    int32_t kd_sd = (int32_t)((fr_smul32(sp->kd, s->shadow_sd) + (FK_ONE_Q16 >> 1)) >> 16);
-    int c;
+    /* coefficients <= 2^17 (Q.16): diff < 2^17 * 2^30 * (1 + lights) < 2^50 */
+    a->kd_dark = (int32_t)((fr_smul32(sp->kd, s->shadow_sd) + (FK_ONE_Q16 >> 1)) >> 16);
     (void)pp;
+    a->kd = sp->kd;
     a->ks = sp->ks;
-    for (c = 0; c < 3; c++) {
-        a->acc[c] = fr_shl((int64_t)(sp->ka * (int32_t)sp->color[c]), 30);
-        a->kd_lit[c] = sp->kd * (int32_t)sp->color[c];
-        a->kd_dark[c] = kd_sd * (int32_t)sp->color[c];
-    }
+    a->color = sp->color;
+    a->diff = fr_shl(sp->ka, 30);
+    a->spec = 0;
 }
 
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 {
-    int c;
-    /* kd * colour < 2^25, fctr <= 2^30 */
-    for (c = 0; c < 3; c++)
-        a->acc[c] += fr_smul32((int32_t)(lit ? a->kd_lit[c] : a->kd_dark[c]), (int32_t)fctr);
+    a->diff += fr_smul32(lit ? a->kd : a->kd_dark, (int32_t)fctr);   /* kd <= 2^17, fctr <= 2^30 */
 }
 
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
 {
-    int64_t add = fr_smul32(a->ks * 255, (int32_t)hf);   /* ks * 255 < 2^25 */
-    int c;
-    for (c = 0; c < 3; c++) a->acc[c] += add;
+    a->spec += fr_smul32(a->ks * 255, (int32_t)hf);   /* ks * 255 < 2^25 */
 }
 
 FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
 {
     int c;
     for (c = 0; c < 3; c++) {
-        int64_t v = (a->acc[c] + ((int64_t)1 << 45)) >> 46;   /* acc >= 0 */
+        /* colour * diff < 2^58, spec < 2^57: both >= 0 */
+        uint64_t v = ((uint64_t)a->diff * a->color[c] + (uint64_t)a->spec + ((uint64_t)1 << 45)) >> 46;
         out[c] = (uint8_t)(v > 255 ? 255 : v);
     }
 }
@@ -262,9 +340,19 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
 /* --- shadow segments (docs/numerics.md, "Shadow segments and the ε window") ---
  * The direction keeps Q.16 (its far end is the light: a light on a surface
  * needs it) unless the segment is longer than 4096 units. */
-FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3])
+/* |x| >> s, with x's sign: truncation toward zero, error < 1 */
+FR_INLINE int32_t fk_cut(int32_t x, unsigned s)
+{
+    return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
+}
+
+/* light: the segment's far end, which d16 = light - a reaches (Q.12) */
+FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
+                           const int32_t *light)
 {
     int64_t big = 0;
+    uint32_t top = 0;
+    unsigned bits;
     int k;
     g->sd = 0;
     for (k = 0; k < 3; k++) {
@@ -280,13 +368,32 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3])
     }
     g->dd = fk_dot3s(g->d, g->d);   /* |d| < 2^28 */
     g->len8 = -1;   /* most segments miss every candidate: no root needed */
+    /* the direction in 14 bits for fk_seg_misses (top component in [2^13, 2^14)) */
+    g->light = light;
+    g->vv = 0;
+    for (k = 0; k < 3; k++) {
+        uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
+        if (m > top) top = m;
+    }
+    if (top == 0) return;                       /* a point: no direction to filter by */
+    bits = 32u - FR_CLZ32(top);
+    for (k = 0; k < 3; k++) {
+        int32_t dk = (int32_t)g->d[k];
+        g->v[k] = bits > 14 ? fk_cut(dk, bits - 14)
+                            : (int32_t)((uint32_t)dk << (14 - bits));   /* exact */
+        g->vv += (uint32_t)(g->v[k] * g->v[k]);   /* < 3 * 2^28 */
+    }
+    /* what the margin owes the segment: its far end misses the light by
+     * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
+     * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
+    g->slack = 16u + (g->sd ? 1u << g->sd : 0u) + (uint32_t)((uint64_t)big >> 22);
 }
 
 FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
-    (void)s; (void)f; (void)l;
-    fk_seg_init(g, h->p, h->lv);
+    (void)f;
+    fk_seg_init(g, h->p, h->lv, s->lights[l]);
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
@@ -300,7 +407,7 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, FK_TO_Q16);
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
-    fk_seg_init(g, a, d);
+    fk_seg_init(g, a, d, s->lights[l]);
 }
 
 /* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
@@ -309,6 +416,52 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
  * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
  * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
  * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
+/* A conservative reject in 32-bit products, before the exact test: the
+ * segment cannot meet the sphere when the line through the light along d
+ * passes farther than R + M from its centre. With u = C - L cut to 14 bits
+ * (u16 = u / 2^k) and v = d cut to 14 bits, the distance is |u16 x v| / |v|
+ * in units of 2^k. Cutting u and v moves it by < 11.2 units (|e_u| < sqrt 3,
+ * |u16| |v - v_true| / |v| <= sqrt 3 * 2^14 * sqrt 3 / 2^13, and x >> 14 adds
+ * < 2 sqrt 3), i.e. < top(u) / 2^9.5 for k > 0 and < 11.2 for k = 0; M takes
+ * top(u) / 2^8 + 16 plus the segment's own slack (fk_seg_init), so a sphere
+ * the exact test would find is never rejected. FR_NO_CULLING turns it off,
+ * so the pipeline test compares with and without it. */
+FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
+{
+#ifndef FR_NO_CULLING
+    int32_t u[3], x[3];
+    uint32_t top = 0, xx = 0, rho, mar;
+    unsigned bits, k = 0;
+    int c;
+    if (g->vv == 0) return false;
+    for (c = 0; c < 3; c++) {
+        uint32_t m;
+        u[c] = sp->center[c] - g->light[c];          /* |u| < 2^28 */
+        m = u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c];
+        if (m > top) top = m;
+    }
+    if (top == 0) return false;                      /* the light at the centre */
+    bits = 32u - FR_CLZ32(top);
+    if (bits > 14) {
+        k = bits - 14;
+        for (c = 0; c < 3; c++) u[c] = fk_cut(u[c], k);
+    }
+    /* products < 2^28, differences < 2^29; then |x >> 14|^2 < 9 * 2^28 */
+    x[0] = fk_cut(u[1] * g->v[2] - u[2] * g->v[1], 14);
+    x[1] = fk_cut(u[2] * g->v[0] - u[0] * g->v[2], 14);
+    x[2] = fk_cut(u[0] * g->v[1] - u[1] * g->v[0], 14);
+    for (c = 0; c < 3; c++) xx += (uint32_t)(x[c] * x[c]);
+    mar = (top >> 8) + g->slack;
+    rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
+    if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
+    /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
+    return (uint64_t)xx > (fr_umul32(rho * rho, g->vv) >> 28);
+#else
+    (void)g; (void)sp;
+    return false;
+#endif
+}
+
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
     int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
@@ -317,6 +470,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     fr_i128 disc;
     int k;
     (void)pp;
+    if (fk_seg_misses(g, sp)) return false;
     big = rad;
     for (k = 0; k < 3; k++) {
         m[k] = g->a[k] - fr_shl(sp->center[k], FK_TO_Q16);
@@ -378,7 +532,6 @@ FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int3
     return fk_disc(bh, g.dd, c);
 }
 
-FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
 
 /* Starts the exact row state of sphere sp for light l at pixel i0 of row j,
  * valid up to pixel i1; false where the shortcut does not hold (then the

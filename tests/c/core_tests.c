@@ -135,6 +135,51 @@ static void test_rsqrt_and_ratio(void)
            worst, log2(worst), worst_t, log2(worst_t));
 }
 
+/* fr_recip_q30 over its whole domain and fr_dir_dot against double: the
+ * bounds fr_fixed.h states (2^-29 relative, 2^-28 of 1.0). */
+static void test_recip_and_dir(void)
+{
+    double worst_r = 0, worst_d = 0;
+    int i;
+    for (i = 0; i < 300000; i++) {
+        uint32_t d = i == 0 ? 0x80000000u : (i == 1 ? 0xffffffffu : (uint32_t)(0x80000000u | (rnd() & 0x7fffffffu)));
+        uint32_t r = fr_recip_q30(d);
+        double want = 4294967296.0 / (double)d * 1073741824.0;
+        double err = fabs((double)r - want) / want;
+        CHECK(r > (1u << 30) - 1 && r <= (1u << 31), "recip_q30(%u) = %u outside (2^30, 2^31]", d, r);
+        if (err > worst_r) worst_r = err;
+    }
+    CHECK(worst_r < 1.0 / (1 << 29), "recip_q30 relative error %.3g >= 2^-29", worst_r);
+    {
+        int64_t zero[3] = {0, 0, 0};
+        fr_dir d;
+        CHECK(!fr_dir3(zero, &d), "dir3 of the zero vector reports no direction");
+    }
+    for (i = 0; i < 200000; i++) {
+        int64_t v[3];
+        int32_t n[3];
+        double len = 0, nl = 0, want = 0;
+        fr_dir d;
+        unsigned bits = 1 + (unsigned)(rnd() % 61);
+        int k;
+        for (k = 0; k < 3; k++) v[k] = rnd_signed(bits);
+        if (!v[0] && !v[1] && !v[2]) continue;
+        for (k = 0; k < 3; k++) n[k] = (int32_t)rnd_signed(31);
+        for (k = 0; k < 3; k++) nl += (double)n[k] * n[k];
+        nl = sqrt(nl);
+        if (nl > 1073741824.0) for (k = 0; k < 3; k++) n[k] = (int32_t)(n[k] / nl * 1073741823.0);
+        CHECK(fr_dir3(v, &d), "dir3 of a non-zero vector");
+        for (k = 0; k < 3; k++) len += (double)v[k] * (double)v[k];
+        len = sqrt(len);
+        for (k = 0; k < 3; k++) want += (double)n[k] * ((double)v[k] / len);
+        want = fabs(fr_dir_dot(&d, n) - want) / 1073741824.0;
+        if (want > worst_d) worst_d = want;
+    }
+    CHECK(worst_d < 1.0 / (1 << 28), "dir_dot error %.3g >= 2^-28", worst_d);
+    printf("recip_q30 worst relative error %.3g (2^%.1f), dir_dot worst error %.3g (2^%.1f)\n",
+           worst_r, log2(worst_r), worst_d, log2(worst_d));
+}
+
 static void test_unit_and_pow(void)
 {
     int i;
@@ -628,6 +673,7 @@ int main(int argc, char **argv)
     test_wide();
     test_isqrt();
     test_rsqrt_and_ratio();
+    test_recip_and_dir();
     test_unit_and_pow();
     test_render_flat_disk();
     test_render_diffuse_center();
