@@ -84,10 +84,13 @@ def by_symbol(elf: Path, per_pc: collections.Counter) -> collections.Counter:
             start = int(f[0], 16) & ~1   # the Thumb bit
             spans.append((start, start + int(f[1], 16), f[3]))
     out: collections.Counter = collections.Counter()
+    calls: collections.Counter = collections.Counter()
     for pc, n in per_pc.items():
-        name = next((s for a, b, s in spans if a <= pc < b), "?")
-        out[name] += n
-    return out
+        span = next(((a, s) for a, b, s in spans if a <= pc < b), (None, "?"))
+        out[span[1]] += n
+        if pc == span[0]:   # the entry instruction runs once a call (no loop jumps to it)
+            calls[span[1]] += n
+    return out, calls
 
 
 def inclusive(elf: Path, per_pc: collections.Counter) -> collections.Counter:
@@ -143,7 +146,7 @@ def main(argv=None) -> int:
     out = subprocess.run(["arm-none-eabi-addr2line", "-f", "-e", str(elf)] +
                          [hex(x) for x in addrs], capture_output=True, text=True).stdout.split("\n")
     total = sum(per_pc.values())
-    by_sym = by_symbol(elf, per_pc)
+    by_sym, calls = by_symbol(elf, per_pc)
     by_incl = inclusive(elf, per_pc)
     by_fn: collections.Counter = collections.Counter()
     by_line: collections.Counter = collections.Counter()
@@ -156,7 +159,8 @@ def main(argv=None) -> int:
                          ("function, inlined code in itself", by_fn), ("source line", by_line)):
         print(f"\n  share  {title}")
         for k, v in table.most_common(a.lines):
-            print(f"{100 * v / total:6.2f}%  {k}")
+            per_call = f"  ({calls[k]} calls, {v / calls[k]:.0f} each)" if table is by_sym and calls[k] else ""
+            print(f"{100 * v / total:6.2f}%  {k}{per_call}")
     return 0
 
 

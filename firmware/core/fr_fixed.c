@@ -71,8 +71,8 @@ uint32_t fr_recip_q30(uint32_t d)
 uint32_t fr_ratio_q30(uint64_t num, uint64_t den)
 {
     unsigned e = fr_clz64(den);
-    uint32_t d = (uint32_t)((den << e) >> 32);          /* [2^31, 2^32) */
-    uint32_t n = (uint32_t)((num << e) >> 32);          /* <= d */
+    uint32_t d = fr_top32(den, e);                      /* [2^31, 2^32) */
+    uint32_t n = fr_top32(num, e);                      /* <= d */
     uint32_t t = (uint32_t)(fr_umul32(n, fr_recip_q30(d)) >> 32);
     return t > (uint32_t)FR_UNIT_ONE ? (uint32_t)FR_UNIT_ONE : t;
 }
@@ -92,13 +92,16 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k)
 
 uint32_t fr_isqrt64(uint64_t x)
 {
-    unsigned e;
+    unsigned e, s;
     uint32_t hi;
-    uint64_t r, rr;
+    uint64_t p, r, rr;
     if (x == 0) return 0;
     e = fr_clz64(x) & ~1u;                    /* even: x << e has its root << e/2 */
-    hi = (uint32_t)((x << e) >> 32);           /* [2^30, 2^32) */
-    r = (fr_umul32(hi, fr_rsqrt32(hi)) >> 30) >> (e / 2);   /* within a few units */
+    hi = fr_top32(x, e);                       /* [2^30, 2^32) */
+    /* within a few units: hi rsqrt(hi) >> (30 + e/2), by word when it can */
+    p = fr_umul32(hi, fr_rsqrt32(hi));
+    s = 30u + e / 2;
+    r = s >= 32 ? (uint64_t)((uint32_t)(p >> 32) >> (s - 32)) : (s == 30 ? p >> 30 : p >> 31);
     if (r > 0xffffffffu) r = 0xffffffffu;
     rr = fr_umul32((uint32_t)r, (uint32_t)r);
     /* walk to the floor: (r+1)^2 - r^2 = 2r + 1 */
@@ -164,7 +167,7 @@ int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3])
     int64_t dot = fr_smul32(n[0], d->w[0]) + fr_smul32(n[1], d->w[1]) + fr_smul32(n[2], d->w[2]);
     int32_t d30 = (int32_t)fr_rsr(dot, 30);
     uint32_t mag = d30 < 0 ? 0u - (uint32_t)d30 : (uint32_t)d30;
-    uint32_t r = (uint32_t)((fr_umul32(mag, d->y) + ((uint64_t)1 << (d->sh - 1))) >> d->sh);
+    uint32_t r = fr_round_shr32(fr_umul32(mag, d->y), d->sh);
     return d30 < 0 ? -(int32_t)r : (int32_t)r;
 }
 
@@ -178,7 +181,7 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
     }
     for (i = 0; i < 3; i++) {
         uint32_t w = d.w[i] < 0 ? 0u - (uint32_t)d.w[i] : (uint32_t)d.w[i];
-        uint64_t c = (fr_umul32(w, d.y) + ((uint64_t)1 << (d.sh - 1))) >> d.sh;
+        uint64_t c = fr_round_shr32(fr_umul32(w, d.y), d.sh);
         if (c > (uint64_t)FR_UNIT_ONE) c = FR_UNIT_ONE;
         out[i] = d.w[i] < 0 ? -(int32_t)c : (int32_t)c;
     }
@@ -188,9 +191,9 @@ int32_t fr_pow_q30(int32_t x, uint32_t n)
 {
     int32_t result = FR_UNIT_ONE;
     while (n != 0) {
-        if (n & 1u) result = fr_mul_q30(result, x);
+        if (n & 1u) result = (int32_t)fr_umul_q30((uint32_t)result, (uint32_t)x);
         n >>= 1;
-        if (n != 0) x = fr_mul_q30(x, x);
+        if (n != 0) x = (int32_t)fr_umul_q30((uint32_t)x, (uint32_t)x);
     }
     return result;
 }

@@ -111,6 +111,24 @@ FR_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 #endif
 
+/* (x + 2^(s-1)) >> s for 1 <= s <= 32 and a result below 2^32, in 32-bit
+ * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
+FR_INLINE uint32_t fr_round_shr32(uint64_t x, unsigned s)
+{
+    uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2 = lo + ((uint32_t)1 << (s - 1));
+    hi += lo2 < lo ? 1u : 0u;
+    return s == 32 ? hi : (hi << (32 - s)) | (lo2 >> s);
+}
+
+/* (uint32_t)((x << e) >> 32) for e < 64: the top word of x shifted left,
+ * in 32-bit shifts */
+FR_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
+{
+    uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32);
+    if (e >= 32) return lo << (e - 32);
+    return e == 0 ? hi : (hi << e) | (lo >> (32 - e));
+}
+
 /* leading zero bits of a non-zero 64-bit value */
 FR_INLINE unsigned fr_clz64(uint64_t x)
 {
@@ -170,6 +188,12 @@ void fr_unit3(const int64_t v[3], int32_t out[3]);
 FR_INLINE int32_t fr_mul_q30(int32_t a, int32_t b)
 {
     return (int32_t)fr_rsr(fr_smul32(a, b), FR_UNIT_FRAC);
+}
+
+/* the same for 0 <= a, b <= 2^30 (the same integers, without the signs) */
+FR_ALWAYS_INLINE uint32_t fr_umul_q30(uint32_t a, uint32_t b)
+{
+    return fr_round_shr32(fr_umul32(a, b), FR_UNIT_FRAC);
 }
 
 /* x^n in Q.30 for 0 <= x <= 1.0 (Q.30), n >= 1: binary exponentiation, each

@@ -197,7 +197,7 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t r
     sh = 32u - FR_CLZ32((uint32_t)sp->radius << FK_TO_Q16);
     for (c = 0; c < 3; c++) {
         uint32_t m = rel[c] < 0 ? (uint32_t)-rel[c] : (uint32_t)rel[c];
-        uint64_t q = (fr_umul32(m, pp->inv_r) + ((uint64_t)1 << (sh - 1))) >> sh;
+        uint64_t q = fr_round_shr32(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
     }
@@ -257,11 +257,11 @@ FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
         return;
     }
     ea = fr_clz64((uint64_t)r->a) & ~1u;     /* a << ea in [2^62, 2^64) */
-    y = fr_rsqrt32((uint32_t)(((uint64_t)r->a << ea) >> 32));
+    y = fr_rsqrt32(fr_top32((uint64_t)r->a, ea));
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
     for (c = 0; c < 3; c++) {
         uint32_t m = r->d[c] < 0 ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
-        uint64_t q = (fr_umul32(m, y) + ((uint64_t)1 << (sh - 1))) >> sh;
+        uint64_t q = fr_round_shr32(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         vu[c] = r->d[c] < 0 ? (int32_t)q : -(int32_t)q;
     }
@@ -331,8 +331,11 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
 {
     int c;
     for (c = 0; c < 3; c++) {
-        /* colour * diff < 2^58, spec < 2^57: both >= 0 */
-        uint64_t v = ((uint64_t)a->diff * a->color[c] + (uint64_t)a->spec + ((uint64_t)1 << 45)) >> 46;
+        /* colour * diff < 2^58, spec < 2^57: both >= 0; the product by words
+         * (a 64-bit multiply is a libgcc call on the M0) */
+        uint64_t d = (uint64_t)a->diff;
+        uint64_t cd = fr_umul32((uint32_t)d, a->color[c]) + ((uint64_t)((uint32_t)(d >> 32) * a->color[c]) << 32);
+        uint64_t v = (cd + (uint64_t)a->spec + ((uint64_t)1 << 45)) >> 46;
         out[c] = (uint8_t)(v > 255 ? 255 : v);
     }
 }
@@ -341,7 +344,7 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
  * The direction keeps Q.16 (its far end is the light: a light on a surface
  * needs it) unless the segment is longer than 4096 units. */
 /* |x| >> s, with x's sign: truncation toward zero, error < 1 */
-FR_INLINE int32_t fk_cut(int32_t x, unsigned s)
+FR_ALWAYS_INLINE int32_t fk_cut(int32_t x, unsigned s)
 {
     return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
 }
