@@ -113,7 +113,7 @@ FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 
 /* (x + 2^(s-1)) >> s for 1 <= s <= 32 and a result below 2^32, in 32-bit
  * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
-FR_INLINE uint32_t fr_round_shr32(uint64_t x, unsigned s)
+FR_ALWAYS_INLINE uint32_t fr_round_shr32(uint64_t x, unsigned s)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2 = lo + ((uint32_t)1 << (s - 1));
     hi += lo2 < lo ? 1u : 0u;
@@ -122,7 +122,7 @@ FR_INLINE uint32_t fr_round_shr32(uint64_t x, unsigned s)
 
 /* (uint32_t)((x << e) >> 32) for e < 64: the top word of x shifted left,
  * in 32-bit shifts */
-FR_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
+FR_ALWAYS_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32);
     if (e >= 32) return lo << (e - 32);
