@@ -59,13 +59,14 @@ typedef struct {
 
 typedef struct {
     int64_t a[3];           /* origin, Q.16 */
-    int64_t d[3], dd, len8; /* direction (Q.(16-sd)), |d|^2, |d| (-1 until a test needs it) */
+    int64_t d[3], dd, len8; /* direction (Q.16; Q.(16-sd) once ready), |d|^2, |d| (-1 until a test needs it) */
     unsigned sd;
     /* for fk_seg_misses: the light, d cut to 14 bits, |v|^2 (0: no filter),
      * and the part of the error margin that depends on the segment alone */
     const int32_t *light;
     int32_t v[3];
     uint32_t vv, slack;
+    bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
 } fk_seg;
 
 /* Every term but the highlight is the sphere's colour times a scalar, so the
@@ -349,30 +350,40 @@ FR_ALWAYS_INLINE int32_t fk_cut(int32_t x, unsigned s)
     return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
 }
 
-/* light: the segment's far end, which d16 = light - a reaches (Q.12) */
+/* light: the segment's far end, which d16 = light - a reaches (Q.12). Only
+ * copies: a segment whose candidates are all culled by their boxes needs
+ * nothing else (fk_seg_ready makes the rest on the first test). */
 FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
                            const int32_t *light)
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        g->a[k] = a[k];
+        g->d[k] = d16[k];
+    }
+    g->light = light;
+    g->ready = false;
+}
+
+FR_INLINE void fk_seg_ready(fk_seg *g)
 {
     int64_t big = 0;
     uint32_t top = 0;
     unsigned bits;
     int k;
+    g->ready = true;
     g->sd = 0;
     for (k = 0; k < 3; k++) {
-        g->a[k] = a[k];
-        if (d16[k] > big) big = d16[k];
-        if (-d16[k] > big) big = -d16[k];
+        if (g->d[k] > big) big = g->d[k];
+        if (-g->d[k] > big) big = -g->d[k];
     }
     if (big >= ((int64_t)1 << 28)) {
         g->sd = 36u - fr_clz64((uint64_t)big);   /* big >> sd < 2^28 */
-        for (k = 0; k < 3; k++) g->d[k] = fr_asr(d16[k], g->sd);
-    } else {
-        for (k = 0; k < 3; k++) g->d[k] = d16[k];
+        for (k = 0; k < 3; k++) g->d[k] = fr_asr(g->d[k], g->sd);
     }
     g->dd = fk_dot3s(g->d, g->d);   /* |d| < 2^28 */
     g->len8 = -1;   /* most segments miss every candidate: no root needed */
     /* the direction in 14 bits for fk_seg_misses (top component in [2^13, 2^14)) */
-    g->light = light;
     g->vv = 0;
     for (k = 0; k < 3; k++) {
         uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
@@ -473,6 +484,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     fr_i128 disc;
     int k;
     (void)pp;
+    if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
     big = rad;
     for (k = 0; k < 3; k++) {
@@ -529,6 +541,7 @@ FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int3
     fk_seg g;
     int k;
     fk_seg_from_bg(&g, s, NULL, l, (uint16_t)i, (uint16_t)j);   /* fx64 needs no frame */
+    fk_seg_ready(&g);
     for (k = 0; k < 3; k++) m[k] = g.a[k] - fr_shl(sp->center[k], FK_TO_Q16);
     bh = fk_dot3s(g.d, m);
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
