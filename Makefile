@@ -87,8 +87,15 @@ $(OUT)/test/core_tests-asan: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
-test-c: $(OUT)/test/core_tests
+# the same tests with the Cortex-M0's products (fr_umul32 from 16-bit halves), under UBSan:
+# the board path of every bound, checked on this machine
+$(OUT)/test/core_tests-halves: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(SAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
+
+test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves
 	$(OUT)/test/core_tests tests/vectors
+	$(OUT)/test/core_tests-halves tests/vectors
 
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py

@@ -135,6 +135,37 @@ static void test_rsqrt_and_ratio(void)
            worst, log2(worst), worst_t, log2(worst_t));
 }
 
+/* The word-wise shifts the M0 path uses instead of 64-bit shift calls agree
+ * with the 64-bit expressions they replace, at every count. */
+static void test_word_shifts(void)
+{
+    int i, n = 0;
+    for (i = 0; i < 400000; i++) {
+        unsigned sh = 1 + (unsigned)(rnd() % 32), e = (unsigned)(rnd() % 64);
+        uint64_t x = rnd() >> (rnd() % 64);
+        u128 want = ((u128)x + ((u128)1 << (sh - 1))) >> sh;
+        CHECK(fr_top32(x, e) == (uint32_t)((x << e) >> 32), "top32(%llu, %u)",
+              (unsigned long long)x, e);
+        if (want >> 32) continue;   /* outside round_shr32's contract */
+        n++;
+        CHECK(fr_round_shr32(x, sh) == (uint32_t)want, "round_shr32(%llu, %u) = %u, not %llu",
+              (unsigned long long)x, sh, fr_round_shr32(x, sh), (unsigned long long)want);
+    }
+    CHECK(n > 100000, "round_shr32 checked on %d values only", n);
+    for (i = 0; i < 200000; i++) {   /* the products themselves (16-bit halves with FR_SLOW_WIDE_MUL) */
+        uint32_t a = (uint32_t)rnd(), b = i % 5 == 0 ? 0xffffffffu : (uint32_t)rnd();
+        CHECK(fr_umul32(a, b) == (uint64_t)a * b, "umul32(%u, %u)", a, b);
+        CHECK(fr_smul32((int32_t)(a >> 1) - (int32_t)(b >> 1), (int32_t)(b >> 1)) ==
+              (int64_t)((int32_t)(a >> 1) - (int32_t)(b >> 1)) * (int32_t)(b >> 1), "smul32");
+    }
+    for (i = 0; i < 200000; i++) {
+        int32_t a = (int32_t)(rnd() % ((uint64_t)FR_UNIT_ONE + 1));
+        int32_t b = i % 7 == 0 ? FR_UNIT_ONE : (int32_t)(rnd() % ((uint64_t)FR_UNIT_ONE + 1));
+        CHECK(fr_umul_q30((uint32_t)a, (uint32_t)b) == (uint32_t)fr_mul_q30(a, b),
+              "umul_q30(%d, %d) differs from mul_q30", a, b);
+    }
+}
+
 /* fr_recip_q30 over its whole domain and fr_dir_dot against double: the
  * bounds fr_fixed.h states (2^-29 relative, 2^-28 of 1.0). */
 static void test_recip_and_dir(void)
@@ -673,6 +704,7 @@ int main(int argc, char **argv)
     test_wide();
     test_isqrt();
     test_rsqrt_and_ratio();
+    test_word_shifts();
     test_recip_and_dir();
     test_unit_and_pow();
     test_render_flat_disk();
