@@ -145,3 +145,28 @@ def test_quick_avr_rows_are_the_uno_on_uno4():
     assert "fx64 on avr: " in md
     assert "every profile on avr: 2 scene(s) exceed the device's limits" in md, md
     assert "| fx32-12 | 12 | avr |" in md
+
+
+def test_target_gap_is_formed_from_the_rows():
+    """The per-scene gap table under the Cortex-M0 targets: each ratio is the scene's ticks
+    per pixel over f32's on the same scene, the shares are of f32's pooled ticks, and a
+    missed target says how many ticks per pixel it is short by."""
+    from fixray.bench_report import target_gap
+
+    def row(profile, frac, scene, tpp, pixels):
+        return bench.Row(profile=profile, frac_bits=frac, target="cortex-m0", scene=scene,
+                         device="qemu-microbit", ticks_per_pixel=tpp, tick_unit="insn",
+                         psnr_db=60.0, max_err=1, over2_pct=0.0, pixels=pixels,
+                         ticks=round(tpp * pixels))
+
+    rows = [row("f32", 23, "a", 8000.0, 100), row("f32", 23, "b", 2000.0, 300),
+            row("fx64", 12, "a", 2400.0, 100), row("fx64", 12, "b", 400.0, 300),
+            row("fx32", 10, "a", 800.0, 100), row("fx32", 10, "b", 300.0, 300)]
+    agg = bench.suite_rows(rows)
+    text = "\n".join(target_gap(rows, agg))
+    # f32: 800000 + 600000 ticks, so a holds 57.1%; fx64 pooled (240000 + 120000) / 400 = 900
+    # against f32's 3500: 0.257, above a quarter, short by 900 - 875 = 25
+    assert "| a | 57.1% | 0.300 | 0.100 |" in text, text
+    assert "| b | 42.9% | 0.200 | 0.150 |" in text, text
+    assert "fx64 would need 875.0 insn per pixel pooled: 25.0 fewer" in text, text
+    assert "fx32-10 would need" not in text   # (80000 + 90000) / 400 = 425 <= 437.5

@@ -100,6 +100,48 @@ def targets(agg, target="cortex-m0"):
     return out
 
 
+def target_gap(rows, agg, target="cortex-m0"):
+    """Where the targets' ticks go: per scene, each profile's ticks over f32's and the
+    scene's share of f32's pooled ticks, then what the pooled rows would have to lose."""
+    rs = {_name(r): r for r in agg if r.target == target and _ok(r, 0)}
+    f32 = rs.get("f32")
+    if f32 is None:
+        return []
+    names = ["fx64"] + [_name(r) for r in sorted((r for r in rs.values() if r.profile == "fx32"
+                                                   and _ok(r, 35)),
+                                                  key=lambda r: r.ticks_per_pixel)[:1]]
+    names = [n for n in names if n in rs]
+    per = {}
+    for r in rows:
+        if r.target == target and not r.error and r.ticks and not r.scene.startswith("effects-"):
+            per.setdefault(r.scene, {})[_name(r)] = r
+    total = sum(v["f32"].ticks for v in per.values() if "f32" in v)
+    if not names or not total:
+        return []
+    out = ["", f"Per scene on {target} (ticks per pixel over f32's; the share is the scene's "
+           "part of f32's pooled ticks, so a scene with a large share and a high ratio is "
+           "where the pooled ratio is decided):", "",
+           "| scene | share of f32 ticks | " + " | ".join(f"{n} / f32" for n in names) + " |",
+           "|---|---:|" + "---:|" * len(names)]
+    for scene, v in per.items():
+        if "f32" not in v:
+            continue
+        cells = [f"{v[n].ticks_per_pixel / v['f32'].ticks_per_pixel:.3f}" if n in v else "-"
+                 for n in names]
+        out.append(f"| {scene} | {100 * v['f32'].ticks / total:.1f}% | " + " | ".join(cells) + " |")
+    out.append("")
+    for n, cap in (("fx64", 0.25), (names[-1], 0.125)):
+        r = rs.get(n)
+        if r is None or (n == "fx64") != (r.profile == "fx64"):
+            continue
+        need = cap * f32.ticks_per_pixel
+        if r.ticks_per_pixel > need:
+            out.append(f"- {n} would need {need:.1f} {r.tick_unit} per pixel pooled: "
+                       f"{r.ticks_per_pixel - need:.1f} fewer, "
+                       f"{100 * (1 - need / r.ticks_per_pixel):.1f}% of its ticks.")
+    return out
+
+
 def markdown(rows, agg, notes, command, effects_target):
     front = pareto(agg)
     out = ["# What accuracy costs: precision profiles on each target", "",
@@ -123,7 +165,8 @@ def markdown(rows, agg, notes, command, effects_target):
                    f"{_f(r.over2_pct, '{:.3f}')} | {_f(r.flash_bytes, '{}')} | "
                    f"{'*' if id(r) in front else ''} |")
     out += ["", "## Targets on the Cortex-M0", "",
-            "Pooled rows above, ticks per pixel of the same scenes:", ""] + targets(agg)
+            "Pooled rows above, ticks per pixel of the same scenes:", ""] + targets(agg) + \
+        target_gap(rows, agg)
     errs = [r for r in agg if r.error]
     limited = {}
     for r in rows:
