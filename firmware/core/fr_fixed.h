@@ -177,11 +177,14 @@ typedef struct {
 FR_WARN_UNUSED bool fr_dir3(const int64_t v[3], fr_dir *d);
 
 /* n . (v / |v|) in Q.30 for a Q.30 vector n with |n| <= 2^30 (1 + 2^-8):
- * error < 2^-28 of 1.0 (one rounding of the dot, one of the scale). */
+ * error < 2^-26 of 1.0. The 30-bit cut of v turns its direction by at most
+ * 2 sqrt(3) 2^-29 (2^-27.2), fr_rsqrt32 scales by 2^-28, and the dot's and
+ * the result's roundings add 2^-30 and 2^-31; measured below 2^-28 over
+ * random vectors (tests/c/core_tests.c). */
 int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3]);
 
 /* Unit vector of v in Q.30, or the zero vector when v is zero. Any scale of
- * input works; |v_i| < 2^62. Error of each component < 2^-27 of 1.0. */
+ * input works; |v_i| < 2^62. Error of each component < 2^-26 of 1.0. */
 void fr_unit3(const int64_t v[3], int32_t out[3]);
 
 /* Q.30 product with rounding; |a|,|b| <= 2^31. */

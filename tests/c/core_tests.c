@@ -167,7 +167,7 @@ static void test_word_shifts(void)
 }
 
 /* fr_recip_q30 over its whole domain and fr_dir_dot against double: the
- * bounds fr_fixed.h states (2^-29 relative, 2^-28 of 1.0). */
+ * bounds fr_fixed.h states (2^-29 relative, 2^-26 of 1.0). */
 static void test_recip_and_dir(void)
 {
     double worst_r = 0, worst_d = 0;
@@ -206,7 +206,7 @@ static void test_recip_and_dir(void)
         want = fabs(fr_dir_dot(&d, n) - want) / 1073741824.0;
         if (want > worst_d) worst_d = want;
     }
-    CHECK(worst_d < 1.0 / (1 << 28), "dir_dot error %.3g >= 2^-28", worst_d);
+    CHECK(worst_d < 1.0 / (1 << 26), "dir_dot error %.3g >= 2^-26", worst_d);
     printf("recip_q30 worst relative error %.3g (2^%.1f), dir_dot worst error %.3g (2^%.1f)\n",
            worst_r, log2(worst_r), worst_d, log2(worst_d));
 }
