@@ -93,9 +93,15 @@ $(OUT)/test/core_tests-halves: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
-test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves
+# fx32's plane-shadow runs against brute force and 64-bit products, under UBSan
+$(OUT)/test/fx32_span_tests: tests/c/fx32_span_tests.c $(HEADERS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(SAN) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=12 -o $@ tests/c/fx32_span_tests.c
+
+test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_span_tests
 	$(OUT)/test/core_tests tests/vectors
 	$(OUT)/test/core_tests-halves tests/vectors
+	$(OUT)/test/fx32_span_tests
 
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py

@@ -51,9 +51,11 @@
 #define FR_MAX_LIGHTS 1
 #endif
 #endif
-/* Background shadows stepped exactly along a row (kernels that offer it,
- * FK_BG_ROW): this many footprints per light at once, 48 bytes each; more
- * overlapping footprints fall back to segment tests. 0 turns it off. */
+/* Background shadows along a row, for kernels that offer it: fx64 steps this
+ * many footprints per light exactly at once (FK_BG_ROW, 48 bytes each; more
+ * overlapping footprints fall back to segment tests); fx32 keeps a run of
+ * shadowed pixels for every footprint (FK_BG_SPAN, 4 bytes per light and
+ * sphere) whenever this is > 0. 0 turns both off. */
 #ifndef FR_BG_SLOTS
 #define FR_BG_SLOTS 8
 #endif

@@ -136,8 +136,9 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     p->ks = (float)sp->ks * FK_COEF_SCALE;
 }
 
-FR_INLINE void fk_ray_row(const fr_scene *s, uint16_t j, fk_ray *r)
+FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_ray *r)
 {
+    (void)f;
     float vx = (float)s->viewer[0] * FK_COORD_SCALE;
     r->d[0] = -vx;
     r->d[1] = (float)j - (float)s->viewer[1] * FK_COORD_SCALE;

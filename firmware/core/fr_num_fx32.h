@@ -86,6 +86,8 @@ typedef struct {
 
 typedef struct {
     int32_t d[3];             /* P1 - VP, coordinate format (exact) */
+    int32_t da;               /* a's step to the next pixel, frame units: the same for every sphere */
+    uint8_t qs;               /* the frame's shift */
 } fk_ray;
 
 typedef struct {
@@ -277,7 +279,7 @@ FK_AI int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned e, int32_t sign)
     return sign < 0 ? -c : c;
 }
 
-FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
+FK_AI int32_t fk_unit3_len(const int32_t v[3], int16_t out[3], bool want_len)
 {
     uint32_t m0 = (uint32_t)fk_abs(v[0]), m1 = (uint32_t)fk_abs(v[1]),
              m2 = (uint32_t)fk_abs(v[2]), top, S, y, len;
@@ -298,6 +300,7 @@ FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
     out[0] = (int16_t)fk_unit_c(m0, y, e, v[0]);
     out[1] = (int16_t)fk_unit_c(m1, y, e, v[1]);
     out[2] = (int16_t)fk_unit_c(m2, y, e, v[2]);
+    if (!want_len) return 0;
     len = fk_shr(FK_MULU(S >> 16, y), 15);         /* sqrt(S') = |m| 2^e */
     sh -= (int)e;
     if (sh >= 0) {
@@ -305,6 +308,22 @@ FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
         return (int32_t)fk_shlu(len, (unsigned)sh);
     }
     return (int32_t)((fk_shr(len, (unsigned)(-sh - 1)) + 1u) >> 1);
+}
+
+FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
+{
+    return fk_unit3_len(v, out, true);
+}
+
+/* the unit vector alone (the normal, the view): no length. The Uno's flash
+ * has no room for a second copy, so there it is fk_unit3's. */
+FR_INLINE void fk_unit3_dir(const int32_t v[3], int16_t out[3])
+{
+#if defined(__AVR__)
+    (void)fk_unit3(v, out);
+#else
+    (void)fk_unit3_len(v, out, false);
+#endif
 }
 
 /* a pixel index in coordinates (i * 4096, i < 4096): a 16-bit shift and a byte
@@ -417,14 +436,20 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
 
 /* ---- primary rays --------------------------------------------------------- */
 
-FR_INLINE void fk_ray_row(const fr_scene *s, uint16_t j, fk_ray *r)
+FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_ray *r)
 {
     r->d[0] = -s->viewer[0];
     r->d[1] = (int32_t)j * FK_CONE - s->viewer[1];
     r->d[2] = -s->viewer[2];
+    r->qs = f->qs;
+    r->da = fk_rsr(2 * r->d[0] + FK_CONE, f->qs);
 }
 
-FR_INLINE void fk_ray_next(fk_ray *r) { r->d[0] += FK_CONE; }
+FR_INLINE void fk_ray_next(fk_ray *r)
+{
+    r->d[0] += FK_CONE;
+    r->da = fk_rsr(2 * r->d[0] + FK_CONE, r->qs);
+}
 
 FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 {
@@ -475,7 +500,7 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
     st->wy = wy + p->mq[2];
     st->wz = wz - p->mq[1];
     st->b = b + p->mq[0];
-    st->a = a + fk_rsr(2 * r->d[0] + FK_CONE, p->qs);
+    st->a = a + r->da;                   /* p->qs is the frame's: the ray's step */
     rhs = FK_MULU(fk_shr((uint32_t)a, p->xa), p->r2s);
     lhs = st->lx;
     if (lhs > rhs || fk_abs(wy) > p->wb || fk_abs(wz) > p->wb) return 0;
@@ -527,7 +552,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     const fk_row *st = h->row;
     int32_t wx = fk_rsr(st->wx, pp->s2), wy = fk_rsr(st->wy - pp->mq[2], pp->s2),
             wz = fk_rsr(st->wz + pp->mq[1], pp->s2);
-    int32_t a = st->a - fk_rsr(2 * r->d[0] + FK_CONE, pp->qs);
+    int32_t a = st->a - r->da;
     int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
             dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
     unsigned rb = fk_bits((uint32_t)sp->radius), rk = rb > 16 ? rb - 16 : 0;
@@ -547,7 +572,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     v[0] = dy * wz - dz * wy - sq * dx;
     v[1] = dz * wx - dx * wz - sq * dy;
     v[2] = dx * wy - dy * wx - sq * dz;
-    fk_unit3(v, h->n);                                     /* outward */
+    fk_unit3_dir(v, h->n);                                 /* outward */
     r16 = fk_rsr(sp->radius, rk);
     for (c = 0; c < 3; c++) {
         h->rel[c] = fk_rmul(r16, rk, h->n[c]);             /* p - C = R N */
@@ -596,7 +621,7 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
         int32_t v[3];
         int c;
         for (c = 0; c < 3; c++) v[c] = h->pp->mw[c] - h->rel[c];   /* VP - p */
-        fk_unit3(v, h->vu);
+        fk_unit3_dir(v, h->vu);
         h->nv = fk_dotu(h->n, h->vu);
         h->have_v = true;
     }
@@ -803,6 +828,194 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
     lo = FK_EPS;
     hi = g->len - FK_EPS;
     return (s0 > lo && s0 < hi) || (s1 > lo && s1 < hi);
+}
+
+
+/* ---- plane shadows along a row, by runs (fr_render.c, FK_BG_SPAN) ----------
+ * For a plane point X = (x, j, 0) and a sphere a world unit clear of both the
+ * plane and the light, the segment is blocked exactly when the line XL meets
+ * the sphere: g = R^2 |L - X|^2 - |(X - C) x (L - C)|^2 >= 0 (Lagrange). Per
+ * row and footprint, X - C and R are reduced by one shift s1 (to 14 bits over
+ * the footprint's pixels of the row) and L - X, L - C by one shift s2; with
+ * both <= 12 a pixel is 2^(12 - s) reduced units exactly, so g is an integer
+ * quadratic in x, evaluated exactly in two words. Where it is concave (its
+ * x^2 coefficient negative) the pixels with g >= 0 are one run, found by
+ * walking from the previous row's run with exact evaluations: each pixel of
+ * the row then costs two compares. Elsewhere (convex, or s > 12) the row's
+ * pixels keep the segment test, which decides these spheres by the same sign
+ * with both vectors reduced per pixel. Either way the decision of a pixel is a
+ * function of the scene, the light, the sphere and the pixel alone. */
+#define FK_BG_SPAN 1
+#define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
+
+typedef struct { uint32_t hi, lo; } fk_w2;
+
+FK_AI fk_w2 fk_w2_add(fk_w2 a, fk_w2 b)
+{
+    fk_w2 r;
+    r.lo = a.lo + b.lo;
+    r.hi = a.hi + b.hi + (r.lo < a.lo ? 1u : 0u);
+    return r;
+}
+
+FK_AI fk_w2 fk_w2_sq(int32_t x)
+{
+    fk_w2 r;
+    uint32_t m = (uint32_t)fk_abs(x);
+    fk_umul(m, m, &r.hi, &r.lo);
+    return r;
+}
+
+FK_AI bool fk_w2_ge(fk_w2 a, fk_w2 b) { return a.hi > b.hi || (a.hi == b.hi && a.lo >= b.lo); }
+
+typedef struct {
+    int32_t k1, k2;           /* a pixel in the two reductions */
+    int32_t c1x, l2x;         /* C.x reduced by s1, L.x by s2 */
+    int32_t my, mz, ex, ey, ez;
+    uint32_t r2, dyz2;        /* R^2 and (L - X)'s y, z part squared, reduced */
+    fk_w2 wx2;                /* the x component of (X - C) x (L - C), squared */
+} fk_span;
+
+/* g's two parts at pixel x: p = R^2 |L - X|^2 and w = |(X - C) x (L - C)|^2
+ * (reduced; every factor < 2^15, so p < 2^61 and w < 3 2^58) */
+FR_INLINE void fk_span_pw(const fk_span *sp, int32_t x, fk_w2 *p, fk_w2 *w)
+{
+    int32_t mx = x * sp->k1 - sp->c1x, dx = sp->l2x - x * sp->k2;
+    int32_t wy = sp->mz * sp->ex - mx * sp->ez, wz = mx * sp->ey - sp->my * sp->ex;
+    fk_umul(sp->r2, (uint32_t)(dx * dx) + sp->dyz2, &p->hi, &p->lo);
+    *w = fk_w2_add(sp->wx2, fk_w2_add(fk_w2_sq(wy), fk_w2_sq(wz)));
+}
+
+FR_INLINE bool fk_span_in(const fk_span *sp, int32_t x)
+{
+    fk_w2 p, w;
+    fk_span_pw(sp, x, &p, &w);
+    return fk_w2_ge(p, w);
+}
+
+/* g(x) > g(y), from their parts: p_x + w_y > p_y + w_x (sums < 2^64) */
+FK_AI bool fk_w2_gt_g(fk_w2 px, fk_w2 wx, fk_w2 py, fk_w2 wy)
+{
+    return !fk_w2_ge(fk_w2_add(py, wx), fk_w2_add(px, wy));
+}
+
+/* The run [lo, hi] of pixels in [x0, x1] with g >= 0, or lo = hi + 1 (hi: the
+ * pixel where g is largest) when there is none. *lo, *hi hold the previous
+ * row's answer on entry (a hint only: any values give the same result). */
+FR_INLINE void fk_span_run(const fk_span *sp, int32_t x0, int32_t x1, int16_t *lo, int16_t *hi)
+{
+    int32_t p, a, b, hlo = *lo, hhi = *hi;
+    bool had = hlo != FK_SPAN_NONE && hlo <= hhi;
+    fk_w2 P, W;
+    p = hlo == FK_SPAN_NONE ? (x0 + x1) / 2 : (had ? (hlo + hhi) / 2 : hhi);
+    if (p < x0) p = x0;
+    if (p > x1) p = x1;
+    fk_span_pw(sp, p, &P, &W);
+    if (!fk_w2_ge(P, W)) {
+        /* uphill (g is concave) until g >= 0 or the maximum */
+        fk_w2 P2, W2;
+        int dir = 0;
+        if (p < x1) {
+            fk_span_pw(sp, p + 1, &P2, &W2);
+            if (fk_w2_gt_g(P2, W2, P, W)) dir = 1;
+        }
+        if (!dir && p > x0) {
+            fk_span_pw(sp, p - 1, &P2, &W2);
+            if (fk_w2_gt_g(P2, W2, P, W)) dir = -1;
+        }
+        while (dir) {
+            p += dir;
+            P = P2;
+            W = W2;
+            if (fk_w2_ge(P, W) || p + dir < x0 || p + dir > x1) break;
+            fk_span_pw(sp, p + dir, &P2, &W2);
+            if (!fk_w2_gt_g(P2, W2, P, W)) break;
+        }
+        if (!fk_w2_ge(P, W)) {
+            *lo = (int16_t)(p + 1);
+            *hi = (int16_t)p;
+            return;
+        }
+    }
+    /* p is in the run: its ends, from the hint's ends where they bracket p */
+    a = had && hlo >= x0 && hlo < p ? hlo : p;
+    if (a < p && !fk_span_in(sp, a)) {
+        do a++; while (a < p && !fk_span_in(sp, a));
+    } else {
+        while (a > x0 && fk_span_in(sp, a - 1)) a--;
+    }
+    b = had && hhi <= x1 && hhi > p ? hhi : p;
+    if (b > p && !fk_span_in(sp, b)) {
+        do b--; while (b > p && !fk_span_in(sp, b));
+    } else {
+        while (b < x1 && fk_span_in(sp, b + 1)) b++;
+    }
+    *lo = (int16_t)a;
+    *hi = (int16_t)b;
+}
+
+FK_AI int32_t fk_max_abs3(int32_t m, int32_t a, int32_t b)
+{
+    return fk_max(m, fk_max(fk_abs(a), fk_abs(b)));
+}
+
+/* g of row j for light L and sphere sp over pixels [x0, x1] (x0 <= x1, both
+ * on the image), reduced; false where a run does not decide (the sphere not
+ * clear of the plane and the light, a reduction beyond 12 bits, g not concave) */
+FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
+                             int32_t j, fk_span *out)
+{
+    const int32_t *C = sp->center;
+    int32_t X0 = fk_coord((uint16_t)x0), X1 = fk_coord((uint16_t)x1), Y = fk_coord((uint16_t)j);
+    int32_t m1, m2, c1[3], r1, l2[3], dy;
+    uint32_t e;
+    unsigned s1, s2, b1, b2, u;
+    fk_span sp2;
+    if (C[2] - sp->radius < FK_CONE || C[2] + sp->radius > L[2] - FK_CONE) return false;
+    m1 = fk_max_abs3(fk_max_abs3(sp->radius, X0 - C[0], X1 - C[0]), Y - C[1], C[2]);
+    m2 = fk_max_abs3(fk_max_abs3(L[2], L[0] - X0, L[0] - X1), L[1] - Y, L[0] - C[0]);
+    m2 = fk_max_abs3(m2, L[1] - C[1], L[2] - C[2]);
+    b1 = fk_bits((uint32_t)m1);
+    b2 = fk_bits((uint32_t)m2);
+    s1 = b1 > 14 ? b1 - 14 : 0;
+    s2 = b2 > 14 ? b2 - 14 : 0;
+    if (s1 > 12 || s2 > 12) return false;
+    sp2.k1 = (int32_t)1 << (12 - s1);
+    sp2.k2 = (int32_t)1 << (12 - s2);
+    for (u = 0; u < 3; u++) {
+        c1[u] = fk_rsr(C[u], s1);
+        l2[u] = fk_rsr(L[u], s2);
+    }
+    r1 = fk_rsr(sp->radius, s1);
+    sp2.r2 = FK_MULU(r1, r1);
+    sp2.c1x = c1[0];
+    sp2.l2x = l2[0];
+    sp2.my = j * sp2.k1 - c1[1];
+    sp2.mz = -c1[2];
+    sp2.ex = fk_rsr(L[0] - C[0], s2);
+    sp2.ey = fk_rsr(L[1] - C[1], s2);
+    sp2.ez = fk_rsr(L[2] - C[2], s2);
+    dy = l2[1] - j * sp2.k2;
+    sp2.dyz2 = (uint32_t)(dy * dy) + (uint32_t)(l2[2] * l2[2]);
+    sp2.wx2 = fk_w2_sq(sp2.my * sp2.ez - sp2.mz * sp2.ey);
+    /* concave: k1^2 (ey^2 + ez^2) > R^2 k2^2, i.e. E 2^v > R^2 with v = 2 (s2 - s1)
+     * (E < 2^31: each of ey, ez < 2^15) */
+    e = (uint32_t)(sp2.ey * sp2.ey) + (uint32_t)(sp2.ez * sp2.ez);
+    if (s2 >= s1 ? e <= fk_shr(sp2.r2, 2u * (s2 - s1))
+                 : (sp2.r2 > fk_shr(0xffffffffu, 2u * (s1 - s2)) ||
+                    e <= fk_shlu(sp2.r2, 2u * (s1 - s2)))) return false;
+    *out = sp2;
+    return true;
+}
+
+/* Row j's run for light l and sphere sp over pixels [x0, x1], or
+ * *lo = FK_SPAN_NONE where the segment test must decide */
+FR_INLINE void fk_bg_span(const fr_scene *s, int l, const fr_sphere *sp, int32_t x0, int32_t x1,
+                          int32_t j, int16_t *lo, int16_t *hi)
+{
+    fk_span g;
+    if (fk_span_setup(s->lights[l], sp, x0, x1, j, &g)) fk_span_run(&g, x0, x1, lo, hi);
+    else *lo = FK_SPAN_NONE;
 }
 
 #endif

@@ -124,8 +124,9 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
 }
 
 /* the ray of column 0 of row j */
-FR_INLINE void fk_ray_row(const fr_scene *s, uint16_t j, fk_ray *r)
+FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_ray *r)
 {
+    (void)f;
     int64_t ej;
     r->d[0] = -(int64_t)s->viewer[0];
     r->d[1] = (int64_t)j * FR_COORD_ONE - s->viewer[1];

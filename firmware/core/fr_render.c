@@ -57,6 +57,9 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 #if FR_FEATURE_SHADOWS
         for (k = 0; k < s->nlights; k++) {
             r->light_box[k][i] = fr_cull_sphere(s->lights[k], sp->center, sp->radius);
+#ifdef FR_BG_SPANS
+            r->span_lo[k][i] = FK_SPAN_NONE;   /* no run yet: the first row starts mid-footprint */
+#endif
             /* and by the footprint's left edge, so each row's candidate lists
              * come out sorted without a sort per row */
             for (q = i; q > 0 && r->light_box[k][r->by_lx0[k][q - 1]].x0 > r->light_box[k][i].x0; q--)
@@ -131,7 +134,9 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
         for (k = 0; k < s->nspheres; k++) {
             fr_sidx q = r->by_lx0[l][k];
             const fr_box *b = &r->light_box[l][q];
-            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width) r->bg_cand[l][nb++] = q;
+            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width) {
+                r->bg_cand[l][nb++] = q;
+            }
             if (any && fr_box_overlap(b, &region)) {
                 r->sp_cand[l][ns++] = q;
                 if (b->x1 - b->x0 > w) w = b->x1 - b->x0;
@@ -238,6 +243,18 @@ typedef struct {
     uint16_t start[FR_MAX_LIGHTS], next[FR_MAX_LIGHTS];
 } fr_bg_sweep;
 
+#ifdef FR_BG_SPANS
+/* out of line: its temporaries stay off the stack of the per-pixel path */
+FR_NOINLINE static void bg_span_start(fr_renderer *r, int l, int q, uint16_t j)
+{
+    const fr_scene *s = r->scene;
+    const fr_box *b = &r->light_box[l][q];
+    fk_bg_span(s, l, &s->spheres[q], b->x0 < 0 ? 0 : b->x0,
+               b->x1 < (int)s->width ? b->x1 : (int)s->width - 1, j,
+               &r->span_lo[l][q], &r->span_hi[l][q]);
+}
+#endif
+
 #ifdef FR_BG_ROWS
 /* the row start and the jumps out of line: their temporaries stay off the
  * stack of the per-pixel path (which goes on to segment tests) */
@@ -279,7 +296,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
         const fr_sidx *cand_n;
-#ifdef FR_BG_ROWS
+#if defined(FR_BG_ROWS) || defined(FR_BG_SPANS)
         fr_sidx unstated[FR_MAX_SPHERES];
         int n_unstated = 0;
 #endif
@@ -303,9 +320,33 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
                         r->bg_free[l] = (uint16_t)(f & ~(1u << slot));
                     }
                 }
+#elif defined(FR_BG_SPANS)
+                /* a footprint that starts: its run on this row (over all of its
+                 * pixels, whichever pixel met it first) */
+                bg_span_start(r, l, cand[sw->next[l]], j);
 #endif
                 sw->next[l]++;
             }
+#ifdef FR_BG_SPANS
+            /* one pass: footprints that ended move before start (as met: one
+             * left behind by the early exit has no pixel here), those with a
+             * run answer by two compares, the others need the segment */
+            for (k = sw->start[l]; k < sw->next[l] && !blocked; k++) {
+                fr_sidx q = cand[k];
+                int lo;
+                if (r->light_box[l][q].x1 < (int)i) {
+                    cand[k] = cand[sw->start[l]];
+                    cand[sw->start[l]++] = q;
+                    continue;
+                }
+                lo = r->span_lo[l][q];
+                if (lo == FK_SPAN_NONE) unstated[n_unstated++] = q;
+                else blocked = (int)i >= lo && (int)i <= r->span_hi[l][q];
+            }
+            cand_n = unstated;
+            n = n_unstated;
+            n_unstated = 0;
+#else
             for (k = sw->start[l]; k < sw->next[l]; k++) {
                 if (r->light_box[l][cand[k]].x1 < (int)i) {   /* its footprint ended */
                     fr_sidx t = cand[k];
@@ -331,6 +372,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
             n_unstated = 0;
 #else
             cand_n = cand + sw->start[l];
+#endif
 #endif
             /* no footprint left to ask: lit, without building a segment */
             if (!blocked && n > 0) {
@@ -363,7 +405,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     if (s == NULL) return FR_ERR_NOSCENE;
     if (j >= s->height) return FR_ERR_RANGE;
 
-    fk_ray_row(s, j, &ray);
+    fk_ray_row(s, &r->frame, j, &ray);
 #if FR_FEATURE_SHADOWS
     if (shadows) {
         memset(&sweep, 0, sizeof sweep);

@@ -50,6 +50,11 @@ typedef struct {
     fr_sidx bg_of[FR_MAX_LIGHTS][FR_BG_SLOTS];     /* the sphere a used slot steps */
     uint16_t bg_free[FR_MAX_LIGHTS];                /* free slots, one bit each */
 #endif
+#if defined(FK_BG_SPAN) && FR_BG_SLOTS > 0
+#define FR_BG_SPANS 1
+    /* this row's run of plane pixels each footprint shadows (FK_SPAN_NONE: test segments) */
+    int16_t span_lo[FR_MAX_LIGHTS][FR_MAX_SPHERES], span_hi[FR_MAX_LIGHTS][FR_MAX_SPHERES];
+#endif
 #endif
 } fr_renderer;
 
