@@ -76,6 +76,7 @@ typedef struct {
     uint8_t qs, s2, xa, g;    /* frame shift, w and a reductions, r2g's extra bits */
     uint8_t simple;           /* viewer outside, sphere within 0 < z < VP.z: outer hits only */
     uint8_t twin;             /* lowest index of a sphere with the same centre and radius */
+    uint8_t rk;               /* R >> rk fits 16 bits (the hit point R N) */
 } fk_prep;
 
 typedef struct {
@@ -424,6 +425,10 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     p->simple = (uint8_t)(p->c > 0 && sp->center[2] - r > 0 &&
                           sp->center[2] + r < s->viewer[2]);
     p->twin = (uint8_t)idx;
+    {
+        unsigned rb = fk_bits((uint32_t)r);
+        p->rk = (uint8_t)(rb > 16 ? rb - 16 : 0);
+    }
     for (j = 0; j < idx; j++) {
         const fr_sphere *o = &s->spheres[j];
         if (o->radius == r && o->center[0] == sp->center[0] &&
@@ -555,7 +560,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     int32_t a = st->a - r->da;
     int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
             dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
-    unsigned rb = fk_bits((uint32_t)sp->radius), rk = rb > 16 ? rb - 16 : 0;
+    unsigned rk = pp->rk;
     int c;
     (void)s;
     /* fk_pixel's sqrt(D) << s2 is in the key, unless it clamped it */

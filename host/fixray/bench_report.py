@@ -81,7 +81,7 @@ def targets(agg, target="cortex-m0"):
         ok = ratio <= 0.25 and (fx64.psnr_db is None or fx64.psnr_db >= 50)
         out.append(f"- fx64 at most 1/4 of f32's ticks per pixel at >= 50 dB: "
                    f"{'met' if ok else '**not met**'}: {fx64.ticks_per_pixel:.1f} / "
-                   f"{f32.ticks_per_pixel:.1f} = {ratio:.3f} at {_psnr(fx64)} dB.")
+                   f"{f32.ticks_per_pixel:.1f} = {ratio:.4f} at {_psnr(fx64)} dB.")
     fx32 = sorted((r for r in rs.values() if r.profile == "fx32" and _ok(r, 35)),
                   key=lambda r: r.ticks_per_pixel)
     if fx32:
@@ -89,7 +89,7 @@ def targets(agg, target="cortex-m0"):
         ratio = r.ticks_per_pixel / f32.ticks_per_pixel
         out.append(f"- the fastest fx32 at >= 35 dB at most 1/8 of f32's: "
                    f"{'met' if ratio <= 0.125 else '**not met**'}: {_name(r)}, "
-                   f"{r.ticks_per_pixel:.1f} / {f32.ticks_per_pixel:.1f} = {ratio:.3f} at "
+                   f"{r.ticks_per_pixel:.1f} / {f32.ticks_per_pixel:.1f} = {ratio:.4f} at "
                    f"{_psnr(r)} dB.")
     else:
         best = max((r for r in rs.values() if r.profile == "fx32"),
