@@ -79,22 +79,22 @@ $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 	$(CC) $(CSTD) $(SIM_FLAGS_$*) -o $@ $(POSIX) $(PROTO) $(CORE) -pthread
 
 # --- C unit tests ------------------------------------------------------------------------
-$(OUT)/test/core_tests: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 -g -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
-$(OUT)/test/core_tests-asan: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests-asan: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
 # the same tests with the Cortex-M0's products (fr_umul32 from 16-bit halves), under UBSan:
 # the board path of every bound, checked on this machine
-$(OUT)/test/core_tests-halves: tests/c/core_tests.c $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests-halves: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
 # fx32's plane-shadow runs against brute force and 64-bit products, under UBSan
-$(OUT)/test/fx32_span_tests: tests/c/fx32_span_tests.c $(HEADERS)
+$(OUT)/test/fx32_span_tests: tests/c/fx32_span_tests.c tests/c/xorshift.h $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=12 -o $@ tests/c/fx32_span_tests.c
 

@@ -72,9 +72,9 @@ def parse(log: Path) -> collections.Counter:
     return per_pc
 
 
-def by_symbol(elf: Path, per_pc: collections.Counter) -> collections.Counter:
+def by_symbol(elf: Path, per_pc: collections.Counter) -> tuple[collections.Counter, collections.Counter]:
     """Instructions per out-of-line function (the ELF symbol whose range holds
-    the pc): what a call costs, everything it inlined included."""
+    the pc): what a call costs, everything it inlined included; and its calls."""
     nm = subprocess.run(["arm-none-eabi-nm", "-S", "--defined-only", str(elf)],
                         capture_output=True, text=True).stdout.split("\n")
     spans = []
@@ -111,7 +111,7 @@ def inclusive(elf: Path, per_pc: collections.Counter) -> collections.Counter:
                     incl[name] += per_pc[pc]
             pc = int(row, 16) if len(row) > 2 else None
             chain = []
-        elif i % 1 == 0 and row and not row.startswith("/") and ":" not in row:
+        elif row and not row.startswith("/") and ":" not in row:
             chain.append(row)
     return incl
 

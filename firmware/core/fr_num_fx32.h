@@ -731,6 +731,13 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
  * (Lagrange again). d = L - a is then reduced to 14 bits once per segment
  * (kept in u, |d|^2 in len: have_u = 2) and m and R are scaled as below, so
  * the resolution is the same, max(|m|, R) 2^-14. */
+/* the sphere lies a world unit clear of both the plane and a light at height
+ * lz: a plane point's segment then meets it only well inside (a sign decides) */
+FK_AI bool fk_clear_between(const fr_sphere *sp, int32_t lz)
+{
+    return sp->center[2] - sp->radius >= FK_CONE && sp->center[2] + sp->radius <= lz - FK_CONE;
+}
+
 /* v reduced by one shift so that the larger of its components and lo fits
  * 14 bits; returns the shift */
 FR_INLINE unsigned fk_reduce14(int32_t v[3], uint32_t lo)
@@ -760,8 +767,7 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
             gm->a[1] = fk_coord(g->j);
             gm->a[2] = 0;
         }
-        plane = sp->center[2] - sp->radius >= FK_CONE &&
-                sp->center[2] + sp->radius <= g->far[2] - FK_CONE;
+        plane = fk_clear_between(sp, g->far[2]);
         if (!plane || !g->have_u) {
             for (k = 0; k < 3; k++) d[k] = g->far[k] - g->a[k];
             if (plane) {
@@ -976,7 +982,7 @@ FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, 
     uint32_t e;
     unsigned s1, s2, b1, b2, u;
     fk_span sp2;
-    if (C[2] - sp->radius < FK_CONE || C[2] + sp->radius > L[2] - FK_CONE) return false;
+    if (!fk_clear_between(sp, L[2])) return false;
     m1 = fk_max_abs3(fk_max_abs3(sp->radius, X0 - C[0], X1 - C[0]), Y - C[1], C[2]);
     m2 = fk_max_abs3(fk_max_abs3(L[2], L[0] - X0, L[0] - X1), L[1] - Y, L[0] - C[0]);
     m2 = fk_max_abs3(m2, L[1] - C[1], L[2] - C[2]);

@@ -269,8 +269,8 @@ FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
     }
 }
 
-/* H.N for the light whose unit vector is lu */
-/* H.N = (N.L + N.V) / |L + V|, |L + V| = 2 sqrt((1 + L.V) / 2): three dot
+/* H.N for the last fk_light's light (lu is unused: its pieces are in h->ld).
+ * H.N = (N.L + N.V) / |L + V|, |L + V| = 2 sqrt((1 + L.V) / 2): three dot
  * products and a reciprocal square root, no half vector. Where L.V < -1/2
  * (L and V more than 120 degrees apart) |L + V| loses bits to cancellation,
  * so the half vector is normalised as before. */

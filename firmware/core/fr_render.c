@@ -134,9 +134,7 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
         for (k = 0; k < s->nspheres; k++) {
             fr_sidx q = r->by_lx0[l][k];
             const fr_box *b = &r->light_box[l][q];
-            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width) {
-                r->bg_cand[l][nb++] = q;
-            }
+            if (fr_box_has_row(b, j) && b->x1 >= 0 && b->x0 < (int)s->width) r->bg_cand[l][nb++] = q;
             if (any && fr_box_overlap(b, &region)) {
                 r->sp_cand[l][ns++] = q;
                 if (b->x1 - b->x0 > w) w = b->x1 - b->x0;

@@ -130,10 +130,9 @@ def target_gap(rows, agg, target="cortex-m0"):
                  for n in names]
         out.append(f"| {scene} | {100 * v['f32'].ticks / total:.1f}% | " + " | ".join(cells) + " |")
     out.append("")
-    for n, cap in (("fx64", 0.25), (names[-1], 0.125)):
-        r = rs.get(n)
-        if r is None or (n == "fx64") != (r.profile == "fx64"):
-            continue
+    caps = [(n, 0.25 if n == "fx64" else 0.125) for n in names]
+    for n, cap in caps:
+        r = rs[n]
         need = cap * f32.ticks_per_pixel
         if r.ticks_per_pixel > need:
             out.append(f"- {n} would need {need:.1f} {r.tick_unit} per pixel pooled: "

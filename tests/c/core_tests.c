@@ -36,14 +36,7 @@ static int failures, checks;
 __extension__ typedef __int128 i128;
 __extension__ typedef unsigned __int128 u128;
 
-static uint64_t rng_state = 0x9E3779B97F4A7C15u;
-static uint64_t rnd(void)
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return rng_state;
-}
+#include "xorshift.h"
 static int64_t rnd_signed(unsigned bits)
 {
     int64_t v = (int64_t)(rnd() >> (64 - bits));

@@ -10,6 +10,8 @@
 #include <stdlib.h>
 
 #include "../../firmware/core/fr_num.h"
+#define XORSHIFT_SEED 0x2545F4914F6CDD1Du
+#include "xorshift.h"
 
 static unsigned long checks, failures;
 #define CHECK(cond, ...)                                                      \
@@ -21,14 +23,6 @@ static unsigned long checks, failures;
         }                                                                     \
     } while (0)
 
-static uint64_t rng_state = 0x2545F4914F6CDD1Du;
-static uint64_t rnd(void)
-{
-    rng_state ^= rng_state << 13;
-    rng_state ^= rng_state >> 7;
-    rng_state ^= rng_state << 17;
-    return rng_state;
-}
 /* a coordinate in Q.12 within [lo, hi) world units */
 static int32_t coord(int32_t lo, int32_t hi)
 {
