@@ -58,7 +58,7 @@ $(OUT)/sim/fixray-sim: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 # Variants of the simulated device (--device sim:NAME): sanitizers, culling off, and
 # builds with features compiled out, as a tiny board would be built.
 SIM_FLAGS_asan         := -O1 $(SAN)
-SIM_FLAGS_nocull       := $(CFLAGS) -DFR_NO_CULLING -DFR_BG_SLOTS=0   # every shortcut off: segment tests everywhere
+SIM_FLAGS_nocull       := $(CFLAGS) -DFR_NO_CULLING -DFR_BG_RUNS=0   # every shortcut off: segment tests everywhere
 SIM_FLAGS_flat         := $(CFLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=0 -DFR_FEATURE_HIGHLIGHTS=0
 SIM_FLAGS_noshadows    := $(CFLAGS) -DFR_FEATURE_SHADOWS=0
 SIM_FLAGS_nohighlights := $(CFLAGS) -DFR_FEATURE_HIGHLIGHTS=0
@@ -93,15 +93,23 @@ $(OUT)/test/core_tests-halves: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
-# fx32's plane-shadow runs against brute force and 64-bit products, under UBSan
-$(OUT)/test/fx32_span_tests: tests/c/fx32_span_tests.c tests/c/xorshift.h $(HEADERS)
+# the plane-shadow runs of fx32 (against brute force and 64-bit products) and of
+# fx64 (against the segment test they stand in for), under UBSan
+SPAN_TEST_DEPS := tests/c/span_check.h tests/c/xorshift.h $(HEADERS)
+$(OUT)/test/fx32_span_tests: tests/c/fx32_span_tests.c $(SPAN_TEST_DEPS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=12 -o $@ tests/c/fx32_span_tests.c
 
-test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_span_tests
+$(OUT)/test/fx64_span_tests: tests/c/fx64_span_tests.c $(SPAN_TEST_DEPS) $(CORE)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c
+
+test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_span_tests \
+        $(OUT)/test/fx64_span_tests
 	$(OUT)/test/core_tests tests/vectors
 	$(OUT)/test/core_tests-halves tests/vectors
 	$(OUT)/test/fx32_span_tests
+	$(OUT)/test/fx64_span_tests
 
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py

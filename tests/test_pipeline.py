@@ -1,5 +1,5 @@
 """Simulate only what a scene calls for: culling and the exact row shortcuts (plane shadows
-stepped along a row, FR_BG_SLOTS) never change a pixel, and builds with features compiled
+by runs along a row, FR_BG_RUNS) never change a pixel, and builds with features compiled
 out refuse, by name, the scenes that need them. `sim:nocull` is the build with every
 shortcut off: each pixel tests every sphere's segment."""
 

@@ -51,16 +51,15 @@
 #define FR_MAX_LIGHTS 1
 #endif
 #endif
-/* Background shadows along a row, for kernels that offer it: fx64 steps this
- * many footprints per light exactly at once (FK_BG_ROW, 48 bytes each; more
- * overlapping footprints fall back to segment tests); fx32 keeps a run of
- * shadowed pixels for every footprint (FK_BG_SPAN, 4 bytes per light and
- * sphere) whenever this is > 0. 0 turns both off. */
-#ifndef FR_BG_SLOTS
-#define FR_BG_SLOTS 8
+/* Plane shadows by runs (FK_BG_SPAN, fr_span.h): 1 keeps, per light and
+ * sphere, the row's run of plane pixels the sphere shadows (4 bytes each), so
+ * a plane pixel costs two compares per footprint instead of a segment test.
+ * 0 (the Uno: no RAM for them) tests segments at every plane pixel. */
+#ifndef FR_BG_RUNS
+#define FR_BG_RUNS 1
 #endif
-#if FR_BG_SLOTS < 0 || FR_BG_SLOTS > 16
-#error "FR_BG_SLOTS must be 0..16"
+#if FR_BG_RUNS != 0 && FR_BG_RUNS != 1
+#error "FR_BG_RUNS must be 0 or 1"
 #endif
 /* Maximum image width in pixels (<= 4096): sizes the line buffer. */
 #ifndef FR_MAX_WIDTH

@@ -22,39 +22,38 @@ fr_i128 fr_mul128(int64_t a, int64_t b)
     return r;
 }
 
-/* 2^15 / sqrt((i + 16.5) / 64), rounded: the seed of fr_rsqrt32 for
- * X / 2^32 in [(i + 16) / 64, (i + 17) / 64), relative error < 2^-5.9 */
-static const uint16_t rsqrt_seed[48] = {
-    64535, 62664, 60947, 59364, 57898, 56535, 55265, 54076,
-    52961, 51912, 50923, 49989, 49104, 48265, 47467, 46707,
-    45983, 45292, 44630, 43997, 43390, 42808, 42248, 41710,
-    41192, 40693, 40211, 39746, 39297, 38863, 38443, 38036,
-    37642, 37260, 36889, 36529, 36179, 35840, 35509, 35188,
-    34875, 34571, 34274, 33985, 33703, 33427, 33159, 32897,
+/* 2^15 / sqrt((i + 16) / 64) - 2^15, rounded, i = 0..48: the knots of
+ * fr_rsqrt32's seed on [1/4, 1] in steps of 1/64. Between two knots the seed
+ * is their chord, which lies above the convex 1/sqrt by less than
+ * (1/64)^2 / 8 * f''/f = 2^-14.4 / x^2 relative: 2^-11.4 at x = 1/4. */
+static const uint16_t rsqrt_knot[49] = {
+    32768, 30811, 29020, 27372, 25849, 24437, 23121, 21893, 20742, 19661,
+    18643, 17682, 16773, 15911, 15093, 14314, 13573, 12865, 12189, 11542,
+    10923, 10328, 9757, 9209, 8681, 8172, 7682, 7209, 6752, 6310,
+    5883, 5470, 5069, 4681, 4305, 3940, 3585, 3240, 2905, 2579,
+    2262, 1954, 1653, 1360, 1075, 796, 524, 259, 0,
 };
 
 uint32_t fr_rsqrt32(uint32_t x)
 {
-    uint32_t y = rsqrt_seed[(x >> 26) - 16];   /* Q.15 */
-    uint32_t x16 = (x >> 16) + ((x >> 15) & 1u), t, f, out, u, c1, c2, w;   /* x16 <= 2^16 */
+    unsigned i = (x >> 26) - 16u;
+    uint32_t f = (x >> 10) & 0xffffu;                   /* x's place between knots i and i+1, Q.16 */
+    uint32_t k0 = rsqrt_knot[i], k1 = rsqrt_knot[i + 1];
+    uint32_t y = 32768u + k0 - (((k0 - k1) * f) >> 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
     int32_t rs;
-    int k;
-    /* y <- y (3 - x y^2) / 2, twice in rounded 16-bit products: 2^-5.9 ->
-     * 2^-11.2 -> the Q.15 format's own ~2^-15 */
-    for (k = 0; k < 2; k++) {
-        t = ((y * y + 0x8000u) >> 16) * x16;   /* Q.30 of x y^2 (~1), < 2^32 */
-        f = 3u * ((uint32_t)1 << 30) - t;      /* Q.30 of 3 - x y^2 */
-        y = (y * ((f + 0x8000u) >> 16) + 0x4000u) >> 15;   /* Q.15 * Q.14 / 2 -> Q.15 */
-        if (y > 0xffffu) y = 0xffffu;          /* rounding may reach 1/sqrt(1/4) = 2^16 */
-    }
-    /* The last step from 1/sqrt(1 - rho) = 1 + rho/2 + 3 rho^2/8 + ..., with
-     * rho = 1 - x y^2 (|rho| < 2^-13): y^2 is exact in 32 bits, so one wide
-     * product gives rho to 2^-30, and the rest are 16x16 products. */
+    /* the chord's 2^-11.4, the knots' and the step's roundings (2^-16, 2^-15):
+     * y = (1 + e) / sqrt(x) with |e| < 2^-11.2; 1/sqrt(1/4) = 2^16 itself is cut
+     * to 2^16 - 1 (e = -2^-16) so that y^2 fits 32 bits */
+    if (y > 0xffffu) y = 0xffffu;
+    /* The step from 1/sqrt(1 - rho) = 1 + rho/2 + 3 rho^2/8 + ..., with
+     * rho = 1 - x y^2 (|rho| < 2^-10.2, the omitted 5 rho^3/16 < 2^-32): y^2 is
+     * exact in 32 bits, so one wide product gives rho to 2^-30, and the rest
+     * are 32-bit products. No Newton step, no division. */
     rs = (int32_t)fr_asr(((int64_t)1 << 62) - (int64_t)fr_umul32(x, y * y), 32);   /* rho 2^30 */
-    u = rs < 0 ? (uint32_t)0 - (uint32_t)rs : (uint32_t)rs;                      /* < 2^17 */
+    u = rs < 0 ? (uint32_t)0 - (uint32_t)rs : (uint32_t)rs;                      /* < 2^20 */
     c1 = ((y >> 8) * u + (((y & 0xffu) * u) >> 8)) >> 8;    /* y rho/2, Q.30 of the result */
-    w = (u >> 2) * (u >> 2);                                /* rho^2 2^56 */
-    c2 = (((w >> 16) * (y >> 1)) * 3u) >> 27;               /* y 3 rho^2 / 8 */
+    w = (u >> 4) * (u >> 4);                                /* rho^2 2^52, < 2^32 */
+    c2 = (((w >> 16) * (y >> 2)) * 3u) >> 22;               /* y 3 rho^2 / 8; the product < 2^31.6 */
     out = (y << 15) + c2;
     out = rs < 0 ? out - c1 : out + c1;
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
@@ -126,7 +125,13 @@ uint64_t fr_isqrt128(fr_i128 x)
         k = (bits - 61) / 2;                     /* 2k in [2, 64] */
         x.lo = 2 * k < 64 ? (x.lo >> (2 * k)) | (x.hi << (64 - 2 * k)) : x.hi >> (2 * k - 64);
     }
-    return (uint64_t)fr_isqrt64(x.lo) << k;
+    {
+        /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
+        uint32_t r = fr_isqrt64(x.lo);
+        if (k == 0) return r;
+        return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
+                       : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
+    }
 }
 
 bool fr_dir3(const int64_t v[3], fr_dir *d)

@@ -99,12 +99,17 @@ FR_ALWAYS_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
     return ((uint64_t)hi << 32) | (uint32_t)(a * b);
 }
 
+/* In two's complement a = ua - 2^32 [a < 0], so modulo 2^64
+ * a b = ua ub - 2^32 (ub [a < 0] + ua [b < 0]): the unsigned product of the
+ * bit patterns with its high word corrected, no magnitudes and no negation. */
 FR_ALWAYS_INLINE int64_t fr_smul32(int32_t a, int32_t b)
 {
-    uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
-    uint32_t ub = b < 0 ? 0u - (uint32_t)b : (uint32_t)b;
-    uint64_t p = fr_umul32(ua, ub);            /* <= 2^62 */
-    return (a < 0) != (b < 0) ? -(int64_t)p : (int64_t)p;
+    uint32_t ua = (uint32_t)a, ub = (uint32_t)b;
+    uint64_t p = fr_umul32(ua, ub);
+    uint32_t hi = (uint32_t)(p >> 32) - (a < 0 ? ub : 0u) - (b < 0 ? ua : 0u);
+    uint64_t u = ((uint64_t)hi << 32) | (uint32_t)p;
+    /* the pattern as int64 without an implementation-defined conversion */
+    return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;
 }
 #else
 FR_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
@@ -137,9 +142,9 @@ FR_INLINE unsigned fr_clz64(uint64_t x)
 }
 
 /* 1/sqrt(X / 2^32) in Q.30 for 2^30 <= X < 2^32, i.e. in (2^30, 2^31];
- * relative error < 2^-28 (tests/c/core_tests.c measures it). No division:
- * a 48-entry seed, two Newton steps in 16-bit products, a last one from one
- * 32x32 -> 64 product. */
+ * relative error < 2^-28 (tests/c/core_tests.c samples it; over every input
+ * it is 2^-29.2). No division: a seed interpolated between 49 knots, then one
+ * step of the series of 1/sqrt(1 - rho) from one 32x32 -> 64 product. */
 uint32_t fr_rsqrt32(uint32_t x);
 
 /* num / den in Q.30 for 0 <= num <= den, 0 < den < 2^64, by reciprocal:

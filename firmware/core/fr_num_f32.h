@@ -191,19 +191,16 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     h->pp = pp;
 }
 
-/* floor of p in coordinate format, for the shadow footprint test (which
+/* floor of p's height in coordinate format, for the shadow footprint test (which
  * allows one coordinate unit either way, far more than float's error). Via
  * int32 (a hit point is within 2^16 units, so 2^28 coordinate units): libgcc's
  * float <-> int64 conversions would link double routines. */
-FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
+FR_INLINE int64_t fk_hit_floor_z(const fk_hit *h)
 {
-    int k;
-    for (k = 0; k < 3; k++) {
-        float x = h->p[k] * (float)FR_COORD_ONE;
-        int32_t v = (int32_t)x;
-        if ((float)v > x) v--;
-        q[k] = v;
-    }
+    float x = h->p[2] * (float)FR_COORD_ONE;
+    int32_t v = (int32_t)x;
+    if ((float)v > x) v--;
+    return v;
 }
 
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,

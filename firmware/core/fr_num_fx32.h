@@ -589,12 +589,6 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     h->pp = pp;
 }
 
-FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
-{
-    int k;
-    for (k = 0; k < 3; k++) q[k] = h->p[k];
-}
-
 /* The hit is strictly between the plane and light l (as fr_render.c asks): the
  * row's candidates then hold every sphere that can block it. */
 FR_INLINE bool fk_hit_below(const fk_hit *h, const fr_scene *s, int l)
@@ -897,73 +891,20 @@ FR_INLINE void fk_span_pw(const fk_span *sp, int32_t x, fk_w2 *p, fk_w2 *w)
     *w = fk_w2_add(sp->wx2, fk_w2_add(fk_w2_sq(wy), fk_w2_sq(wz)));
 }
 
-FR_INLINE bool fk_span_in(const fk_span *sp, int32_t x)
-{
-    fk_w2 p, w;
-    fk_span_pw(sp, x, &p, &w);
-    return fk_w2_ge(p, w);
-}
+/* g at a pixel as its two parts (fr_span.h compares them without forming g) */
+typedef struct { fk_w2 p, w; } fk_span_val;
+
+FK_AI void fk_span_at(const fk_span *sp, int32_t x, fk_span_val *v) { fk_span_pw(sp, x, &v->p, &v->w); }
+
+FK_AI bool fk_span_nonneg(const fk_span_val *v) { return fk_w2_ge(v->p, v->w); }
 
 /* g(x) > g(y), from their parts: p_x + w_y > p_y + w_x (sums < 2^64) */
-FK_AI bool fk_w2_gt_g(fk_w2 px, fk_w2 wx, fk_w2 py, fk_w2 wy)
+FK_AI bool fk_span_gt(const fk_span_val *x, const fk_span_val *y)
 {
-    return !fk_w2_ge(fk_w2_add(py, wx), fk_w2_add(px, wy));
+    return !fk_w2_ge(fk_w2_add(y->p, x->w), fk_w2_add(x->p, y->w));
 }
 
-/* The run [lo, hi] of pixels in [x0, x1] with g >= 0, or lo = hi + 1 (hi: the
- * pixel where g is largest) when there is none. *lo, *hi hold the previous
- * row's answer on entry (a hint only: any values give the same result). */
-FR_INLINE void fk_span_run(const fk_span *sp, int32_t x0, int32_t x1, int16_t *lo, int16_t *hi)
-{
-    int32_t p, a, b, hlo = *lo, hhi = *hi;
-    bool had = hlo != FK_SPAN_NONE && hlo <= hhi;
-    fk_w2 P, W;
-    p = hlo == FK_SPAN_NONE ? (x0 + x1) / 2 : (had ? (hlo + hhi) / 2 : hhi);
-    if (p < x0) p = x0;
-    if (p > x1) p = x1;
-    fk_span_pw(sp, p, &P, &W);
-    if (!fk_w2_ge(P, W)) {
-        /* uphill (g is concave) until g >= 0 or the maximum */
-        fk_w2 P2, W2;
-        int dir = 0;
-        if (p < x1) {
-            fk_span_pw(sp, p + 1, &P2, &W2);
-            if (fk_w2_gt_g(P2, W2, P, W)) dir = 1;
-        }
-        if (!dir && p > x0) {
-            fk_span_pw(sp, p - 1, &P2, &W2);
-            if (fk_w2_gt_g(P2, W2, P, W)) dir = -1;
-        }
-        while (dir) {
-            p += dir;
-            P = P2;
-            W = W2;
-            if (fk_w2_ge(P, W) || p + dir < x0 || p + dir > x1) break;
-            fk_span_pw(sp, p + dir, &P2, &W2);
-            if (!fk_w2_gt_g(P2, W2, P, W)) break;
-        }
-        if (!fk_w2_ge(P, W)) {
-            *lo = (int16_t)(p + 1);
-            *hi = (int16_t)p;
-            return;
-        }
-    }
-    /* p is in the run: its ends, from the hint's ends where they bracket p */
-    a = had && hlo >= x0 && hlo < p ? hlo : p;
-    if (a < p && !fk_span_in(sp, a)) {
-        do a++; while (a < p && !fk_span_in(sp, a));
-    } else {
-        while (a > x0 && fk_span_in(sp, a - 1)) a--;
-    }
-    b = had && hhi <= x1 && hhi > p ? hhi : p;
-    if (b > p && !fk_span_in(sp, b)) {
-        do b--; while (b > p && !fk_span_in(sp, b));
-    } else {
-        while (b < x1 && fk_span_in(sp, b + 1)) b++;
-    }
-    *lo = (int16_t)a;
-    *hi = (int16_t)b;
-}
+#include "fr_span.h"
 
 FK_AI int32_t fk_max_abs3(int32_t m, int32_t a, int32_t b)
 {
@@ -1019,14 +960,5 @@ FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, 
     return true;
 }
 
-/* Row j's run for light l and sphere sp over pixels [x0, x1], or
- * *lo = FK_SPAN_NONE where the segment test must decide */
-FR_INLINE void fk_bg_span(const fr_scene *s, int l, const fr_sphere *sp, int32_t x0, int32_t x1,
-                          int32_t j, int16_t *lo, int16_t *hi)
-{
-    fk_span g;
-    if (fk_span_setup(s->lights[l], sp, x0, x1, j, &g)) fk_span_run(&g, x0, x1, lo, hi);
-    else *lo = FK_SPAN_NONE;
-}
 
 #endif

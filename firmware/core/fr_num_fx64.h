@@ -41,10 +41,11 @@ typedef struct {
 typedef struct {
     int64_t d[3];        /* P1 - VP, coordinate format */
     int64_t a;           /* |d|^2 */
+    int64_t da;          /* a's step to the next pixel: a is quadratic in x */
 } fk_ray;
 
 typedef struct {
-    int64_t rel[3], p[3];   /* p - C and p, Q.16 */
+    int64_t p[3];           /* the hit point, Q.16 */
     int32_t n[3];           /* normal, Q.30 */
     int32_t vu[3];          /* unit(VP - p) = -d / |d|, once a highlight needs it */
     int32_t nv;             /* N.V, with vu */
@@ -133,11 +134,14 @@ FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_r
     r->d[2] = -(int64_t)s->viewer[2];
     ej = r->d[1] * r->d[1] + r->d[2] * r->d[2];
     r->a = r->d[0] * r->d[0] + ej;
+    r->da = 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ;
 }
 
 FR_INLINE void fk_ray_next(fk_ray *r)
 {
-    r->a += 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ;
+    /* |d + (one, 0, 0)|^2 - |d|^2 = 2 one d.x + one^2, which grows by 2 one^2 */
+    r->a += r->da;
+    r->da += 2 * FK_ONE_SQ;
     r->d[0] += FR_COORD_ONE;
 }
 
@@ -210,6 +214,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
                          const fr_sphere *sp, bool inner, fk_key num, const fk_ray *r,
                          fk_hit *h)
 {
+    int64_t rel[3];         /* p - C, Q.16 */
     int c;
     (void)s; (void)f;
     /* t = num / a in Q.30 (0 <= num <= a), by reciprocal: no 64-bit division */
@@ -217,23 +222,20 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
     for (c = 0; c < 3; c++) {
-        h->rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
+        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
                                                        14 + FR_COORD_FRAC);   /* |d| < 2^28 */
-        h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + h->rel[c];
+        h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + rel[c];
     }
-    fk_normal(pp, sp, h->rel, h->n);
+    fk_normal(pp, sp, rel, h->n);
     if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
     h->have_v = false;
     h->ray = r;
     h->pp = pp;
 }
 
-/* floor of the hit point in coordinate format (for the shadow footprint test) */
-FR_INLINE void fk_hit_floor(const fk_hit *h, int64_t q[3])
-{
-    int k;
-    for (k = 0; k < 3; k++) q[k] = fr_asr(h->p[k], FK_TO_Q16);
-}
+/* floor of the hit point's height in coordinate format (for the shadow
+ * footprint test) */
+FR_INLINE int64_t fk_hit_floor_z(const fk_hit *h) { return fr_asr(h->p[2], FK_TO_Q16); }
 
 /* N.L (unclamped) for light l; keeps L - p for the shadow segment */
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,
@@ -382,8 +384,8 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         g->sd = 36u - fr_clz64((uint64_t)big);   /* big >> sd < 2^28 */
         for (k = 0; k < 3; k++) g->d[k] = fr_asr(g->d[k], g->sd);
     }
-    g->dd = fk_dot3s(g->d, g->d);   /* |d| < 2^28 */
-    g->len8 = -1;   /* most segments miss every candidate: no root needed */
+    g->dd = -1;     /* most segments miss every candidate: neither |d|^2 ... */
+    g->len8 = -1;   /* ... nor its root is needed (fk_seg_dd) */
     /* the direction in 14 bits for fk_seg_misses (top component in [2^13, 2^14)) */
     g->vv = 0;
     for (k = 0; k < 3; k++) {
@@ -402,6 +404,13 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
      * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
     g->slack = 16u + (g->sd ? 1u << g->sd : 0u) + (uint32_t)((uint64_t)big >> 22);
+}
+
+/* |d|^2, made on the first exact test (|d| < 2^28) */
+FR_INLINE int64_t fk_seg_dd(fk_seg *g)
+{
+    if (g->dd < 0) g->dd = fk_dot3s(g->d, g->d);
+    return g->dd;
 }
 
 FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
@@ -487,8 +496,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     (void)pp;
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
-    big = rad;
-    for (k = 0; k < 3; k++) {
+    big = rad;    for (k = 0; k < 3; k++) {
         m[k] = g->a[k] - fr_shl(sp->center[k], FK_TO_Q16);
         if (m[k] > big) big = m[k];
         if (-m[k] > big) big = -m[k];
@@ -505,7 +513,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
                     m[2] > rad || -m[2] > rad)) return false;
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
     if (c > 0 && bh >= 0) return false;
-    disc = fk_disc(bh, g->dd, c);
+    disc = fk_disc(bh, fk_seg_dd(g), c);
     if (fr_i128_neg_p(disc)) return false;
     sq = (int64_t)fr_isqrt128(disc);
     if (g->len8 < 0) g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
@@ -517,25 +525,50 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
 }
 
-/* --- background shadows along a row, exactly (fr_render.c, FK_BG_ROW) ---
+/* --- plane shadows by runs (fr_render.c and fr_span.h, FK_BG_SPAN) ---
  * For a plane point X and a sphere strictly between the plane and the light
  * (by a world unit), fk_seg_hits above says "blocked" exactly when its
  * discriminant disc = bh^2 - dd c >= 0: then both roots lie in (0, 1) with
  * room to spare against the eps window, and bh < 0. By Lagrange's identity
- * disc = dd R^2 - |d x (L - C)|^2 (d = L - X), which is quadratic in the pixel
- * index: along a row it steps by forward differences, two additions of exact
- * integers instead of a segment test. Only where fk_seg_hits would scale
- * nothing (sd = sh = 0) are the integers the same, so the decision is
- * bit-identical; elsewhere the caller keeps the segment test. */
-#define FK_BG_ROW 1
+ * disc = dd R^2 - |d x u|^2 (d = L - X, u = L - C = d + m), and along a row
+ * only d.x = s = L.x - x changes (Q.16; a pixel is 2^16), so
+ *     disc = alpha s^2 + beta s + gamma,   alpha = R^2 - u.y^2 - u.z^2,
+ *     beta = 2 u.x (d.z u.z + d.y u.y),    gamma = (R^2 - u.x^2)(d.y^2 + d.z^2) - (d.y u.z - d.z u.y)^2,
+ * the same integers, exactly, wherever fk_seg_hits would scale nothing
+ * (sd = sh = 0: the bounds fk_span_setup checks at the footprint's ends).
+ * u.z > R (the sphere is below the light by more than its radius) makes
+ * alpha < 0: disc is concave in x, its pixels with disc >= 0 are one run, and
+ * the decision is bit-identical to the segment test's. */
+#define FK_BG_SPAN 1
+#define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
 
 typedef struct {
-    fr_i128 disc, delta, d2;   /* disc at pixel i, disc(i+1) - disc(i), the constant step of delta */
-    int32_t i;
-} fk_bgrow;
+    int64_t alpha, p;        /* alpha < 0; p = L.x in Q.16, so s = p - 2^16 x */
+    fr_i128 beta, gamma;
+} fk_span;
+
+typedef fr_i128 fk_span_val;
+
+/* disc at pixel x of the set-up row: (alpha s + beta) s + gamma, < 2^118 */
+FR_INLINE void fk_span_at(const fk_span *g, int32_t x, fk_span_val *v)
+{
+    int64_t s = g->p - fr_shl(x, 16);                    /* |s| < 2^28 */
+    uint32_t ms = s < 0 ? (uint32_t)-s : (uint32_t)s;
+    fr_i128 t = fr_i128_add(fr_mul128(g->alpha, s), g->beta);   /* < 2^88 */
+    t = fr_i128_mul_u32(t, ms);
+    *v = fr_i128_add(s < 0 ? fr_i128_neg(t) : t, g->gamma);
+}
+
+FR_INLINE bool fk_span_nonneg(const fk_span_val *v) { return !fr_i128_neg_p(*v); }
+
+/* the difference of two values < 2^118 fits */
+FR_INLINE bool fk_span_gt(const fk_span_val *a, const fk_span_val *b)
+{
+    return fr_i128_neg_p(fr_i128_sub(*b, *a));
+}
 
 /* fk_seg_hits's discriminant for the plane point of pixel (i, j) and light l,
- * with no scaling (the caller has checked the bounds) */
+ * formed as the segment test forms it (the tests check fk_span_at against it) */
 FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t i, int32_t j)
 {
     int64_t m[3], bh, c, rad = fr_shl(sp->radius, FK_TO_Q16);
@@ -546,65 +579,50 @@ FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int3
     for (k = 0; k < 3; k++) m[k] = g.a[k] - fr_shl(sp->center[k], FK_TO_Q16);
     bh = fk_dot3s(g.d, m);
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
-    return fk_disc(bh, g.dd, c);
+    return fk_disc(bh, fk_seg_dd(&g), c);
 }
 
-
-/* Starts the exact row state of sphere sp for light l at pixel i0 of row j,
- * valid up to pixel i1; false where the shortcut does not hold (then the
- * caller tests segments). */
-FR_INLINE bool fk_bg_row_init(fk_bgrow *b, const fr_scene *s, int l, const fr_sphere *sp,
-                              int32_t i0, int32_t i1, int32_t j)
+/* Row j's disc for light L and sphere sp over pixels [x0, x1]; false where a
+ * run does not decide (the sphere not a world unit clear of the plane and the
+ * light, or a bound the segment test would scale for). */
+FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
+                             int32_t j, fk_span *g)
 {
-    const int32_t *e = s->lights[l];
     const int64_t lim_d = (int64_t)1 << 28, lim_m = (int64_t)1 << 25;
     int64_t zlo = (int64_t)sp->center[2] - sp->radius, zhi = (int64_t)sp->center[2] + sp->radius;
-    fr_i128 d0, d1, d2;
+    int64_t rad = fr_shl(sp->radius, FK_TO_Q16), u[3], dy, dz, r2, du;
     int k;
-    if (i1 < i0 + 2) i1 = i0 + 2;   /* the three samples below */
-    /* between the plane and the light, a world unit clear of both */
-    if (zlo < FR_COORD_ONE || zhi > (int64_t)e[2] - FR_COORD_ONE) return false;
+    if (zlo < FR_COORD_ONE || zhi > (int64_t)L[2] - FR_COORD_ONE) return false;
     /* fk_seg_from_bg and fk_seg_hits would scale nothing (sd = sh = 0) on
-     * [i0, i1]: each bound is linear in i, so its ends decide */
-    if (!fk_abs_below(fr_shl(sp->radius, FK_TO_Q16), lim_m) ||
-        !fk_abs_below(fr_shl(sp->center[2], FK_TO_Q16), lim_m) ||
+     * [x0, x1]: |d| < 2^28 and |m|, R < 2^25 in Q.16; each is linear in x,
+     * so the ends decide. Then |u| = |d + m| < 2^29. */
+    dy = fr_shl(L[1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
+    dz = fr_shl(L[2], FK_TO_Q16);
+    if (!fk_abs_below(rad, lim_m) || !fk_abs_below(fr_shl(sp->center[2], FK_TO_Q16), lim_m) ||
         !fk_abs_below(fr_shl(j, 16) - fr_shl(sp->center[1], FK_TO_Q16), lim_m) ||
-        !fk_abs_below(fr_shl(e[1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16), lim_d) ||
-        !fk_abs_below(fr_shl(e[2], FK_TO_Q16), lim_d)) return false;
+        !fk_abs_below(dy, lim_d) || !fk_abs_below(dz, lim_d)) return false;
     for (k = 0; k < 2; k++) {
-        int64_t i = k ? i1 : i0;
-        if (!fk_abs_below(fr_shl(i, 16) - fr_shl(sp->center[0], FK_TO_Q16), lim_m) ||
-            !fk_abs_below(fr_shl(e[0] - i * FR_COORD_ONE, FK_TO_Q16), lim_d)) return false;
+        int64_t x = k ? x1 : x0;
+        if (!fk_abs_below(fr_shl(x, 16) - fr_shl(sp->center[0], FK_TO_Q16), lim_m) ||
+            !fk_abs_below(fr_shl(L[0] - x * FR_COORD_ONE, FK_TO_Q16), lim_d)) return false;
     }
-    d0 = fk_bg_disc(s, l, sp, i0, j);
-    d1 = fk_bg_disc(s, l, sp, i0 + 1, j);
-    d2 = fk_bg_disc(s, l, sp, i0 + 2, j);
-    b->disc = d0;
-    b->delta = fr_i128_sub(d1, d0);
-    b->d2 = fr_i128_sub(fr_i128_sub(d2, d1), b->delta);
-    b->i = i0;
+    for (k = 0; k < 3; k++) u[k] = fr_shl(L[k] - (int64_t)sp->center[k], FK_TO_Q16);
+    r2 = fr_smul32((int32_t)rad, (int32_t)rad);
+    g->alpha = r2 - fr_smul32((int32_t)u[1], (int32_t)u[1]) - fr_smul32((int32_t)u[2], (int32_t)u[2]);
+    if (g->alpha >= 0) return false;   /* u.z > R: never, but the walk needs it */
+    g->p = fr_shl(L[0], FK_TO_Q16);
+    /* |d.z u.z + d.y u.y| < 2^58, |2 u.x| < 2^30; (R^2 - u.x^2) < 2^58,
+     * d.y^2 + d.z^2 < 2^57, |d.y u.z - d.z u.y| < 2^58 */
+    g->beta = fr_mul128(fr_smul32((int32_t)dz, (int32_t)u[2]) + fr_smul32((int32_t)dy, (int32_t)u[1]),
+                        2 * u[0]);
+    du = fr_smul32((int32_t)dy, (int32_t)u[2]) - fr_smul32((int32_t)dz, (int32_t)u[1]);
+    g->gamma = fr_i128_sub(fr_mul128(r2 - fr_smul32((int32_t)u[0], (int32_t)u[0]),
+                                     fr_smul32((int32_t)dy, (int32_t)dy) + fr_smul32((int32_t)dz, (int32_t)dz)),
+                           fr_mul128(du, du));
     return true;
 }
 
-/* the next pixel: two additions */
-FR_INLINE void fk_bg_row_step(fk_bgrow *b)
-{
-    b->disc = fr_i128_add(b->disc, b->delta);
-    b->delta = fr_i128_add(b->delta, b->d2);
-    b->i++;
-}
+#include "fr_span.h"
 
-/* pixel i > b->i + 1 at once (the row spent the pixels between on spheres) */
-FR_INLINE void fk_bg_row_to(fk_bgrow *b, int32_t i)
-{
-    uint32_t k = (uint32_t)(i - b->i);
-    b->disc = fr_i128_add(b->disc, fr_i128_add(fr_i128_mul_u32(b->delta, k),
-                                               fr_i128_mul_u32(b->d2, k * (k - 1) / 2)));
-    b->delta = fr_i128_add(b->delta, fr_i128_mul_u32(b->d2, k));
-    b->i = i;
-}
-
-/* is the state's pixel in the sphere's shadow? */
-FR_INLINE bool fk_bg_row_shadowed(const fk_bgrow *b) { return !fr_i128_neg_p(b->disc); }
 
 #endif

@@ -143,12 +143,20 @@ FR_NOINLINE static void shadow_row_setup(fr_renderer *r, uint16_t j)
         r->sp_w[l] = (int16_t)w;
         r->n_bg[l] = (uint16_t)nb;
         r->n_sp[l] = (uint16_t)ns;
-#ifdef FR_BG_ROWS
-        r->bg_free[l] = (uint16_t)((1u << FR_BG_SLOTS) - 1u);
-#endif
     }
 }
 
+#endif
+
+#if FR_FEATURE_DIFFUSE && FR_FEATURE_HIGHLIGHTS
+/* The highlight factor (H.N)^n, 0 where H.N <= 0. Out of line: its
+ * temporaries stay off shade_hit's frame, which the shadow tests sit on. */
+FR_NOINLINE static fk_frac highlight(fk_hit *h, const fk_unit lu, uint16_t n)
+{
+    fk_frac hn = fk_half(h, lu);
+    if (hn <= 0) return 0;
+    return fk_pow(hn > FK_ONE ? FK_ONE : hn, n);
+}
 #endif
 
 /* Shades the hit of sphere k at key (the kernel's root) on the ray. */
@@ -201,10 +209,9 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
             else
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
 #else
-            int64_t q[3];
+            int64_t qz = fk_hit_floor_z(&h);
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
-            fk_hit_floor(&h, q);
-            if (q[2] + 2 >= s->lights[l][2] || q[2] - 1 < 0)   /* not below the light */
+            if (qz + 2 >= s->lights[l][2] || qz - 1 < 0)   /* not below the light */
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
             else   /* p and its blockers all shade the plane point behind p: k's footprint */
                 lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &r->light_box[l][k]);
@@ -215,9 +222,8 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
         FR_PROBE_LIGHT(i, l, fctr, lit, 0);
 #if FR_FEATURE_HIGHLIGHTS
         if (lit && shiny) {
-            fk_frac hn = fk_half(&h, lu);
-            if (hn > 0) {
-                fk_frac hf = fk_pow(hn > FK_ONE ? FK_ONE : hn, sp->n);
+            fk_frac hf = highlight(&h, lu, sp->n);
+            if (hf > 0) {
                 fk_acc_spec(&acc, hf);
                 FR_PROBE_LIGHT(i, l, fctr, lit, hf);
                 continue;
@@ -242,47 +248,39 @@ typedef struct {
 } fr_bg_sweep;
 
 #ifdef FR_BG_SPANS
-/* out of line: its temporaries stay off the stack of the per-pixel path */
+/* The kernel's set-up of row j's g for light l and sphere q over the
+ * footprint's pixels [x0, x1]. Out of line, as is bg_span_start: their wide
+ * temporaries stay off the stack of the per-pixel path and of the walk. */
+FR_NOINLINE static bool span_setup(const fr_scene *s, int l, int q, int x0, int x1, uint16_t j,
+                                   fk_span *g)
+{
+    return fk_span_setup(s->lights[l], &s->spheres[q], x0, x1, j, g);
+}
+
+/* Footprint q's run of shadowed plane pixels on row j (fr_span.h), or
+ * FK_SPAN_NONE where the kernel's set-up refuses the row: then its pixels
+ * keep the segment test */
 FR_NOINLINE static void bg_span_start(fr_renderer *r, int l, int q, uint16_t j)
 {
     const fr_scene *s = r->scene;
     const fr_box *b = &r->light_box[l][q];
-    fk_bg_span(s, l, &s->spheres[q], b->x0 < 0 ? 0 : b->x0,
-               b->x1 < (int)s->width ? b->x1 : (int)s->width - 1, j,
-               &r->span_lo[l][q], &r->span_hi[l][q]);
+    int x0 = b->x0 < 0 ? 0 : b->x0, x1 = b->x1 < (int)s->width ? b->x1 : (int)s->width - 1;
+    fk_span g;
+    if (span_setup(s, l, q, x0, x1, j, &g)) fk_span_run(&g, x0, x1, &r->span_lo[l][q], &r->span_hi[l][q]);
+    else r->span_lo[l][q] = FK_SPAN_NONE;
 }
 #endif
 
-#ifdef FR_BG_ROWS
-/* the row start and the jumps out of line: their temporaries stay off the
- * stack of the per-pixel path (which goes on to segment tests) */
-FR_NOINLINE static bool bg_row_start(fk_bgrow *b, const fr_scene *s, int l, int q, int i0,
-                                     int i1, int j)
-{
-    return fk_bg_row_init(b, s, l, &s->spheres[q], i0, i1, j);
-}
 
-FR_NOINLINE static void bg_row_jump(fk_bgrow *b, int i)
+#if FR_FEATURE_SHADOWS
+/* Is plane pixel (i, j) shadowed from light l by one of the n spheres cand[]?
+ * Out of line: the segment is not on the stack while a run is set up. */
+FR_NOINLINE static bool bg_blocked(const fr_renderer *r, int l, uint16_t i, uint16_t j,
+                                   const fr_sidx *cand, int n)
 {
-    fk_bg_row_to(b, i);
-}
-
-/* Is plane pixel i in the shadow the row state b steps? */
-static bool bg_row_shadowed(fk_bgrow *b, int i)
-{
-    if (i == b->i + 1) fk_bg_row_step(b);
-    else if (i > b->i) bg_row_jump(b, i);
-    return fk_bg_row_shadowed(b);
-}
-
-/* the slot stepping sphere q's footprint for light l, or -1 */
-static int bg_slot_of(const fr_renderer *r, int l, int q)
-{
-    unsigned used = ~(unsigned)r->bg_free[l];
-    int slot;
-    for (slot = 0; slot < FR_BG_SLOTS; slot++)
-        if ((used & (1u << slot)) && r->bg_of[l][slot] == q) return slot;
-    return -1;
+    fk_seg g;
+    fk_seg_from_bg(&g, r->scene, &r->frame, l, i, j);
+    return segment_blocked(r, l, &g, -1, cand, n, NULL);
 }
 #endif
 
@@ -294,7 +292,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
         const fr_sidx *cand_n;
-#if defined(FR_BG_ROWS) || defined(FR_BG_SPANS)
+#ifdef FR_BG_SPANS
         fr_sidx unstated[FR_MAX_SPHERES];
         int n_unstated = 0;
 #endif
@@ -302,23 +300,10 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
         lit = 0;
         for (l = 0; l < s->nlights; l++) {
             fr_sidx *cand = r->bg_cand[l];
-            fk_seg g;
             int k, n;
             bool blocked = false;
             while (sw->next[l] < r->n_bg[l] && r->light_box[l][cand[sw->next[l]]].x0 <= (int)i) {
-#ifdef FR_BG_ROWS
-                /* a footprint that starts: an exact row state, if a slot is free */
-                int q = cand[sw->next[l]], x1 = r->light_box[l][q].x1;
-                unsigned f = r->bg_free[l], slot = 0;
-                if (f) {
-                    while (!(f & (1u << slot))) slot++;
-                    if (bg_row_start(&r->bg_row[l][slot], s, l, q, i,
-                                     x1 < (int)s->width ? x1 : (int)s->width - 1, j)) {
-                        r->bg_of[l][slot] = (fr_sidx)q;
-                        r->bg_free[l] = (uint16_t)(f & ~(1u << slot));
-                    }
-                }
-#elif defined(FR_BG_SPANS)
+#ifdef FR_BG_SPANS
                 /* a footprint that starts: its run on this row (over all of its
                  * pixels, whichever pixel met it first) */
                 bg_span_start(r, l, cand[sw->next[l]], j);
@@ -348,35 +333,15 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
             for (k = sw->start[l]; k < sw->next[l]; k++) {
                 if (r->light_box[l][cand[k]].x1 < (int)i) {   /* its footprint ended */
                     fr_sidx t = cand[k];
-#ifdef FR_BG_ROWS
-                    int slot = bg_slot_of(r, l, t);
-                    if (slot >= 0) r->bg_free[l] = (uint16_t)(r->bg_free[l] | (1u << slot));
-#endif
                     cand[k] = cand[sw->start[l]];
                     cand[sw->start[l]++] = t;
                 }
             }
-            /* footprints with a row state answer exactly by their sign; the
-             * others (listed first in cand) need the segment */
             n = sw->next[l] - sw->start[l];
-#ifdef FR_BG_ROWS
-            for (k = sw->start[l]; k < sw->next[l] && !blocked; k++) {
-                int slot = bg_slot_of(r, l, cand[k]);
-                if (slot >= 0) blocked = bg_row_shadowed(&r->bg_row[l][slot], i);
-                else unstated[n_unstated++] = cand[k];
-            }
-            cand_n = unstated;
-            n = n_unstated;
-            n_unstated = 0;
-#else
             cand_n = cand + sw->start[l];
 #endif
-#endif
             /* no footprint left to ask: lit, without building a segment */
-            if (!blocked && n > 0) {
-                fk_seg_from_bg(&g, s, &r->frame, l, i, j);
-                blocked = segment_blocked(r, l, &g, -1, cand_n, n, NULL);
-            }
+            if (!blocked && n > 0) blocked = bg_blocked(r, l, i, j, cand_n, n);
             if (!blocked) lit++;
         }
         FR_PROBE_BG(i, lit);
@@ -385,6 +350,13 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
     (void)i; (void)j; (void)sw;
 #endif
     for (c = 0; c < 3; c++) out[c] = r->bg[lit][c];
+}
+
+/* out of line: its wide temporaries stay off the frame of the pixel loop,
+ * which is on the deepest call path (the shadow tests under shade_hit) */
+FR_NOINLINE static void row_start(fr_renderer *r, int k, const fk_ray *ray)
+{
+    fk_row_start(&r->prep[k], &r->row[k], ray);
 }
 
 int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
@@ -420,7 +392,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
             int k = r->by_x0[next++];
             const fr_box *b = &r->view_box[k];
             if (b->y0 <= (int)j && (int)j <= b->y1 && b->x1 >= i) {
-                fk_row_start(&r->prep[k], &r->row[k], &ray);
+                row_start(r, k, &ray);
                 r->active[nact++] = (fr_sidx)k;
             }
         }

@@ -44,13 +44,7 @@ typedef struct {
     fr_sidx sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits, by x0 */
     uint16_t n_bg[FR_MAX_LIGHTS], n_sp[FR_MAX_LIGHTS];
     int16_t sp_w[FR_MAX_LIGHTS];                     /* widest sp_cand footprint - 1 */
-#if defined(FK_BG_ROW) && FR_BG_SLOTS > 0
-#define FR_BG_ROWS 1
-    fk_bgrow bg_row[FR_MAX_LIGHTS][FR_BG_SLOTS];   /* exact plane shadows along the row */
-    fr_sidx bg_of[FR_MAX_LIGHTS][FR_BG_SLOTS];     /* the sphere a used slot steps */
-    uint16_t bg_free[FR_MAX_LIGHTS];                /* free slots, one bit each */
-#endif
-#if defined(FK_BG_SPAN) && FR_BG_SLOTS > 0
+#if defined(FK_BG_SPAN) && FR_BG_RUNS
 #define FR_BG_SPANS 1
     /* this row's run of plane pixels each footprint shadows (FK_SPAN_NONE: test segments) */
     int16_t span_lo[FR_MAX_LIGHTS][FR_MAX_SPHERES], span_hi[FR_MAX_LIGHTS][FR_MAX_SPHERES];

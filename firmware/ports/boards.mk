@@ -24,13 +24,13 @@ CORTEXM := $(wildcard firmware/ports/cortex-m/*.c)
 PORT_HEADERS := $(wildcard firmware/ports/*/*.h)
 
 # board -> port folder, CPU, limits. The micro:bit holds the bundled suite
-# (32 spheres, width 320, 3 lights) in 8 KB of static RAM: a 128-byte receive
-# buffer still takes the scene header with 4 lights and 3 spheres a frame, and
-# a 32-byte ring suffices because the host waits for each answer. The MPS2
-# keeps the defaults.
+# (32 spheres, width 320, 3 lights) in 8 KB of static RAM: a 112-byte receive
+# buffer still takes the scene header with 3 lights and 3 spheres a frame (and
+# a row mask of 792 rows), and a 32-byte ring suffices because the host waits
+# for each answer. The MPS2 keeps the defaults.
 microbit_PORT    := microbit
-microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_MAX_LIGHTS=3 -DFR_BG_SLOTS=1 \
-                    -DFR_RX_MAX=128 -DRX_RING_SIZE=32u
+microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_MAX_LIGHTS=3 \
+                    -DFR_RX_MAX=112 -DRX_RING_SIZE=32u
 mps2-an385_PORT  := mps2
 mps2-an385_FLAGS := -mcpu=cortex-m3 -DMPS2_BOARD_NAME='"mps2-an385"'
 mps2-an386_PORT  := mps2

@@ -11,7 +11,6 @@
 
 #include "../../firmware/core/fr_num.h"
 #define XORSHIFT_SEED 0x2545F4914F6CDD1Du
-#include "xorshift.h"
 
 static unsigned long checks, failures;
 #define CHECK(cond, ...)                                                      \
@@ -23,11 +22,7 @@ static unsigned long checks, failures;
         }                                                                     \
     } while (0)
 
-/* a coordinate in Q.12 within [lo, hi) world units */
-static int32_t coord(int32_t lo, int32_t hi)
-{
-    return (int32_t)(lo * 4096 + (int64_t)(rnd() % ((uint64_t)(hi - lo) * 4096)));
-}
+#include "span_check.h"
 
 static uint64_t w2(fk_w2 v) { return ((uint64_t)v.hi << 32) | v.lo; }
 
@@ -35,38 +30,12 @@ int main(void)
 {
     int t, accepted = 0, nonempty = 0;
     for (t = 0; t < 20000; t++) {
-        /* scales from a few units to the range's limit */
-        int32_t big = t % 4 == 0 ? 40 : (t % 4 == 1 ? 600 : (t % 4 == 2 ? 5000 : 29000));
-        int32_t width = 1 + (int32_t)(rnd() % 400), j = (int32_t)(rnd() % 300);
-        int32_t L[3], x0, x1, x;
+        int32_t L[3], x0, x1, x, j;
         fr_sphere sp;
         fk_span g;
-        int16_t lo, hi;
-        int run_lo = -1, run_hi = -2, pieces = 0, h;
+        int run_lo = -1, run_hi = -2, pieces = 0;
         bool prev = false;
-        /* a sphere on the line from the light to a pixel near row j, so most
-         * rows cross its shadow; every tenth anywhere */
-        L[0] = coord(-big, big);
-        L[1] = coord(-big, big);
-        L[2] = coord(3, big + 4);
-        sp.radius = (int32_t)(1 + rnd() % ((uint64_t)(big > 200 ? 200 : big) * 4096));
-        if (t % 10 == 0) {
-            sp.center[0] = coord(-big / 2, big / 2 + 1);
-            sp.center[1] = coord(-big / 2, big / 2 + 1);
-            sp.center[2] = (int32_t)(sp.radius + 4096 + rnd() % (uint64_t)(L[2] + 1));
-            x0 = (int32_t)(rnd() % (uint64_t)width);
-            x1 = x0 + (int32_t)(rnd() % (uint64_t)(width - x0));
-        } else {
-            double px = (double)(rnd() % 400), py = (double)j, f;
-            int32_t room = L[2] - 2 * sp.radius - 2 * 4096;
-            if (room <= 0) continue;
-            sp.center[2] = sp.radius + 4096 + (int32_t)(rnd() % (uint64_t)room);
-            f = (double)(L[2] - sp.center[2]) / L[2];   /* from L toward the pixel */
-            sp.center[0] = (int32_t)(L[0] + (px * 4096 - L[0]) * f);
-            sp.center[1] = (int32_t)(L[1] + (py * 4096 + (double)(rnd() % 8192) - 4096 - L[1]) * f);
-            x0 = (int32_t)(px > 60 ? px - 60 : 0);
-            x1 = (int32_t)px + 60;
-        }
+        if (!span_row(t, L, &sp, &x0, &x1, &j)) continue;
         if (!fk_span_setup(L, &sp, x0, x1, j, &g)) continue;
         accepted++;
         for (x = x0; x <= x1; x++) {
@@ -89,23 +58,7 @@ int main(void)
         }
         CHECK(pieces <= 1, "%d runs on an accepted row (g not concave)", pieces);
         if (pieces) nonempty++;
-        for (h = 0; h < 5; h++) {
-            /* hints: none, the run itself, a random pair, an empty one, far off */
-            if (h == 0) lo = FK_SPAN_NONE, hi = 0;
-            else if (h == 1) lo = (int16_t)run_lo, hi = (int16_t)run_hi;
-            else if (h == 2) lo = (int16_t)(x0 + (int)(rnd() % (uint64_t)(x1 - x0 + 1))),
-                             hi = (int16_t)(lo + (int)(rnd() % 40));
-            else if (h == 3) hi = (int16_t)(x0 + (int)(rnd() % (uint64_t)(x1 - x0 + 1))),
-                             lo = (int16_t)(hi + 1);
-            else lo = (int16_t)(x1 + 50), hi = (int16_t)(x1 + 90);
-            fk_span_run(&g, x0, x1, &lo, &hi);
-            if (pieces)
-                CHECK(lo == run_lo && hi == run_hi, "hint %d: run [%d, %d], want [%d, %d]", h,
-                      lo, hi, run_lo, run_hi);
-            else
-                CHECK(lo == hi + 1 && hi >= x0 && hi <= x1, "hint %d: [%d, %d] for no run", h,
-                      lo, hi);
-        }
+        check_walk(&g, x0, x1, run_lo, run_hi, pieces);
     }
     CHECK(accepted > 5000 && nonempty > 1000, "only %d rows accepted, %d with a run", accepted,
           nonempty);
