@@ -12,16 +12,6 @@
 #include "../../firmware/core/fr_num.h"
 #define XORSHIFT_SEED 0x2545F4914F6CDD1Du
 
-static unsigned long checks, failures;
-#define CHECK(cond, ...)                                                      \
-    do {                                                                      \
-        checks++;                                                             \
-        if (!(cond)) {                                                        \
-            if (failures++ < 20) { printf("FAIL %s:%d: ", __FILE__, __LINE__); \
-                                   printf(__VA_ARGS__); printf("\n"); }       \
-        }                                                                     \
-    } while (0)
-
 #include "span_check.h"
 
 static uint64_t w2(fk_w2 v) { return ((uint64_t)v.hi << 32) | v.lo; }

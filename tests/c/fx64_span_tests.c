@@ -12,16 +12,6 @@
 
 #include "../../firmware/core/fr_num.h"
 
-static unsigned long checks, failures;
-#define CHECK(cond, ...)                                                      \
-    do {                                                                      \
-        checks++;                                                             \
-        if (!(cond)) {                                                        \
-            if (failures++ < 20) { printf("FAIL %s:%d: ", __FILE__, __LINE__); \
-                                   printf(__VA_ARGS__); printf("\n"); }       \
-        }                                                                     \
-    } while (0)
-
 #define XORSHIFT_SEED 0x5DEECE66DA3B1F27u
 #include "span_check.h"
 

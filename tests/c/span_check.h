@@ -1,10 +1,22 @@
 /* span_check.h - what the span tests of every kernel share (fr_span.h): the
  * random rows they draw and the check that fk_span_run finds exactly the
- * run from any hint. Include after fr_num.h and a CHECK macro. */
+ * run from any hint, and their CHECK. Include after fr_num.h. */
 #ifndef SPAN_CHECK_H
 #define SPAN_CHECK_H
 
+#include <stdio.h>
+
 #include "xorshift.h"
+
+static unsigned long checks, failures;
+#define CHECK(cond, ...)                                                      \
+    do {                                                                      \
+        checks++;                                                             \
+        if (!(cond)) {                                                        \
+            if (failures++ < 20) { printf("FAIL %s:%d: ", __FILE__, __LINE__); \
+                                   printf(__VA_ARGS__); printf("\n"); }       \
+        }                                                                     \
+    } while (0)
 
 /* a coordinate in Q.12 within [lo, hi) world units */
 static int32_t coord(int32_t lo, int32_t hi)
