@@ -496,7 +496,8 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     (void)pp;
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
-    big = rad;    for (k = 0; k < 3; k++) {
+    big = rad;
+    for (k = 0; k < 3; k++) {
         m[k] = g->a[k] - fr_shl(sp->center[k], FK_TO_Q16);
         if (m[k] > big) big = m[k];
         if (-m[k] > big) big = -m[k];
@@ -623,6 +624,5 @@ FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, 
 }
 
 #include "fr_span.h"
-
 
 #endif

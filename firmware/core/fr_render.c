@@ -271,7 +271,6 @@ FR_NOINLINE static void bg_span_start(fr_renderer *r, int l, int q, uint16_t j)
 }
 #endif
 
-
 #if FR_FEATURE_SHADOWS
 /* Is plane pixel (i, j) shadowed from light l by one of the n spheres cand[]?
  * Out of line: the segment is not on the stack while a run is set up. */
@@ -337,6 +336,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
                     cand[sw->start[l]++] = t;
                 }
             }
+            /* without runs, every footprint under way needs the segment */
             n = sw->next[l] - sw->start[l];
             cand_n = cand + sw->start[l];
 #endif
