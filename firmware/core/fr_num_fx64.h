@@ -65,6 +65,7 @@ typedef struct {
     /* for fk_seg_misses: the light, d cut to 14 bits, |v|^2 (0: no filter),
      * and the part of the error margin that depends on the segment alone */
     const int32_t *light;
+    const int32_t *w30;     /* d cut to 30 bits by fr_dir3 (a hit's L - p), or NULL */
     int32_t v[3];
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
@@ -357,7 +358,7 @@ FR_ALWAYS_INLINE int32_t fk_cut(int32_t x, unsigned s)
  * copies: a segment whose candidates are all culled by their boxes needs
  * nothing else (fk_seg_ready makes the rest on the first test). */
 FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
-                           const int32_t *light)
+                           const int32_t *light, const int32_t *w30)
 {
     int k;
     for (k = 0; k < 3; k++) {
@@ -365,6 +366,7 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
         g->d[k] = d16[k];
     }
     g->light = light;
+    g->w30 = w30;
     g->ready = false;
 }
 
@@ -386,20 +388,26 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
     }
     g->dd = -1;     /* most segments miss every candidate: neither |d|^2 ... */
     g->len8 = -1;   /* ... nor its root is needed (fk_seg_dd) */
-    /* the direction in 14 bits for fk_seg_misses (top component in [2^13, 2^14)) */
+    /* the direction in 14 bits for fk_seg_misses (top component in [2^13, 2^14)),
+     * each component d's own cut toward zero: from fr_dir3's 30-bit cut of the
+     * same d where the hit made one (its top is in [2^29, 2^30)) */
     g->vv = 0;
-    for (k = 0; k < 3; k++) {
-        uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
-        if (m > top) top = m;
+    if (g->w30) {
+        for (k = 0; k < 3; k++) g->v[k] = fk_cut(g->w30[k], 16);
+    } else {
+        for (k = 0; k < 3; k++) {
+            uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
+            if (m > top) top = m;
+        }
+        if (top == 0) return;                   /* a point: no direction to filter by */
+        bits = 32u - FR_CLZ32(top);
+        for (k = 0; k < 3; k++) {
+            int32_t dk = (int32_t)g->d[k];
+            g->v[k] = bits > 14 ? fk_cut(dk, bits - 14)
+                                : (int32_t)((uint32_t)dk << (14 - bits));   /* exact */
+        }
     }
-    if (top == 0) return;                       /* a point: no direction to filter by */
-    bits = 32u - FR_CLZ32(top);
-    for (k = 0; k < 3; k++) {
-        int32_t dk = (int32_t)g->d[k];
-        g->v[k] = bits > 14 ? fk_cut(dk, bits - 14)
-                            : (int32_t)((uint32_t)dk << (14 - bits));   /* exact */
-        g->vv += (uint32_t)(g->v[k] * g->v[k]);   /* < 3 * 2^28 */
-    }
+    for (k = 0; k < 3; k++) g->vv += (uint32_t)(g->v[k] * g->v[k]);   /* < 3 * 2^28 */
     /* what the margin owes the segment: its far end misses the light by
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
      * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
@@ -417,7 +425,7 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
     (void)f;
-    fk_seg_init(g, h->p, h->lv, s->lights[l]);
+    fk_seg_init(g, h->p, h->lv, s->lights[l], h->ld.w);
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
@@ -431,7 +439,7 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, FK_TO_Q16);
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
-    fk_seg_init(g, a, d, s->lights[l]);
+    fk_seg_init(g, a, d, s->lights[l], NULL);
 }
 
 /* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
