@@ -60,11 +60,23 @@ void FR_ASSERT_HOOK(const char *file, int line);
 #endif
 #endif
 
+/* A Thumb-1-only core (ARMv6-M: Cortex-M0/M0+): no CLZ, no 32x32 -> 64 multiply. */
+#if defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB == 1 && !defined(__ARM_ARCH_ISA_ARM)
+#define FR_THUMB1 1
+#else
+#define FR_THUMB1 0
+#endif
+
 /* Count of leading zero bits of a non-zero 32-bit value. The compiler's
  * builtin is one instruction where the core has CLZ and a short library
- * routine where it has not (Cortex-M0, AVR); the fallback halves the range. */
+ * routine where it has not (AVR); on ARMv6-M libgcc's is a 17-instruction
+ * search, and two halvings and a 256-byte table (fr_fixed.c) take about 11,
+ * about 3.4 times a pixel in fx64; the portable fallback halves the range. */
+unsigned fr_clz32_table(uint32_t x);   /* 32 for 0 */
 #ifndef FR_CLZ32
-#if defined(__GNUC__) || defined(__clang__)
+#if FR_THUMB1
+#define FR_CLZ32(x) fr_clz32_table(x)
+#elif defined(__GNUC__) || defined(__clang__)
 #define FR_CLZ32(x) ((unsigned)__builtin_clz(x))
 #else
 static inline unsigned fr_clz32_portable(uint32_t x)
@@ -86,7 +98,7 @@ static inline unsigned fr_clz32_portable(uint32_t x)
  * product; the core then builds them from 16-bit halves (fr_umul32), about a
  * third of the cost. Override with -DFR_SLOW_WIDE_MUL=0/1. */
 #ifndef FR_SLOW_WIDE_MUL
-#if (defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB == 1 && !defined(__ARM_ARCH_ISA_ARM)) || defined(__AVR__)
+#if FR_THUMB1 || defined(__AVR__)
 #define FR_SLOW_WIDE_MUL 1
 #else
 #define FR_SLOW_WIDE_MUL 0

@@ -147,9 +147,22 @@ static void test_word_shifts(void)
     CHECK(n > 100000, "round_shr32 checked on %d values only", n);
     for (i = 0; i < 200000; i++) {   /* the products themselves (16-bit halves with FR_SLOW_WIDE_MUL) */
         uint32_t a = (uint32_t)rnd(), b = i % 5 == 0 ? 0xffffffffu : (uint32_t)rnd();
+        int32_t sa = (int32_t)(a >> 1) - (int32_t)(b >> 1), sb = (int32_t)(b >> 1) - (int32_t)(rnd() >> 33);
         CHECK(fr_umul32(a, b) == (uint64_t)a * b, "umul32(%u, %u)", a, b);
         CHECK(fr_smul32((int32_t)(a >> 1) - (int32_t)(b >> 1), (int32_t)(b >> 1)) ==
               (int64_t)((int32_t)(a >> 1) - (int32_t)(b >> 1)) * (int32_t)(b >> 1), "smul32");
+        /* both signs of both factors (the high word's corrections) */
+        CHECK(fr_smul32(sa, sb) == (int64_t)sa * sb, "smul32(%d, %d)", (int)sa, (int)sb);
+    }
+    for (i = 0; i < 32; i++) {   /* ARMv6-M's FR_CLZ32: every top bit, with and without lower ones */
+        uint32_t x = (uint32_t)1 << i;
+        CHECK(fr_clz32_table(x) == 31u - (unsigned)i, "clz32_table(2^%d)", i);
+        CHECK(fr_clz32_table(x | ((uint32_t)rnd() & (x - 1))) == 31u - (unsigned)i,
+              "clz32_table below 2^%d", i + 1);
+    }
+    for (i = 0; i < 200000; i++) {
+        uint32_t x = (uint32_t)(rnd() >> (rnd() % 64)) | 1u;
+        CHECK(fr_clz32_table(x) == (unsigned)__builtin_clz(x), "clz32_table(%u)", x);
     }
     for (i = 0; i < 200000; i++) {
         int32_t a = (int32_t)(rnd() % ((uint64_t)FR_UNIT_ONE + 1));
