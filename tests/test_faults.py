@@ -50,8 +50,10 @@ def clean(sim_link):
 def faulty_render(link, scene, spec):
     port = FaultyPort(link.port, FaultSpec.parse(spec), link.reset, lines=scene.height)
     # a 142-byte upload frame is lost 1 time in 3 at these rates, so 4 losses in a row
-    # (the CLI's default 3 retries) happen 1 upload in ~500: allow 5 retries
-    sess = Session(port, timeout=0.3, retries=5, **FMT)
+    # (the CLI's default 3 retries) happen 1 upload in ~80, and 6 (5 retries) 1 in ~700:
+    # over the ~300 upload frames of a test's 50 renders that still failed now and then
+    # (one run in about 14 here, in a clean clone's CI run). 11 in a row, 1 in ~177000.
+    sess = Session(port, timeout=0.3, retries=10, **FMT)
     sess.load_scene(scene)
     return sess.render(scene), port.counts
 
