@@ -27,7 +27,7 @@ help:
 	@echo "make sanitize  C tests and end-to-end renders under ASan + UBSan"
 	@echo "make sim       build the simulated device (out/sim/fixray-sim)"
 	@echo "make test-usb  the device suite again, through the simulated USB device (usb-sim)"
-	@echo "make firmware BOARD=microbit|mps2-an385|mps2-an386   board image (.elf .hex .bin)"
+	@echo "make firmware BOARD=microbit|mps2-an385|mps2-an386|hifive1   board image (.elf .hex .bin)"
 	@echo "make size      flash and static RAM per board"
 	@echo "make test-boards  the board images under QEMU against the simulated device"
 	@echo "make boards-report  re-measure the README's per-board figures"

@@ -1,8 +1,10 @@
-"""The board tier: the firmware images for real boards, built with arm-none-eabi-gcc and run
-unmodified under qemu-system-arm, must render exactly what the simulated device renders.
+"""The board tier: the firmware images for real boards, built with arm-none-eabi-gcc (the
+Cortex-M boards) or riscv64-unknown-elf-gcc (the HiFive1) and run unmodified under
+qemu-system-arm or qemu-system-riscv32, must render exactly what the simulated device renders.
 
-Skipped, with the reason shown, when the ARM toolchain or QEMU is missing; with
-FIXRAY_REQUIRE_BOARDS=1 (CI) a missing tool is a failure instead."""
+A board is skipped, with the reason shown, when its toolchain or QEMU is missing; with
+FIXRAY_REQUIRE_BOARDS=1 (Cortex-M) or FIXRAY_REQUIRE_RISCV=1 (RISC-V), as in CI, a missing
+tool is a failure instead."""
 
 from __future__ import annotations
 
@@ -28,17 +30,25 @@ from fixray.scene import bundled_scenes, load_scene, parse_scene
 from fixray.session import Session
 from conftest import session_on
 
-_missing = qemu.missing_tools() + [t for t in ("arm-none-eabi-nm", "arm-none-eabi-size")
-                                   if not shutil.which(t)]
-if _missing:
-    why = f"board tier needs {', '.join(_missing)} (Debian: gcc-arm-none-eabi, " \
-          f"libnewlib-arm-none-eabi, qemu-system-arm)"
-    if os.environ.get("FIXRAY_REQUIRE_BOARDS") == "1":
-        pytest.fail(f"FIXRAY_REQUIRE_BOARDS=1 but the {why}", pytrace=False)
-    pytest.skip(why, allow_module_level=True)
-
 ROOT = project.root()
-BOARDS = ("microbit", "mps2-an385")
+BOARDS = ("microbit", "mps2-an385", "hifive1")
+# per architecture: the switch that makes a missing tool a failure, and the binutils prefix
+ARCH = {"arm": ("FIXRAY_REQUIRE_BOARDS", "arm-none-eabi-"),
+        "riscv": ("FIXRAY_REQUIRE_RISCV", "riscv64-unknown-elf-")}
+
+
+def need(board: str) -> str:
+    """Skips (or, under the arch's FIXRAY_REQUIRE_* switch, fails) when `board`'s tools are
+    missing; returns its binutils prefix."""
+    switch, prefix = ARCH[qemu.BOARDS[board].arch]
+    missing = qemu.missing_tools(board) + [t for t in (prefix + "nm", prefix + "size")
+                                           if not shutil.which(t)]
+    if missing:
+        why = f"{board} needs {', '.join(missing)} (Debian: {qemu.install_hint(board)})"
+        if os.environ.get(switch) == "1":
+            pytest.fail(f"{switch}=1 but {why}", pytrace=False)
+        pytest.skip(why)
+    return prefix
 SCENES = bundled_scenes()
 # every soft-float and double helper libgcc could link in (ARM RTABI names and GCC's own)
 FLOAT_SYMBOL = re.compile(r"^(__aeabi_[fd](add|sub|rsub|mul|div|neg|cmp\w*|2\w+)|__aeabi_[uil]+2[fd]"
@@ -58,6 +68,7 @@ def sim():
 
 @pytest.fixture(scope="module", params=BOARDS)
 def board(request):
+    need(request.param)
     link = open_link(f"qemu-{request.param}")
     sess = Session(link.port, timeout=30.0)
     sess.hello()
@@ -80,9 +91,10 @@ def test_float_pattern_would_catch_float_helpers():
 
 @pytest.mark.parametrize("name", BOARDS)
 def test_no_float_routine_is_linked(name):
+    nm = need(name) + "nm"
     qemu.ensure_built(name)
     elf = ROOT / "out" / "fw" / name / "fixray.elf"
-    syms = subprocess.run(["arm-none-eabi-nm", str(elf)], check=True, capture_output=True,
+    syms = subprocess.run([nm, str(elf)], check=True, capture_output=True,
                           text=True).stdout.split("\n")
     names = [s.split()[-1] for s in syms if s.strip()]
     assert "fr_render_row" in names, "not the image we think"
@@ -92,24 +104,38 @@ def test_no_float_routine_is_linked(name):
     assert floats == [], f"float routines linked into the fx64 image: {floats}"
 
 
-def test_microbit_fits_its_budget():
+def _sizes() -> dict[str, tuple[int, int]]:
     out = subprocess.run(["make", "-s", "-C", str(ROOT), "size"], check=True,
                          capture_output=True, text=True).stdout
-    sizes = {m[1]: (int(m[2]), int(m[3]))
-             for m in re.finditer(r"^(\S+) flash=(\d+) ram=(\d+)$", out, re.M)}
-    assert set(BOARDS) <= set(sizes), out
+    return {m[1]: (int(m[2]), int(m[3]))
+            for m in re.finditer(r"^(\S+) flash=(\d+) ram=(\d+)$", out, re.M)}
+
+
+def test_microbit_fits_its_budget():
+    need("microbit")
+    sizes = _sizes()
     flash, ram = sizes["microbit"]
     assert 0 < flash <= 32 * 1024, f"micro:bit flash {flash} > 32 KB"
     assert 0 < ram <= 8 * 1024, f"micro:bit static RAM {ram} > 8 KB"
+
+
+def test_hifive1_fits_its_ram():
+    """The FE310-G002 has 16 KB of data RAM: .data + .bss + the reserved stack must fit
+    (the linker refuses otherwise; this says by how much it fits)."""
+    need("hifive1")
+    flash, ram = _sizes()["hifive1"]
+    assert 0 < ram <= 16 * 1024, f"HiFive1 static RAM {ram} > 16 KB"
+    assert 0 < flash <= 4 * 1024 * 1024 - 64 * 1024
 
 
 def test_hello_says_what_the_board_is(board):
     name, sess = board
     h = sess.hello_info
     assert h.board == name
-    assert h.tick_unit == {"microbit": "nrf51-timer0-16MHz", "mps2-an385": "systick-25MHz"}[name]
+    assert h.tick_unit == {"microbit": "nrf51-timer0-16MHz", "mps2-an385": "systick-25MHz",
+                           "hifive1": "rv32-minstret"}[name]
     assert h.as_dict()["features"] == ["diffuse", "shadows", "highlights", "multilight"]
-    if name == "microbit":
+    if name in ("microbit", "hifive1"):
         assert (h.max_spheres, h.max_width, h.max_lights) == (32, 320, 3)
 
 
@@ -159,6 +185,8 @@ def test_burst_of_requests_loses_no_byte(board):
 
 
 def test_cli_render_and_info_on_qemu(tmp_path, capsys):
+    need("microbit")
+    need("mps2-an385")
     stats = tmp_path / "s.json"
     assert main(["render", "flat", "-o", str(tmp_path / "f.png"), "--device", "qemu-microbit",
                  "--stats-json", str(stats)]) == 0
@@ -171,6 +199,7 @@ def test_cli_render_and_info_on_qemu(tmp_path, capsys):
 
 
 def test_qemu_is_stopped_after_use():
+    need("mps2-an385")
     proc, url = qemu.start("mps2-an385")
     port = serial.serial_for_url(url, timeout=0.2)
     try:

@@ -25,7 +25,7 @@ from fixray.link import open_link  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 
-REPORTED = ("microbit", "mps2-an385")
+REPORTED = ("microbit", "mps2-an385", "hifive1")
 
 
 def begin(board: str) -> str:
@@ -63,13 +63,12 @@ def block(board: str, size: tuple[int, int], ticks: tuple[int, str]) -> str:
     b = qemu.BOARDS[board]
     flash, ram = size
     t, unit = ticks
-    ns_per_tick = 1e9 / b.tick_hz
     return "\n".join([
         begin(board),
         f"Measured: flash {flash} bytes, static RAM {ram} bytes (.data + .bss + stack). "
         f"Demo scene ({scene.width}x{scene.height}) under QEMU `{b.machine}`: {t} render "
         f"ticks of `{unit}`, {t / pixels:.1f} ticks per pixel, i.e. "
-        f"{t * ns_per_tick / pixels:.0f} emulated instructions per pixel (QEMU -icount "
+        f"{t * b.insn_per_tick / pixels:.0f} emulated instructions per pixel (QEMU -icount "
         f"shift=0 virtual time, not hardware cycles).",
         end(board)])
 

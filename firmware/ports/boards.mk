@@ -5,22 +5,49 @@
 #
 # The same core and protocol sources as the simulated device; only the port
 # folder and the -D limits differ. Images link no C library (-nostdlib): the
-# port's mini_libc.c and libgcc's helpers (64-bit multiply and divide on the
+# shared mini_libc.c and libgcc's helpers (64-bit multiply and divide on the
 # Cortex-M0) are all there is.
+#
+# A board is a folder of its own (UART, ticks, vectors, memory map) on an
+# architecture folder (cortex-m/ or riscv/: start-up, irq.h, the shared output
+# sections), with the shared main loop and receive ring of common/.
 
-BOARDS      := microbit mps2-an385 mps2-an386
+BOARDS      := microbit mps2-an385 mps2-an386 hifive1
 BOARD       ?= microbit
 ARM_PREFIX  ?= arm-none-eabi-
 ARM_CC      := $(ARM_PREFIX)gcc
 ARM_OBJCOPY := $(ARM_PREFIX)objcopy
 ARM_SIZE    := $(ARM_PREFIX)size
+RV_PREFIX   ?= riscv64-unknown-elf-
 FW          := $(OUT)/fw
 
-ARM_CFLAGS := -std=c99 -Wall -Wextra -pedantic -Werror -Os -g -mthumb \
-              -ffunction-sections -fdata-sections -fno-tree-loop-distribute-patterns
+FW_WARN    := -std=c99 -Wall -Wextra -pedantic -Werror
+FW_OPT     := -Os -g -ffunction-sections -fdata-sections -fno-tree-loop-distribute-patterns
+ARM_CFLAGS := $(FW_WARN) $(FW_OPT) -mthumb -Ifirmware/ports/cortex-m
 ARM_LDFLAGS := -nostdlib -nostartfiles -Wl,--gc-sections -Lfirmware/ports/cortex-m
+# RV32IMAC as on the FE310; -ffreestanding because the compiler's own stdint.h
+# is the freestanding one (no C library headers are used), no small-data
+# section so nothing depends on gp
+RV_CFLAGS  := $(FW_WARN) $(FW_OPT) -march=rv32imac_zicsr -mabi=ilp32 -ffreestanding \
+              -msmall-data-limit=0 -Ifirmware/ports/riscv -isystem firmware/ports/riscv/include
+RV_LDFLAGS := -nostdlib -nostartfiles -Wl,--gc-sections -Lfirmware/ports/riscv
 
-CORTEXM := $(wildcard firmware/ports/cortex-m/*.c)
+# per architecture: compiler, flags, the sources every board of it links
+cortex-m_CC      := $(ARM_CC)
+cortex-m_CFLAGS  := $(ARM_CFLAGS) $(ARM_LDFLAGS)
+cortex-m_OBJCOPY := $(ARM_OBJCOPY)
+cortex-m_SIZE    := $(ARM_SIZE)
+riscv_CC         := $(RV_PREFIX)gcc
+riscv_CFLAGS     := $(RV_CFLAGS) $(RV_LDFLAGS)
+riscv_OBJCOPY    := $(RV_PREFIX)objcopy
+riscv_SIZE       := $(RV_PREFIX)size
+# libgcc as the Cortex-M boards link it; for RISC-V the rv32imac multilib's, named by path
+# because gcc picks multilibs by the -march string and rv32imac_zicsr matches none
+cortex-m_LIBGCC  := -lgcc
+riscv_LIBGCC      = $(shell $(riscv_CC) -march=rv32imac -mabi=ilp32 -print-libgcc-file-name)
+COMMON_PORT := $(wildcard firmware/ports/common/*.c)
+cortex-m_SRC := $(wildcard firmware/ports/cortex-m/*.c) $(COMMON_PORT)
+riscv_SRC    := $(wildcard firmware/ports/riscv/*.c firmware/ports/riscv/*.S) $(COMMON_PORT)
 PORT_HEADERS := $(wildcard firmware/ports/*/*.h)
 
 # board -> port folder, CPU, limits. The micro:bit holds the bundled suite
@@ -29,12 +56,20 @@ PORT_HEADERS := $(wildcard firmware/ports/*/*.h)
 # a row mask of 792 rows), and a 32-byte ring suffices because the host waits
 # for each answer. The MPS2 keeps the defaults.
 microbit_PORT    := microbit
+microbit_ARCH    := cortex-m
 microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_MAX_LIGHTS=3 \
                     -DFR_RX_MAX=112 -DRX_RING_SIZE=32u
 mps2-an385_PORT  := mps2
+mps2-an385_ARCH  := cortex-m
 mps2-an385_FLAGS := -mcpu=cortex-m3 -DMPS2_BOARD_NAME='"mps2-an385"'
 mps2-an386_PORT  := mps2
+mps2-an386_ARCH  := cortex-m
 mps2-an386_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DMPS2_BOARD_NAME='"mps2-an386"'
+# SiFive HiFive1 Rev B (FE310-G002: 16 KB data RAM): the micro:bit's limits, which hold
+# the bundled suite, with the default receive buffer
+hifive1_PORT     := hifive1
+hifive1_ARCH     := riscv
+hifive1_FLAGS    := -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_MAX_LIGHTS=3 -DRX_RING_SIZE=64u
 
 # number profiles of any board image: make firmware BOARD=b PROFILE=f32|fx32-F (default
 # fx64) -> out/fw/b-PROFILE/; the host opens them as qemu-b:PROFILE (fixray bench)
@@ -48,6 +83,7 @@ IMG := $(BOARD)$(if $(PROFILE),-$(PROFILE))
 # Feature-reduced M3 images, what a board that never needs an effect would flash; only
 # the performance measurements use them (fixray.perf, docs/performance.md).
 VARIANT_BOARDS := mps2-an385-flat mps2-an385-noshadows mps2-an385-nohighlights
+$(foreach v,$(VARIANT_BOARDS),$(eval $(v)_ARCH := cortex-m))
 mps2-an385-flat_PORT         := mps2
 mps2-an385-flat_FLAGS        := $(mps2-an385_FLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=0 -DFR_FEATURE_HIGHLIGHTS=0
 mps2-an385-noshadows_PORT    := mps2
@@ -61,41 +97,38 @@ firmware: $(FW)/$(IMG)/fixray.elf $(FW)/$(IMG)/fixray.hex $(FW)/$(IMG)/fixray.bi
 
 firmware-all: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf $(FW)/$(b)/fixray.hex $(FW)/$(b)/fixray.bin)
 
-# one rule per board, so make knows each image's own sources
+# one rule per board (and per board and profile), so make knows each image's own sources;
+# $(1) is the board, $(2) the output folder, $(3) extra flags
 define board_rules
-$(FW)/$(1)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(CORTEXM) $(PORT_HEADERS) \
-                       $(wildcard firmware/ports/$($(1)_PORT)/*) firmware/ports/cortex-m/sections.ld \
-                       firmware/ports/boards.mk
+$(FW)/$(2)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $($($(1)_ARCH)_SRC) $(PORT_HEADERS) \
+                       $(wildcard firmware/ports/$($(1)_PORT)/*) \
+                       $(wildcard firmware/ports/$($(1)_ARCH)/*.ld) firmware/ports/boards.mk
 	@mkdir -p $$(dir $$@)
-	$(ARM_CC) $(ARM_CFLAGS) $($(1)_FLAGS) $(ARM_LDFLAGS) \
-	  -T firmware/ports/$($(1)_PORT)/memory.ld -Wl,-Map=$(FW)/$(1)/fixray.map \
-	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE) -lgcc
+	$($($(1)_ARCH)_CC) $($($(1)_ARCH)_CFLAGS) $($(1)_FLAGS) $(3) \
+	  -T firmware/ports/$($(1)_PORT)/memory.ld -Wl,-Map=$(FW)/$(2)/fixray.map \
+	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $($($(1)_ARCH)_SRC) $(PROTO) $(CORE) \
+	  $$($($(1)_ARCH)_LIBGCC)
+$(FW)/$(2)/fixray.hex: $(FW)/$(2)/fixray.elf
+	$($($(1)_ARCH)_OBJCOPY) -O ihex $$< $$@
+$(FW)/$(2)/fixray.bin: $(FW)/$(2)/fixray.elf
+	$($($(1)_ARCH)_OBJCOPY) -O binary $$< $$@
 endef
-$(foreach b,$(BOARDS) $(VARIANT_BOARDS),$(eval $(call board_rules,$(b))))
+$(foreach b,$(BOARDS) $(VARIANT_BOARDS),$(eval $(call board_rules,$(b),$(b),)))
 
 ifneq ($(PROFILE),)
-$(FW)/$(BOARD)-$(PROFILE)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(CORTEXM) $(PORT_HEADERS) \
-                                     firmware/ports/boards.mk
-	@mkdir -p $(dir $@)
-	$(ARM_CC) $(ARM_CFLAGS) $($(BOARD)_FLAGS) $(PFLAGS) $(ARM_LDFLAGS) \
-	  -T firmware/ports/$($(BOARD)_PORT)/memory.ld -Wl,-Map=$(FW)/$(IMG)/fixray.map \
-	  -o $@ $(wildcard firmware/ports/$($(BOARD)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE) -lgcc
+$(eval $(call board_rules,$(BOARD),$(IMG),$(PFLAGS)))
 endif
-
-$(FW)/%/fixray.hex: $(FW)/%/fixray.elf
-	$(ARM_OBJCOPY) -O ihex $< $@
-
-$(FW)/%/fixray.bin: $(FW)/%/fixray.elf
-	$(ARM_OBJCOPY) -O binary $< $@
 
 # flash = what is programmed (.text + .data's initial values); static RAM =
 # .data + .bss + the reserved stack, i.e. everything but the heap (there is none)
-size: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf)
-	@for b in $(BOARDS); do \
-	  $(ARM_SIZE) -A $(FW)/$$b/fixray.elf | awk -v b=$$b \
+# boards whose compiler is here (a missing one is said, not an error: `make size` is a report)
+HAVE_CC = $(if $(shell command -v $($($(1)_ARCH)_CC)),$(1))
+SIZE_BOARDS := $(foreach b,$(BOARDS),$(call HAVE_CC,$(b)))
+size: $(foreach b,$(SIZE_BOARDS),$(FW)/$(b)/fixray.elf)
+	@$(foreach b,$(filter-out $(SIZE_BOARDS),$(BOARDS)),echo "$(b) skipped: $($($(b)_ARCH)_CC) not found";)
+	@$(foreach b,$(SIZE_BOARDS),$($($(b)_ARCH)_SIZE) -A $(FW)/$(b)/fixray.elf | awk -v b=$(b) \
 	    '$$1==".text"{t=$$2} $$1==".data"{d=$$2} $$1==".bss"{s=$$2} $$1==".stack"{k=$$2} \
-	     END{printf "%s flash=%d ram=%d\n", b, t+d, d+s+k}'; \
-	done
+	     END{printf "%s flash=%d ram=%d\n", b, t+d, d+s+k}';)
 
 # --- the board tier: every bundled scene under QEMU, bit-identical to the sim ----------
 .PHONY: test-boards boards-report

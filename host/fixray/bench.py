@@ -130,7 +130,7 @@ def tick_scale(target: str, unit: str) -> tuple[float, str]:
     if board:
         try:
             from . import qemu
-            return 1e9 / qemu.BOARDS[board].tick_hz, "insn"
+            return qemu.BOARDS[board].insn_per_tick, "insn"
         except (ImportError, AttributeError, KeyError):
             pass
     return 1.0, unit

@@ -2,7 +2,7 @@
 
     sim            the firmware built for this machine, on a pty (started and stopped here)
     sim-tcp        the same behind a TCP socket (socket://)
-    qemu-microbit, qemu-mps2-an385, qemu-mps2-an386
+    qemu-microbit, qemu-mps2-an385, qemu-mps2-an386, qemu-hifive1
                    the board's firmware image under QEMU, its UART on a socket (qemu.py)
     simavr-uno, simavr-uno:PROFILE
                    the Arduino Uno's firmware ELF under simavr, its USART on a pty (simavr.py)

@@ -1,9 +1,10 @@
 """Emulated boards: the firmware images of `make firmware`, run unmodified under QEMU.
 
 `start(board)` builds the board's image with make (make decides whether it is stale),
-boots it in qemu-system-arm with the board's UART on a TCP socket on 127.0.0.1, waits until
-QEMU listens, and returns the process and the pyserial URL (`socket://...`) the host opens,
-as it would open a board's USB serial port. `stop()` ends QEMU.
+boots it in qemu-system-arm (or qemu-system-riscv32) with the board's UART on a TCP socket on
+127.0.0.1, waits until QEMU listens, and returns the process and the pyserial URL
+(`socket://...`) the host opens, as it would open a board's USB serial port. `stop()` ends
+QEMU.
 
 QEMU runs with `-icount shift=0`: every instruction advances virtual time by exactly 1 ns,
 so the device's tick counts are deterministic. They are emulated time, not cycles of a real
@@ -23,23 +24,43 @@ from . import project
 from .errors import LinkError
 
 QEMU = os.environ.get("FIXRAY_QEMU", "qemu-system-arm")
+QEMU_RISCV = os.environ.get("FIXRAY_QEMU_RISCV", "qemu-system-riscv32")
+
+# per architecture: the emulator, the tools that build an image, and what to install
+ARCHS = {
+    "arm": (QEMU, ("arm-none-eabi-gcc", "arm-none-eabi-objcopy"),
+            "gcc-arm-none-eabi, libnewlib-arm-none-eabi, qemu-system-arm"),
+    "riscv": (QEMU_RISCV, ("riscv64-unknown-elf-gcc", "riscv64-unknown-elf-objcopy"),
+              "gcc-riscv64-unknown-elf, qemu-system-misc"),
+}
 
 
 @dataclass(frozen=True)
 class Board:
-    machine: str       # qemu-system-arm -M
-    cpu: str           # for people
-    tick_hz: int       # the tick source's clock, as the firmware programs it
+    machine: str          # QEMU -M, with its options
+    cpu: str              # for people
+    insn_per_tick: float  # emulated instructions per device tick under -icount shift=0
+    tick_is: str          # what one tick counts on the real chip
+    arch: str = "arm"     # a key of ARCHS
+
+
+def _timer(hz: int) -> tuple[float, str]:
+    # a timer at hz counts 1e9/hz ns of virtual time, one instruction each
+    return 1e9 / hz, f"a {hz / 1e6:g} MHz clock"
 
 
 BOARDS = {
-    "microbit": Board("microbit", "Cortex-M0 (nRF51822)", 16_000_000),
-    "mps2-an385": Board("mps2-an385", "Cortex-M3", 25_000_000),
-    "mps2-an386": Board("mps2-an386", "Cortex-M4", 25_000_000),
+    "microbit": Board("microbit", "Cortex-M0 (nRF51822)", *_timer(16_000_000)),
+    "mps2-an385": Board("mps2-an385", "Cortex-M3", *_timer(25_000_000)),
+    "mps2-an386": Board("mps2-an386", "Cortex-M4", *_timer(25_000_000)),
+    # minstret counts instructions retired on the FE310 as under QEMU
+    "hifive1": Board("sifive_e,revb=true", "RV32IMAC (FE310-G002)", 1.0,
+                     "instructions retired", arch="riscv"),
     # feature-reduced M3 builds (firmware/ports/boards.mk VARIANT_BOARDS), for fixray.perf
-    "mps2-an385-flat": Board("mps2-an385", "Cortex-M3, flat only", 25_000_000),
-    "mps2-an385-noshadows": Board("mps2-an385", "Cortex-M3, no shadows", 25_000_000),
-    "mps2-an385-nohighlights": Board("mps2-an385", "Cortex-M3, no highlights", 25_000_000),
+    "mps2-an385-flat": Board("mps2-an385", "Cortex-M3, flat only", *_timer(25_000_000)),
+    "mps2-an385-noshadows": Board("mps2-an385", "Cortex-M3, no shadows", *_timer(25_000_000)),
+    "mps2-an385-nohighlights": Board("mps2-an385", "Cortex-M3, no highlights",
+                                     *_timer(25_000_000)),
 }
 
 
@@ -52,10 +73,15 @@ def elf(board: str, profile: str = "") -> Path:
     return image(board, profile).with_suffix(".elf")
 
 
-def missing_tools() -> list[str]:
-    """The programs this tier needs that are not on PATH."""
-    return [t for t in ("make", "arm-none-eabi-gcc", "arm-none-eabi-objcopy", QEMU)
-            if shutil.which(t) is None]
+def missing_tools(board: str = "microbit") -> list[str]:
+    """The programs `board`'s tier (its architecture) needs that are not on PATH."""
+    emulator, build, _ = ARCHS[BOARDS[board].arch]
+    return [t for t in ("make", *build, emulator) if shutil.which(t) is None]
+
+
+def install_hint(board: str) -> str:
+    """The Debian packages that bring `board`'s tier."""
+    return ARCHS[BOARDS[board].arch][2]
 
 
 def ensure_built(board: str, profile: str = "") -> Path:
@@ -77,7 +103,8 @@ def _free_port() -> int:
 
 
 def command(board: str, img: Path, port: int) -> list[str]:
-    return [QEMU, "-M", BOARDS[board].machine, "-nodefaults", "-display", "none",
+    return [ARCHS[BOARDS[board].arch][0], "-M", BOARDS[board].machine, "-nodefaults",
+            "-display", "none",
             "-icount", "shift=0",
             "-device", f"loader,file={img}",
             "-chardev", f"socket,id=uart,host=127.0.0.1,port={port},server=on,wait=on",
@@ -89,8 +116,9 @@ def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.
     the host connects (wait=on), so its boot HELLO is not lost."""
     if board not in BOARDS:
         raise LinkError(f"unknown emulated board {board!r} (known: {', '.join(BOARDS)})")
-    if shutil.which(QEMU) is None:
-        raise LinkError(f"{QEMU} not found: install Debian's qemu-system-arm")
+    emulator = ARCHS[BOARDS[board].arch][0]
+    if shutil.which(emulator) is None:
+        raise LinkError(f"{emulator} not found: install Debian's {install_hint(board)}")
     img = ensure_built(board, profile)
     for _ in range(attempts):
         port = _free_port()   # another process may take it first: then try another
@@ -113,6 +141,6 @@ def stop(proc: subprocess.Popen) -> None:
 
 def tick_note(board: str) -> str:
     b = BOARDS[board]
-    per_tick = 1e9 / b.tick_hz
-    return (f"emulated: QEMU -icount shift=0 virtual time, 1 tick = {per_tick:g} instructions, "
-            f"not {b.cpu} hardware cycles")
+    return (f"emulated: QEMU -icount shift=0 virtual time, 1 tick = {b.insn_per_tick:g} "
+            f"instructions, not {b.cpu} hardware cycles (on the chip a tick is "
+            f"{b.tick_is})")

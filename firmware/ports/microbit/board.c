@@ -1,6 +1,6 @@
 /* board.c - BBC micro:bit v1 (nRF51822, Cortex-M0 at 16 MHz, 16 KB RAM). */
 #include "nrf51.h"
-#include "../cortex-m/board.h"
+#include "../common/board.h"
 
 const char board_name[] = "microbit";
 

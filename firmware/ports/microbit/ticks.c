@@ -10,7 +10,7 @@
  * two reads would lose whole wraps: the protocol reads the counter at every
  * row, and only idle time between requests is ever that long. */
 #include "nrf51.h"
-#include "../cortex-m/board.h"
+#include "../common/board.h"
 
 const char board_tick_unit[] = "nrf51-timer0-16MHz";
 

@@ -6,8 +6,8 @@
  * reading the socket (no byte is ever lost); on a board it never happens,
  * because the host sends one request and then waits for the answer. */
 #include "nrf51.h"
-#include "../cortex-m/board.h"
-#include "../cortex-m/rx_ring.h"
+#include "../common/board.h"
+#include "../common/rx_ring.h"
 
 void uart0_irq(void);
 

@@ -2,7 +2,7 @@
  * image; the two share the CMSDK peripherals, so one port serves both and
  * only the name differs (-DMPS2_BOARD_NAME="mps2-an386"). */
 #include "cmsdk.h"
-#include "../cortex-m/board.h"
+#include "../common/board.h"
 
 #ifndef MPS2_BOARD_NAME
 #define MPS2_BOARD_NAME "mps2-an385"

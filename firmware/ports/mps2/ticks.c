@@ -8,7 +8,7 @@
  * (board.h says why). SysTick is a 24-bit down-counter (0.67 s); its
  * interrupt counts the periods completed between two reads. */
 #include "cmsdk.h"
-#include "../cortex-m/board.h"
+#include "../common/board.h"
 
 const char board_tick_unit[] = "systick-25MHz";
 

@@ -6,8 +6,8 @@
  * the next one (under QEMU the emulator stops reading the socket), so no
  * byte is lost; the main loop unmasks it after taking a byte. */
 #include "cmsdk.h"
-#include "../cortex-m/board.h"
-#include "../cortex-m/rx_ring.h"
+#include "../common/board.h"
+#include "../common/rx_ring.h"
 
 void uart0_rx_irq(void);
 void uart_init(void);

@@ -1,10 +1,13 @@
-/* main.c - a Cortex-M board as an fr_port: the same protocol loop and core as
- * the simulated device, fed by the board's UART ring and tick source.
+/* main.c - a board with an interrupt-fed UART ring as an fr_port: the same
+ * protocol loop and core as the simulated device, fed by the board's UART ring
+ * and tick source. The Cortex-M and RISC-V boards share it; what differs per
+ * instruction set (masking interrupts, sleeping) is the arch folder's irq.h.
  *
  * All buffers are static and sized by fr_config.h's limits (set per board
  * with -D in the Makefile), so `make size` shows the whole RAM budget. */
 #include "board.h"
 #include "rx_ring.h"
+#include "irq.h"   /* from the arch folder: -Ifirmware/ports/<arch> */
 #include "../../proto/fr_device.h"
 
 rx_ring board_rx;
@@ -16,17 +19,17 @@ static fr_renderer renderer;
 static fr_device dev;
 
 /* Sleeps until the ring has a byte. The test runs with interrupts masked so
- * a byte arriving between the test and WFI cannot be missed: WFI still wakes
- * on a pending interrupt, which runs as soon as they are unmasked. */
+ * a byte arriving between the test and the wait cannot be missed: the wait
+ * still wakes on a pending interrupt, which runs as soon as they are unmasked. */
 static void wait_for_rx(void)
 {
-    __asm__ volatile("cpsid i" ::: "memory");
+    irq_disable();
     while (rx_ring_empty(&board_rx)) {
-        __asm__ volatile("wfi");
-        __asm__ volatile("cpsie i" ::: "memory");
-        __asm__ volatile("cpsid i" ::: "memory");
+        irq_wait();
+        irq_enable();
+        irq_disable();
     }
-    __asm__ volatile("cpsie i" ::: "memory");
+    irq_enable();
 }
 
 static int port_getc(void *ctx)
@@ -64,5 +67,5 @@ int main(void)
     port.ctx = NULL;
     fr_device_init(&dev, &port, rx_buf, sizeof rx_buf, line, &scene, &renderer);
     fr_device_run(&dev);   /* getc never fails on a board: serves forever */
-    for (;;) __asm__ volatile("wfi");
+    for (;;) irq_wait();
 }
