@@ -31,6 +31,7 @@ help:
 	@echo "make size      flash and static RAM per board"
 	@echo "make test-boards  the board images under QEMU against the simulated device"
 	@echo "make boards-report  re-measure the README's per-board figures"
+	@echo "make test-pico the Raspberry Pi Pico's UF2 image under rp2040js against the simulated device"
 	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"
 	@echo "make bench-link  link-bound render at BENCH_BAUD -> out/bench/link.json (wall / link time)"
 	@echo "make bench     every profile on every target -> docs/accuracy-vs-time.{md,png}"
@@ -112,9 +113,10 @@ test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_sp
 	$(OUT)/test/fx64_span_tests
 
 test-py: venv sim
-	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py
+	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py \
+	  --ignore=tests/test_pico.py --ignore=tests/test_determinism.py
 
-test: test-c test-py test-usb sanitize test-boards test-uno fuzz-replay test-fuzz
+test: test-c test-py test-usb sanitize test-boards test-pico test-uno fuzz-replay test-fuzz
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim

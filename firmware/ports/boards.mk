@@ -12,7 +12,7 @@
 # architecture folder (cortex-m/ or riscv/: start-up, irq.h, the shared output
 # sections), with the shared main loop and receive ring of common/.
 
-BOARDS      := microbit mps2-an385 mps2-an386 hifive1
+BOARDS      := microbit mps2-an385 mps2-an386 hifive1 pico
 BOARD       ?= microbit
 ARM_PREFIX  ?= arm-none-eabi-
 ARM_CC      := $(ARM_PREFIX)gcc
@@ -48,9 +48,12 @@ riscv_LIBGCC      = $(shell $(riscv_CC) -march=rv32imac -mabi=ilp32 -print-libgc
 COMMON_PORT := $(wildcard firmware/ports/common/*.c)
 cortex-m_SRC := $(wildcard firmware/ports/cortex-m/*.c) $(COMMON_PORT)
 riscv_SRC    := $(wildcard firmware/ports/riscv/*.c firmware/ports/riscv/*.S) $(COMMON_PORT)
-PORT_HEADERS := $(wildcard firmware/ports/*/*.h)
+PORT_HEADERS := $(wildcard firmware/ports/*/*.h firmware/ports/*/*/*.h)
 
-# board -> port folder, CPU, limits. The micro:bit holds the bundled suite
+# the SysTick tick source, for the boards that link it (their _EXTRA)
+SYSTICK := firmware/ports/cortex-m/systick/ticks.c
+
+# board -> port folder, architecture, extra shared sources, CPU, limits. The micro:bit holds the bundled suite
 # (32 spheres, width 320, 3 lights) in 8 KB of static RAM: a 112-byte receive
 # buffer still takes the scene header with 3 lights and 3 spheres a frame (and
 # a row mask of 792 rows), and a 32-byte ring suffices because the host waits
@@ -61,10 +64,18 @@ microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_
                     -DFR_RX_MAX=112 -DRX_RING_SIZE=32u
 mps2-an385_PORT  := mps2
 mps2-an385_ARCH  := cortex-m
+mps2-an385_EXTRA := $(SYSTICK)
 mps2-an385_FLAGS := -mcpu=cortex-m3 -DMPS2_BOARD_NAME='"mps2-an385"'
 mps2-an386_PORT  := mps2
 mps2-an386_ARCH  := cortex-m
+mps2-an386_EXTRA := $(SYSTICK)
 mps2-an386_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DMPS2_BOARD_NAME='"mps2-an386"'
+# Raspberry Pi Pico (RP2040, 264 KB SRAM): the default limits; its image starts with boot2
+# (built and checksummed below) and is also written as UF2 for the Pico's boot drive
+pico_PORT        := pico
+pico_ARCH        := cortex-m
+pico_EXTRA       := $(SYSTICK) $(FW)/pico-boot2/boot2.o
+pico_FLAGS       := -mcpu=cortex-m0plus
 # SiFive HiFive1 Rev B (FE310-G002: 16 KB data RAM): the micro:bit's limits, which hold
 # the bundled suite, with the default receive buffer
 hifive1_PORT     := hifive1
@@ -83,7 +94,7 @@ IMG := $(BOARD)$(if $(PROFILE),-$(PROFILE))
 # Feature-reduced M3 images, what a board that never needs an effect would flash; only
 # the performance measurements use them (fixray.perf, docs/performance.md).
 VARIANT_BOARDS := mps2-an385-flat mps2-an385-noshadows mps2-an385-nohighlights
-$(foreach v,$(VARIANT_BOARDS),$(eval $(v)_ARCH := cortex-m))
+$(foreach v,$(VARIANT_BOARDS),$(eval $(v)_ARCH := cortex-m)$(eval $(v)_EXTRA := $(SYSTICK)))
 mps2-an385-flat_PORT         := mps2
 mps2-an385-flat_FLAGS        := $(mps2-an385_FLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=0 -DFR_FEATURE_HIGHLIGHTS=0
 mps2-an385-noshadows_PORT    := mps2
@@ -93,20 +104,42 @@ mps2-an385-nohighlights_FLAGS := $(mps2-an385_FLAGS) -DFR_FEATURE_HIGHLIGHTS=0
 
 .PHONY: firmware firmware-all size
 
-firmware: $(FW)/$(IMG)/fixray.elf $(FW)/$(IMG)/fixray.hex $(FW)/$(IMG)/fixray.bin
+firmware: $(FW)/$(IMG)/fixray.elf $(FW)/$(IMG)/fixray.hex $(FW)/$(IMG)/fixray.bin \
+          $(if $(filter pico,$(BOARD)),$(FW)/$(IMG)/fixray.uf2)
+
+# the Pico's boot2: assembled on its own, padded to 252 bytes with the CRC-32 the boot ROM
+# checks appended (tools/rp2040_image.py), and linked into the image's first 256 bytes
+$(FW)/pico-boot2/boot2.o: firmware/ports/pico/boot2.S tools/rp2040_image.py
+	@mkdir -p $(dir $@)
+	$(ARM_CC) -mcpu=cortex-m0plus -mthumb -nostdlib -Wl,-Ttext=0x20041f00 -Wl,--entry=boot2_entry \
+	  -o $(FW)/pico-boot2/boot2.elf $<
+	$(ARM_OBJCOPY) -O binary $(FW)/pico-boot2/boot2.elf $(FW)/pico-boot2/boot2-code.bin
+	$(PYTHON) tools/rp2040_image.py boot2 $(FW)/pico-boot2/boot2-code.bin $(FW)/pico-boot2/boot2.bin
+	cd $(FW)/pico-boot2 && $(ARM_OBJCOPY) -I binary -O elf32-littlearm -B arm \
+	  --rename-section .data=.boot2,alloc,load,readonly,contents boot2.bin boot2.o
+
+$(FW)/%/fixray.uf2: $(FW)/%/fixray.bin tools/rp2040_image.py
+	$(PYTHON) tools/rp2040_image.py uf2 $< $@
+
+# rp2040js for tools/rp2040js/pico.mjs, at the version its lock file pins
+.PHONY: rp2040js
+rp2040js: tools/rp2040js/node_modules/rp2040js/package.json
+tools/rp2040js/node_modules/rp2040js/package.json: tools/rp2040js/package-lock.json
+	cd tools/rp2040js && npm ci --no-audit --no-fund --loglevel=error
+	@touch $@
 
 firmware-all: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf $(FW)/$(b)/fixray.hex $(FW)/$(b)/fixray.bin)
 
 # one rule per board (and per board and profile), so make knows each image's own sources;
 # $(1) is the board, $(2) the output folder, $(3) extra flags
 define board_rules
-$(FW)/$(2)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $($($(1)_ARCH)_SRC) $(PORT_HEADERS) \
+$(FW)/$(2)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $($($(1)_ARCH)_SRC) $($(1)_EXTRA) $(PORT_HEADERS) \
                        $(wildcard firmware/ports/$($(1)_PORT)/*) \
                        $(wildcard firmware/ports/$($(1)_ARCH)/*.ld) firmware/ports/boards.mk
 	@mkdir -p $$(dir $$@)
 	$($($(1)_ARCH)_CC) $($($(1)_ARCH)_CFLAGS) $($(1)_FLAGS) $(3) \
 	  -T firmware/ports/$($(1)_PORT)/memory.ld -Wl,-Map=$(FW)/$(2)/fixray.map \
-	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $($($(1)_ARCH)_SRC) $(PROTO) $(CORE) \
+	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $($(1)_EXTRA) $($($(1)_ARCH)_SRC) $(PROTO) $(CORE) \
 	  $$($($(1)_ARCH)_LIBGCC)
 $(FW)/$(2)/fixray.hex: $(FW)/$(2)/fixray.elf
 	$($($(1)_ARCH)_OBJCOPY) -O ihex $$< $$@
@@ -127,15 +160,20 @@ SIZE_BOARDS := $(foreach b,$(BOARDS),$(call HAVE_CC,$(b)))
 size: $(foreach b,$(SIZE_BOARDS),$(FW)/$(b)/fixray.elf)
 	@$(foreach b,$(filter-out $(SIZE_BOARDS),$(BOARDS)),echo "$(b) skipped: $($($(b)_ARCH)_CC) not found";)
 	@$(foreach b,$(SIZE_BOARDS),$($($(b)_ARCH)_SIZE) -A $(FW)/$(b)/fixray.elf | awk -v b=$(b) \
-	    '$$1==".text"{t=$$2} $$1==".data"{d=$$2} $$1==".bss"{s=$$2} $$1==".stack"{k=$$2} \
-	     END{printf "%s flash=%d ram=%d\n", b, t+d, d+s+k}';)
+	    '$$1==".boot2"{r=$$2} $$1==".text"{t=$$2} $$1==".data"{d=$$2} $$1==".bss"{s=$$2} \
+	     $$1==".stack"{k=$$2} END{printf "%s flash=%d ram=%d\n", b, t+d+r, d+s+k}';)
 
 # --- the board tier: every bundled scene under QEMU, bit-identical to the sim ----------
 .PHONY: test-boards boards-report
 
 # FIXRAY_REQUIRE_BOARDS=1 (CI) turns a missing toolchain or QEMU into a failure
 test-boards: venv sim
-	$(PY) -m pytest -q tests/test_boards.py
+	$(PY) -m pytest -q tests/test_boards.py tests/test_determinism.py
+
+# FIXRAY_REQUIRE_PICO=1 (CI) turns a missing Node, npm or ARM toolchain into a failure
+.PHONY: test-pico
+test-pico: venv sim
+	$(PY) -m pytest -q tests/test_pico.py
 
 boards-report: venv firmware-all
 	$(PY) tools/boards_report.py

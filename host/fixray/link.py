@@ -6,6 +6,8 @@
                    the board's firmware image under QEMU, its UART on a socket (qemu.py)
     simavr-uno, simavr-uno:PROFILE
                    the Arduino Uno's firmware ELF under simavr, its USART on a pty (simavr.py)
+    rp2040js-pico, rp2040js-pico:PROFILE
+                   the Raspberry Pi Pico's UF2 image under rp2040js, UART0 on a socket
     /dev/ttyACM0   a real board on a serial port
     socket://h:p, loop://, rfc2217://...   any pyserial URL
     usb, usb:VID:PID[:SERIAL]   a board over libusb (host/fixray/usb), no serial driver
@@ -21,7 +23,7 @@ from dataclasses import dataclass, field
 
 import serial
 
-from . import qemu, sim, simavr
+from . import qemu, rp2040js, sim, simavr
 from .errors import LinkError
 
 NAMED = {
@@ -34,6 +36,8 @@ NAMED = {
        for b, q in qemu.BOARDS.items()},
     "simavr-uno": "the Arduino Uno firmware image (ATmega328P, 16 MHz) under simavr, cycle-exact",
     "simavr-uno:PROFILE": "the same, built with number profile PROFILE (fx64, fx32-F, f32)",
+    "rp2040js-pico": "the Raspberry Pi Pico UF2 image (RP2040, Cortex-M0+) under rp2040js",
+    "rp2040js-pico:PROFILE": "the same, built with number profile PROFILE",
 }
 
 
@@ -81,6 +85,10 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
         qproc, url = qemu.start(board, profile=profile)
         cleanup.append(lambda: qemu.stop(qproc))
         note = qemu.tick_note(board)
+    elif device == "rp2040js-pico" or device.startswith("rp2040js-pico:"):
+        rproc, url = rp2040js.start(profile=device.partition(":")[2])
+        cleanup.append(lambda: rp2040js.stop(rproc))
+        note = rp2040js.tick_note()
     elif device == "simavr-uno" or device.startswith("simavr-uno:"):
         proc, url = simavr.start(profile=device.partition(":")[2])
         cleanup.append(lambda: simavr.stop(proc))

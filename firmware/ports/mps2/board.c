@@ -9,6 +9,7 @@
 #endif
 
 const char board_name[] = MPS2_BOARD_NAME;
+const char board_tick_unit[] = "systick-25MHz";   /* cortex-m/systick/ticks.c */
 
 void uart_init(void);
 void ticks_init(void);

@@ -1,9 +1,10 @@
 /* cmsdk.h - the registers this port touches on the Arm MPS2 FPGA images
- * AN385 (Cortex-M3) and AN386 (Cortex-M4): CMSDK APB UART0 and the core's
- * SysTick. Both images run at 25 MHz and share this memory map. */
+ * AN385 (Cortex-M3) and AN386 (Cortex-M4): CMSDK APB UART0 (the core's own
+ * are in cortex-m/scs.h). Both images run at 25 MHz and share this memory map. */
 #ifndef CMSDK_H
 #define CMSDK_H
 #include <stdint.h>
+#include "../cortex-m/scs.h"
 
 #define REG(addr) (*(volatile uint32_t *)(addr))
 
@@ -22,18 +23,5 @@
 #define UART_INTCLEAR    REG(0x4000400Cu)
 #define UART_INT_RX      (1u << 1)
 #define UART_BAUDDIV     REG(0x40004010u)
-
-/* SysTick (ARMv7-M B3.3) */
-#define SYST_CSR         REG(0xE000E010u)
-#define SYST_CSR_ENABLE  (1u << 0)
-#define SYST_CSR_TICKINT (1u << 1)
-#define SYST_CSR_CPUCLK  (1u << 2)
-#define SYST_RVR         REG(0xE000E014u)
-#define SYST_CVR         REG(0xE000E018u)
-#define SCB_ICSR         REG(0xE000ED04u)
-#define SCB_ICSR_PENDSTSET (1u << 26)
-#define SCB_ICSR_PENDSTCLR (1u << 25)
-
-#define NVIC_ISER0       REG(0xE000E100u)
 
 #endif

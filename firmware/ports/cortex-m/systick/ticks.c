@@ -1,16 +1,15 @@
-/* ticks.c - SysTick on the 25 MHz core clock as the tick source.
+/* ticks.c - SysTick on the core clock as the tick source, for the boards
+ * that have one (the MPS2 images, the RP2040); the board names the unit
+ * (board_tick_unit, e.g. "systick-25MHz") and links this file.
  *
- * On an MPS2 FPGA board a tick is one core clock cycle. Under QEMU SysTick
- * counts virtual time, and with -icount shift=0 (1 instruction = 1 ns) one
- * tick is 40 instructions: emulated time, not cycles of a real chip.
+ * On a board a tick is one core clock cycle. Under an emulator SysTick counts
+ * its virtual time: emulated time, not cycles of a real chip.
  *
  * Each read takes the ticks since the previous read and restarts the counter
- * (board.h says why). SysTick is a 24-bit down-counter (0.67 s); its
- * interrupt counts the periods completed between two reads. */
-#include "cmsdk.h"
-#include "../common/board.h"
-
-const char board_tick_unit[] = "systick-25MHz";
+ * (board.h says why). SysTick is a 24-bit down-counter; its interrupt counts
+ * the periods completed between two reads. */
+#include "../scs.h"
+#include "../../common/board.h"
 
 #define RELOAD 0x00FFFFFFu
 #define PERIOD ((uint64_t)RELOAD + 1u)
