@@ -158,3 +158,13 @@ def test_harness_ends_with_the_host():
     alive = proc.poll() is None
     rp2040js.stop(proc)
     assert not alive, "the rp2040js harness outlived its standard input"
+
+
+def test_readme_figures_are_current():
+    """The README's Pico figures are what `make boards-report` measures now."""
+    import boards_report
+
+    size = boards_report.sizes()["pico"]
+    want = boards_report.block("pico", size, boards_report.demo_ticks("pico"))
+    have = boards_report.current_block((ROOT / "README.md").read_text(), "pico")
+    assert have == want, "README.md Pico figures are stale: run `make boards-report`"

@@ -2,7 +2,7 @@
 """Measures each emulated board and writes the figures into README.md (`make boards-report`).
 
 For every board: flash and static RAM from `make size`, and the device's own render ticks
-for the demo scene under QEMU -icount shift=0. The block between the markers in README.md is
+for the demo scene under QEMU -icount shift=0 (the Pico: under rp2040js). The block between the markers in README.md is
 replaced; tests/test_boards.py checks that it matches a fresh measurement, so the README
 never shows figures the code no longer produces.
 
@@ -25,7 +25,11 @@ from fixray.link import open_link  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 
-REPORTED = ("microbit", "mps2-an385", "hifive1")
+REPORTED = ("microbit", "mps2-an385", "hifive1", "pico")
+
+
+def device(board: str) -> str:
+    return "rp2040js-pico" if board == "pico" else f"qemu-{board}"
 
 
 def begin(board: str) -> str:
@@ -49,7 +53,7 @@ def sizes() -> dict[str, tuple[int, int]]:
 
 def demo_ticks(board: str) -> tuple[int, str]:
     scene = load_scene("demo")
-    with open_link(f"qemu-{board}") as link:
+    with open_link(device(board)) as link:
         sess = Session(link.port, timeout=10.0, window_limit=255)
         sess.hello()
         sess.load_scene(scene)
@@ -60,17 +64,21 @@ def demo_ticks(board: str) -> tuple[int, str]:
 def block(board: str, size: tuple[int, int], ticks: tuple[int, str]) -> str:
     scene = load_scene("demo")
     pixels = scene.width * scene.height
-    b = qemu.BOARDS[board]
     flash, ram = size
     t, unit = ticks
-    return "\n".join([
-        begin(board),
-        f"Measured: flash {flash} bytes, static RAM {ram} bytes (.data + .bss + stack). "
-        f"Demo scene ({scene.width}x{scene.height}) under QEMU `{b.machine}`: {t} render "
-        f"ticks of `{unit}`, {t / pixels:.1f} ticks per pixel, i.e. "
-        f"{t * b.insn_per_tick / pixels:.0f} emulated instructions per pixel (QEMU -icount "
-        f"shift=0 virtual time, not hardware cycles).",
-        end(board)])
+    head = (f"Measured: flash {flash} bytes, static RAM {ram} bytes (.data + .bss + stack). "
+            f"Demo scene ({scene.width}x{scene.height})")
+    if board == "pico":
+        body = (f" under rp2040js: {t} render ticks of `{unit}`, {t / pixels:.1f} ticks per "
+                f"pixel (rp2040js's cycle model of the Cortex-M0+ at 125 MHz, not cycles "
+                f"measured on a chip).")
+    else:
+        b = qemu.BOARDS[board]
+        body = (f" under QEMU `{b.machine}`: {t} render ticks of `{unit}`, {t / pixels:.1f} "
+                f"ticks per pixel, i.e. {t * b.insn_per_tick / pixels:.0f} emulated "
+                f"instructions per pixel (QEMU -icount shift=0 virtual time, not hardware "
+                f"cycles).")
+    return "\n".join([begin(board), head + body, end(board)])
 
 
 def measure() -> dict[str, str]:
