@@ -57,9 +57,12 @@ typedef struct {
 } fk_acc;
 
 /* sqrt: the FPU's instruction where there is one (x86, Cortex-M4F built with
- * -fno-math-errno); otherwise the classic bit-by-bit square root of the
- * significand (as newlib's sqrtf), correctly rounded. x >= 0 here. */
-#if defined(__NO_MATH_ERRNO__) && (!defined(__arm__) || (defined(__ARM_FP) && (__ARM_FP & 4)))
+ * -fno-math-errno); otherwise (Cortex-M without FPU, RV32 without F) the
+ * classic bit-by-bit square root of the significand (as newlib's sqrtf),
+ * correctly rounded. x >= 0 here. */
+#if defined(__NO_MATH_ERRNO__) && \
+    !(defined(__arm__) && !(defined(__ARM_FP) && (__ARM_FP & 4))) && \
+    !(defined(__riscv) && !defined(__riscv_flen))
 FR_INLINE float fk_sqrtf(float x) { return __builtin_sqrtf(x); }
 #else
 FR_INLINE float fk_sqrtf(float x)

@@ -49,7 +49,11 @@ TARGETS = {
     "cortex-m3": ("qemu-mps2-an385", "mps2-an385", "Cortex-M3, soft-float"),
     "cortex-m4f": ("qemu-mps2-an386", "mps2-an386", "Cortex-M4F, hardware float"),
     "avr": ("simavr-uno", "uno", "ATmega328P at 16 MHz, 8-bit, soft-float, simavr"),
+    "rv32imac": ("qemu-hifive1", "hifive1", "RV32IMAC (FE310), soft-float"),
+    "cortex-m0plus": ("rp2040js-pico", "pico", "Cortex-M0+ (RP2040), soft-float, rp2040js"),
 }
+# targets whose tier has a FIXRAY_REQUIRE_* switch of its own (the others: _BOARDS, _AVR)
+TIER_SWITCH = {"rv32imac": "FIXRAY_REQUIRE_RISCV", "cortex-m0plus": "FIXRAY_REQUIRE_PICO"}
 
 # scenes a target renders besides the suite (which its limits may refuse), and the
 # profiles it is measured with in a quick run (each is an image of its own to build)
@@ -127,6 +131,8 @@ def tick_scale(target: str, unit: str) -> tuple[float, str]:
     board = TARGETS[target][1]
     if target == "avr":
         return 1.0, unit   # cycles already
+    if target == "cortex-m0plus":
+        return 1.0, "cyc-model"   # SysTick at clk_sys: rp2040js's modelled cycles
     if board:
         try:
             from . import qemu
@@ -148,22 +154,25 @@ def flash_bytes(device: str) -> int | None:
         sizes = {p[0]: int(p[1]) for p in (l.split() for l in out.splitlines())
                  if len(p) >= 2 and p[1].isdigit()}
         return (sizes.get(".text", 0) + sizes.get(".data", 0)) or None
+    tool = "arm-none-eabi-size"
     if device.startswith("sim"):
         from . import sim
         variant = device[4:] if device.startswith("sim:") else ""
-        path = sim.sim_binary(variant)
+        path, tool = sim.sim_binary(variant), "size"
+    elif device.startswith("rp2040js-pico"):
+        from . import rp2040js
+        path = rp2040js.elf(device.partition(":")[2])
     else:
         try:
             from . import qemu  # the Cortex-M tier
             board, _, variant = device[len("qemu-"):].partition(":")
             elf = getattr(qemu, "elf", None)
             path = elf(board, variant) if elf else None
+            if board in qemu.BOARDS and qemu.BOARDS[board].arch == "riscv":
+                tool = "riscv64-unknown-elf-size"
         except ImportError:
             return None
-    if path is None or not Path(path).exists() or shutil.which("size") is None:
-        return None
-    tool = "size" if device.startswith("sim") else "arm-none-eabi-size"
-    if shutil.which(tool) is None:
+    if path is None or not Path(path).exists() or shutil.which(tool) is None:
         return None
     out = subprocess.run([tool, "-A", str(path)], capture_output=True, text=True).stdout
     sizes = {}
@@ -171,7 +180,8 @@ def flash_bytes(device: str) -> int | None:
         parts = line.split()
         if len(parts) >= 2 and parts[1].isdigit():
             sizes[parts[0]] = int(parts[1])
-    keys = (".text", ".rodata", ".data") if device.startswith("sim") else (".text", ".data")
+    keys = (".text", ".rodata", ".data") if device.startswith("sim") else \
+        (".boot2", ".text", ".data")
     return sum(sizes.get(k, 0) for k in keys) or None
 
 
@@ -198,7 +208,10 @@ def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progr
         require_avr = os.environ.get("FIXRAY_REQUIRE_AVR") == "1"
     for target in targets:
         started = False
-        required = require_avr if target == "avr" else (require_boards and TARGETS[target][1])
+        if target in TIER_SWITCH:
+            required = os.environ.get(TIER_SWITCH[target]) == "1"
+        else:
+            required = require_avr if target == "avr" else (require_boards and TARGETS[target][1])
         for prof, frac, variant in PROFILES:
             if quick and target in QUICK_PROFILES and (variant or prof) not in QUICK_PROFILES[target]:
                 continue

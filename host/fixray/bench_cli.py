@@ -19,7 +19,7 @@ def add_parser(sub) -> None:
                                    "against the float64 reference.")
     b.add_argument("--quick", action="store_true", help="two small scenes, one run each")
     b.add_argument("--json", action="store_true", help="print the rows as a JSON list")
-    b.add_argument("--targets", default="host,cortex-m0,cortex-m3,cortex-m4f,avr",
+    b.add_argument("--targets", default="host,cortex-m0,cortex-m3,cortex-m4f,avr,rv32imac,cortex-m0plus",
                    help="comma-separated: " + ", ".join(bench.TARGETS))
     b.add_argument("--effects-target", default=None,
                    help="target of the per-effect rows (default: the first that starts)")

@@ -12,7 +12,8 @@ from PIL import Image, ImageDraw
 from .bench import pareto
 
 COLOURS = {"host": (60, 60, 60), "cortex-m0": (200, 50, 40), "cortex-m3": (40, 110, 200),
-           "cortex-m4f": (40, 160, 70), "avr": (150, 60, 170)}
+           "cortex-m4f": (40, 160, 70), "avr": (150, 60, 170), "rv32imac": (210, 140, 30),
+           "cortex-m0plus": (30, 170, 170)}
 W, H, L, R, T, B = 900, 560, 80, 190, 40, 60
 
 

@@ -14,6 +14,8 @@ UNIT_NOTE = {
     "ns-cpu": "CPU nanoseconds of the host build (noisy)",
     "insn": "instructions under QEMU -icount shift=0 (exact; not cycles)",
     "cycles": "ATmega328P cycles under simavr (cycle-accurate; seconds = cycles / 16e6)",
+    "cyc-model": "RP2040 cycles as rp2040js models the Cortex-M0+ (no flash wait states or "
+                 "bus contention; not measured on a chip)",
 }
 
 
@@ -151,8 +153,9 @@ def markdown(rows, agg, notes, command, effects_target):
            "scenes: ticks and squared errors summed over all their pixels. Frame time is "
            "given only where the tick is real time on that machine (the host's CPU time, "
            "the Uno's cycles at 16 MHz: simavr is cycle-accurate); QEMU counts "
-           "instructions, which are not cycles of a real chip, so the Cortex-M rows say "
-           "*not derivable*. The avr rows pool the Uno's own scene, uno4, only: its "
+           "instructions, which are not cycles of a real chip, so the Cortex-M and RV32 rows "
+           "say *not derivable*, and rp2040js's cycles are a model, so the Cortex-M0+ rows "
+           "do too. The avr rows pool the Uno's own scene, uno4, only: its "
            "limits refuse the suite (listed below). Flash: code + read-only + initialised "
            "data of the image.",
            "", "| profile | fraction bits | target | ticks per pixel | tick unit | "
