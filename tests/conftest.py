@@ -33,9 +33,41 @@ def session():
     yield from session_on(device_name())
 
 
-def render_on(session: Session, scene) -> np.ndarray:
+def render_result(session: Session, scene):
+    """Uploads and renders `scene`: the Session's RenderResult (image, ticks, stats)."""
     session.load_scene(scene)
-    return session.render(scene).image
+    return session.render(scene)
+
+
+def render_on(session: Session, scene) -> np.ndarray:
+    return render_result(session, scene).image
+
+
+def assert_burst_answered(session: Session, n: int = 200, timeout: float = 10.0) -> None:
+    """Sends n HELLO requests at once, far more bytes than a board's UART and receive ring
+    hold, and asserts every one is answered intact: the link must hold the sender off
+    rather than drop a byte."""
+    from fixray import protocol as P
+
+    session.port.write(b"".join(P.encode_frame(P.HELLO_REQ, i, b"") for i in range(n)))
+    hellos = 0
+    while hellos < n:
+        f = session.read_frame(timeout=timeout)
+        assert f is not None, f"only {hellos} of {n} answers"
+        hellos += f.type == P.HELLO
+    assert session.stats.crc_errors == 0
+
+
+def require_tools(switch: str, missing: list[str], what: str) -> None:
+    """Skips a tier's tests, saying what is missing, or fails them when the tier's switch
+    (FIXRAY_REQUIRE_*, set in CI) is 1, so a missing tool never passes for a skip there.
+    Works at module level and inside a test."""
+    if not missing:
+        return
+    why = f"{what} needs {', '.join(missing)}"
+    if os.environ.get(switch) == "1":
+        pytest.fail(f"{switch}=1 but {why}", pytrace=False)
+    pytest.skip(why, allow_module_level=True)
 
 
 def huge_close_sphere():

@@ -9,7 +9,6 @@ tool is a failure instead."""
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -20,7 +19,6 @@ import numpy as np
 import pytest
 import serial
 
-from fixray import protocol as P
 from fixray import project, qemu
 from fixray.cli import main
 from fixray.link import open_link
@@ -28,7 +26,8 @@ from fixray import hardcases
 from fixray.errors import SceneError
 from fixray.scene import bundled_scenes, load_scene, parse_scene
 from fixray.session import Session
-from conftest import session_on
+from conftest import assert_burst_answered, render_result as render, require_tools, \
+    session_on
 
 ROOT = project.root()
 BOARDS = ("microbit", "mps2-an385", "hifive1")
@@ -43,22 +42,13 @@ def need(board: str) -> str:
     switch, prefix = ARCH[qemu.BOARDS[board].arch]
     missing = qemu.missing_tools(board) + [t for t in (prefix + "nm", prefix + "size")
                                            if not shutil.which(t)]
-    if missing:
-        why = f"{board} needs {', '.join(missing)} (Debian: {qemu.install_hint(board)})"
-        if os.environ.get(switch) == "1":
-            pytest.fail(f"{switch}=1 but {why}", pytrace=False)
-        pytest.skip(why)
+    require_tools(switch, missing, f"{board} (Debian: {qemu.install_hint(board)})")
     return prefix
 SCENES = bundled_scenes()
 # every soft-float and double helper libgcc could link in (ARM RTABI names and GCC's own)
 FLOAT_SYMBOL = re.compile(r"^(__aeabi_[fd](add|sub|rsub|mul|div|neg|cmp\w*|2\w+)|__aeabi_[uil]+2[fd]"
                           r"|__(add|sub|mul|div|neg|cmp|eq|ne|lt|le|gt|ge|un)[sdt]f[23]"
                           r"|__(fix|fixuns)[sdt]f\w+|__float\w+|__extend\w+|__trunc\w+)$")
-
-
-def render(sess: Session, scene):
-    sess.load_scene(scene)
-    return sess.render(scene)
 
 
 @pytest.fixture(scope="module")
@@ -174,14 +164,7 @@ def test_burst_of_requests_loses_no_byte(board):
     """Far more bytes than the receive ring and the UART hold, sent at once: the UART's
     backpressure must make the sender wait rather than drop any."""
     name, sess = board
-    n = 200
-    sess.port.write(b"".join(P.encode_frame(P.HELLO_REQ, i, b"") for i in range(n)))
-    hellos = 0
-    while hellos < n:
-        f = sess.read_frame(timeout=10.0)
-        assert f is not None, f"only {hellos} of {n} answers"
-        hellos += f.type == P.HELLO
-    assert sess.stats.crc_errors == 0
+    assert_burst_answered(sess, timeout=10.0)
 
 
 def test_cli_render_and_info_on_qemu(tmp_path, capsys):

@@ -9,14 +9,12 @@ FIXRAY_REQUIRE_* switch (as in CI) turns that into a failure."""
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 import pytest
 
 from fixray import qemu, rp2040js, simavr
 from fixray.scene import load_scene, parse_scene
-from conftest import render_on, session_on
+from conftest import render_on, require_tools, session_on
 
 # device -> (its tier's switch, the tools that tier lacks here)
 TIERS = {
@@ -55,16 +53,6 @@ def small_scenes() -> list:
 SCENES = small_scenes()
 
 
-def _need(device: str) -> None:
-    switch, missing = TIERS[device]
-    lacking = missing()
-    if lacking:
-        why = f"{device} needs {', '.join(lacking)}"
-        if os.environ.get(switch) == "1":
-            pytest.fail(f"{switch}=1 but {why}", pytrace=False)
-        pytest.skip(why)
-
-
 @pytest.fixture(scope="module")
 def sim_images():
     """The host build's images per profile: what every other instruction set must match."""
@@ -80,7 +68,8 @@ def sim_images():
 
 @pytest.mark.parametrize("device,profile", RUNS, ids=[f"{d}:{p}" for d, p in RUNS])
 def test_same_pixels_on_every_instruction_set(device, profile, sim_images):
-    _need(device)
+    switch, missing = TIERS[device]
+    require_tools(switch, missing(), device)
     gen = session_on(f"{device}:{profile}", timeout=60.0)
     sess = next(gen)
     try:

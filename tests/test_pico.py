@@ -7,7 +7,6 @@ FIXRAY_REQUIRE_PICO=1 (CI) a missing tool is a failure instead."""
 
 from __future__ import annotations
 
-import os
 import struct
 import subprocess
 import sys
@@ -17,27 +16,18 @@ import numpy as np
 import pytest
 
 from fixray import hardcases, project, rp2040js
-from fixray import protocol as P
 from fixray.link import open_link
 from fixray.scene import bundled_scenes, load_scene, parse_scene
 from fixray.session import Session
-from conftest import session_on
+from conftest import assert_burst_answered, render_result as render, require_tools, \
+    session_on
 
-_missing = rp2040js.missing_tools()
-if _missing:
-    why = f"the Pico tier needs {', '.join(_missing)} (Debian: nodejs, npm, gcc-arm-none-eabi)"
-    if os.environ.get("FIXRAY_REQUIRE_PICO") == "1":
-        pytest.fail(f"FIXRAY_REQUIRE_PICO=1 but {why}", pytrace=False)
-    pytest.skip(why, allow_module_level=True)
+require_tools("FIXRAY_REQUIRE_PICO", rp2040js.missing_tools(),
+              "the Pico tier (Debian: nodejs, npm, gcc-arm-none-eabi)")
 
 ROOT = project.root()
 sys.path.insert(0, str(ROOT / "tools"))
 import rp2040_image  # noqa: E402
-
-
-def render(sess: Session, scene):
-    sess.load_scene(scene)
-    return sess.render(scene)
 
 
 @pytest.fixture(scope="module")
@@ -137,14 +127,7 @@ def test_ticks_repeat_exactly_across_renders_and_boots(pico):
 def test_burst_of_requests_loses_no_byte(pico):
     """Far more bytes than the UART's FIFO and the receive ring hold, sent at once: the
     harness must hold them until the FIFO has room, as the firmware masks its interrupt."""
-    n = 200
-    pico.port.write(b"".join(P.encode_frame(P.HELLO_REQ, i, b"") for i in range(n)))
-    hellos = 0
-    while hellos < n:
-        f = pico.read_frame(timeout=30.0)
-        assert f is not None, f"only {hellos} of {n} answers"
-        hellos += f.type == P.HELLO
-    assert pico.stats.crc_errors == 0
+    assert_burst_answered(pico, timeout=30.0)
 
 
 def test_harness_ends_with_the_host():
