@@ -98,7 +98,7 @@ def test_read_times_out_with_a_short_read():
             assert port.usb_stats["in_timeouts"] >= 2
 
 
-def test_unplug_mid_render_exits_3_without_an_image(tmp_path, monkeypatch, capsys):
+def test_unplug_mid_render_exits_3_with_only_the_partial_image(tmp_path, monkeypatch, capsys):
     # 50 000 bytes is inside line 51 or so of demo: the device vanishes mid-frame
     monkeypatch.setenv("FIXRAY_USB_SIM_FAULTS", "unplug_after=50000")
     out = tmp_path / "demo.png"
@@ -107,7 +107,9 @@ def test_unplug_mid_render_exits_3_without_an_image(tmp_path, monkeypatch, capsy
     assert rc == 3
     assert len(err.splitlines()) == 1 and "unplugged" in err, err
     assert not out.exists()
-    assert not list(tmp_path.iterdir()), "nothing written, not even a partial image"
+    # the lines that came before the unplug are saved (README), and nothing else is left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.partial.png"]
+    assert "lines saved to" in err
 
 
 def test_a_device_that_stops_answering_exits_3(monkeypatch, capsys):

@@ -19,6 +19,15 @@ VERSION = 2
 HELLO_REQ, SCENE_HEADER, SCENE_SPHERES, RENDER, CREDIT = 0x01, 0x10, 0x11, 0x20, 0x21
 HELLO, ACK, LINE, DONE, ERROR = 0x80, 0x81, 0x82, 0x83, 0xEE
 
+MESSAGE_NAMES = {HELLO_REQ: "HELLO_REQ", SCENE_HEADER: "SCENE_HEADER",
+                 SCENE_SPHERES: "SCENE_SPHERES", RENDER: "RENDER", CREDIT: "CREDIT",
+                 HELLO: "HELLO", ACK: "ACK", LINE: "LINE", DONE: "DONE", ERROR: "ERROR"}
+
+
+def message_name(msg_type: int) -> str:
+    return MESSAGE_NAMES.get(msg_type, f"frames of unknown type {msg_type:#04x}")
+
+
 PIX_RGB888, PIX_RGB565 = 1, 2
 PIXEL_FORMATS = {PIX_RGB888: "rgb888", PIX_RGB565: "rgb565"}
 BYTES_PER_PIXEL = {PIX_RGB888: 3, PIX_RGB565: 2}
@@ -51,6 +60,28 @@ class FrameError(ValueError):
     """A frame that fails COBS decoding, its length check or its CRC."""
 
 
+class MessageError(FrameError):
+    """An intact frame (its CRC matched) whose body is not a valid message: too short,
+    a string running past its end, a field out of range. Names the message and field."""
+
+    def __init__(self, message: str, field: str, why: str):
+        super().__init__(f"{message}.{field}: {why}")
+        self.message, self.field, self.why = message, field, why
+
+
+# The largest frame a device can send, encoded: a LINE of MAX_WIDTH RGB888 pixels under
+# RLE's worst case (one header byte per 128 literal pixels), with its COBS overhead. No
+# other message comes close (HELLO is at most 783 bytes of body). A receiver that sees
+# more bytes than this without a delimiter is not looking at a frame.
+MAX_WIDTH = 4096
+
+
+def max_frame_bytes(max_width: int = MAX_WIDTH) -> int:
+    body = max(4 + 3 * max_width + -(-max_width // 128), 14 + 3 * 256 + 1)
+    n = body + FRAME_OVERHEAD
+    return n + n // 254 + 2   # COBS code bytes, the delimiter
+
+
 def encode_frame(msg_type: int, seq: int, body: bytes = b"") -> bytes:
     payload = bytes([msg_type, seq & 0xFF]) + body
     payload += struct.pack("<I", zlib.crc32(payload))
@@ -78,9 +109,31 @@ def decode_frame(encoded: bytes) -> Frame:
     return Frame(payload[0], payload[1], payload[2:-4])
 
 
-def _take_str(body: bytes, pos: int) -> tuple[str, int]:
+def printable(raw: bytes) -> str:
+    """A device's string made safe for a terminal: printable ASCII, anything else '?'
+    (an escape sequence in a board name must not reach the screen)."""
+    return "".join(chr(b) if 0x20 <= b < 0x7F else "?" for b in raw)
+
+
+def _take_str(body: bytes, pos: int, message: str, field: str) -> tuple[str, int]:
+    if pos >= len(body):
+        raise MessageError(message, field, f"missing (the body ends at byte {len(body)})")
     n = body[pos]
-    return body[pos + 1:pos + 1 + n].decode("ascii", "replace"), pos + 1 + n
+    if pos + 1 + n > len(body):
+        raise MessageError(message, field, f"a string of {n} bytes runs past the body's end "
+                                           f"({len(body) - pos - 1} left)")
+    return printable(body[pos + 1:pos + 1 + n]), pos + 1 + n
+
+
+def _need(body: bytes, n: int, message: str) -> None:
+    if len(body) < n:
+        raise MessageError(message, "length", f"{len(body)} bytes, at least {n} needed")
+
+
+def _in(v: int, lo: int, hi: int, message: str, field: str) -> int:
+    if not lo <= v <= hi:
+        raise MessageError(message, field, f"{v} is outside {lo}..{hi}")
+    return v
 
 
 @dataclass(frozen=True)
@@ -118,16 +171,36 @@ class Hello:
         }
 
 
+# What the host can encode for: coordinates up to ±30000 in an i32 need coord_frac <= 16,
+# coefficients up to 2 need coef_frac <= 29; a device announcing more is broken.
+COORD_FRAC_MAX, COEF_FRAC_MAX = 16, 29
+
+
+def min_rx_max(max_lights: int) -> int:
+    """The smallest rx_max that holds a scene header with max_lights lights."""
+    return HEADER_FIXED + LIGHT_BYTES * max_lights + FRAME_OVERHEAD
+
+
 def parse_hello(body: bytes) -> Hello:
-    if len(body) < 17:
-        raise FrameError("HELLO too short")
+    """Raises MessageError for a HELLO that is short, runs past its end or announces
+    limits no device can have (so the device is blamed, not the scene)."""
+    _need(body, 17, "HELLO")
     (ver, prof, cf, kf, msph, mlight, mwidth, feat, pix, rxmax, comp) = struct.unpack_from(
         "<BBBBHBHBBHB", body)
     pos = 14
-    pname, pos = _take_str(body, pos)
-    board, pos = _take_str(body, pos)
-    unit, pos = _take_str(body, pos)
+    pname, pos = _take_str(body, pos, "HELLO", "profile_name")
+    board, pos = _take_str(body, pos, "HELLO", "board")
+    unit, pos = _take_str(body, pos, "HELLO", "tick_unit")
     boot = len(body) > pos and body[pos] == 1
+    _in(cf, 0, COORD_FRAC_MAX, "HELLO", "coord_frac")
+    _in(kf, 0, COEF_FRAC_MAX, "HELLO", "coef_frac")
+    _in(mlight, 1, 4, "HELLO", "max_lights")
+    _in(mwidth, 1, MAX_WIDTH, "HELLO", "max_width")
+    _in(rxmax, min_rx_max(mlight), 0xFFFF, "HELLO", "rx_max")
+    if not pix & (PIX_RGB888 | PIX_RGB565):
+        raise MessageError("HELLO", "pixel_formats", f"{pix:#x} names no known format")
+    if not comp & 3:
+        raise MessageError("HELLO", "compressions", f"{comp:#x} names no known compression")
     return Hello(ver, pname or PROFILES.get(prof, f"profile-{prof}"), cf, kf, msph, mlight,
                  mwidth, feat, pix, rxmax, comp, board, unit, boot)
 
@@ -142,18 +215,21 @@ class Done:
 
 
 def parse_done(body: bytes) -> Done:
+    _need(body, 21, "DONE")
     busy, total, row0, count = struct.unpack_from("<QQHH", body)
-    unit, _ = _take_str(body, 20)
+    unit, _ = _take_str(body, 20, "DONE", "tick_unit")
     return Done(busy, total, row0, count, unit)
 
 
 def parse_error(body: bytes) -> tuple[int, int, int, str]:
+    _need(body, 6, "ERROR")
     code, req, index = struct.unpack_from("<hBh", body)
-    what, _ = _take_str(body, 5)
+    what, _ = _take_str(body, 5, "ERROR", "what")
     return code, req, index, what
 
 
 def parse_ack(body: bytes) -> tuple[int, int]:
+    _need(body, 3, "ACK")
     req, value = struct.unpack_from("<BH", body)
     return req, value
 
@@ -190,8 +266,7 @@ class Line:
 
 
 def parse_line(body: bytes) -> Line:
-    if len(body) < 4:
-        raise FrameError("LINE too short")
+    _need(body, 4, "LINE")
     row, fmt, comp = struct.unpack_from("<HBB", body)
     return Line(row, fmt, comp, body[4:])
 

@@ -12,12 +12,14 @@ the device rendered or an error.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import serial
 
 from . import protocol as P
+from .deadline import Deadline, render_budget, request_budget
 from .errors import DeviceError, FixrayError, LinkError, SceneError
 from .scene import Scene, check_for_device, compile_scene
 
@@ -25,6 +27,7 @@ from .scene import Scene, check_for_device, compile_scene
 HOST_BUFFER_BYTES = 32768
 MAX_WINDOW = 16
 BOOT_GRACE_S = 0.5   # how long hello() waits for the answer behind a boot HELLO
+READ_MAX = 65536     # the most bytes taken from the port at once
 
 
 @dataclass
@@ -36,6 +39,8 @@ class LinkStats:
     cobs_errors: int = 0     # frames that were not valid COBS or too short
     resyncs: int = 0         # garbage skipped up to the next delimiter (every bad frame)
     bad_lines: int = 0       # intact frames whose pixels did not decode (never expected)
+    malformed: int = 0       # intact frames whose body is not a valid message
+    oversize: int = 0        # runs of bytes longer than any frame, dropped unread
     seq_gaps: int = 0
     retransmits: int = 0     # requests sent again (a retry or a re-request pass)
     lines_rerequested: int = 0
@@ -69,14 +74,14 @@ class _DeviceReset(Exception):
 def _is_boot(frame: P.Frame) -> bool:
     try:
         return P.parse_hello(frame.body).boot
-    except (P.FrameError, IndexError, ValueError):
+    except P.FrameError:
         return False
 
 
 class Session:
     def __init__(self, port, timeout: float = 3.0, retries: int = 3,
                  pixel_format: int = P.PIX_RGB888, compress: int = P.COMP_RLE,
-                 window_limit: int = MAX_WINDOW):
+                 window_limit: int = MAX_WINDOW, baud: int | None = None):
         self.port = port
         # A measuring host (fixray.perf, the board tier) grants a whole request up front
         # (window_limit=255): then no CREDIT arrives while the device is timing its rows,
@@ -84,27 +89,39 @@ class Session:
         self.window_limit = window_limit
         self.timeout = timeout
         self.retries = retries
+        self.baud = baud          # the link's rate when it has one: part of the deadlines
         self.pixel_format = pixel_format
         self.compress = compress
         self.seq = 0
         self.rx_seq = None
         self.buf = bytearray()
+        self._scan = 0            # buf[:_scan] holds no delimiter: never searched again
+        self._discarding = False  # inside an over-long frame: drop up to its delimiter
+        self.max_frame = P.max_frame_bytes()
+        self._sent_any = False
         self.stats = LinkStats()
         self.hello_info: P.Hello | None = None
         self._scene: Scene | None = None
         self._backlog: list[P.Frame] = []
+        # what the device sent that was not the answer, since the current request or
+        # render pass began: named when it is cut off for talking without progress
+        self.noise: Counter = Counter()
 
     # --- frames --------------------------------------------------------------------
     def send(self, msg_type: int, body: bytes = b"") -> int:
-        """Sends one frame; returns its seq."""
+        """Sends one frame; returns its seq. The first frame of a session is preceded by a
+        lone 0x00, which ends any partial frame the device holds from before."""
         seq = self.seq
         frame = P.encode_frame(msg_type, seq, body)
+        if not self._sent_any:
+            frame = b"\x00" + frame
         self.seq = (self.seq + 1) & 0xFF
         try:
             self.port.write(frame)
             self.port.flush()
         except (serial.SerialException, OSError) as exc:
             raise LinkError(f"writing to the device failed: {exc}") from None
+        self._sent_any = True
         self.stats.bytes_out += len(frame)
         return seq
 
@@ -112,39 +129,84 @@ class Session:
         """The next intact frame, or None when nothing intact arrives within timeout."""
         if self._backlog:
             return self._backlog.pop(0)
-        deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
+        deadline = Deadline(self.timeout if timeout is None else timeout)
         while True:
-            end = self.buf.find(0)
-            while end >= 0:
-                raw = bytes(self.buf[:end])
-                del self.buf[:end + 1]
-                if raw:
-                    try:
-                        frame = P.decode_frame(raw)
-                    except P.FrameError as exc:
-                        self.stats.resyncs += 1
-                        if "CRC" in str(exc):
-                            self.stats.crc_errors += 1
-                        else:
-                            self.stats.cobs_errors += 1
-                    else:
-                        self._track_seq(frame)
-                        self.stats.frames_in += 1
-                        return frame
-                end = self.buf.find(0)
-            if time.monotonic() >= deadline:
+            frame = self._take_buffered()
+            if frame is not None:
+                return frame
+            if deadline.expired():
                 return None
             try:
-                chunk = self.port.read(max(1, self.port.in_waiting))
+                chunk = self.port.read(min(READ_MAX, max(1, self.port.in_waiting)))
             except (serial.SerialException, OSError) as exc:
                 raise LinkError(f"reading from the device failed: {exc}") from None
-            self.stats.bytes_in += len(chunk)
-            self.buf += chunk
+            self._feed(chunk)
+
+    def _feed(self, chunk: bytes) -> None:
+        self.stats.bytes_in += len(chunk)
+        if self._discarding:
+            end = chunk.find(0)
+            if end < 0:
+                return
+            chunk = chunk[end + 1:]
+            self._discarding = False
+        self.buf += chunk
+
+    def _take_buffered(self) -> P.Frame | None:
+        """Decodes the next complete frame in the buffer. Bytes are searched for a
+        delimiter once; more than a frame can hold without one are dropped, up to the
+        next delimiter, so the buffer never exceeds max_frame plus one read."""
+        while True:
+            end = self.buf.find(0, self._scan)
+            if end < 0:
+                self._scan = len(self.buf)
+                if self._scan > self.max_frame:
+                    self.buf.clear()
+                    self._scan = 0
+                    self._discarding = True
+                    self.stats.oversize += 1
+                    self.stats.resyncs += 1
+                    self.noise[f"over-long frames (over {self.max_frame} bytes)"] += 1
+                return None
+            raw = bytes(self.buf[:end])
+            del self.buf[:end + 1]
+            self._scan = 0
+            if not raw:
+                continue
+            try:
+                frame = P.decode_frame(raw)
+            except P.FrameError as exc:
+                self.stats.resyncs += 1
+                if "CRC" in str(exc):
+                    self.stats.crc_errors += 1
+                else:
+                    self.stats.cobs_errors += 1
+                self.noise["corrupt frames"] += 1
+                continue
+            self._track_seq(frame)
+            self.stats.frames_in += 1
+            return frame
 
     def _track_seq(self, frame: P.Frame) -> None:
         if self.rx_seq is not None and frame.seq != (self.rx_seq + 1) & 0xFF:
             self.stats.seq_gaps += 1
         self.rx_seq = frame.seq
+
+    def _malformed(self, exc: P.MessageError) -> None:
+        """An intact frame that is not a valid message: counted like a corrupt one (the
+        request is retried), and named if the device never sends anything better."""
+        self.stats.malformed += 1
+        self.noise[f"malformed {exc}"] += 1
+
+    def _noise_frame(self, frame: P.Frame) -> None:
+        # a host's request coming back is our own bytes echoed (loop://, a wire
+        # looped back): the device said nothing
+        if frame.type & 0x80:
+            self.noise[P.message_name(frame.type)] += 1
+
+    def _kept_sending(self) -> str:
+        what, n = self.noise.most_common(1)[0]
+        return f"{what} ({n} time{'s' if n > 1 else ''})"
 
     def _raise_error(self, frame: P.Frame):
         code, req, index, what = P.parse_error(frame.body)
@@ -153,42 +215,65 @@ class Session:
     def request(self, msg_type: int, body: bytes, want: int, what: str,
                 accept=lambda frame: True) -> P.Frame:
         """Sends a request and waits for a `want` frame that `accept`s, retrying on
-        silence. Requests are idempotent on the device, so a retry is always safe."""
+        silence. Requests are idempotent on the device, so a retry is always safe.
+        Frames that are not the answer do not extend a try: a device that keeps talking
+        without answering is cut off at the request's deadline like a silent one."""
+        first = body(0) if callable(body) else body
+        budget = request_budget(self.timeout, self.retries,
+                                len(first) + P.FRAME_OVERHEAD + self.max_frame, self.baud)
+        self.noise.clear()
         for attempt in range(self.retries + 1):
             if attempt:
                 self.stats.retransmits += 1
-            self.send(msg_type, body(attempt) if callable(body) else body)
+            self.send(msg_type, body(attempt) if callable(body) and attempt else first)
+            one_try = Deadline(budget.seconds / (self.retries + 1))
             while True:
-                frame = self.read_frame()
+                frame = self.read_frame(timeout=one_try.left())
                 if frame is None:
                     self.stats.timeouts += 1
                     break
-                if frame.type == want and accept(frame):
-                    return frame
-                if frame.type == P.ERROR:
-                    if P.parse_error(frame.body)[0] == -16 and msg_type == P.SCENE_SPHERES:
-                        raise _DeviceReset()  # it lost the header: it booted unseen
-                    self._raise_error(frame)
-                if frame.type == P.HELLO and want != P.HELLO and _is_boot(frame):
-                    raise _DeviceReset()
+                try:
+                    if frame.type == want and accept(frame):
+                        return frame
+                    if frame.type == P.ERROR:
+                        if P.parse_error(frame.body)[0] == -16 and msg_type == P.SCENE_SPHERES:
+                            raise _DeviceReset()  # it lost the header: it booted unseen
+                        self._raise_error(frame)
+                    if frame.type == P.HELLO and want != P.HELLO and _is_boot(frame):
+                        raise _DeviceReset()
+                except P.MessageError as exc:
+                    self._malformed(exc)
+                    continue
                 # anything else (a stale ACK, a line of an earlier render) is not the answer
-        raise LinkError(f"no reply from device after {self.retries} retries at {what}")
+                self._noise_frame(frame)
+        if not self.noise:
+            raise LinkError(f"no reply from device after {self.retries} retries at {what}")
+        err = LinkError(f"device kept sending {self._kept_sending()} but no answer at {what} "
+                        f"within the request's deadline of {budget}")
+        err.deadline = budget
+        raise err
 
     # --- messages ------------------------------------------------------------------
     def hello(self) -> P.Hello:
-        frame = self.request(P.HELLO_REQ, b"", P.HELLO, "HELLO")
+        frame = self.request(P.HELLO_REQ, b"", P.HELLO, "HELLO",
+                             lambda f: P.parse_hello(f.body) is not None)
         if _is_boot(frame):
             # The device booted around our request: that was its greeting, and its answer
             # to HELLO_REQ may be on the way. Take it before sending anything else: a
             # device with little receive buffering (the Uno: 18 bytes) cannot take a
             # frame while it is still transmitting one. If the request was lost to the
             # boot, nothing comes, and BOOT_GRACE_S is all it costs.
-            deadline = time.monotonic() + min(self.timeout, BOOT_GRACE_S)
-            while (left := deadline - time.monotonic()) > 0:
-                late = self.read_frame(timeout=left)
+            deadline = Deadline(min(self.timeout, BOOT_GRACE_S))
+            while not deadline.expired():
+                late = self.read_frame(timeout=deadline.left())
                 if late is None:
                     break
                 if late.type == P.HELLO and not _is_boot(late):
+                    try:
+                        P.parse_hello(late.body)
+                    except P.MessageError as exc:
+                        self._malformed(exc)
+                        continue
                     frame = late
                     break
         self._set_hello(P.parse_hello(frame.body))
@@ -198,6 +283,7 @@ class Session:
         if info.version != P.VERSION:
             raise LinkError(f"device speaks protocol v{info.version}, this host v{P.VERSION}")
         self.hello_info = info
+        self.max_frame = P.max_frame_bytes(info.max_width)
 
     def load_scene(self, scene: Scene) -> None:
         info = self.hello_info or self.hello()
@@ -208,9 +294,8 @@ class Session:
         if not info.compressions >> self.compress & 1:
             raise SceneError("--compress", f"the device has no "
                              f"{P.COMPRESSIONS.get(self.compress, self.compress)} compression")
+        # HELLO's rx_max holds a header of max_lights lights (parse_hello checks it)
         compiled = compile_scene(scene, info.coord_frac, info.coef_frac)
-        if len(compiled.header) + P.FRAME_OVERHEAD > info.rx_max:
-            raise SceneError("lights", "the scene header does not fit the device's receive buffer")
         for _ in range(self.retries + 1):
             try:
                 self._upload(compiled)
@@ -258,19 +343,42 @@ class Session:
         return max(2, min(self.window_limit, HOST_BUFFER_BYTES // line))
 
     def render(self, scene: Scene, progress=None) -> RenderResult:
-        """Renders every row; re-requests lost or corrupt rows; raises when it cannot."""
-        t0 = time.monotonic()
-        in0 = self.stats.bytes_in
+        """Renders every row; re-requests lost or corrupt rows; raises when it cannot.
+        Whatever ends it (a LinkError, a DeviceError, Ctrl-C), the exception carries the
+        rows received so far as `partial = (image, have)`."""
         img = np.zeros((scene.height, scene.width, 3), dtype=np.uint8)
         have = np.zeros(scene.height, dtype=bool)
+        try:
+            return self._render(scene, progress, img, have)
+        except BaseException as exc:
+            if getattr(exc, "partial", None) is None:
+                exc.partial = (img, have)
+            raise
+
+    def render_budget(self, scene: Scene):
+        """The render's overall deadline (fixray.deadline), from its lines and bytes."""
+        line = scene.width * P.BYTES_PER_PIXEL[self.pixel_format] + 4 + P.FRAME_OVERHEAD
+        return render_budget(scene.height, line, self.timeout, self.retries, self.baud)
+
+    def _render(self, scene, progress, img, have) -> RenderResult:
+        t0 = time.monotonic()
+        in0 = self.stats.bytes_in
         asked = np.zeros(scene.height, dtype=np.int32)
         self.ticks, self.unit = 0, self.hello_info.tick_unit if self.hello_info else "?"
+        budget = self.render_budget(scene)
+        overall = Deadline(budget.seconds)
         # a row asked for this often and never intact means the link is unusable (a line
         # that gets through 1 time in 4 still fails 64 times in a row only 1e-8 of the time)
         row_budget = max(64, 4 * self.retries + 4)
-        silent = 0
+        idle = 0   # passes in a row that brought no missing line
         first_pass = True
         while not have.all():
+            if overall.expired():
+                line = int(np.flatnonzero(~have)[0])
+                err = LinkError(f"the render did not finish within its deadline of {budget}: "
+                                f"{int(have.sum())}/{scene.height} lines in, at line {line}")
+                err.deadline = budget
+                raise err
             missing = np.flatnonzero(~have)
             row0 = int(missing[0])
             if first_pass:
@@ -283,44 +391,55 @@ class Session:
                 self.stats.lines_rerequested += len(rows)
             worst = int(missing[np.argmax(asked[missing])])
             if asked[worst] >= row_budget:
-                self._fail(f"line {worst} still corrupt after {asked[worst]} requests", img, have)
+                raise LinkError(f"line {worst} still corrupt after {asked[worst]} requests")
             wanted = list(range(row0, row0 + count)) if rows is None else rows
             asked[wanted] += 1
             try:
-                heard = self._stream(scene, row0, count, rows, wanted, img, have, progress)
+                progressed = self._stream(scene, row0, count, rows, wanted, img, have,
+                                          progress, overall)
             except _DeviceReset:
                 try:
                     self._recover(scene)
                 except LinkError as exc:
-                    self._fail(f"{exc} (after the device reset)", img, have)
-                heard = True
+                    raise LinkError(f"{exc} (after the device reset)") from None
+                self.noise["boot HELLO (device resets)"] += 1
+                progressed = False
             first_pass = False
-            silent = 0 if heard else silent + 1
-            if silent > self.retries:
+            idle = 0 if progressed else idle + 1
+            if idle > self.retries:
                 line = int(np.flatnonzero(~have)[0])
-                self._fail(f"no reply from device after {self.retries} retries at line {line}",
-                           img, have)
+                if not self.noise:
+                    raise LinkError(f"no reply from device after {self.retries} retries at "
+                                    f"line {line}")
+                raise LinkError(f"device kept sending {self._kept_sending()} but no missing "
+                                f"line in {idle} passes at line {line}")
         return RenderResult(img, self.ticks, self.unit, time.monotonic() - t0, self.stats,
                             self.stats.bytes_in - in0)
 
-    def _fail(self, why: str, img, have) -> None:
-        err = LinkError(why)
-        err.partial = (img, have)
-        raise err
+    def _done(self, frame: P.Frame, row0: int, count: int) -> bool:
+        """Takes this render's DONE (its ticks); False for another render's."""
+        done = P.parse_done(frame.body)
+        if (done.row0, done.count) != (row0, count):
+            return False
+        self.ticks += done.render_ticks
+        self.unit = done.tick_unit
+        return True
 
     def _await_done(self, row0: int, count: int) -> None:
         frame = self.read_frame(timeout=min(self.timeout, 0.1))
         if frame is not None and frame.type == P.DONE:
-            done = P.parse_done(frame.body)
-            if (done.row0, done.count) == (row0, count):
-                self.ticks += done.render_ticks
-                self.unit = done.tick_unit
+            try:
+                self._done(frame, row0, count)
+            except P.MessageError as exc:
+                self._malformed(exc)
         elif frame is not None:
             self._backlog.append(frame)  # not ours: the next read_frame returns it
 
-    def _stream(self, scene, row0, count, rows, wanted, img, have, progress) -> bool:
-        """One RENDER: takes its lines, returns credit, and returns whether the device
-        said anything intact. Ends at DONE, when every wanted row is in, or on silence."""
+    def _stream(self, scene, row0, count, rows, wanted, img, have, progress,
+                overall) -> bool:
+        """One RENDER: takes its lines, returns credit, and returns whether a missing line
+        came in. Ends at DONE, when every wanted row is in, or when `timeout` passes
+        without a missing line (frames that bring none do not extend it)."""
         window = self.window(scene.width)
         index = {r: k for k, r in enumerate(wanted)}
         seq = self.send(P.RENDER, P.render_request(row0, count, self.pixel_format,
@@ -328,54 +447,70 @@ class Session:
         consumed = credited = 0
         step = max(1, window // 4)
         outstanding = set(wanted)
-        heard = False
+        progressed = False
+        self.noise.clear()
+        quiet = Deadline(min(self.timeout, overall.left()))
         while outstanding:
-            frame = self.read_frame()
+            frame = self.read_frame(timeout=quiet.left())
             if frame is None:
                 self.stats.timeouts += 1
-                return heard
-            heard = True
-            if frame.type == P.LINE:
-                try:
+                return progressed
+            try:
+                if frame.type == P.LINE:
                     line = P.parse_line(frame.body)
-                    px = P.decode_pixels(line, scene.width)
-                except P.FrameError:
-                    self.stats.bad_lines += 1
+                elif frame.type == P.DONE:
+                    if self._done(frame, row0, count):
+                        if not progressed:
+                            self.noise["DONE without the lines"] += 1
+                        return progressed
+                    self.noise["DONE of another render"] += 1
                     continue
-                r = line.row
-                if (line.format, line.compress) != (self.pixel_format, self.compress) \
-                        or r >= scene.height:
-                    continue  # from a render asked for differently: not ours
-                if not have[r]:
-                    img[r] = px
-                    have[r] = True
-                    if progress:
-                        progress(1)
-                outstanding.discard(r)
-                if r in index:
-                    # lines come in order: everything before this one is consumed too
-                    consumed = max(consumed, index[r] + 1)
-                    # credit matters only when the grant does not cover the request
-                    if (window < len(wanted) and consumed - credited >= step
-                            and consumed < len(wanted)):
-                        self.send(P.CREDIT, P.credit(seq, consumed))
-                        self.stats.credits_sent += 1
-                        credited = consumed
-                    outstanding.difference_update(wanted[:consumed])
-                if not outstanding:  # all in; DONE (the device's ticks) follows at once
-                    self._await_done(row0, count)
-            elif frame.type == P.DONE:
-                done = P.parse_done(frame.body)
-                if (done.row0, done.count) == (row0, count):
-                    self.ticks += done.render_ticks
-                    self.unit = done.tick_unit
-                    return True
-            elif frame.type == P.HELLO and _is_boot(frame):
-                self._set_hello(P.parse_hello(frame.body))
-                raise _DeviceReset()
-            elif frame.type == P.ERROR:
-                code = P.parse_error(frame.body)[0]
-                if code == -61:  # no scene: it booted and we missed its HELLO
+                elif frame.type == P.HELLO and _is_boot(frame):
+                    self._set_hello(P.parse_hello(frame.body))
                     raise _DeviceReset()
-                self._raise_error(frame)
-        return True
+                elif frame.type == P.ERROR:
+                    code = P.parse_error(frame.body)[0]
+                    if code == -61:  # no scene: it booted and we missed its HELLO
+                        raise _DeviceReset()
+                    self._raise_error(frame)
+                else:
+                    self._noise_frame(frame)
+                    continue
+            except P.MessageError as exc:
+                self._malformed(exc)
+                continue
+            r = line.row
+            if (line.format, line.compress) != (self.pixel_format, self.compress) \
+                    or r >= scene.height:
+                # from a render asked for differently, or no row of this image: not ours
+                self.noise["LINE frames not of this render (row or format)"] += 1
+                continue
+            try:
+                px = P.decode_pixels(line, scene.width)
+            except P.FrameError:
+                self.stats.bad_lines += 1
+                self.noise["LINE frames whose pixels do not decode"] += 1
+                continue
+            if not have[r]:
+                img[r] = px
+                have[r] = True
+                progressed = True
+                quiet = Deadline(min(self.timeout, overall.left()))
+                if progress:
+                    progress(1)
+            else:
+                self.noise["LINE frames of rows already received"] += 1
+            outstanding.discard(r)
+            if r in index:
+                # lines come in order: everything before this one is consumed too
+                consumed = max(consumed, index[r] + 1)
+                # credit matters only when the grant does not cover the request
+                if (window < len(wanted) and consumed - credited >= step
+                        and consumed < len(wanted)):
+                    self.send(P.CREDIT, P.credit(seq, consumed))
+                    self.stats.credits_sent += 1
+                    credited = consumed
+                outstanding.difference_update(wanted[:consumed])
+            if not outstanding:  # all in; DONE (the device's ticks) follows at once
+                self._await_done(row0, count)
+        return progressed
