@@ -3,7 +3,10 @@
     0  success
     1  usage error or a failed comparison threshold
     2  bad input: an invalid scene, a scene the device cannot hold, an unreadable image
-    3  the device or link failed: no reply, retries exhausted, device refused a request
+    2  ... or an output path that cannot be written (checked before the render)
+    3  the device or link failed: no reply, retries exhausted, device refused a request,
+       a device that talks without progress, a malformed message
+  130  interrupted (Ctrl-C); 143 terminated (SIGTERM): both save the lines received
 """
 
 from __future__ import annotations
@@ -11,12 +14,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
+import signal
 import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import FixrayError, LinkError
+from . import outputs
+from .errors import FixrayError
 
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
 
@@ -34,17 +38,29 @@ def _progress(total: int, desc: str):
                 disable=not sys.stderr.isatty(), file=sys.stderr)
 
 
-def _write_image(arr, path: Path) -> None:
-    from .compare import save_rgb
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.png")
-    save_rgb(arr, tmp)
-    os.replace(tmp, path)  # never leave a half-written file under the final name
+def _write_image(arr, path) -> None:
+    outputs.write_png(path, arr)
 
 
-def _partial_path(out: Path) -> Path:
-    return out.with_name(out.stem + ".partial" + out.suffix)
+def _save_partial(exc: BaseException, out: Path) -> str:
+    """Writes the lines a failed or interrupted render received to OUT.partial.png
+    (missing lines magenta); returns what to add to its one line of message."""
+    partial = getattr(exc, "partial", None)
+    if partial is None:
+        return ""
+    img, have = partial
+    if not have.any():
+        return f"; no lines received, {out} not written"
+    img = img.copy()
+    img[~have] = (255, 0, 255)
+    where = outputs.partial_path(out)
+    try:
+        _write_image(img, where)
+    except outputs.OutputError as err:
+        return f"; {int(have.sum())}/{len(have)} lines received but not saved ({err}), " \
+               f"{out} not written"
+    return (f"; {int(have.sum())}/{len(have)} lines saved to {where} (missing lines "
+            f"magenta), {out} not written")
 
 
 def cmd_render(args) -> int:
@@ -60,28 +76,29 @@ def cmd_render(args) -> int:
     scene = load_scene(args.scene)
     out = Path(args.output or f"{scene.name}.png")
     spec = FaultSpec.parse(args.inject) if args.inject else None
+    # every output is checked before the device is asked for anything
+    outputs.check(out)
+    for path in filter(None, (outputs.partial_path(out), args.stats_json, args.diff)):
+        outputs.check(path)
     with open_link(args.device, baudrate=args.baud) as link:
         port = link.port
         if spec:
             port = FaultyPort(port, spec, link.reset, lines=scene.height)
         sess = Session(port, timeout=args.timeout, retries=args.retries,
                        pixel_format={v: k for k, v in P.PIXEL_FORMATS.items()}[args.format],
-                       compress={v: k for k, v in P.COMPRESSIONS.items()}[args.compress])
+                       compress={v: k for k, v in P.COMPRESSIONS.items()}[args.compress],
+                       baud=args.baud)
         hello = sess.hello()
         sess.load_scene(scene)
         bar = _progress(scene.height, f"{scene.name} on {args.device}")
         try:
             res = sess.render(scene, progress=bar.update)
             tick_note = link.note
-        except LinkError as exc:
-            partial = getattr(exc, "partial", None)
-            if partial is not None:
-                img, have = partial
-                img = img.copy()
-                img[~have] = (255, 0, 255)
-                _write_image(img, _partial_path(out))
-                exc.args = (f"{exc.args[0]}; {int(have.sum())}/{len(have)} lines saved to "
-                            f"{_partial_path(out)} (missing lines magenta), {out} not written",)
+        except FixrayError as exc:
+            exc.args = (f"{exc}{_save_partial(exc, out)}",)
+            raise
+        except KeyboardInterrupt as exc:
+            exc.note = _save_partial(exc, out)
             raise
         finally:
             bar.close()
@@ -123,7 +140,7 @@ def cmd_render(args) -> int:
         if args.baud:  # what a UART at this rate needs for the render's bytes (8N1)
             stats["link_s"] = res.render_bytes_in * 10 / args.baud
             stats["wall_over_link"] = res.wall_s / stats["link_s"]
-        Path(args.stats_json).write_text(json.dumps(stats, indent=2) + "\n")
+        outputs.write_text(args.stats_json, json.dumps(stats, indent=2) + "\n")
     return rc
 
 
@@ -133,6 +150,7 @@ def cmd_reference(args) -> int:
 
     scene = load_scene(args.scene)
     out = Path(args.output or f"{scene.name}.ref.png")
+    outputs.check(out)
     bar = _progress(scene.height, f"reference {scene.name}")
     try:
         img = reference.render(scene, progress=bar.update)
@@ -157,7 +175,7 @@ def cmd_compare(args) -> int:
         print(f"fixray: {exc}", file=sys.stderr)
         return EXIT_INPUT
     if args.diff:
-        _write_image(heatmap(img, ref), Path(args.diff))
+        _write_image(heatmap(img, ref), args.diff)
     if args.json:
         print(json.dumps({k: (None if isinstance(v, float) and math.isinf(v) else v)
                           for k, v in m.items()}))
@@ -171,7 +189,8 @@ def cmd_info(args) -> int:
     from .session import Session
 
     with open_link(args.device, baudrate=args.baud) as link:
-        info = Session(link.port, timeout=args.timeout, retries=args.retries).hello()
+        info = Session(link.port, timeout=args.timeout, retries=args.retries,
+                       baud=args.baud).hello()
     d = info.as_dict()
     if args.json:
         print(json.dumps(d, indent=2))
@@ -222,8 +241,34 @@ def cmd_scenes(args) -> int:
     return EXIT_OK
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its error as one line (status 1 in main), not usage plus error."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: {message} (see --help)\n")
+
+
+def _ranged(kind, lo, hi, what):
+    """An argparse type: a finite `kind` in lo..hi, else one line naming the option."""
+    def parse(text):
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text[:40]!r} is not {what}") from None
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise argparse.ArgumentTypeError(f"{text[:40]} is not {what} in {lo}..{hi}")
+        return v
+    parse.__name__ = what
+    return parse
+
+
+TIMEOUT = _ranged(float, 0.001, 3600, "a number of seconds")
+RETRIES = _ranged(int, 0, 100, "a whole number")
+BAUD = _ranged(int, 50, 20_000_000, "a baud rate")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="fixray",
         description="Render sphere scenes on a fixed-point device over a serial link, "
                     "and check them against a float64 reference.",
@@ -233,11 +278,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     def device_opts(sp):
         sp.add_argument("--device", "-d", default="sim", help=DEVICE_HELP)
-        sp.add_argument("--timeout", type=float, default=3.0,
+        sp.add_argument("--timeout", type=TIMEOUT, default=3.0,
                         help="seconds of silence before a request is retried (default 3)")
-        sp.add_argument("--retries", type=int, default=3,
+        sp.add_argument("--retries", type=RETRIES, default=3,
                         help="retries per request before giving up with status 3 (default 3)")
-        sp.add_argument("--baud", type=int,
+        sp.add_argument("--baud", type=BAUD,
                         help="a serial port's baud rate (default 115200); for sim, paces "
                              "the device's output to a UART at this rate (default unpaced)")
 
@@ -299,11 +344,36 @@ def main(argv=None) -> int:
     if not getattr(args, "fn", None):
         parser.print_help()
         return EXIT_USAGE
+    previous = _catch_sigterm()
     try:
         return args.fn(args)
     except FixrayError as exc:
         print(f"fixray: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("fixray: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"fixray: {'terminated' if signum == signal.SIGTERM else 'interrupted'}"
+              f"{getattr(exc, 'note', '')}", file=sys.stderr)
+        return 128 + signum
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: the device is stopped, the lines received saved."""
+
+    signum = signal.SIGTERM
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+def _catch_sigterm():
+    """Makes SIGTERM unwind like Ctrl-C (Python's default skips every cleanup); returns
+    the handler to restore, or None off the main thread, where signals cannot be set."""
+    try:
+        return signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:
+        return None

@@ -93,7 +93,12 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
     else:
         url = device
     try:
-        port = serial.serial_for_url(url, baudrate=baudrate or 115200, timeout=timeout)
+        if url.startswith("socket://"):
+            from .tcp import TcpSerial
+
+            port = TcpSerial(url, baudrate=baudrate or 115200, timeout=timeout)
+        else:
+            port = serial.serial_for_url(url, baudrate=baudrate or 115200, timeout=timeout)
     except (serial.SerialException, ValueError, OSError) as exc:
         for fn in cleanup:
             fn()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import struct
 from dataclasses import dataclass, field
 from importlib import resources
@@ -21,6 +22,13 @@ from .errors import SceneError
 EFFECTS = ("diffuse", "shadows", "highlights")
 EFFECT_BITS = {"diffuse": 1, "shadows": 2, "highlights": 4}
 COORD_LIMIT = 30000.0  # the declared range of the default profile
+# Limits checked while a file is read, before it costs time or memory: the format needs a
+# depth of 4 and at most 65535 spheres (u16 on the wire), each under 200 bytes of JSON.
+MAX_SCENE_BYTES = 16 << 20
+MAX_DEPTH = 16
+MAX_SPHERES = 65535
+MAX_DIGITS = 20        # an integer longer than this is out of every range here
+QUOTE_CHARS = 40       # how much of a bad value a message repeats
 
 
 @dataclass
@@ -56,25 +64,50 @@ class Scene:
 
 # --- validation -------------------------------------------------------------------------
 
+class _Huge(str):
+    """An integer literal too long to be any valid value (kept as its text: converting a
+    5000-digit literal is itself an error, and using a 400-digit one overflows)."""
+
+
+def _quote(v) -> str:
+    """A bad value as a message shows it: JSON, at most QUOTE_CHARS of it."""
+    if isinstance(v, _Huge):
+        return f"a {len(v.lstrip('-'))}-digit integer ({v[:12]}...)"
+    if isinstance(v, str) and len(v) > QUOTE_CHARS:
+        v = v[:QUOTE_CHARS]   # never encode all of a 200 MB string to show 40 characters
+        return json.dumps(v)[:-1] + '..."'
+    text = json.dumps(v)
+    return text if len(text) <= QUOTE_CHARS else text[:QUOTE_CHARS] + "..."
+
+
+def _fmt(v) -> str:
+    """A number as a message shows it: exact enough that 30000.001 is not '30000'."""
+    return f"{v:.15g}"
+
+
 def _is_num(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 def _number(v, where, lo=None, hi=None, lo_open=False):
+    if isinstance(v, _Huge):
+        raise SceneError(where, f"{_quote(v)} is out of range")
     if not _is_num(v):
-        raise SceneError(where, f"must be a number, not {json.dumps(v)}")
+        raise SceneError(where, f"must be a number, not {_quote(v)}")
     if not math.isfinite(v):
         raise SceneError(where, "must be finite")
     if lo is not None and (v <= lo if lo_open else v < lo):
-        raise SceneError(where, f"must be {'>' if lo_open else '>='} {lo:g}, not {v:g}")
+        raise SceneError(where, f"must be {'>' if lo_open else '>='} {lo:g}, not {_fmt(v)}")
     if hi is not None and v > hi:
-        raise SceneError(where, f"must be <= {hi:g}, not {v:g}")
+        raise SceneError(where, f"must be <= {hi:g}, not {_fmt(v)}")
     return float(v)
 
 
 def _integer(v, where, lo, hi):
+    if isinstance(v, _Huge):
+        raise SceneError(where, f"{_quote(v)} is out of range")
     if isinstance(v, bool) or not (isinstance(v, int) or (isinstance(v, float) and v.is_integer())):
-        raise SceneError(where, f"must be an integer, not {json.dumps(v)}")
+        raise SceneError(where, f"must be an integer, not {_quote(v)}")
     v = int(v)
     if not lo <= v <= hi:
         raise SceneError(where, f"must be in {lo}..{hi}, not {v}")
@@ -83,21 +116,22 @@ def _integer(v, where, lo, hi):
 
 def _vec3(v, where):
     if not isinstance(v, list) or len(v) != 3:
-        raise SceneError(where, f"must be a list [x, y, z], not {json.dumps(v)}")
+        raise SceneError(where, f"must be a list [x, y, z], not {_quote(v)}")
     return tuple(_number(c, f"{where}[{i}]") for i, c in enumerate(v))
 
 
 def _color(v, where):
     if not isinstance(v, list) or len(v) != 3:
-        raise SceneError(where, f"must be a list [r, g, b], not {json.dumps(v)}")
+        raise SceneError(where, f"must be a list [r, g, b], not {_quote(v)}")
     return tuple(_integer(c, f"{where}[{i}]", 0, 255) for i, c in enumerate(v))
 
 
 def _keys(obj, where, allowed, required=()):
     if not isinstance(obj, dict):
-        raise SceneError(where, f"must be an object, not {json.dumps(obj)}")
+        raise SceneError(where, f"must be an object, not {_quote(obj)}")
     for k in obj:
         if k not in allowed:
+            k = _quote(k)[1:-1]
             raise SceneError(f"{where}.{k}" if where else k,
                              f"unknown key (allowed: {', '.join(sorted(allowed))})")
     for k in required:
@@ -144,7 +178,7 @@ def parse_scene(data, name="scene") -> Scene:
         raise SceneError("effects", "must be a list drawn from diffuse, shadows, highlights")
     for i, e in enumerate(effects):
         if e not in EFFECTS:
-            raise SceneError(f"effects[{i}]", f"unknown effect {json.dumps(e)} (allowed: {', '.join(EFFECTS)})")
+            raise SceneError(f"effects[{i}]", f"unknown effect {_quote(e)} (allowed: {', '.join(EFFECTS)})")
     if len(set(effects)) != len(effects):
         raise SceneError("effects", "lists an effect twice")
     for e in ("shadows", "highlights"):
@@ -159,6 +193,9 @@ def parse_scene(data, name="scene") -> Scene:
     spheres_in = data.get("spheres", [])
     if not isinstance(spheres_in, list):
         raise SceneError("spheres", "must be a list of spheres")
+    if len(spheres_in) > MAX_SPHERES:
+        raise SceneError("spheres", f"{len(spheres_in)} spheres exceed the format's limit "
+                                    f"of {MAX_SPHERES}")
     spheres = []
     for i, so in enumerate(spheres_in):
         w = f"spheres[{i}]"
@@ -183,25 +220,79 @@ def bundled_scenes() -> list[str]:
     return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".json"))
 
 
+def _read_limited(path: Path, spec: str) -> bytes:
+    try:
+        with open(path, "rb") as f:
+            data = f.read(MAX_SCENE_BYTES + 1)
+    except OSError as exc:
+        raise SceneError("", f"cannot read {spec}: {exc.strerror}") from None
+    if len(data) > MAX_SCENE_BYTES:
+        raise SceneError("", f"{spec}: larger than the {MAX_SCENE_BYTES >> 20} MiB a scene "
+                             f"file may be")
+    return data
+
+
+# the tokens that nest (strings skipped whole: a bracket inside one does not count)
+_NESTING = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
+
+
+def _check_depth(text: str, spec: str) -> None:
+    depth = 0
+    for m in _NESTING.finditer(text):
+        c = text[m.start()]
+        if c in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                at = len(text[:m.start()].encode())
+                raise SceneError("", f"{spec}: nested deeper than {MAX_DEPTH} levels at byte {at}")
+        elif c in "]}":
+            depth -= 1
+
+
+def _object(pairs):
+    d = {}
+    for k, v in pairs:
+        if k in d:
+            raise SceneError(_quote(k)[1:-1], "duplicate key")
+        d[k] = v
+    return d
+
+
+def decode_scene_json(data: bytes, spec: str):
+    """Bytes of a scene file to JSON values; every failure is a SceneError naming the
+    byte offset or the key, never a traceback."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError("", f"{spec}: not UTF-8 text (byte {exc.start} is "
+                             f"0x{data[exc.start]:02x})") from None
+    _check_depth(text, spec)
+    try:
+        return json.loads(text, parse_constant=float, object_pairs_hook=_object,
+                          parse_int=lambda t: int(t) if len(t) <= MAX_DIGITS else _Huge(t))
+    except json.JSONDecodeError as exc:
+        raise SceneError("", f"{spec}: not valid JSON (line {exc.lineno}, column "
+                             f"{exc.colno}: {exc.msg})") from None
+    except RecursionError:   # _check_depth makes this unreachable; kept as a backstop
+        raise SceneError("", f"{spec}: nested too deeply") from None
+
+
 def load_scene(spec: str) -> Scene:
     """Loads a scene from a path, or a bundled scene by name (`demo`)."""
     path = Path(spec)
-    if not path.exists() and "/" not in spec and not spec.endswith(".json"):
-        res = resources.files("fixray") / "scenes" / f"{spec}.json"
-        if not res.is_file():
-            raise SceneError("", f"no scene file '{spec}' and no bundled scene of that name "
-                                 f"(bundled: {', '.join(bundled_scenes())})")
-        text, name = res.read_text(), spec
-    else:
-        try:
-            text, name = path.read_text(), path.stem
-        except OSError as exc:
-            raise SceneError("", f"cannot read {spec}: {exc.strerror}") from None
+    shown = _quote(spec)[1:-1]
     try:
-        data = json.loads(text, parse_constant=lambda c: float(c))
-    except json.JSONDecodeError as exc:
-        raise SceneError("", f"{spec}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
-    return parse_scene(data, name)
+        exists = path.exists()
+    except (OSError, ValueError):   # a name too long, an embedded NUL
+        exists = False
+    if not exists and "/" not in spec and not spec.endswith(".json"):
+        if spec not in bundled_scenes():
+            raise SceneError("", f"no scene file '{shown}' and no bundled scene of that name "
+                                 f"(bundled: {', '.join(bundled_scenes())})")
+        data, name = (resources.files("fixray") / "scenes" / f"{spec}.json").read_bytes(), spec
+    else:
+        data, name = _read_limited(path, shown), path.stem
+    return parse_scene(decode_scene_json(data, shown), name)
 
 
 # --- compilation for a device -----------------------------------------------------------
@@ -256,7 +347,7 @@ def compile_scene(scene: Scene, coord_frac: int = 12, coef_frac: int = 16) -> Co
 
     def coord(v, where):
         if abs(v) > lim:
-            raise SceneError(where, f"{v:g} is outside the profile's range of ±{lim:g}")
+            raise SceneError(where, f"{_fmt(v)} is outside the profile's range of ±{lim:g}")
         return _fix(v, coord_frac)
 
     def vec(v, where):
