@@ -43,7 +43,7 @@ def start_sim(variant: str = "", tcp: bool = False,
     """`baud` paces the device's output to a real UART at that rate (None: unpaced)."""
     exe = ensure_built(variant)
     args = [str(exe)] + (["--tcp", "0"] if tcp else []) + (["--baud", str(baud)] if baud else [])
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    proc = project.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     line = proc.stdout.readline().strip()
     if not line.startswith("fixray-sim: "):
         proc.kill()

@@ -76,7 +76,7 @@ def start(stats: Path | None = None, profile: str = "",
     exe, elf = ensure_built(profile)
     args = [str(exe)] + (["--stats", str(stats)] if stats else []) + \
         (["--wire"] if wire else []) + [str(elf)]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    proc = project.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     said = []
     for line in proc.stdout:   # libsimavr's loader talks first ("Loaded ... .text")
         line = line.strip()

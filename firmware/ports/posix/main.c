@@ -14,6 +14,12 @@
  * a board) while the protocol loop renders the next line: the pipelining a
  * port with DMA gets. The core and the protocol loop stay single-threaded.
  *
+ * It ends with the process that started it, however that one ends: the
+ * simulator holds its own pty slave open, so it would never see a hangup, and
+ * a host killed with SIGKILL cannot stop it. On Linux the kernel sends it
+ * SIGTERM when its parent dies (PR_SET_PDEATHSIG); elsewhere, and as a second
+ * line, a blocked read wakes twice a second to see whether it was orphaned.
+ *
  * Ticks are this thread's CPU time in nanoseconds: real, but only as steady
  * as the machine it runs on. */
 #define _XOPEN_SOURCE 700
@@ -33,6 +39,9 @@
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 
 #include "../../proto/fr_device.h"
 
@@ -43,6 +52,17 @@ typedef struct {
 } posix_link;
 
 static volatile sig_atomic_t reset_requested;
+static pid_t parent_pid;   /* who started us: when getppid() differs, it is gone */
+
+/* dies with the parent (see the top of the file); a parent already gone counts */
+static void follow_parent(void)
+{
+    parent_pid = getppid();
+#ifdef __linux__
+    if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0) perror("fixray-sim: prctl");
+#endif
+    if (getppid() != parent_pid) exit(1);
+}
 
 static void on_reset_signal(int sig)
 {
@@ -145,7 +165,21 @@ static int link_getc(void *ctx)
 {
     posix_link *l = ctx;
     while (l->pos == l->len) {
-        ssize_t n = read(l->fd, l->buf, sizeof l->buf);
+        struct pollfd pfd;
+        ssize_t n;
+        int r;
+        pfd.fd = l->fd;
+        pfd.events = POLLIN;
+        r = poll(&pfd, 1, 500);
+        if (r == 0) {   /* idle: still anyone's device? */
+            if (getppid() != parent_pid) return FR_ERR_IO;
+            continue;
+        }
+        if (r < 0) {
+            if (errno == EINTR && !reset_requested) continue;
+            if (errno == EINTR) return FR_ERR_IO;
+        }
+        n = read(l->fd, l->buf, sizeof l->buf);
         if (n > 0) {
             l->len = (size_t)n;
             l->pos = 0;
@@ -278,6 +312,7 @@ int main(int argc, char **argv)
         else if (strcmp(argv[i], "--pty") != 0) usage();
     }
     if (baud < 0) usage();
+    follow_parent();
     lnk.fd = tcp >= 0 ? open_tcp(tcp) : open_pty(&slave);
     /* no SA_RESTART: a reset must interrupt a blocking read */
     memset(&sa, 0, sizeof sa);
