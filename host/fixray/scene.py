@@ -280,7 +280,9 @@ def decode_scene_json(data: bytes, spec: str):
 def load_scene(spec: str) -> Scene:
     """Loads a scene from a path, or a bundled scene by name (`demo`)."""
     path = Path(spec)
-    shown = _quote(spec)[1:-1]
+    shown = json.dumps(spec)[1:-1]   # control characters escaped, and not all of a huge one
+    if len(shown) > 160:
+        shown = shown[:40] + "..." + shown[-80:]
     try:
         exists = path.exists()
     except (OSError, ValueError):   # a name too long, an embedded NUL
