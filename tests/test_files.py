@@ -107,11 +107,21 @@ def test_bad_output_paths_are_refused_before_the_render(capsys, tmp_path, monkey
     assert sorted(os.listdir(tmp_path)) == before and not os.listdir(tmp_path / "DIR")
 
 
-def test_unwritable_stats_path_is_refused_before_the_render(capsys, tmp_path):
-    rc, err = run(capsys, "render", "flat", "-o", tmp_path / "x.png", "--stats-json",
-                  "/proc/s.json", "--device", "/nonexistent/tty")
-    assert rc == 2 and err.startswith("fixray: cannot write /proc/s.json: ")
+@pytest.mark.parametrize("opt", ["--stats-json", "--diff"])
+def test_unwritable_stats_and_diff_paths_are_refused_before_the_render(capsys, tmp_path, opt):
+    rc, err = run(capsys, "render", "flat", "-o", tmp_path / "x.png", opt, "/proc/s.out",
+                  "--device", "/nonexistent/tty")
+    assert rc == 2 and err.startswith("fixray: cannot write /proc/s.out: ")
     assert os.listdir(tmp_path) == []
+
+
+def test_render_budget_counts_lines_retries_and_link_time():
+    from fixray.deadline import render_budget, request_budget
+
+    # 240 lines of 966 bytes at 115200 baud: 2 x 231840 x 10 / 115200 s of link
+    b = render_budget(240, 966, 3.0, 3, 115200)
+    assert b.seconds == pytest.approx((240 + 4) * 3.0 + 2 * 240 * 966 * 10 / 115200)
+    assert str(request_budget(3.0, 3, 0, None)) == "12 s (4 tries x 3 s)"   # README's example
 
 
 def test_output_through_a_symlink_replaces_its_target(capsys, tmp_path):

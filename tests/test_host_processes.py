@@ -74,15 +74,17 @@ def start_host(tmp_path):
     return host, sim, out
 
 
-def test_sigterm_saves_the_lines_and_stops_the_simulator(tmp_path):
+@pytest.mark.parametrize("signum, said", [(signal.SIGTERM, "terminated"),
+                                           (signal.SIGINT, "interrupted")])
+def test_sigterm_and_ctrl_c_save_the_lines_and_stop_the_simulator(tmp_path, signum, said):
     host, sim, out = start_host(tmp_path)
-    host.send_signal(signal.SIGTERM)
+    host.send_signal(signum)
     rc = host.wait(timeout=60)
     err = host.stderr.read().strip()
     host.stderr.close()
-    assert rc == 128 + signal.SIGTERM
+    assert rc == 128 + signum   # 143, 130
     assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    assert err.startswith("fixray: terminated; ") and "lines saved to" in err
+    assert err.startswith(f"fixray: {said}; ") and "lines saved to" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.partial.png"]
     wait_for(lambda: not alive(sim), "the simulator ended")
 
@@ -95,3 +97,19 @@ def test_sigkill_of_the_host_leaves_no_simulator(tmp_path):
     wait_for(lambda: not alive(sim), "the simulator ended after its parent's death")
     # nothing was finished, so nothing is under the output's name (not even a temp file)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_emulators_started_by_the_host_die_with_it():
+    """QEMU and simavr cannot be changed to watch their parent: project.start_device
+    gives every device process a parent-death signal before exec. A stand-in program
+    (sleep) shows it for any of them."""
+    code = ("import sys, time; from fixray import project; "
+            "p = project.start_device(['sleep', '100']); print(p.pid, flush=True); "
+            "time.sleep(100)")
+    host = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    child = int(host.stdout.readline())
+    assert alive(child)
+    host.kill()
+    host.wait(timeout=60)
+    host.stdout.close()
+    wait_for(lambda: not alive(child), "the device process ended with its parent")

@@ -370,7 +370,7 @@ class Session:
         # a row asked for this often and never intact means the link is unusable (a line
         # that gets through 1 time in 4 still fails 64 times in a row only 1e-8 of the time)
         row_budget = max(64, 4 * self.retries + 4)
-        idle = 0   # passes in a row that brought no missing line
+        idle = 0
         first_pass = True
         while not have.all():
             if overall.expired():
@@ -405,7 +405,7 @@ class Session:
                 self.noise["boot HELLO (device resets)"] += 1
                 progressed = False
             first_pass = False
-            idle = 0 if progressed else idle + 1
+            idle = 0 if progressed else idle + 1   # passes in a row that got nowhere
             if idle > self.retries:
                 line = int(np.flatnonzero(~have)[0])
                 if not self.noise:
@@ -437,9 +437,10 @@ class Session:
 
     def _stream(self, scene, row0, count, rows, wanted, img, have, progress,
                 overall) -> bool:
-        """One RENDER: takes its lines, returns credit, and returns whether a missing line
-        came in. Ends at DONE, when every wanted row is in, or when `timeout` passes
-        without a missing line (frames that bring none do not extend it)."""
+        """One RENDER: takes its lines, returns credit, and returns whether the pass got
+        anywhere (a missing line came in, or the device's DONE for it). Ends at DONE, when
+        every wanted row is in, or when `timeout` passes without a missing line (frames
+        that bring none do not extend it)."""
         window = self.window(scene.width)
         index = {r: k for k, r in enumerate(wanted)}
         seq = self.send(P.RENDER, P.render_request(row0, count, self.pixel_format,
@@ -460,9 +461,9 @@ class Session:
                     line = P.parse_line(frame.body)
                 elif frame.type == P.DONE:
                     if self._done(frame, row0, count):
-                        if not progressed:
-                            self.noise["DONE without the lines"] += 1
-                        return progressed
+                        # it did what was asked: the lines were lost or corrupt on the way,
+                        # which the row budget bounds (a noisy link is not a stuck device)
+                        return True
                     self.noise["DONE of another render"] += 1
                     continue
                 elif frame.type == P.HELLO and _is_boot(frame):
