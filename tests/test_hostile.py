@@ -235,3 +235,19 @@ def test_tcp_link_reads_what_has_arrived(scene_file):
     got = [n for n in reads if n]
     assert sum(got) == sess.stats.bytes_in
     assert len(got) * 8 < sum(got)   # ~10 frames of up to 100 bytes: a handful of reads
+
+
+def test_first_request_ends_a_partial_frame_left_in_the_device():
+    """Bytes a previous host left in the device without a delimiter would swallow the
+    next request; the leading 0x00 ends them, so HELLO is answered at the first try."""
+    from conftest import device_name
+
+    if device_name() not in ("sim", "sim-tcp"):
+        pytest.skip("needs the simulated device")   # the assertion is on the real firmware
+    with open_link(device_name()) as link:
+        Session(link.port, timeout=2.0).hello()   # takes the boot HELLO out of the way
+        link.port.write(b"\x11\x22\x33" * 20)   # half a frame, no delimiter
+        link.port.flush()
+        sess = Session(link.port, timeout=2.0, retries=1)
+        sess.hello()
+        assert sess.stats.timeouts == 0 and sess.stats.retransmits == 0
