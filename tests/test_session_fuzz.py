@@ -83,7 +83,7 @@ SETTINGS = settings(max_examples=150, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
-def ends_cleanly(fn, port):
+def ends_cleanly(fn):
     try:
         fn()
     except FixrayError as exc:
@@ -93,20 +93,11 @@ def ends_cleanly(fn, port):
 
 
 @SETTINGS
-@given(st.binary(max_size=3000))
-def test_random_bytes_at_hello_end_in_a_clean_error(data):
+@given(st.one_of(st.binary(max_size=3000), RANDOM_FRAMES))
+def test_random_bytes_or_valid_frames_at_hello_end_in_a_clean_error(data):
     port = ScriptedPort(data)
     sess = Session(port, timeout=TIMEOUT, retries=RETRIES)
-    ends_cleanly(sess.hello, port)
-    assert port.sent(P.HELLO_REQ) <= RETRIES + 1
-
-
-@SETTINGS
-@given(RANDOM_FRAMES)
-def test_random_valid_frames_at_hello_end_in_a_clean_error(data):
-    port = ScriptedPort(data)
-    sess = Session(port, timeout=TIMEOUT, retries=RETRIES)
-    ends_cleanly(sess.hello, port)
+    ends_cleanly(sess.hello)
     assert port.sent(P.HELLO_REQ) <= RETRIES + 1
 
 
@@ -124,7 +115,7 @@ def test_random_valid_frames_mid_render_end_in_a_clean_error(data):
         sess.load_scene(SCENE)
         return sess.render(SCENE)
 
-    exc = ends_cleanly(go, port)
+    exc = ends_cleanly(go)
     if exc is not None and port.sent(P.RENDER):
         img, have = exc.partial
         assert img.shape == (SCENE.height, SCENE.width, 3) and have.shape == (SCENE.height,)
