@@ -234,9 +234,24 @@ def _read_limited(path: Path, spec: str) -> bytes:
 
 # the tokens that nest (strings skipped whole: a bracket inside one does not count)
 _NESTING = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
 
 
-def _check_depth(text: str, spec: str) -> None:
+_SYNTAX = b'"\\[]{}'
+_NOT_SYNTAX = bytes(sorted(set(range(256)) - set(_SYNTAX)))
+
+
+def _check_depth(data: bytes, text: str, spec: str) -> None:
+    """Refuses nesting deeper than MAX_DEPTH before the parser recurses into it. Counted
+    fast on the file's quotes, backslashes and brackets alone (all a string's extent
+    depends on); only a file that fails is scanned again for the byte offset."""
+    import numpy as np
+
+    syntax = _STRING.sub("", data.translate(None, _NOT_SYNTAX).decode("ascii"))
+    bare = np.frombuffer(syntax.encode(), dtype=np.uint8)
+    step = np.isin(bare, (0x5B, 0x7B)).astype(np.int32) - np.isin(bare, (0x5D, 0x7D))
+    if not bare.size or np.cumsum(step).max() <= MAX_DEPTH:
+        return
     depth = 0
     for m in _NESTING.finditer(text):
         c = text[m.start()]
@@ -266,7 +281,7 @@ def decode_scene_json(data: bytes, spec: str):
     except UnicodeDecodeError as exc:
         raise SceneError("", f"{spec}: not UTF-8 text (byte {exc.start} is "
                              f"0x{data[exc.start]:02x})") from None
-    _check_depth(text, spec)
+    _check_depth(data, text, spec)
     try:
         return json.loads(text, parse_constant=float, object_pairs_hook=_object,
                           parse_int=lambda t: int(t) if len(t) <= MAX_DIGITS else _Huge(t))
