@@ -122,3 +122,26 @@ def test_random_valid_frames_mid_render_end_in_a_clean_error(data):
     # every pass brings a line or counts towards the retries, and resets (boot HELLOs in
     # the data) are passes too: the passes are bounded by the work
     assert port.sent(P.RENDER) <= (SCENE.height + 1) * (RETRIES + 2) + data.count(b"\x00")
+
+
+def test_the_receive_buffer_is_searched_once_per_byte():
+    """Bytes without a delimiter were searched again on every read (85 MB in 12 s); now
+    each byte is searched once: the bytes the delimiter search looks at, counted, equal
+    the bytes received, not their square."""
+    class CountingBuf(bytearray):
+        searched = 0
+
+        def find(self, sub, start=0, *rest):
+            CountingBuf.searched += len(self) - start
+            return super().find(sub, start, *rest)
+
+    class Trickle(ScriptedPort):
+        def read(self, n=1):   # 100 bytes a read, as a slow link delivers them
+            return super().read(min(n, 100))
+
+    port = Trickle(b"\x55" * 10_000)
+    sess = Session(port, timeout=0.05, retries=0)
+    sess.buf = CountingBuf()
+    assert sess.read_frame() is None
+    assert sess.stats.bytes_in == 10_000
+    assert CountingBuf.searched == 10_000

@@ -219,8 +219,9 @@ class Session:
         Frames that are not the answer do not extend a try: a device that keeps talking
         without answering is cut off at the request's deadline like a silent one."""
         first = body(0) if callable(body) else body
+        # the request's bytes and its answer's, at most a HELLO (max_frame_bytes(0))
         budget = request_budget(self.timeout, self.retries,
-                                len(first) + P.FRAME_OVERHEAD + self.max_frame, self.baud)
+                                len(first) + P.FRAME_OVERHEAD + P.max_frame_bytes(0), self.baud)
         self.noise.clear()
         for attempt in range(self.retries + 1):
             if attempt:
