@@ -74,11 +74,24 @@ def _temp(real: str, path) -> tuple[int, str]:
 
 def check(path) -> None:
     """Raises OutputError when `path` cannot be written: its directory cannot be made or
-    written, it is a directory, or it is a file this user may not write."""
+    written, it is a directory, or it is a file this user may not write. Creates
+    nothing that stays."""
     real, st = _target(path)
     if st is not None and not os.access(real, os.W_OK):
         raise OutputError(path, "permission denied")
     if st is not None and not stat.S_ISREG(st.st_mode):
+        return
+    parent = os.path.dirname(real) or "."
+    if not os.path.isdir(parent):
+        # nothing is made before the render: the nearest directory that exists must let
+        # us make the rest (write() makes them)
+        up = parent
+        while up != os.path.dirname(up) and not os.path.exists(up):
+            up = os.path.dirname(up)
+        if not os.path.isdir(up):
+            raise OutputError(path, f"{up} is not a directory")
+        if not os.access(up, os.W_OK | os.X_OK):
+            raise OutputError(path, f"cannot create directories in {up}")
         return
     fd, tmp = _temp(real, path)
     try:
