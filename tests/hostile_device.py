@@ -141,7 +141,10 @@ class Device:
             if m == "disconnect":
                 self.conn.close()
                 raise SystemExit(0)
-            while True:   # one frame that never ends: a gigabyte and more
+            # a frame without end, as far as the host can tell: 1 MiB a pass, then silence
+            # (unbounded, the pass's stale bytes would still be in the socket when the
+            # next pass begins, and how much the host had read would depend on the load)
+            for _ in range(16):
                 yield b"\x55" * 65536
         elif m == "slow-progress":
             # one missing line a pass, late, then chatter: every pass progresses, but the

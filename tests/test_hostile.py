@@ -25,7 +25,7 @@ from fixray.scene import load_scene
 from fixray.session import Session
 
 HOSTILE = Path(__file__).with_name("hostile_device.py")
-TIMEOUT, RETRIES = 0.2, 1
+TIMEOUT, RETRIES = 0.5, 1   # 0.5 s: room for a loaded machine between a request and its answer
 OPTS = ["--timeout", str(TIMEOUT), "--retries", str(RETRIES)]
 SCENE = {"width": 16, "height": 8, "viewer": [8, 4, 50], "light": [0, 0, 60],
          "spheres": [{"center": [8, 4, 5], "radius": 3, "color": [200, 10, 10]}]}
@@ -204,14 +204,18 @@ def test_slow_progress_ends_at_the_render_deadline(scene_file):
     """One new line per pass, each a little late, then chatter: every pass progresses, so
     only the render's overall deadline ends it, and the error says it was that one."""
     scene = load_scene(str(scene_file))
+    # a pass lasts at least delay + timeout (the chatter does not extend it), so 8 of them
+    # take 8 x 0.55 s > the budget of (8 + 2) x 0.4 s whatever the load; and the line
+    # comes 0.25 s before the timeout, so load does not make a pass idle either
+    timeout = 0.4
     with hostile("slow-progress", delay=0.15) as url, open_link(url) as link:
-        sess = Session(link.port, timeout=TIMEOUT, retries=RETRIES)
+        sess = Session(link.port, timeout=timeout, retries=RETRIES)
         sess.load_scene(scene)
         with pytest.raises(LinkError, match="the render did not finish within its deadline") as ei:
             sess.render(scene)
     budget = sess.render_budget(scene)
     assert ei.value.deadline == budget
-    assert budget.seconds == pytest.approx((8 + RETRIES + 1) * TIMEOUT)
+    assert budget.seconds == pytest.approx((8 + RETRIES + 1) * timeout)
     img, have = ei.value.partial
     assert 0 < have.sum() < 8 and have[:have.sum()].all()   # in order, one a pass
 
