@@ -145,3 +145,15 @@ def test_the_receive_buffer_is_searched_once_per_byte():
     assert sess.read_frame() is None
     assert sess.stats.bytes_in == 10_000
     assert CountingBuf.searched == 10_000
+
+
+def test_another_protocol_version_is_named_not_called_malformed():
+    """A HELLO of another version is not checked against this version's layout: the
+    error is the version, at once."""
+    body = bytearray(hello_body(coord_frac=255))   # out of range for v2, and v3 anyway
+    body[0] = 3
+    port = ScriptedPort(P.encode_frame(P.HELLO, 0, bytes(body)))
+    sess = Session(port, timeout=TIMEOUT, retries=RETRIES)
+    exc = ends_cleanly(sess.hello)
+    assert str(exc) == "device speaks protocol v3, this host v2"
+    assert port.sent(P.HELLO_REQ) == 1

@@ -272,7 +272,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="fixray",
         description="Render sphere scenes on a fixed-point device over a serial link, "
                     "and check them against a float64 reference.",
-        epilog="Exit status: 0 ok, 1 usage or threshold, 2 bad input, 3 device or link failure.")
+        epilog="Exit status: 0 ok, 1 usage or threshold, 2 bad input or unwritable output, "
+               "3 device or link failure, 130 Ctrl-C, 143 SIGTERM.")
     p.add_argument("--version", action="version", version=f"fixray {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 

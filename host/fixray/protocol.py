@@ -187,6 +187,8 @@ def parse_hello(body: bytes) -> Hello:
     _need(body, 17, "HELLO")
     (ver, prof, cf, kf, msph, mlight, mwidth, feat, pix, rxmax, comp) = struct.unpack_from(
         "<BBBBHBHBBHB", body)
+    if ver != VERSION:   # another layout: only the version means anything (the session says so)
+        return Hello(ver, "?", cf, kf, msph, mlight, mwidth, feat, pix, rxmax, comp, "?", "?")
     pos = 14
     pname, pos = _take_str(body, pos, "HELLO", "profile_name")
     board, pos = _take_str(body, pos, "HELLO", "board")
