@@ -147,7 +147,7 @@ def test_device_strings_are_sanitized(capsys):
 
 @pytest.mark.parametrize("mode, kept, rows_in", [
     ("ack-flood-render", "ACK", 0),
-    ("bad-rows", "LINE frames not of this render (row or format)", 0),
+    ("bad-rows", "LINE frames of rows or formats not asked for", 0),
     ("same-row", "LINE frames of rows already received", 1),
     ("done-short", "malformed DONE.length: 3 bytes, at least 21 needed", 0),
     ("reset-loop", "boot HELLO (device resets)", 0),

@@ -95,7 +95,8 @@ def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.
     for _ in range(attempts):
         port = _free_port()   # another process may take it first: then try another
         proc = project.start_device(command(board, img, port), stdin=subprocess.DEVNULL,
-                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                    text=True)
         said = []
         for line in proc.stderr:   # QEMU says where it listens before it blocks in accept
             said.append(line.strip())

@@ -485,7 +485,7 @@ class Session:
             if (line.format, line.compress) != (self.pixel_format, self.compress) \
                     or r >= scene.height:
                 # from a render asked for differently, or no row of this image: not ours
-                self.noise["LINE frames not of this render (row or format)"] += 1
+                self.noise["LINE frames of rows or formats not asked for"] += 1
                 continue
             try:
                 px = P.decode_pixels(line, scene.width)
