@@ -1,17 +1,19 @@
 """A hostile device: a small program that speaks the real protocol (docs/protocol.md, the
-frames of fixray.protocol) over TCP and misbehaves in one chosen way. It is not the
-simulator and renders nothing real: its lines are solid colours, row by row, so a test
-can tell which rows the host kept.
+frames of fixray.protocol) over TCP or a pty and misbehaves in one chosen way. It is not
+the simulator and renders nothing real: its lines are solid colours, row by row, so a
+test can tell which rows the host kept.
 
-    python tests/hostile_device.py MODE [--delay S]
+    python tests/hostile_device.py MODE [--delay S] [--pty]
 
-prints "hostile: socket://127.0.0.1:PORT", serves one connection, and exits when the host
-closes it. MODES lists the behaviours; "honest" misbehaves not at all (the control).
+prints "hostile: socket://127.0.0.1:PORT" (or "hostile: /dev/pts/N"), serves one
+connection, and exits when the host closes it (a pty: when it is killed). MODES lists the
+behaviours; "honest" misbehaves not at all (the control).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import queue
 import socket
@@ -215,6 +217,38 @@ class Device:
                     requests.put(req)
 
 
+class PtyConn:
+    """The master side of a pty with the few socket methods Device uses. The slave stays
+    open here too (as the simulator keeps it), so reads never fail between host opens."""
+
+    def __init__(self):
+        import tty
+
+        self.fd, self.slave = os.openpty()
+        tty.setraw(self.slave)
+        self.name = os.ttyname(self.slave)
+
+    def recv(self, n: int) -> bytes:
+        while True:
+            try:
+                return os.read(self.fd, n)
+            except OSError as exc:
+                if exc.errno != errno.EIO:
+                    return b""
+                time.sleep(0.01)   # no one has the slave open: wait for the host
+
+    def sendall(self, data: bytes) -> None:
+        while data:
+            data = data[os.write(self.fd, data):]
+
+    def close(self) -> None:
+        for fd in (self.fd, self.slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+
 MODES = ["honest", "ack-flood-hello", "ack-trickle", "garbage-hello", "hello-short",
          "hello-strlen", "hello-coord-frac", "hello-coef-frac", "hello-rx-max",
          "hello-max-width", "hello-escape", "ack-flood-upload", "ack-short", "error-short",
@@ -227,7 +261,18 @@ def main() -> int:
     ap.add_argument("mode", choices=MODES)
     ap.add_argument("--delay", type=float, default=0.05,
                     help="seconds: ack-trickle's pause, slow-progress's wait per pass")
+    ap.add_argument("--pty", action="store_true", help="serve on a pty, not TCP")
     args = ap.parse_args()
+    if args.pty:
+        conn = PtyConn()
+        print(f"hostile: {conn.name}", flush=True)
+        try:
+            Device(conn, args.mode, args.delay).run()
+        except (SystemExit, KeyboardInterrupt):
+            pass
+        finally:
+            conn.close()
+        return 0
     srv = socket.socket()
     srv.bind(("127.0.0.1", 0))
     srv.listen(1)

@@ -34,8 +34,9 @@ pytestmark = pytest.mark.timeout(60)   # a safety net: the assertions are on cau
 
 
 @contextmanager
-def hostile(mode: str, delay: float | None = None):
-    args = [sys.executable, str(HOSTILE), mode] + (["--delay", str(delay)] if delay else [])
+def hostile(mode: str, delay: float | None = None, pty: bool = False):
+    args = [sys.executable, str(HOSTILE), mode] + (["--delay", str(delay)] if delay else []) \
+        + (["--pty"] if pty else [])
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, text=True)
     try:
         line = proc.stdout.readline().split()
@@ -255,3 +256,18 @@ def test_first_request_ends_a_partial_frame_left_in_the_device():
         sess = Session(link.port, timeout=2.0, retries=1)
         sess.hello()
         assert sess.stats.timeouts == 0 and sess.stats.retransmits == 0
+
+
+@pytest.mark.parametrize("mode, want", [
+    ("honest", 0), ("ack-flood-hello", 3), ("hello-coord-frac", 3), ("bad-rows", 3),
+    ("giant-frame", 3)])
+def test_the_same_behaviours_on_a_pty(capsys, scene_file, tmp_path, mode, want):
+    """A serial port (pyserial's POSIX handler) instead of a socket: the same ends."""
+    out = tmp_path / "x.png"
+    with hostile(mode, pty=True) as port:
+        rc, err, _ = run(capsys, "render", str(scene_file), "-o", str(out), "--device", port,
+                         *OPTS)
+    assert rc == want, err
+    if want:
+        assert err.startswith("fixray: device kept sending ")
+        assert not out.exists()
