@@ -256,23 +256,8 @@ MODES = ["honest", "ack-flood-hello", "ack-trickle", "garbage-hello", "hello-sho
          "giant-frame", "disconnect", "slow-progress"]
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=MODES)
-    ap.add_argument("--delay", type=float, default=0.05,
-                    help="seconds: ack-trickle's pause, slow-progress's wait per pass")
-    ap.add_argument("--pty", action="store_true", help="serve on a pty, not TCP")
-    args = ap.parse_args()
-    if args.pty:
-        conn = PtyConn()
-        print(f"hostile: {conn.name}", flush=True)
-        try:
-            Device(conn, args.mode, args.delay).run()
-        except (SystemExit, KeyboardInterrupt):
-            pass
-        finally:
-            conn.close()
-        return 0
+def tcp_conn() -> socket.socket:
+    """Listens on a free port of 127.0.0.1, says where, and takes one connection."""
     srv = socket.socket()
     srv.bind(("127.0.0.1", 0))
     srv.listen(1)
@@ -280,6 +265,19 @@ def main() -> int:
     conn, _ = srv.accept()
     srv.close()
     conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+    return conn
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("mode", choices=MODES)
+    ap.add_argument("--delay", type=float, default=0.05,
+                    help="seconds: ack-trickle's pause, slow-progress's wait per pass")
+    ap.add_argument("--pty", action="store_true", help="serve on a pty, not TCP")
+    args = ap.parse_args()
+    conn = PtyConn() if args.pty else tcp_conn()
+    if args.pty:
+        print(f"hostile: {conn.name}", flush=True)
     try:
         Device(conn, args.mode, args.delay).run()
     except (SystemExit, KeyboardInterrupt):
@@ -287,7 +285,6 @@ def main() -> int:
     finally:
         conn.close()
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())
