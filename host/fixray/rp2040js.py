@@ -6,7 +6,8 @@ image (`make firmware BOARD=pico`, which writes the .uf2 a user copies to the Pi
 drive) and the harness's packages with make, starts `tools/rp2040js/pico.mjs` on the UF2,
 which boots it as the boot ROM would (boot2's checksum checked, boot2 run), and returns the
 process and the pyserial URL of its UART0 (`socket://`, as the QEMU boards). The harness ends
-when its connection or its standard input closes, so it never outlives the host.
+when its connection or its standard input closes, and is started as every device process
+is (project.start_device: it dies with the host), so it never outlives the host.
 
 Ticks are SysTick on the 125 MHz clk_sys. Under rp2040js the clock advances by the
 simulator's cycle count of each instruction (its model of the Cortex-M0+: no flash wait
@@ -63,9 +64,9 @@ def start(profile: str = "") -> tuple[subprocess.Popen, str]:
         raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: nodejs, npm, "
                         f"gcc-arm-none-eabi)")
     uf2 = ensure_built(profile)
-    proc = subprocess.Popen(["node", str(harness_dir() / "pico.mjs"), str(uf2), "--port", "0"],
-                            stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
+    proc = project.start_device(["node", str(harness_dir() / "pico.mjs"), str(uf2),
+                                 "--port", "0"], stdin=subprocess.PIPE,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     said = []
     for line in proc.stderr:
         line = line.strip()
