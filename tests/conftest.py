@@ -7,6 +7,7 @@ import os
 
 import numpy as np
 import pytest
+import pytest_timeout  # noqa: F401  (pyproject's per-test `timeout` needs it: fail if absent)
 
 from fixray.link import open_link
 from fixray.session import Session

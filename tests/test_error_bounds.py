@@ -39,12 +39,13 @@ def excess(spec: dict) -> dict:
     """Largest measured error over its bound, per quantity (<= 1 means within)."""
     sc = parse_scene(quantise(spec))
     dev, c = probe(sc), reference.classify_rows(sc, 0, sc.height)
-    out = {"t": 0.0, "n": 0.0, "fctr": 0.0, "hf": 0.0}
+    out = {"t": 0.0, "n": 0.0, "fctr": 0.0, "hf": 0.0, "checked": 0}
     if "diffuse" not in sc.effects:
         return out
     amb = ambiguity.band(sc).reshape(-1)
     idx = np.flatnonzero(c["hit"])
     ok = (dev["k"].reshape(-1)[idx] == c["k"][idx]) & ~amb[idx]
+    out["checked"] = int(ok.sum())   # sphere pixels compared: a test can ask for some
     if not ok.any():
         return out
     k = c["k"][idx][ok]
@@ -64,15 +65,19 @@ def excess(spec: dict) -> dict:
     nl = len(sc.lights)
     for l, lpos in enumerate(sc.lights):
         dist_l = np.linalg.norm(np.asarray(lpos) - p, axis=1)
-        f_dev = dev["fctr"].reshape(-1, nl)[flat, l]
-        f_ref = c["fctr"][l][ok]
-        m = f_dev > 0
+        # max(0, N.L) on both sides (the device reports N.L <= 0 unclamped, the
+        # reference always): a term one side drops and the other keeps is an error too
+        f_dev = np.clip(dev["fctr"].reshape(-1, nl)[flat, l], 0.0, 1.0)
+        f_ref = np.clip(c["fctr"][l][ok], 0.0, 1.0)
+        m = (f_dev > 0) | (f_ref > 0)
         if m.any():
             bound = e_p / radius + e_p / dist_l + 2 ** -25
             out["fctr"] = max(out["fctr"], float(np.max(np.abs(f_dev - f_ref)[m] / bound[m])))
+        # a highlight on one side only is an error unless its gate is ambiguous, and the
+        # band holds those pixels (N.L within its bound of 0): outside it, compare all
         h_dev = dev["hf"].reshape(-1, nl)[flat, l]
         h_ref = c["hf"][l][ok]
-        m = (h_dev > 0) & (h_ref > 0)
+        m = (h_dev > 0) | (h_ref > 0)
         if m.any():
             bound = nexp * (2 * e_p / radius + e_p / dist_l + e_p / dist_v + 2 ** -24) + 2 ** -20
             out["hf"] = max(out["hf"], float(np.max(np.abs(h_dev - h_ref)[m] / bound[m])))
@@ -83,6 +88,7 @@ def excess(spec: dict) -> dict:
 def test_bounds_on_hard_cases(kind):
     for seed in range(1, 4):
         e = excess(hardcases.KINDS[kind](seed))
+        assert e.pop("checked") > 0, f"{kind} seed {seed}: no pixel compared"
         assert max(e.values()) <= 1.0, (seed, e)
 
 
@@ -91,6 +97,7 @@ def test_bounds_on_hard_cases(kind):
 @given(dense_scene())
 def test_bounds_on_random_scenes(spec):
     e = excess(spec)
+    e.pop("checked")
     assert max(e.values()) <= 1.0, e
 
 
@@ -99,4 +106,5 @@ def test_bounds_on_random_scenes(spec):
 @given(wide_scene())
 def test_bounds_on_wide_random_scenes(spec):
     e = excess(spec)
+    e.pop("checked")
     assert max(e.values()) <= 1.0, e

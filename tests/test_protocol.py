@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fixray import protocol as P
@@ -82,6 +83,54 @@ def test_rle_lines_decode_exactly_or_are_rejected():
         P.unrle(rle + bytes([0x80, 1, 1, 1]), 7, 3)
     with pytest.raises(P.FrameError):
         P.unrle(bytes([0x05, 1, 2]), 6, 3)  # literal cut short
+
+
+def rle_vectors():
+    for line in (VECTORS / "rle.txt").read_text().splitlines():
+        name, bpp, width, px, code = line.split()
+        yield name, int(bpp), int(width), bytes.fromhex(px), bytes.fromhex(code)
+
+
+@pytest.mark.parametrize("name,bpp,width,px,code", list(rle_vectors()),
+                         ids=[v[0] for v in rle_vectors()])
+def test_rle_vectors_decode(name, bpp, width, px, code):
+    """The host's decoder on the spec's code for runs and literals at the 128-pixel limit
+    (the C tests check the device's coder against the same file)."""
+    assert P.unrle(code, width, bpp) == px
+    fmt = {3: P.PIX_RGB888, 2: P.PIX_RGB565}[bpp]
+    got = P.decode_pixels(P.Line(0, fmt, P.COMP_RLE, code), width)
+    want = P.decode_pixels(P.Line(0, fmt, P.COMP_NONE, px), width)
+    assert np.array_equal(got, want)
+    with pytest.raises(P.FrameError):
+        P.unrle(code, width + 1, bpp)   # one pixel short of a wider line
+
+
+def test_rle_vectors_cover_the_packet_limits():
+    names = {v[0] for v in rle_vectors()}
+    for bpp in (2, 3):
+        for n in (1, 2, 127, 128, 129):
+            assert f"run_{n}_bpp{bpp}" in names
+        assert f"literal_128_bpp{bpp}" in names
+    code = {v[0]: v[4] for v in rle_vectors()}
+    # what the spec's words say the limits code to: 0xFF is a run of 128, 0x7F a literal
+    assert code["run_128_bpp3"][0] == 0xFF and len(code["run_128_bpp3"]) == 4
+    assert code["run_129_bpp3"][0] == 0xFF and code["run_129_bpp3"][4] == 0x00
+    assert code["literal_128_bpp2"][0] == 0x7F and len(code["literal_128_bpp2"]) == 1 + 256
+
+
+def test_request_builders_give_the_vectors():
+    """The request bodies the host builds (render_request with a row mask, credit) are the
+    committed vectors' bytes: the mask's bit order is pinned, not only its framing."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    import make_vectors
+
+    payloads = {name: payload for name, payload, _ in frame_vectors()}
+    for name, t, seq, body in make_vectors.FRAMES:
+        assert payloads[name] == bytes([t, seq]) + body, name
+    # the mask spelled out from docs/protocol.md: bit k of byte k/8, LSB first, is row0 + k
+    body = P.render_request(3, 12, P.PIX_RGB565, P.COMP_RLE, 8, rows={3, 4, 9, 14})
+    assert body[P.RENDER_FIXED:] == bytes([0b01000011, 0b00001000])
 
 
 def test_rgb565_expands_by_bit_replication():

@@ -7,6 +7,7 @@ docs/protocol.md); both the C tests (tests/c/core_tests.c) and the Python tests
 
     frames.txt:  <name> <payload hex: type seq body, no crc> <frame hex: cobs(payload+crc) 00>
     scenes.txt:  <name> <expected fr_err> <header hex> <spheres body hex or ->
+    rle.txt:     <name> <bpp> <width> <pixels hex> <RLE code hex>
 """
 
 import json
@@ -36,6 +37,47 @@ FRAMES = [
 ]
 
 
+def rle_spec(px: bytes, bpp: int) -> bytes:
+    """RLE exactly as docs/protocol.md words it, written from the text: packets of at most
+    128 pixels, h >= 0x80 one pixel repeated (h & 0x7F) + 1 times, h < 0x80 a literal of
+    h + 1 pixels; runs of 2 or more equal pixels are coded as runs."""
+    p = [px[i:i + bpp] for i in range(0, len(px), bpp)]
+    out, i = bytearray(), 0
+    while i < len(p):
+        j = i + 1
+        while j < len(p) and j - i < 128 and p[j] == p[i]:
+            j += 1
+        if j - i >= 2:
+            out += bytes([0x80 | (j - i - 1)]) + p[i]
+        else:   # a literal runs up to the next pair of equal pixels
+            while j < len(p) and j - i < 128 and not (j + 1 < len(p) and p[j] == p[j + 1]):
+                j += 1
+            out += bytes([j - i - 1]) + b"".join(p[i:j])
+        i = j
+    return bytes(out)
+
+
+def _distinct(n: int, bpp: int, base: int = 0) -> bytes:
+    """n pixels no two neighbours of which are equal (and no byte pattern repeats)."""
+    return b"".join(((base + 37 * k + 1) * 0x10101 & (1 << 8 * bpp) - 1).to_bytes(bpp, "little")
+                    for k in range(n))
+
+
+def _run(n: int, bpp: int, v: int = 0xA5C3E1) -> bytes:
+    return (v & (1 << 8 * bpp) - 1).to_bytes(bpp, "little") * n
+
+
+# Runs and literals at the packet limits (128 pixels: a count of 7 bits), and lines that
+# mix them; every count a 6-bit, off-by-one or sign slip would change is here.
+RLE = [(f"{kind}_{n}_bpp{bpp}", bpp, (_run if kind == "run" else _distinct)(n, bpp))
+       for bpp in (2, 3) for kind, ns in (("run", (1, 2, 3, 63, 64, 65, 127, 128, 129, 256, 257)),
+                                           ("literal", (1, 2, 127, 128, 129, 256)))
+       for n in ns] + [
+    (f"mixed_bpp{bpp}", bpp, _distinct(3, bpp) + _run(2, bpp) + _distinct(1, bpp, 9)
+     + _run(129, bpp, 0x123456) + _distinct(128, bpp, 500) + _run(127, bpp) + _distinct(2, bpp, 7))
+    for bpp in (2, 3)]
+
+
 def main() -> None:
     out = ROOT / "tests" / "vectors"
     lines = []
@@ -53,6 +95,10 @@ def main() -> None:
         body = chunks[0].hex() if chunks else "-"
         lines.append(f"{path.stem} {expect} {comp.header.hex()} {body}")
     (out / "scenes.txt").write_text("\n".join(lines) + "\n")
+
+    lines = [f"{name} {bpp} {len(px) // bpp} {px.hex()} {rle_spec(px, bpp).hex()}"
+             for name, bpp, px in RLE]
+    (out / "rle.txt").write_text("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

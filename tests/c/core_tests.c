@@ -107,9 +107,10 @@ static void test_rsqrt_and_ratio(void)
     int i;
     for (i = 0; i < 300000; i++) {
         uint32_t x = (uint32_t)(((uint64_t)1 << 30) + rnd() % (((uint64_t)3) << 30));
-        double want = 1073741824.0 / sqrt((double)x / 4294967296.0);
-        double err = fabs(fr_rsqrt32(x) - want) / want;
-        if (i < 4) x = i == 0 ? (1u << 30) : (i == 1 ? 0xffffffffu : x);
+        double want, err;
+        if (i < 2) x = i == 0 ? (1u << 30) : 0xffffffffu;   /* the range's ends, scored too */
+        want = 1073741824.0 / sqrt((double)x / 4294967296.0);
+        err = fabs(fr_rsqrt32(x) - want) / want;
         CHECK(fr_rsqrt32(x) <= (1u << 31), "rsqrt32(%u) = %u above 2^31", x, fr_rsqrt32(x));
         if (err > worst) worst = err;
     }
@@ -601,6 +602,34 @@ static void test_rle_in_place(void)
     }
 }
 
+/* The device's coder on the golden vectors (tests/vectors/rle.txt, written by
+ * tools/make_vectors.py from docs/protocol.md's words): runs of 1, 2, 127, 128,
+ * 129 and more, literals of 128 and 129, and a line mixing them. */
+static void test_rle_vectors(const char *dir)
+{
+    char path[512];
+    FILE *f;
+    unsigned bpp, width;
+    int count = 0;
+    snprintf(path, sizeof path, "%s/rle.txt", dir);
+    f = fopen(path, "r");
+    CHECK(f != NULL, "cannot open %s", path);
+    if (!f) return;
+    while (fscanf(f, "%63s %u %u %139999s %139999s", name, &bpp, &width, hex1, hex2) == 5) {
+        size_t slack = FR_RLE_SLACK(width);
+        size_t np = unhex(hex1, work + slack, sizeof work - slack);
+        size_t nc = unhex(hex2, frame, sizeof frame);
+        size_t ng;
+        count++;
+        CHECK(np == (size_t)bpp * width, "%s: %zu pixel bytes for width %u", name, np, width);
+        ng = fr_pixels_rle(work, (uint16_t)width, bpp);
+        CHECK(ng == nc && memcmp(work, frame, nc) == 0,
+              "%s: the device's RLE differs from the vector (%zu vs %zu bytes)", name, ng, nc);
+    }
+    fclose(f);
+    CHECK(count >= 20, "only %d RLE vectors", count);
+}
+
 /* The device loop, driven through a memory port: HELLO_REQ gets HELLO, a bad
  * CRC is dropped, an unknown type gets ERROR. */
 static mem_sink dev_out;
@@ -718,6 +747,7 @@ int main(int argc, char **argv)
     test_scene_check();
     test_frame_vectors(dir);
     test_cobs_send();
+    test_rle_vectors(dir);
     test_rle_in_place();
     test_device_credit();
     test_scene_vectors(dir);
