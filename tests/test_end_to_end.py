@@ -10,7 +10,9 @@ from fixray import reference
 from fixray.ambiguity import band
 from fixray.cli import main
 from fixray.compare import load_rgb, metrics
-from fixray.scene import bundled_scenes, load_scene
+from fixray.scene import bundled_scenes, load_scene, parse_scene
+
+import pinned
 
 SCENES = bundled_scenes()
 
@@ -36,6 +38,49 @@ def test_bundled_scene_matches_reference(session, name):
     assert m["over2_pct"] <= 0.05, m
     bad = np.abs(img.astype(int) - ref).max(axis=-1) > 2
     assert not (bad & ~band(scene)).any(), "misclassified pixel outside the band"
+
+
+@pytest.mark.parametrize("name", sorted(pinned.SCENES))
+def test_pinned_scene_matches_reference(session, name):
+    """The pinned-semantics scenes (tests/pinned.py: eps at a segment's end, a grazed
+    neighbour, ties, inner surfaces, lit counts, clamping): off by at most 2 outside the
+    band, exact where flat."""
+    scene = parse_scene(pinned.SCENES[name](), name)
+    img = render_on(session, scene)
+    ref = reference.render(scene)
+    err = np.abs(img.astype(int) - ref).max(axis=-1)
+    if not scene.effects:
+        assert err.max() == 0, "flat scenes must match exactly"
+    bad = (err > 2) & ~band(scene)
+    assert not bad.any(), f"{int(bad.sum())} pixels off by > 2 outside the band, first {np.argwhere(bad)[0]}"
+
+
+def test_masked_render_returns_exactly_the_rows_asked_for(session):
+    """A RENDER with a row mask on a clean link: exactly the rows whose bit is set, in
+    order, each identical to the full render, then DONE; and the device's frames come
+    with consecutive sequence numbers."""
+    from fixray import protocol as P
+
+    scene = load_scene("demo")
+    full = render_on(session, scene)
+    gaps = session.stats.seq_gaps
+    for row0, rows in ((0, {0, 2, 3, 9, 17}), (100, {100, 107, 108, 115, 116, 139}),
+                       (230, {237, 239})):
+        count = max(rows) - row0 + 1
+        session.send(P.RENDER, P.render_request(row0, count, P.PIX_RGB888, P.COMP_RLE,
+                                                window=64, rows=rows))
+        got = []
+        while True:
+            f = session.read_frame()
+            assert f is not None, "the device went silent"
+            if f.type == P.DONE:
+                break
+            assert f.type == P.LINE
+            line = P.parse_line(f.body)
+            got.append(line.row)
+            assert np.array_equal(P.decode_pixels(line, scene.width), full[line.row])
+        assert got == sorted(rows)
+    assert session.stats.seq_gaps == gaps, "the device skipped or repeated a sequence number"
 
 
 def test_rows_in_any_order_are_identical(session):
@@ -124,11 +169,21 @@ def test_device_refuses_what_it_cannot_hold(session):
                             for i in range(session.hello_info.max_spheres + 1)]}
     with pytest.raises(SceneError, match="spheres"):
         session.load_scene(parse_scene(too_many))
-    wide = {"width": session.hello_info.max_width + 1, "height": 1, "viewer": [0, 0, 1],
-            "light": [0, 0, 1]} if session.hello_info.max_width < 4096 else None
-    if wide:
-        with pytest.raises(SceneError, match="width"):
-            session.load_scene(parse_scene(wide))
+    # the width: on this device if it announces less than the format's 4096, and always
+    # on the Uno's limits (sim:uno announces 64), so the refusal runs in every CI
+    from conftest import session_on
+    devices = ["sim:uno"] + ([None] if session.hello_info.max_width < 4096 else [])
+    for dev in devices:
+        gen = session_on(dev) if dev else None
+        sess = next(gen) if gen else session
+        try:
+            wide = {"width": sess.hello_info.max_width + 1, "height": 1, "viewer": [0, 0, 1],
+                    "light": [0, 0, 1]}
+            with pytest.raises(SceneError, match="width"):
+                sess.load_scene(parse_scene(wide))
+        finally:
+            if gen:
+                gen.close()
 
 
 def test_device_checks_values_itself(session):

@@ -20,6 +20,7 @@ from fixray.ambiguity import band
 from fixray.compare import metrics
 from fixray.scene import parse_scene
 from probe import probe
+import pinned
 from test_properties import EXAMPLES
 
 CASES = [(kind, seed) for kind in hardcases.KINDS for seed in hardcases.SUITE_SEEDS]
@@ -80,6 +81,13 @@ def check_hard(session, spec, min_psnr=45.0):
 @pytest.mark.parametrize("kind,seed", CASES, ids=[f"{k}-{s}" for k, s in CASES])
 def test_hard_case(session, kind, seed):
     check_hard(session, hardcases.KINDS[kind](seed))
+
+
+@pytest.mark.parametrize("name", sorted(pinned.SCENES))
+def test_pinned_case(session, name):
+    """The pinned-semantics scenes (tests/pinned.py) as hard cases: the core's decisions
+    equal the reference's outside the band, which stays small."""
+    check_hard(session, pinned.SCENES[name]())
 
 
 @settings(max_examples=max(9, EXAMPLES // 4), deadline=None,

@@ -1,0 +1,93 @@
+#!/usr/bin/env python3
+"""Measures what the tests' floors and ceilings are held to and writes tests/measured.json
+(`make floors`); tests/measured.py reads it. Sections (all by default, or --only NAME):
+
+    pinned_psnr_db   each profile's PSNR on each pinned scene (tests/pinned.py), null if refused
+    profile_psnr_db  each profile's PSNR per bundled scene and pooled (tests/test_profiles.py)
+    uno              uno4 under simavr (UNO_PROFILE): render cycles, PSNR, flash (tests/test_uno.py)
+
+Run it after a change that moves a figure on purpose; the diff shows by how much.
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tools"))
+
+import measured  # noqa: E402  (tests/measured.py: the file's path and PSNR cap)
+import numpy as np  # noqa: E402
+from fixray import reference  # noqa: E402
+from fixray.errors import SceneError  # noqa: E402
+from fixray.link import open_link  # noqa: E402
+from fixray.scene import bundled_scenes, load_scene, parse_scene  # noqa: E402
+from fixray.session import Session  # noqa: E402
+
+PROFILES = ["fx64", "f32", "fx32-8", "fx32-10", "fx32-12", "fx32-14"]
+
+
+def _renders(profile, scenes):
+    """{name: PSNR or None (refused)} and the pooled PSNR of one profile's sim build."""
+    out, sq, n = {}, 0.0, 0
+    with open_link("sim" if profile == "fx64" else f"sim:{profile}") as link:
+        s = Session(link.port, timeout=30.0)
+        assert s.hello().profile == profile
+        for name, scene in scenes:
+            try:
+                s.load_scene(scene)
+            except SceneError:
+                out[name] = None
+                continue
+            img, ref = s.render(scene).image, reference.render(scene)
+            out[name] = round(measured.psnr_db(img, ref), 2)
+            d = img.astype(float) - ref
+            sq, n = sq + float((d ** 2).sum()), n + d.size
+    pooled = measured.EXACT_DB if sq == 0 else min(measured.EXACT_DB, 10 * np.log10(255 ** 2 * n / sq))
+    return out, round(float(pooled), 2)
+
+
+def pinned_psnr_db(old):
+    import pinned
+    scenes = [(n, parse_scene(f(), n)) for n, f in sorted(pinned.SCENES.items())]
+    return {p: _renders(p, scenes)[0] for p in PROFILES}
+
+
+def profile_psnr_db(old):
+    scenes = [(n, load_scene(n)) for n in bundled_scenes()]
+    out = {}
+    for p in PROFILES:
+        per, pooled = _renders(p, scenes)
+        out[p] = {"scenes": per, "pooled": pooled}
+    return out
+
+
+def uno(old):
+    """Per Uno profile (UNO_PROFILE, default fx32-12): the others measured before stay."""
+    import uno_report
+    m = uno_report.measure()
+    return {**(old or {}), m.profile: {"render_cycles": m.render_ticks,
+                                       "psnr_db": round(m.psnr_db, 2), "flash_bytes": m.flash}}
+
+
+SECTIONS = {"pinned_psnr_db": pinned_psnr_db, "profile_psnr_db": profile_psnr_db, "uno": uno}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", action="append", choices=sorted(SECTIONS))
+    args = ap.parse_args(argv)
+    data = json.loads(measured.PATH.read_text()) if measured.PATH.exists() else {}
+    for name in args.only or SECTIONS:
+        print(f"measuring {name} ...", flush=True)
+        data[name] = SECTIONS[name](data.get(name))
+    data["_generated_by"] = "make floors (tools/floors.py)"
+    measured.PATH.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {measured.PATH.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
