@@ -17,7 +17,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
+.PHONY: mutate mutate-ci floors profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
 
 all: sim venv
 
@@ -38,6 +38,8 @@ help:
 	@echo "               instructions per function and source line of a board image under QEMU"
 	@echo "make firmware BOARD=uno [UNO_PROFILE=fx32-12]   Arduino Uno image; make test-uno runs it under simavr"
 	@echo "make uno-report  re-measure the README's Uno figures (simavr)"
+	@echo "make mutate    every mutation of tests/mutations.json must fail a test (make test runs the ci part)"
+	@echo "make floors    re-measure the tests' floors and ceilings -> tests/measured.json"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -114,7 +116,20 @@ test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_sp
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py
 
-test: test-c test-py test-usb sanitize test-boards test-uno fuzz-replay test-fuzz
+test: test-c test-py test-usb sanitize test-boards test-uno fuzz-replay test-fuzz mutate-ci
+
+# --- the mutation check: each change of tests/mutations.json (firmware and host, one at a
+# time, in a temporary copy of the tree) must make a test fail (tools/mutate.py). make test
+# runs the entries marked "ci"; make mutate runs every one.
+mutate: venv
+	$(PY) tools/mutate.py
+
+mutate-ci: venv
+	$(PY) tools/mutate.py --set ci
+
+# --- the tests' floors and ceilings, measured: tests/measured.json (tools/floors.py)
+floors: venv sim
+	$(PY) tools/floors.py
 
 # the same device tests with every byte crossing pyusb's core and the simulated USB device
 test-usb: venv sim

@@ -195,6 +195,17 @@ def test_readme_figures_are_current(board):
 
 
 HARD_CASES = [(k, s) for k in sorted(hardcases.KINDS) for s in hardcases.SUITE_SEEDS]
+# what each board refuses by its limits (README, "Boards"): the micro:bit's width 320,
+# 32 spheres and 3 lights leave out the 4096-wide strip, the 60 sub-pixel spheres and the
+# four saturating lights; the M3 holds every hard case
+REFUSED = {"microbit": {"wide_image", "sub_pixel", "saturation"}, "mps2-an385": set()}
+
+
+def test_refusals_are_few():
+    """Most hard cases render on every board: the bit-identity test checks pixels, not
+    refusals, for all but these."""
+    for name, kinds in REFUSED.items():
+        assert len(kinds) * len(hardcases.SUITE_SEEDS) <= len(HARD_CASES) // 3, name
 
 
 @pytest.mark.parametrize("kind,seed", HARD_CASES, ids=[f"{k}-{s}" for k, s in HARD_CASES])
@@ -204,8 +215,11 @@ def test_hard_case_is_bit_identical_to_sim(board, sim, kind, seed):
     name, sess = board
     scene = parse_scene(hardcases.KINDS[kind](seed))
     h = sess.hello_info
-    if scene.width > h.max_width or len(scene.spheres) > h.max_spheres \
-            or len(scene.lights) > h.max_lights:
+    too_big = scene.width > h.max_width or len(scene.spheres) > h.max_spheres \
+        or len(scene.lights) > h.max_lights
+    # the refusals are the board's announced limits at work, counted, not a way to pass
+    assert too_big == (kind in REFUSED[name]), (name, kind, "refusal not as expected")
+    if too_big:
         with pytest.raises(SceneError):
             sess.load_scene(scene)
         return

@@ -110,6 +110,7 @@ def exact_hit(scene, sphere, i, j):
     bh = sum(d[k] * m[k] for k in range(3))
     cc = sum(x * x for x in m) - r * r
     disc = bh * bh - a * cc
+    exact_hit.tangent = disc == 0   # the caller counts rays that touch exactly
     if disc < 0:
         return False
     # t0 = (-bh - sqrt(disc)) / a in (0, 1];  t1 = (-bh + sqrt(disc)) / a in (0, 1]
@@ -124,7 +125,7 @@ def exact_hit(scene, sphere, i, j):
 def test_tangent_rays_exactly(seed):
     spec = hardcases.tangent(seed)
     full = parse_scene(spec)
-    grazed = 0
+    grazed = 0   # pixels whose ray touches a sphere exactly (discriminant 0): hits
     for n, sph in enumerate(spec["spheres"]):
         one = dict(spec, spheres=[sph], effects=[])
         scene = parse_scene(one)
@@ -133,5 +134,6 @@ def test_tangent_rays_exactly(seed):
             for i in range(scene.width):
                 want = exact_hit(scene, scene.spheres[0], i, j)
                 assert (dev["k"][j, i] == 0) == want, f"sphere {n} pixel ({i}, {j})"
-        grazed += 1
-    assert grazed == len(full.spheres)
+                grazed += exact_hit.tangent and want
+    assert len(full.spheres) == 6
+    assert grazed >= 1, "no ray touched a sphere exactly: the scene tests no tangency"
