@@ -176,6 +176,9 @@ def classify(scene, tol: float = 2.0 ** -14, tol_eps: float = 2.0 ** -16) -> dic
     moves by +-tol or eps by +-tol_eps (world units; a lit disk's edge set by eps moves
     fast with it, and the core's window is exact to far less)."""
     base = _classify(scene, 0, 0)
+    if tol == 0:   # the decisions alone
+        base["near"] = np.zeros(base["k"].shape, bool)
+        return base
     t, te = max(1, round(tol * ONE)), max(1, round(tol_eps * ONE))
     near = np.zeros(base["k"].shape, bool)
     for dr, de in ((t, 0), (-t, 0), (0, te), (0, -te)):

@@ -79,9 +79,28 @@ def check_exact(scene, max_near=0.02):
 @pytest.mark.parametrize("name", PINNED)
 def test_pinned_scene_exactly(name):
     # an eps scene's lit disk has its edge where eps - depth decides, and a radius moved
-    # by 2^-14 moves the depth: its near set is the edge's ring (4.9% of eps_light_inside_12)
-    check_exact(parse_scene(pinned.SCENES[name](), name),
-                max_near=0.06 if name.startswith("eps_") else 0.02)
+    # by 2^-14 moves the depth: its near set is the edge's ring (4.9% of eps_light_inside_12);
+    # a viewer on a surface is on the boundary at every pixel (test_fx64_visibility_is_exact)
+    near = 1.0 if name == "viewer_on_surface" else 0.06 if name.startswith("eps_") else 0.02
+    check_exact(parse_scene(pinned.SCENES[name](), name), max_near=near)
+
+
+@pytest.mark.parametrize("case", PINNED + [f"{k}-{s}" for k, s in HARD])
+def test_fx64_visibility_is_exact(case):
+    """fx64's visibility is exact (README, "What accuracy costs"): which sphere and which
+    surface equal the exact check at every pixel, boundaries included (a ray ending on a
+    surface, t = 1; the viewer on one, t = 0; tangents; ties)."""
+    if case in pinned.SCENES:
+        scene = parse_scene(pinned.SCENES[case](), case)
+    else:
+        kind, seed = case.rsplit("-", 1)
+        scene = parse_scene(quantise(hardcases.KINDS[kind](int(seed))))
+    ex = exact.classify(scene, tol=0)
+    dev = probe(scene)
+    diff = dev["k"] != ex["k"]
+    assert not diff.any(), f"sphere differs at {np.argwhere(diff)[:3].tolist()}"
+    diff = (ex["k"] >= 0) & (dev["inner"] != ex["inner"])
+    assert not diff.any(), f"inner/outer differs at {np.argwhere(diff)[:3].tolist()}"
 
 
 @pytest.mark.parametrize("kind,seed", HARD, ids=[f"{k}-{s}" for k, s in HARD])

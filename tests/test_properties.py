@@ -50,14 +50,19 @@ def dense_scene(draw):
 def wide_scene(draw):
     """Far viewers, huge spheres and big coordinates: the edges of the declared range."""
     w, h = draw(st.integers(8, 32)), draw(st.integers(6, 24))
+    vp = [draw(coords(-30000, 30000)), draw(coords(-30000, 30000)), draw(coords(1, 30000))]
     sph = []
-    for _ in range(draw(st.integers(1, 4))):
+    for n in range(draw(st.integers(1, 4))):
         r = draw(st.sampled_from([0.5, 20, 2000, 10000, 30000]))
-        sph.append({"center": [draw(coords(-30000, 30000)), draw(coords(-30000, 30000)),
-                               draw(coords(-30000, 30000))],
-                    "radius": r, "color": [200, 150, 100], "ks": 0.5, "n": 20})
-    return {"width": w, "height": h,
-            "viewer": [draw(coords(-30000, 30000)), draw(coords(-30000, 30000)), draw(coords(1, 30000))],
+        if n == 0:
+            # the first sphere on the ray of a pixel, so the image shows it (drawn anywhere,
+            # two thirds of these scenes showed no sphere at all); in range, between VP and P1
+            i, j, t = draw(st.integers(0, w - 1)), draw(st.integers(0, h - 1)), draw(coords(0.05, 1))
+            centre = [vp[0] + t * (i - vp[0]), vp[1] + t * (j - vp[1]), vp[2] * (1 - t)]
+        else:
+            centre = [draw(coords(-30000, 30000)) for _ in range(3)]
+        sph.append({"center": centre, "radius": r, "color": [200, 150, 100], "ks": 0.5, "n": 20})
+    return {"width": w, "height": h, "viewer": vp,
             "lights": [{"position": [draw(coords(-30000, 30000)), draw(coords(-30000, 30000)),
                                      draw(coords(1, 30000))]}],
             "effects": draw(EFFECTS), "spheres": sph}

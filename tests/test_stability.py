@@ -62,7 +62,7 @@ def decisions_agree(scene, dev):
     return bad, amb
 
 
-def check_hard(session, spec, min_psnr=45.0):
+def check_hard(session, spec, min_psnr=45.0, max_band=0.005):
     scene = parse_scene(spec)
     img = render_on(session, scene)
     ref = reference.render(scene)
@@ -74,7 +74,7 @@ def check_hard(session, spec, min_psnr=45.0):
     if min_psnr is not None:
         assert m["psnr_db"] >= min_psnr, m
     assert m["over2_pct"] <= 0.1, m
-    assert amb.mean() < 0.005, f"band covers {100 * amb.mean():.2f}% of pixels"
+    assert amb.mean() < max_band, f"band covers {100 * amb.mean():.2f}% of pixels"
     return m, amb
 
 
@@ -86,8 +86,9 @@ def test_hard_case(session, kind, seed):
 @pytest.mark.parametrize("name", sorted(pinned.SCENES))
 def test_pinned_case(session, name):
     """The pinned-semantics scenes (tests/pinned.py) as hard cases: the core's decisions
-    equal the reference's outside the band, which stays small."""
-    check_hard(session, pinned.SCENES[name]())
+    equal the reference's outside the band, which stays small (but where the scene is a
+    boundary by design: a ray ending on a surface, the viewer on one)."""
+    check_hard(session, pinned.SCENES[name](), max_band=pinned.BAND.get(name, 0.005))
 
 
 @settings(max_examples=max(9, EXAMPLES // 4), deadline=None,
