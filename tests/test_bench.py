@@ -9,6 +9,7 @@ import pytest
 from fixray import bench
 from fixray.cli import main
 from conftest import huge_close_sphere
+import measured
 
 
 @pytest.fixture(scope="module")
@@ -134,6 +135,10 @@ def test_quick_avr_rows_are_the_uno_on_uno4():
         assert r.ticks_per_pixel > 1000 and r.pixels == 64 * 64
         assert r.frame_ms == pytest.approx(r.ticks / 16e3)
         assert r.psnr_db is None or r.psnr_db >= 35.0, r
+        uno = measured.get("uno").get(f"{prof}-{frac}")   # at what was measured (make floors)
+        if uno:
+            assert r.psnr_db >= measured.floor_db(uno["psnr_db"]), (r.psnr_db, uno)
+            assert r.ticks <= measured.ceiling(uno["render_cycles"]), (r.ticks, uno)
         assert 0 < r.flash_bytes <= 32 * 1024 - 512
         for sc in bench.SCENES_QUICK:
             lim = got[(prof, frac, sc)]

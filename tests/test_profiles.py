@@ -11,6 +11,7 @@ from fixray.link import open_link
 from fixray.scene import bundled_scenes, load_scene
 from fixray.session import Session
 from conftest import huge_close_sphere
+import measured
 
 SCENES = bundled_scenes()
 REFS = {}
@@ -47,9 +48,13 @@ def suite(variant):
 
 
 def test_f32_is_within_50_db_on_every_scene():
-    per, _, refused = suite("f32")
+    per, pooled, refused = suite("f32")
     assert not refused
     assert min(per.values()) >= 50, per
+    m = measured.get("profile_psnr_db")["f32"]   # and at what was measured (make floors)
+    low = {n: (v, m["scenes"][n]) for n, v in per.items()
+           if min(v, measured.EXACT_DB) < measured.floor_db(m["scenes"][n])}
+    assert not low, low
 
 
 @pytest.fixture(scope="module")
@@ -63,11 +68,19 @@ def test_fx32_wider_is_better(fx32):
 
 
 def test_fx32_measured_floors(fx32):
-    # measured (docs/accuracy-vs-time.md): every width holds every bundled scene, and
-    # F >= 12 keeps each of them above 35 dB (overlap's coincident twin included: an
-    # identical sphere does not shadow the outer surface)
+    # every width holds every bundled scene, and F >= 12 keeps each of them above 35 dB
+    # (overlap's coincident twin included: an identical sphere does not shadow the outer
+    # surface); and no scene, nor the pool, falls more than measured.FLOOR_DB below what
+    # was measured (tests/measured.json, `make floors`)
+    want = measured.get("profile_psnr_db")
     for f in (8, 10, 12, 14):
-        assert fx32[f][2] == [], (f, fx32[f][2])
+        per, pooled, refused = fx32[f]
+        assert refused == [], (f, refused)
+        m = want[f"fx32-{f}"]
+        low = {n: (v, m["scenes"][n]) for n, v in per.items()
+               if v < measured.floor_db(min(m["scenes"][n], measured.EXACT_DB))}
+        assert not low, (f, low)
+        assert min(pooled, measured.EXACT_DB) >= measured.floor_db(m["pooled"]), (f, pooled, m["pooled"])
     for f in (12, 14):
         per, pooled, _ = fx32[f]
         assert all(v >= 35 for v in per.values()), (f, per)

@@ -41,10 +41,12 @@ sys.path.insert(0, str(ROOT / "tools"))
 import uno_report  # noqa: E402
 
 PROFILE = uno_report.profile()
-# uno4's render cycles may only go down: measured (tools/uno_report.py) plus 2%, per
-# profile. The issue asks for 2.5 s (40e6 cycles); README's generated block says how far
-# the image is from it.
-CYCLE_CEILING = {"fx32-12": 86_200_000, "fx64": 241_600_000}
+# uno4's render cycles and PSNR at what was measured (tests/measured.json, `make floors`):
+# cycles within measured.CEILING_PCT above, PSNR within measured.FLOOR_DB below. The issue
+# asks for 2.5 s (40e6 cycles); README's generated block says how far the image is from it.
+sys.path.insert(0, str(ROOT / "tests"))
+import measured as measured_file  # noqa: E402
+UNO_MEASURED = measured_file.get("uno")
 
 
 def _sizes() -> tuple[int, int]:
@@ -137,7 +139,7 @@ def test_uno4_cycles_are_exact_across_renders_and_boots(measured):
     assert res.tick_unit == "cycles"
 
 
-@pytest.mark.skipif(PROFILE not in CYCLE_CEILING, reason=f"no cycle ceiling measured for {PROFILE}")
+@pytest.mark.skipif(PROFILE not in UNO_MEASURED, reason=f"nothing measured for {PROFILE} (make floors)")
 def test_uno4_over_a_real_link_loses_no_byte(measured):
     """As over a real Uno's USB bridge (harness --wire: bytes paced at the baud rate, no
     flow control, a byte that finds the USART's two-byte buffer full is lost) and with the
@@ -182,15 +184,17 @@ def test_the_real_link_model_does_lose_what_the_device_cannot_take():
     assert st["overruns"] >= 40, st["overruns"]   # 64 - 16 - 2, bar what it read first
 
 
-@pytest.mark.skipif(PROFILE not in CYCLE_CEILING, reason=f"no cycle ceiling measured for {PROFILE}")
+@pytest.mark.skipif(PROFILE not in UNO_MEASURED, reason=f"nothing measured for {PROFILE} (make floors)")
 def test_uno4_render_cycles_do_not_grow(measured):
-    ceiling = CYCLE_CEILING[PROFILE]
+    ceiling = measured_file.ceiling(UNO_MEASURED[PROFILE]["render_cycles"])
     assert measured.render_ticks <= ceiling, \
-        f"{measured.render_ticks} cycles ({measured.seconds:.2f} s at 16 MHz) > {ceiling}"
+        f"{measured.render_ticks} cycles ({measured.seconds:.2f} s at 16 MHz) > {ceiling:.0f}"
 
 
-def test_uno4_psnr_at_least_35_db(measured):
-    assert measured.psnr_db >= 35.0, measured.psnr_db
+@pytest.mark.skipif(PROFILE not in UNO_MEASURED, reason=f"nothing measured for {PROFILE} (make floors)")
+def test_uno4_psnr_at_what_was_measured(measured):
+    floor = measured_file.floor_db(UNO_MEASURED[PROFILE]["psnr_db"])
+    assert measured.psnr_db >= max(35.0, floor), (measured.psnr_db, floor)
 
 
 def test_a_quarter_of_the_ram_stays_free(measured):
