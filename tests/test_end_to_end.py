@@ -83,6 +83,26 @@ def test_masked_render_returns_exactly_the_rows_asked_for(session):
     assert session.stats.seq_gaps == gaps, "the device skipped or repeated a sequence number"
 
 
+def test_small_window_streams_without_a_stall():
+    """A window of 4 lines for 240 rows on a clean link: the host's credit keeps the device
+    streaming, so nothing times out and nothing is asked for twice."""
+    from conftest import session_on
+
+    scene = load_scene("demo")
+    gen = session_on(device_name(), window_limit=4, timeout=3.0)
+    sess = next(gen)
+    try:
+        assert sess.window(scene.width) == 4
+        sess.load_scene(scene)
+        res = sess.render(scene)
+    finally:
+        gen.close()
+    st = res.stats
+    assert (st.timeouts, st.retransmits, st.lines_rerequested) == (0, 0, 0), st
+    assert st.credits_sent >= scene.height - 5, st   # one a line (every window // 4 = 1)
+    assert metrics(res.image, reference.render(scene))["psnr_db"] >= 50
+
+
 def test_rows_in_any_order_are_identical(session):
     scene = load_scene("demo")
     full = render_on(session, scene)

@@ -10,6 +10,7 @@ killed it). A mutation no test kills survived; so did one whose snippet is not f
     tools/mutate.py                 every mutation (make mutate)
     tools/mutate.py --set ci        those marked "ci": true (make test runs them)
     tools/mutate.py --id ID ...     some by name; --list shows them
+    tools/mutate.py --rev main --id ID --tests tests/test_x.py   another commit's tree and tests
 
 A test is a pytest node id or file (run with -x and a timeout, so a hang counts as a
 kill: a test that hangs would fail in CI) or `make:TARGET`.
@@ -96,11 +97,23 @@ def run_test(tree: Path, test: str, env: dict) -> tuple[bool, str]:
     return res.returncode != 0, " | ".join(tail)
 
 
-def mutate_one(m: dict, files: list[str]) -> tuple[str, str]:
+def export_rev(dest: Path, rev: str) -> None:
+    """The tree of commit `rev` (e.g. main, to see which mutants its tests missed)."""
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
+                             capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+    (dest / ".venv").symlink_to(ROOT / ".venv")
+    os.utime(dest / "pyproject.toml", (0, 0))
+
+
+def mutate_one(m: dict, files: list[str], rev: str | None = None) -> tuple[str, str]:
     """('killed', by whom) or ('survived' / 'stale' / 'broken', why)."""
     with tempfile.TemporaryDirectory(prefix="fixray-mutant-") as d:
         tree = Path(d)
-        copy_tree(tree, files)
+        if rev:
+            export_rev(tree, rev)
+        else:
+            copy_tree(tree, files)
         why = apply(tree, m)
         if why:
             return "stale", why
@@ -126,6 +139,8 @@ def main(argv=None) -> int:
     ap.add_argument("--id", nargs="+", help="only these mutations")
     ap.add_argument("--list", action="store_true", help="list the mutations and exit")
     ap.add_argument("-v", action="store_true", help="show the killing test's last output")
+    ap.add_argument("--rev", help="mutate the tree of this commit instead of the work tree")
+    ap.add_argument("--tests", nargs="+", help="run these tests instead of each mutation's")
     args = ap.parse_args(argv)
     global VERBOSE
     VERBOSE = args.v
@@ -147,7 +162,9 @@ def main(argv=None) -> int:
     t0 = time.monotonic()
     for n, m in enumerate(items, 1):
         t = time.monotonic()
-        verdict, by = mutate_one(m, files)
+        if args.tests:
+            m = dict(m, tests=args.tests)
+        verdict, by = mutate_one(m, files, args.rev)
         bad += verdict != "killed"
         print(f"[{n}/{len(items)}] {m['id']:28} {verdict.upper():8} "
               f"{'by ' + by if verdict == 'killed' else by} ({time.monotonic() - t:.0f} s)",
