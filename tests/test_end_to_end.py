@@ -12,6 +12,7 @@ from fixray.cli import main
 from fixray.compare import load_rgb, metrics
 from fixray.scene import bundled_scenes, load_scene, parse_scene
 
+import measured
 import pinned
 
 SCENES = bundled_scenes()
@@ -140,6 +141,8 @@ def test_cli_render_writes_image_and_stats(tmp_path, capsys):
     assert (s["width"], s["height"], s["lines"]) == (320, 240, 240)
     # compressed (rle, the default) well below raw RGB888, and every line counted
     assert s["device_ticks"] > 0 and 320 * 240 < s["link_bytes"] < 320 * 240 * 3 / 2
+    if device_name() == "sim":   # within 2% of what was measured (make floors)
+        assert s["link_bytes"] <= measured.ceiling(measured.get("link_bytes")["demo_sim_rle"])
     img = load_rgb(out)
     assert metrics(img, reference.render(load_scene("demo")))["psnr_db"] >= 50
     assert load_rgb(tmp_path / "diff.png").shape == img.shape

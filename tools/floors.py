@@ -5,6 +5,7 @@
     pinned_psnr_db   each profile's PSNR on each pinned scene (tests/pinned.py), null if refused
     profile_psnr_db  each profile's PSNR per bundled scene and pooled (tests/test_profiles.py)
     uno              uno4 under simavr (UNO_PROFILE): render cycles, PSNR, flash (tests/test_uno.py)
+    link_bytes       link bytes of `fixray render demo` on sim (tests/test_end_to_end.py)
 
 Run it after a change that moves a figure on purpose; the diff shows by how much.
 """
@@ -72,7 +73,20 @@ def uno(old):
                                        "psnr_db": round(m.psnr_db, 2), "flash_bytes": m.flash}}
 
 
-SECTIONS = {"pinned_psnr_db": pinned_psnr_db, "profile_psnr_db": profile_psnr_db, "uno": uno}
+def link_bytes(old):
+    """Bytes both ways for `fixray render demo` on sim with the defaults (RLE, RGB888), as
+    tests/test_end_to_end.py's CLI test renders it: deterministic on a clean link."""
+    import tempfile
+    from fixray.cli import main as cli
+    with tempfile.TemporaryDirectory() as d:
+        stats = Path(d) / "s.json"
+        assert cli(["render", "demo", "-o", str(Path(d) / "x.png"), "--device", "sim",
+                    "--stats-json", str(stats)]) == 0
+        return {"demo_sim_rle": json.loads(stats.read_text())["link_bytes"]}
+
+
+SECTIONS = {"pinned_psnr_db": pinned_psnr_db, "profile_psnr_db": profile_psnr_db, "uno": uno,
+            "link_bytes": link_bytes}
 
 
 def main(argv=None) -> int:

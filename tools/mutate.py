@@ -32,8 +32,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 LIST = ROOT / "tests" / "mutations.json"
 TEST_TIMEOUT_S = 240    # one test command; a mutation that hangs a test is killed by it
-# what a firmware mutant must build before its tests count: each profile's simulator
-BUILDS = ["out/sim/fixray-sim", "out/sim/fixray-sim-f32", "out/sim/fixray-sim-fx32-12"]
+# what a firmware mutant must build before its tests count: the simulator of the profile
+# whose kernel it changes (the default's for the shared core and the protocol)
+BUILDS = {"fr_num_f32.h": "out/sim/fixray-sim-f32", "fr_num_fx32.h": "out/sim/fixray-sim-fx32-12"}
 
 
 VERBOSE = False
@@ -93,8 +94,11 @@ def run_test(tree: Path, test: str, env: dict) -> tuple[bool, str]:
                              timeout=TEST_TIMEOUT_S)
     except subprocess.TimeoutExpired:
         return True, f"timed out after {TEST_TIMEOUT_S} s"
-    tail = (res.stdout + res.stderr).strip().splitlines()[-3:]
-    return res.returncode != 0, " | ".join(tail)
+    lines = (res.stdout + res.stderr).strip().splitlines()
+    # what failed and why: pytest's FAILED lines and first error line, else the last lines
+    said = [ln for ln in lines if ln.startswith("FAILED")][:1] + \
+        [ln for ln in lines if ln.startswith("E ")][:1]
+    return res.returncode != 0, " | ".join(said or lines[-3:])
 
 
 def export_rev(dest: Path, rev: str) -> None:
@@ -122,7 +126,8 @@ def mutate_one(m: dict, files: list[str], rev: str | None = None) -> tuple[str, 
         env.pop("FIXRAY_TEST_DEVICE", None)
         if m["file"].startswith("firmware/"):
             # a mutant that does not build would "fail" every test: it must build first
-            res = subprocess.run(["make", "-s", *BUILDS], cwd=tree, env=env,
+            target = BUILDS.get(Path(m["file"]).name, "out/sim/fixray-sim")
+            res = subprocess.run(["make", "-s", target], cwd=tree, env=env,
                                  capture_output=True, text=True)
             if res.returncode != 0:
                 return "broken", "does not build: " + " | ".join(res.stderr.strip().splitlines()[-2:])
