@@ -23,6 +23,7 @@ import json
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -31,7 +32,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LIST = ROOT / "tests" / "mutations.json"
-TEST_TIMEOUT_S = 240    # one test command; a mutation that hangs a test is killed by it
+# A single test slower than TEST_TIMEOUT_S fails (pytest-timeout: a hang is a failure, as
+# in make test); a whole command slower than COMMAND_TIMEOUT_S decides nothing, and the
+# mutation counts as not killed
+TEST_TIMEOUT_S = 120
+COMMAND_TIMEOUT_S = 1200
 # what a firmware mutant must build before its tests count: the simulator of the profile
 # whose kernel it changes (the default's for the shared core and the protocol)
 BUILDS = {"fr_num_f32.h": "out/sim/fixray-sim-f32", "fr_num_fx32.h": "out/sim/fixray-sim-fx32-12"}
@@ -83,17 +88,18 @@ def apply(tree: Path, m: dict) -> str | None:
 
 
 def run_test(tree: Path, test: str, env: dict) -> tuple[bool, str]:
-    """(failed, last lines of output) of one test command in the mutated tree."""
+    """(failed, what it said) of one test command in the mutated tree; failed is None when
+    the command ran out of time."""
     if test.startswith("make:"):
         cmd = ["make", "-s", test[5:]]
     else:
         cmd = [str(ROOT / ".venv" / "bin" / "python"), "-m", "pytest", "-x", "-q",
-               "-p", "no:cacheprovider", f"--timeout={TEST_TIMEOUT_S // 2}", *shlex.split(test)]
+               "-p", "no:cacheprovider", f"--timeout={TEST_TIMEOUT_S}", *shlex.split(test)]
     try:
         res = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True,
-                             timeout=TEST_TIMEOUT_S)
+                             timeout=COMMAND_TIMEOUT_S)
     except subprocess.TimeoutExpired:
-        return True, f"timed out after {TEST_TIMEOUT_S} s"
+        return None, f"{test} ran out of time ({COMMAND_TIMEOUT_S} s): undecided"
     lines = (res.stdout + res.stderr).strip().splitlines()
     # what failed and why: pytest's FAILED lines and first error line, else the last lines
     said = [ln for ln in lines if ln.startswith("FAILED")][:1] + \
@@ -111,7 +117,7 @@ def export_rev(dest: Path, rev: str) -> None:
 
 
 def mutate_one(m: dict, files: list[str], rev: str | None = None) -> tuple[str, str]:
-    """('killed', by whom) or ('survived' / 'stale' / 'broken', why)."""
+    """('killed', by whom) or ('survived' / 'stale' / 'broken' / 'undecided', why)."""
     with tempfile.TemporaryDirectory(prefix="fixray-mutant-") as d:
         tree = Path(d)
         if rev:
@@ -133,12 +139,16 @@ def mutate_one(m: dict, files: list[str], rev: str | None = None) -> tuple[str, 
                 return "broken", "does not build: " + " | ".join(res.stderr.strip().splitlines()[-2:])
         for test in m["tests"]:
             failed, tail = run_test(tree, test, env)
+            if failed is None:
+                return "undecided", tail
             if failed:
                 return "killed", f"{test}  [{tail[-160:]}]" if VERBOSE else test
         return "survived", f"all of {m['tests']} passed"
 
 
 def main(argv=None) -> int:
+    # a stopped run still removes its temporary tree (and subprocess.run kills the test)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     ap = argparse.ArgumentParser(description="apply each mutation, run the tests that should fail")
     ap.add_argument("--set", choices=["all", "ci"], default="all")
     ap.add_argument("--id", nargs="+", help="only these mutations")
