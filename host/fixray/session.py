@@ -339,9 +339,11 @@ class Session:
                 try:
                     line = P.parse_line(frame.body)
                     px = P.decode_pixels(line, scene.width)
-                except P.FrameError:
+                except P.FrameError as exc:
+                    # the frame passed its CRC, so the device sent exactly this: asking
+                    # again gives the same bytes, and host and device disagree on the format
                     self.stats.bad_lines += 1
-                    continue
+                    self._fail(f"the device sent a line that does not decode: {exc}", img, have)
                 r = line.row
                 if (line.format, line.compress) != (self.pixel_format, self.compress) \
                         or r >= scene.height:
