@@ -92,10 +92,13 @@ def test_small_window_streams_without_a_stall():
     scene = load_scene("demo")
     gen = session_on(device_name(), window_limit=4, timeout=3.0)
     sess = next(gen)
+    def no_stall(_lines):   # fail at the first stall, not after 60 passes of 3 s
+        assert sess.stats.timeouts == 0, "the device ran out of credit and went quiet"
+
     try:
         assert sess.window(scene.width) == 4
         sess.load_scene(scene)
-        res = sess.render(scene)
+        res = sess.render(scene, progress=no_stall)
     finally:
         gen.close()
     st = res.stats
