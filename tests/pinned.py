@@ -47,6 +47,17 @@ def segment_tangent() -> dict:
             "spheres": [{"center": c, "radius": 10, "color": [10, 200, 10]}]}
 
 
+def segment_tangent_above() -> dict:
+    """The same exact touch at t = 3/4 of pixel (20, 16)'s segment, by a sphere that rises
+    above the light (u = (8, -24, 6), |u| = 26, perpendicular to d = (12, 16, 48)): the
+    plane's row runs do not apply to it, so the segment test itself decides the touch."""
+    p, d, u = (20, 16, 0), (12, 16, 48), (8, -24, 6)
+    c = [p[i] + 3 * d[i] / 4 + u[i] for i in range(3)]
+    return {"width": 40, "height": 32, "viewer": [-100, 60, 200], "background": [250, 250, 250],
+            "light": [p[i] + d[i] for i in range(3)],
+            "spheres": [{"center": c, "radius": 26, "color": [10, 200, 10]}]}
+
+
 def nearest_tie() -> dict:
     """Coincident spheres of different colours: every hit is a tie and the lower index
     wins (README 1); and a small sphere inside a big one touching it at its top, seen
@@ -120,6 +131,7 @@ SCENES = {
     "eps_light_outside_4": lambda: eps_light(-4),
     "neighbour_graze": neighbour_graze,
     "segment_tangent": segment_tangent,
+    "segment_tangent_above": segment_tangent_above,
     "nearest_tie": nearest_tie,
     "inner_outer": inner_outer,
     "ray_ends": ray_ends,

@@ -126,13 +126,15 @@ def test_pinned_scenes_pin_what_they_say():
     assert set(levels) >= {1, 2, 3} and counts.min() >= 50, (levels, counts)
     ex = exact.classify(parse_scene(pinned.inner_outer()))
     assert ex["inner"].sum() > 1000 and (ex["k"] == 1).sum() > 100
-    scene = parse_scene(pinned.segment_tangent())
-    ex = exact.classify(scene)
-    assert not ex["bg_lit"][16, 20] and ex["near"][16, 20], "the tangent segment is blocked"
-    # there the float64 reference is exact too (small integers), and so is the core
-    ref = reference_decisions(scene)
-    assert ref["bg_lit"][16, 20] == 0, "the reference lets a tangent segment through"
-    assert probe(scene)["bg_lit"][16, 20] == 0, "the core lets a tangent segment through"
+    for make in (pinned.segment_tangent, pinned.segment_tangent_above):
+        scene = parse_scene(make())
+        ex = exact.classify(scene)
+        assert ex["k"][16, 20] == -1, "the touching segment's plane point is seen"
+        assert not ex["bg_lit"][16, 20] and ex["near"][16, 20], "the tangent segment is blocked"
+        # there the float64 reference is exact too (small integers), and so is the core
+        ref = reference_decisions(scene)
+        assert ref["bg_lit"][16, 20] == 0, "the reference lets a tangent segment through"
+        assert probe(scene)["bg_lit"][16, 20] == 0, "the core lets a tangent segment through"
 
 
 @pytest.fixture(scope="module", params=PROFILES)
