@@ -120,7 +120,7 @@ test: test-c test-py test-usb sanitize test-boards test-uno fuzz-replay test-fuz
 
 # --- the mutation check: each change of tests/mutations.json (firmware and host, one at a
 # time, in a temporary copy of the tree) must make a test fail (tools/mutate.py). make test
-# runs the entries marked "ci" (about 7 minutes here); make mutate runs every one (about 8).
+# runs the entries marked "ci"; make mutate runs every one.
 mutate: venv
 	$(PY) tools/mutate.py
 
