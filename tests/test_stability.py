@@ -20,6 +20,7 @@ from fixray.ambiguity import band
 from fixray.compare import metrics
 from fixray.scene import parse_scene
 from probe import probe
+import pinned
 from test_properties import EXAMPLES
 
 CASES = [(kind, seed) for kind in hardcases.KINDS for seed in hardcases.SUITE_SEEDS]
@@ -61,7 +62,7 @@ def decisions_agree(scene, dev):
     return bad, amb
 
 
-def check_hard(session, spec, min_psnr=45.0):
+def check_hard(session, spec, min_psnr=45.0, max_band=0.005):
     scene = parse_scene(spec)
     img = render_on(session, scene)
     ref = reference.render(scene)
@@ -73,13 +74,21 @@ def check_hard(session, spec, min_psnr=45.0):
     if min_psnr is not None:
         assert m["psnr_db"] >= min_psnr, m
     assert m["over2_pct"] <= 0.1, m
-    assert amb.mean() < 0.005, f"band covers {100 * amb.mean():.2f}% of pixels"
+    assert amb.mean() < max_band, f"band covers {100 * amb.mean():.2f}% of pixels"
     return m, amb
 
 
 @pytest.mark.parametrize("kind,seed", CASES, ids=[f"{k}-{s}" for k, s in CASES])
 def test_hard_case(session, kind, seed):
     check_hard(session, hardcases.KINDS[kind](seed))
+
+
+@pytest.mark.parametrize("name", sorted(pinned.SCENES))
+def test_pinned_case(session, name):
+    """The pinned-semantics scenes (tests/pinned.py) as hard cases: the core's decisions
+    equal the reference's outside the band, which stays small (but where the scene is a
+    boundary by design: a ray ending on a surface, the viewer on one)."""
+    check_hard(session, pinned.SCENES[name](), max_band=pinned.BAND.get(name, 0.005))
 
 
 @settings(max_examples=max(9, EXAMPLES // 4), deadline=None,
@@ -102,6 +111,7 @@ def exact_hit(scene, sphere, i, j):
     bh = sum(d[k] * m[k] for k in range(3))
     cc = sum(x * x for x in m) - r * r
     disc = bh * bh - a * cc
+    exact_hit.tangent = disc == 0   # the caller counts rays that touch exactly
     if disc < 0:
         return False
     # t0 = (-bh - sqrt(disc)) / a in (0, 1];  t1 = (-bh + sqrt(disc)) / a in (0, 1]
@@ -116,7 +126,7 @@ def exact_hit(scene, sphere, i, j):
 def test_tangent_rays_exactly(seed):
     spec = hardcases.tangent(seed)
     full = parse_scene(spec)
-    grazed = 0
+    grazed = 0   # pixels whose ray touches a sphere exactly (discriminant 0): hits
     for n, sph in enumerate(spec["spheres"]):
         one = dict(spec, spheres=[sph], effects=[])
         scene = parse_scene(one)
@@ -125,5 +135,6 @@ def test_tangent_rays_exactly(seed):
             for i in range(scene.width):
                 want = exact_hit(scene, scene.spheres[0], i, j)
                 assert (dev["k"][j, i] == 0) == want, f"sphere {n} pixel ({i}, {j})"
-        grazed += 1
-    assert grazed == len(full.spheres)
+                grazed += exact_hit.tangent and want
+    assert len(full.spheres) == 6
+    assert grazed >= 1, "no ray touched a sphere exactly: the scene tests no tangency"

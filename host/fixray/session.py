@@ -489,10 +489,11 @@ class Session:
                 continue
             try:
                 px = P.decode_pixels(line, scene.width)
-            except P.FrameError:
+            except P.FrameError as exc:
+                # the frame passed its CRC, so the device sent exactly this: asking again
+                # gives the same bytes, and host and device disagree on the format
                 self.stats.bad_lines += 1
-                self.noise["LINE frames whose pixels do not decode"] += 1
-                continue
+                raise LinkError(f"the device sent a line that does not decode: {exc}") from None
             if not have[r]:
                 img[r] = px
                 have[r] = True
