@@ -79,17 +79,17 @@ $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 	$(CC) $(CSTD) $(SIM_FLAGS_$*) -o $@ $(POSIX) $(PROTO) $(CORE) -pthread
 
 # --- C unit tests ------------------------------------------------------------------------
-$(OUT)/test/core_tests: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests: tests/c/core_tests.c tests/c/xorshift.h tests/c/cobs_tx.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 -g -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
-$(OUT)/test/core_tests-asan: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests-asan: tests/c/core_tests.c tests/c/xorshift.h tests/c/cobs_tx.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
 # the same tests with the Cortex-M0's products (fr_umul32 from 16-bit halves), under UBSan:
 # the board path of every bound, checked on this machine
-$(OUT)/test/core_tests-halves: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests-halves: tests/c/core_tests.c tests/c/xorshift.h tests/c/cobs_tx.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
@@ -130,7 +130,7 @@ FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 15
 FUZZ_DEFS    := -DFR_MAX_WIDTH=64 -DFR_MAX_SPHERES=8
 FUZZ_HARNESS := frames scene
-FUZZ_SRC     := $(PROTO) $(CORE) $(HEADERS) tests/fuzz/fuzz_check.h
+FUZZ_SRC     := $(PROTO) $(CORE) $(HEADERS) tests/fuzz/fuzz_check.h tests/c/cobs_tx.h
 
 $(OUT)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/standalone.c $(FUZZ_SRC)
 	@mkdir -p $(dir $@)
@@ -185,11 +185,11 @@ bench: venv sim
 # --- the core as a shared library with per-pixel probes, for tests/probe.py ------------------
 $(OUT)/test/libfrprobe.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 -fPIC -shared -DFR_PROBE -o $@ tests/c/probe.c $(PROTO) $(CORE)
+	$(CC) $(CSTD) -O1 -fPIC -shared -include tests/c/fr_probe.h -o $@ tests/c/probe.c $(PROTO) $(CORE)
 
 $(OUT)/test/libfrprobe-asan.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 -fPIC -shared -DFR_PROBE -fsanitize=undefined -fno-sanitize-recover=all -o $@ tests/c/probe.c $(PROTO) $(CORE)
+	$(CC) $(CSTD) -O1 -fPIC -shared -include tests/c/fr_probe.h -fsanitize=undefined -fno-sanitize-recover=all -o $@ tests/c/probe.c $(PROTO) $(CORE)
 
 # --- real boards: Cortex-M images, run under QEMU by the tests -------------------------
 include firmware/ports/boards.mk

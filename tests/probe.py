@@ -1,7 +1,8 @@
 """The core's decisions at each pixel, read through the probe build (tests/c/probe.c).
 
 This is the firmware's own C (firmware/core + scene decoding) built as a shared library
-with -DFR_PROBE; the scene goes in through the same wire encoding the device receives."""
+with its hooks (tests/c/fr_probe.h, force-included); the scene goes in through the same
+wire encoding the device receives."""
 
 from __future__ import annotations
 

@@ -576,21 +576,6 @@ FR_INLINE bool fk_span_gt(const fk_span_val *a, const fk_span_val *b)
     return fr_i128_neg_p(fr_i128_sub(*b, *a));
 }
 
-/* fk_seg_hits's discriminant for the plane point of pixel (i, j) and light l,
- * formed as the segment test forms it (the tests check fk_span_at against it) */
-FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t i, int32_t j)
-{
-    int64_t m[3], bh, c, rad = fr_shl(sp->radius, FK_TO_Q16);
-    fk_seg g;
-    int k;
-    fk_seg_from_bg(&g, s, NULL, l, (uint16_t)i, (uint16_t)j);   /* fx64 needs no frame */
-    fk_seg_ready(&g);
-    for (k = 0; k < 3; k++) m[k] = g.a[k] - fr_shl(sp->center[k], FK_TO_Q16);
-    bh = fk_dot3s(g.d, m);
-    c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
-    return fk_disc(bh, fk_seg_dd(&g), c);
-}
-
 /* Row j's disc for light L and sphere sp over pixels [x0, x1]; false where a
  * run does not decide (the sphere not a world unit clear of the plane and the
  * light, or a bound the segment test would scale for). */

@@ -6,14 +6,19 @@
  * fr_num_*.h, selected by FR_PROFILE (docs/numerics.md). */
 #include "fr_render.h"
 
-/* Test builds (tests/c/probe.c) record each pixel's decisions through these
- * hooks, so classification and per-quantity errors can be checked against
- * the reference; in every other build they vanish. */
-#ifdef FR_PROBE
-#include "../../tests/c/fr_probe.h"
-#else
-#define FR_PROBE_HIT(i, k, inner, t30, n) ((void)(i))
+/* Per-pixel hooks: a test build supplies them (the probe library force-includes
+ * tests/c/fr_probe.h) to check each pixel's decisions against the reference;
+ * in every other build they vanish. */
+#ifndef FR_PROBE_HIT
+#define FR_PROBE_HIT(i, k, inner, hit) ((void)(i))   /* a lit sphere's hit (fk_hit *) */
+#endif
+#ifndef FR_PROBE_FLAT
+#define FR_PROBE_FLAT(i, k, inner) ((void)(i))       /* a sphere drawn in its flat colour */
+#endif
+#ifndef FR_PROBE_LIGHT
 #define FR_PROBE_LIGHT(i, l, fctr, lit, hf) ((void)0)
+#endif
+#ifndef FR_PROBE_BG
 #define FR_PROBE_BG(i, lit) ((void)0)
 #endif
 
@@ -173,10 +178,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
     int l;
 
     if (!(r->fx & FR_FX_DIFFUSE)) {
-#ifdef FR_PROBE
-        int32_t n0[3] = {0, 0, 0};
-        FR_PROBE_HIT(i, k, inner, 0, n0);   /* flat: which sphere is all there is */
-#endif
+        FR_PROBE_FLAT(i, k, inner);
         for (c = 0; c < 3; c++) out[c] = sp->color[c];
         return;
     }
@@ -185,7 +187,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
 #endif
     fk_hit_at(s, &r->frame, &r->prep[k], sp, inner, key, ray, &h);
     fk_acc_init(&acc, s, sp, &r->prep[k]);
-    FR_PROBE_HIT(i, k, inner, h.t30, h.n);
+    FR_PROBE_HIT(i, k, inner, &h);
 
     for (l = 0; l < s->nlights; l++) {
         fk_frac fctr;
@@ -369,9 +371,6 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     /* the pipeline of this frame, decided once: not per pixel inside the loop */
     const bool lighting = (r->fx & FR_FX_DIFFUSE) != 0;
     const bool shadows = (r->fx & FR_FX_SHADOWS) != 0;
-#ifdef FR_PROBE
-    const int32_t zero_n[3] = {0, 0, 0};
-#endif
     if (s == NULL) return FR_ERR_NOSCENE;
     if (j >= s->height) return FR_ERR_RANGE;
 
@@ -414,7 +413,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
         /* flat spheres and an unshadowed plane need no call at all */
         if (best >= 0) {
             if (lighting) shade_hit(r, i, best, best_inner, best_key, &ray, rgb + 3 * i);
-            else memcpy(rgb + 3 * i, s->spheres[best].color, 3), FR_PROBE_HIT(i, best, best_inner, 0, zero_n);
+            else memcpy(rgb + 3 * i, s->spheres[best].color, 3), FR_PROBE_FLAT(i, best, best_inner);
         } else if (shadows) {
             shade_background(r, (uint16_t)i, j, &sweep, rgb + 3 * i);
         } else {

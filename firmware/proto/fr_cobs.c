@@ -48,54 +48,6 @@ int fr_cobs_rx_byte(fr_cobs_rx *rx, uint8_t byte)
     }
 }
 
-static void flush_block(fr_cobs_tx *tx)
-{
-    int e;
-    tx->block[0] = tx->len;
-    tx->after_full = tx->len == 0xFF;
-    if (tx->err == 0) {
-        e = tx->write(tx->ctx, tx->block, tx->len);
-        if (e < 0) tx->err = e;
-    }
-    tx->len = 1;
-}
-
-void fr_cobs_tx_begin(fr_cobs_tx *tx, fr_write_fn write, void *ctx)
-{
-    tx->write = write;
-    tx->ctx = ctx;
-    tx->len = 1;
-    tx->err = 0;
-    tx->after_full = false;
-}
-
-void fr_cobs_tx_bytes(fr_cobs_tx *tx, const uint8_t *p, size_t n)
-{
-    while (n--) {
-        uint8_t b = *p++;
-        if (b == 0) {
-            flush_block(tx);
-        } else {
-            tx->block[tx->len++] = b;
-            if (tx->len == 0xFF) flush_block(tx);
-        }
-    }
-}
-
-int fr_cobs_tx_end(fr_cobs_tx *tx)
-{
-    const uint8_t delim = 0;
-    int e;
-    /* a frame ending right after a full block needs no empty final block
-     * (the canonical encoding, as the host's cobs package produces) */
-    if (!(tx->len == 1 && tx->after_full)) flush_block(tx);
-    if (tx->err == 0) {
-        e = tx->write(tx->ctx, &delim, 1);
-        if (e < 0) tx->err = e;
-    }
-    return tx->err;
-}
-
 /* --- encoding in place, from a list of spans ------------------------------- */
 
 /* a position in the span list: span s, byte off of it; at the end when

@@ -4,12 +4,11 @@
  * place at the delimiter; an over-long frame is dropped whole and the decoder
  * resynchronises at the next delimiter.
  *
- * Two encoders give the same (canonical) bytes. fr_cobs_send, which the device
- * uses, encodes a frame straight from where its pieces already are (a list of
- * spans: header fields, the line buffer, the CRC): it looks ahead for the next
- * zero instead of holding a block back, so it needs no buffer at all, which
- * is what a 2 KB board cannot spare. The streaming fr_cobs_tx_* takes bytes
- * as they come through one 255-byte block (the tests' and fuzzers' frames). */
+ * fr_cobs_send encodes a frame straight from where its pieces already are (a
+ * list of spans: header fields, the line buffer, the CRC): it looks ahead for
+ * the next zero instead of holding a block back, so it needs no buffer at all,
+ * which is what a 2 KB board cannot spare. (The tests' streaming encoder, which
+ * gives the same canonical bytes, is tests/c/cobs_tx.h.) */
 #ifndef FR_COBS_H
 #define FR_COBS_H
 #include <stdint.h>
@@ -50,19 +49,5 @@ typedef struct {
  * the first write error and returns it; 0 when all was sent. */
 FR_WARN_UNUSED int fr_cobs_send(fr_write_fn write, void *ctx, const fr_span *spans,
                                 size_t count);
-
-typedef struct {
-    uint8_t block[255];  /* block[0] is the code byte */
-    uint8_t len;         /* bytes in block, code included */
-    bool after_full;     /* last block flushed was a full 0xFF block */
-    fr_write_fn write;
-    void *ctx;
-    int err;             /* first write error, sticky */
-} fr_cobs_tx;
-
-void fr_cobs_tx_begin(fr_cobs_tx *tx, fr_write_fn write, void *ctx);
-void fr_cobs_tx_bytes(fr_cobs_tx *tx, const uint8_t *p, size_t n);
-/* Flushes the last block and the delimiter; returns 0 or the write error. */
-FR_WARN_UNUSED int fr_cobs_tx_end(fr_cobs_tx *tx);
 
 #endif

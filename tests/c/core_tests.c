@@ -19,6 +19,7 @@
 #include "../../firmware/proto/fr_pixels.h"
 #include "../../firmware/proto/fr_scene_decode.h"
 #include "../../firmware/proto/fr_wire.h"
+#include "cobs_tx.h"
 
 static int failures, checks;
 

@@ -1,6 +1,7 @@
 /* fr_probe.h - test-only hooks: what the renderer decided at each pixel of
  * the last row (sphere, inner/outer, t, normal, and per light N.L, lit, hf).
- * Included by fr_render.c only when built with -DFR_PROBE (tests/c/probe.c). */
+ * The probe library's build force-includes it (-include, Makefile), so the
+ * firmware names no test file: fr_render.c's hooks default to nothing. */
 #ifndef FR_PROBE_H
 #define FR_PROBE_H
 #include <stdint.h>
@@ -18,10 +19,14 @@ typedef struct {
 
 extern fr_probe_rec fr_probe_row[4096];
 
-#define FR_PROBE_HIT(i, k_, inner_, t30_, n_) \
+/* fx64's hit (fr_num_fx64.h: t in Q.30, the Q.30 normal) */
+#define FR_PROBE_HIT(i, k_, inner_, h_) \
     (fr_probe_row[i].k = (k_), fr_probe_row[i].inner = (inner_), \
-     fr_probe_row[i].t30 = (int32_t)(t30_), fr_probe_row[i].n[0] = (n_)[0], \
-     fr_probe_row[i].n[1] = (n_)[1], fr_probe_row[i].n[2] = (n_)[2])
+     fr_probe_row[i].t30 = (int32_t)(h_)->t30, fr_probe_row[i].n[0] = (h_)->n[0], \
+     fr_probe_row[i].n[1] = (h_)->n[1], fr_probe_row[i].n[2] = (h_)->n[2])
+/* flat: which sphere is all there is (t and normal stay 0) */
+#define FR_PROBE_FLAT(i, k_, inner_) \
+    (fr_probe_row[i].k = (k_), fr_probe_row[i].inner = (inner_))
 #define FR_PROBE_LIGHT(i, l, fctr_, lit_, hf_) \
     (fr_probe_row[i].fctr[l] = (int32_t)(fctr_), fr_probe_row[i].lit[l] = (lit_), \
      fr_probe_row[i].hf[l] = (int32_t)(hf_))

@@ -15,6 +15,21 @@
 #define XORSHIFT_SEED 0x5DEECE66DA3B1F27u
 #include "span_check.h"
 
+/* fk_seg_hits's discriminant for the plane point of pixel (i, j) and light l,
+ * formed as the segment test forms it (the tests check fk_span_at against it) */
+static fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t i, int32_t j)
+{
+    int64_t m[3], bh, c, rad = fr_shl(sp->radius, FK_TO_Q16);
+    fk_seg g;
+    int k;
+    fk_seg_from_bg(&g, s, NULL, l, (uint16_t)i, (uint16_t)j);   /* fx64 needs no frame */
+    fk_seg_ready(&g);
+    for (k = 0; k < 3; k++) m[k] = g.a[k] - fr_shl(sp->center[k], FK_TO_Q16);
+    bh = fk_dot3s(g.d, m);
+    c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
+    return fk_disc(bh, fk_seg_dd(&g), c);
+}
+
 static bool same(fr_i128 a, fr_i128 b) { return a.lo == b.lo && a.hi == b.hi; }
 
 int main(void)

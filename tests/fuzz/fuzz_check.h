@@ -8,6 +8,7 @@
 #include "../../firmware/proto/fr_crc32.h"
 #include "../../firmware/proto/fr_device.h"
 #include "../../firmware/proto/fr_wire.h"
+#include "../c/cobs_tx.h"
 
 #define FUZZ_REQUIRE(cond, what)                                              \
     do {                                                                      \
