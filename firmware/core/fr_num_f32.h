@@ -14,6 +14,9 @@
 #include "fr_scene.h"
 
 #define FR_PROFILE_NAME "f32"
+/* capabilities (fr_num.h): none; plane pixels test their segments */
+#define FK_NO_LIGHT_BOX 0
+#define FK_BG_SPAN 0
 #define FK_ONE 1.0f
 
 typedef float fk_key;      /* root numerator: t = key / a */
@@ -175,12 +178,12 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 }
 
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
-                         const fr_sphere *sp, bool inner, fk_key num, const fk_ray *r,
-                         fk_hit *h)
+                         const fr_sphere *sp, const fk_row *st, bool inner, fk_key num,
+                         const fk_ray *r, fk_hit *h)
 {
     float t = num / r->a;
     int c;
-    (void)s; (void)sp;
+    (void)s; (void)sp; (void)st;
     for (c = 0; c < 3; c++) {
         h->rel[c] = pp->m[c] + t * r->d[c];            /* p - C */
         h->p[c] = f->viewer[c] + t * r->d[c];
@@ -195,7 +198,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
  * allows one coordinate unit either way, far more than float's error). Via
  * int32 (a hit point is within 2^16 units, so 2^28 coordinate units): libgcc's
  * float <-> int64 conversions would link double routines. */
-FR_INLINE int64_t fk_hit_floor_z(const fk_hit *h)
+FR_INLINE int32_t fk_hit_floor_z(const fk_hit *h)
 {
     float x = h->p[2] * (float)FR_COORD_ONE;
     int32_t v = (int32_t)x;
@@ -304,7 +307,7 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
 }
 
 /* a root t = u / |d|^2 in (eps/|d|, 1 - eps/|d|), i.e. u in (lo, dd - lo) */
-FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
     float m[3], b, c, disc, sq, u0, u1, hi;
     int k;

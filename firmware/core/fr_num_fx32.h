@@ -45,9 +45,11 @@
 #define FK_EPS ((int32_t)FR_COORD_ONE / 256)  /* the segments' epsilon, coordinates */
 #define FK_NOTWIN 0xFFu
 
-/* fr_render.c: the kernel's segment test rejects cheaply, so a sphere hit
- * does not project its point from the light (64-bit divisions) to cull */
+/* capabilities (fr_num.h): the segment test rejects cheaply, so a sphere hit
+ * does not project its point from the light (64-bit divisions) to cull; plane
+ * shadows by runs (below) */
 #define FK_NO_LIGHT_BOX 1
+#define FK_BG_SPAN 1
 
 #if defined(__GNUC__) || defined(__clang__)
 #define FK_AI static inline __attribute__((always_inline))
@@ -98,10 +100,7 @@ typedef struct {
     fk_frac nl, nv;           /* N.L of the last fk_light, N.V */
     bool have_v, inner;
     const fk_prep *pp;
-    const fk_row *row;        /* the sphere's row state, stepped past the pixel */
 } fk_hit;
-
-#define FK_HIT_ROW 1          /* fr_render.c hands fk_hit_at the row state */
 
 typedef struct {
     int32_t a[3];             /* origin, coordinates */
@@ -538,8 +537,6 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 
 /* ---- the hit ------------------------------------------------------------ */
 
-FR_INLINE void fk_hit_row(fk_hit *h, const fk_row *st) { h->row = st; }
-
 /* R N in coordinates: R reduced to 16 bits, one product per component */
 FK_AI int32_t fk_rmul(int32_t r16, unsigned rk, int16_t n)
 {
@@ -551,10 +548,9 @@ FK_AI int32_t fk_rmul(int32_t r16, unsigned rk, int16_t n)
  * (p - C) a = d x w -+ sqrt(D) d (outer, inner), formed from w reduced as in
  * fk_pixel, sqrt(D) and d reduced to 14 bits; the hit point is C + R N. */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
-                         const fr_sphere *sp, bool inner, fk_key key, const fk_ray *r,
-                         fk_hit *h)
+                         const fr_sphere *sp, const fk_row *st, bool inner, fk_key key,
+                         const fk_ray *r, fk_hit *h)
 {
-    const fk_row *st = h->row;
     int32_t wx = fk_rsr(st->wx, pp->s2), wy = fk_rsr(st->wy - pp->mq[2], pp->s2),
             wz = fk_rsr(st->wz + pp->mq[1], pp->s2);
     int32_t a = st->a - r->da;
@@ -589,12 +585,8 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     h->pp = pp;
 }
 
-/* The hit is strictly between the plane and light l (as fr_render.c asks): the
- * row's candidates then hold every sphere that can block it. */
-FR_INLINE bool fk_hit_below(const fk_hit *h, const fr_scene *s, int l)
-{
-    return h->p[2] - 1 >= 0 && h->p[2] + 2 < s->lights[l][2];
-}
+/* the hit point is in coordinates already */
+FR_INLINE int32_t fk_hit_floor_z(const fk_hit *h) { return h->p[2]; }
 
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,
                            fk_unit lu)
@@ -746,9 +738,8 @@ FR_INLINE unsigned fk_reduce14(int32_t v[3], uint32_t lo)
     return sh;
 }
 
-FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
-    fk_seg *gm = (fk_seg *)(uintptr_t)g;   /* the segment object is the caller's, not const */
     int32_t m[3], w[3], rf, bb = 0, lenf, sq, s0, s1, lo, hi, lim;
     uint32_t w2;
     unsigned sh;
@@ -757,22 +748,22 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
     if (g->have_u != 1) {
         int32_t d[3];
         if (!g->have_u) {
-            gm->a[0] = fk_coord(g->i);
-            gm->a[1] = fk_coord(g->j);
-            gm->a[2] = 0;
+            g->a[0] = fk_coord(g->i);
+            g->a[1] = fk_coord(g->j);
+            g->a[2] = 0;
         }
         plane = fk_clear_between(sp, g->far[2]);
         if (!plane || !g->have_u) {
             for (k = 0; k < 3; k++) d[k] = g->far[k] - g->a[k];
             if (plane) {
                 (void)fk_reduce14(d, 0);
-                for (k = 0; k < 3; k++) gm->u[k] = (int16_t)d[k];
-                gm->len = FK_MULS(g->u[0], g->u[0]) + FK_MULS(g->u[1], g->u[1]) +
+                for (k = 0; k < 3; k++) g->u[k] = (int16_t)d[k];
+                g->len = FK_MULS(g->u[0], g->u[0]) + FK_MULS(g->u[1], g->u[1]) +
                           FK_MULS(g->u[2], g->u[2]);          /* < 3 2^28 */
-                gm->have_u = 2;
+                g->have_u = 2;
             } else {
-                gm->len = fk_unit3(d, gm->u);
-                gm->have_u = 1;
+                g->len = fk_unit3(d, g->u);
+                g->have_u = 1;
             }
         }
     }
@@ -850,7 +841,6 @@ FR_INLINE bool fk_seg_hits(const fk_seg *g, const fr_sphere *sp, const fk_prep *
  * pixels keep the segment test, which decides these spheres by the same sign
  * with both vectors reduced per pixel. Either way the decision of a pixel is a
  * function of the scene, the light, the sphere and the pixel alone. */
-#define FK_BG_SPAN 1
 #define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
 
 typedef struct { uint32_t hi, lo; } fk_w2;

@@ -11,6 +11,10 @@
 #include "fr_scene.h"
 
 #define FR_PROFILE_NAME "fx64"
+/* capabilities (fr_num.h): sphere hits cull their shadow candidates by the
+ * footprint box; plane shadows by runs (below) */
+#define FK_NO_LIGHT_BOX 0
+#define FK_BG_SPAN 1
 #define FK_ONE ((int64_t)FR_UNIT_ONE)      /* 1.0 in fk_frac */
 
 #define FK_ONE_Q16 ((int64_t)1 << 16)
@@ -212,12 +216,12 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t r
 
 /* Hit point, offset from the centre and normal of the hit at t = num / a. */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
-                         const fr_sphere *sp, bool inner, fk_key num, const fk_ray *r,
-                         fk_hit *h)
+                         const fr_sphere *sp, const fk_row *st, bool inner, fk_key num,
+                         const fk_ray *r, fk_hit *h)
 {
     int64_t rel[3];         /* p - C, Q.16 */
     int c;
-    (void)s; (void)f;
+    (void)s; (void)f; (void)st;
     /* t = num / a in Q.30 (0 <= num <= a), by reciprocal: no 64-bit division */
     h->t30 = (int64_t)fr_ratio_q30((uint64_t)num, (uint64_t)r->a);
     /* the hit point in Q.16: its offset from other spheres decides shadow
@@ -234,9 +238,8 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     h->pp = pp;
 }
 
-/* floor of the hit point's height in coordinate format (for the shadow
- * footprint test) */
-FR_INLINE int64_t fk_hit_floor_z(const fk_hit *h) { return fr_asr(h->p[2], FK_TO_Q16); }
+/* floor of the hit point's height in coordinates (|p| < 2^28 there) */
+FR_INLINE int32_t fk_hit_floor_z(const fk_hit *h) { return (int32_t)fr_asr(h->p[2], FK_TO_Q16); }
 
 /* N.L (unclamped) for light l; keeps L - p for the shadow segment */
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,
@@ -548,7 +551,6 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
  * u.z > R (the sphere is below the light by more than its radius) makes
  * alpha < 0: disc is concave in x, its pixels with disc >= 0 are one run, and
  * the decision is bit-identical to the segment test's. */
-#define FK_BG_SPAN 1
 #define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
 
 typedef struct {

@@ -62,7 +62,7 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 #if FR_FEATURE_SHADOWS
         for (k = 0; k < s->nlights; k++) {
             r->light_box[k][i] = fr_cull_sphere(s->lights[k], sp->center, sp->radius);
-#ifdef FR_BG_SPANS
+#if FR_BG_SPANS
             r->span_lo[k][i] = FK_SPAN_NONE;   /* no run yet: the first row starts mid-footprint */
 #endif
             /* and by the footprint's left edge, so each row's candidate lists
@@ -182,10 +182,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
         for (c = 0; c < 3; c++) out[c] = sp->color[c];
         return;
     }
-#ifdef FK_HIT_ROW
-    fk_hit_row(&h, &r->row[k]);     /* a kernel that forms the hit from the row state */
-#endif
-    fk_hit_at(s, &r->frame, &r->prep[k], sp, inner, key, ray, &h);
+    fk_hit_at(s, &r->frame, &r->prep[k], sp, &r->row[k], inner, key, ray, &h);
     fk_acc_init(&acc, s, sp, &r->prep[k]);
     FR_PROBE_HIT(i, k, inner, &h);
 
@@ -202,22 +199,15 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
 #if FR_FEATURE_SHADOWS
         if (r->fx & FR_FX_SHADOWS) {
             fk_seg g;
-#ifdef FK_NO_LIGHT_BOX
-            /* a kernel whose segment test rejects cheaply: the row's candidates,
-             * without projecting the point from the light */
-            fk_seg_from_hit(&g, s, &r->frame, &h, l);
-            if (fk_hit_below(&h, s, l))
-                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], NULL);
-            else
-                lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
-#else
-            int64_t qz = fk_hit_floor_z(&h);
+            int32_t qz = fk_hit_floor_z(&h);
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
             if (qz + 2 >= s->lights[l][2] || qz - 1 < 0)   /* not below the light */
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
-            else   /* p and its blockers all shade the plane point behind p: k's footprint */
-                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &r->light_box[l][k]);
-#endif
+            else   /* p and its blockers all shade the plane point behind p: k's
+                    * footprint (a kernel that rejects cheaply tests the row's
+                    * candidates without the box) */
+                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l],
+                                       FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][k]);
         }
 #endif
         fk_acc_diffuse(&acc, lit, fctr);
@@ -249,7 +239,7 @@ typedef struct {
     uint16_t start[FR_MAX_LIGHTS], next[FR_MAX_LIGHTS];
 } fr_bg_sweep;
 
-#ifdef FR_BG_SPANS
+#if FR_BG_SPANS
 /* The kernel's set-up of row j's g for light l and sphere q over the
  * footprint's pixels [x0, x1]. Out of line, as is bg_span_start: their wide
  * temporaries stay off the stack of the per-pixel path and of the walk. */
@@ -293,7 +283,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
         const fr_sidx *cand_n;
-#ifdef FR_BG_SPANS
+#if FR_BG_SPANS
         fr_sidx unstated[FR_MAX_SPHERES];
         int n_unstated = 0;
 #endif
@@ -304,14 +294,14 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
             int k, n;
             bool blocked = false;
             while (sw->next[l] < r->n_bg[l] && r->light_box[l][cand[sw->next[l]]].x0 <= (int)i) {
-#ifdef FR_BG_SPANS
+#if FR_BG_SPANS
                 /* a footprint that starts: its run on this row (over all of its
                  * pixels, whichever pixel met it first) */
                 bg_span_start(r, l, cand[sw->next[l]], j);
 #endif
                 sw->next[l]++;
             }
-#ifdef FR_BG_SPANS
+#if FR_BG_SPANS
             /* one pass: footprints that ended move before start (as met: one
              * left behind by the early exit has no pixel here), those with a
              * run answer by two compares, the others need the segment */

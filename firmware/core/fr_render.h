@@ -20,6 +20,9 @@
 #include "fr_scene.h"
 #include "fr_num.h"
 
+/* plane shadows by runs: where the kernel has them and the build keeps them */
+#define FR_BG_SPANS (FR_FEATURE_SHADOWS && FK_BG_SPAN && FR_BG_RUNS)
+
 /* A sphere index: one byte on boards with at most 255 spheres (RAM is tight). */
 #if FR_MAX_SPHERES <= 255
 typedef uint8_t fr_sidx;
@@ -44,8 +47,7 @@ typedef struct {
     fr_sidx sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits, by x0 */
     uint16_t n_bg[FR_MAX_LIGHTS], n_sp[FR_MAX_LIGHTS];
     int16_t sp_w[FR_MAX_LIGHTS];                     /* widest sp_cand footprint - 1 */
-#if defined(FK_BG_SPAN) && FR_BG_RUNS
-#define FR_BG_SPANS 1
+#if FR_BG_SPANS
     /* this row's run of plane pixels each footprint shadows (FK_SPAN_NONE: test segments) */
     int16_t span_lo[FR_MAX_LIGHTS][FR_MAX_SPHERES], span_hi[FR_MAX_LIGHTS][FR_MAX_SPHERES];
 #endif
