@@ -104,8 +104,22 @@ $(OUT)/test/fx64_span_tests: tests/c/fx64_span_tests.c $(SPAN_TEST_DEPS) $(CORE)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c
 
+# the fixed-point library against wide references, under UBSan: with the
+# host's products and with the M0's (fr_umul32 from 16-bit halves)
+ARITH_TEST_DEPS := tests/c/arith_tests.c tests/c/xorshift.h $(HEADERS) firmware/core/fr_fixed.c
+UBSAN := -fsanitize=undefined -fno-sanitize-recover=all -g
+$(OUT)/test/arith_tests: $(ARITH_TEST_DEPS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(UBSAN) -o $@ tests/c/arith_tests.c firmware/core/fr_fixed.c -lm
+
+$(OUT)/test/arith_tests-halves: $(ARITH_TEST_DEPS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(UBSAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/arith_tests.c firmware/core/fr_fixed.c -lm
+
 test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_span_tests \
-        $(OUT)/test/fx64_span_tests
+        $(OUT)/test/fx64_span_tests $(OUT)/test/arith_tests $(OUT)/test/arith_tests-halves
+	$(OUT)/test/arith_tests
+	$(OUT)/test/arith_tests-halves
 	$(OUT)/test/core_tests tests/vectors
 	$(OUT)/test/core_tests-halves tests/vectors
 	$(OUT)/test/fx32_span_tests

@@ -199,9 +199,9 @@ int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3])
     /* |n . w| <= |n| |w| < 2^30.01 * 2^30.8: the dot fits, and so does it
      * rounded to Q.30 of |w| (< 2^31) */
     int64_t dot = fr_smul32(n[0], d->w[0]) + fr_smul32(n[1], d->w[1]) + fr_smul32(n[2], d->w[2]);
-    int32_t d30 = (int32_t)fr_rsr(dot, 30);
+    int32_t d30 = (int32_t)fr_rsr_up(dot, 30);
     uint32_t mag = d30 < 0 ? 0u - (uint32_t)d30 : (uint32_t)d30;
-    uint32_t r = fr_round_shr32(fr_umul32(mag, d->y), d->sh);
+    uint32_t r = fr_u64_rsr_up(fr_umul32(mag, d->y), d->sh);
     return d30 < 0 ? -(int32_t)r : (int32_t)r;
 }
 
@@ -215,7 +215,7 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
     }
     for (i = 0; i < 3; i++) {
         uint32_t w = d.w[i] < 0 ? 0u - (uint32_t)d.w[i] : (uint32_t)d.w[i];
-        uint64_t c = fr_round_shr32(fr_umul32(w, d.y), d.sh);
+        uint64_t c = fr_u64_rsr_up(fr_umul32(w, d.y), d.sh);
         if (c > (uint64_t)FR_UNIT_ONE) c = FR_UNIT_ONE;
         out[i] = d.w[i] < 0 ? -(int32_t)c : (int32_t)c;
     }

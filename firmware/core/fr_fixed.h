@@ -1,5 +1,15 @@
-/* fr_fixed.h - every number format of the fx64 profile, and the exact wide
- * arithmetic the intersection test is built on.
+/* fr_fixed.h - the core's fixed-point library, which both fixed-point
+ * kernels (fx64, fx32) are written in: shifts, products and sums of 32-bit
+ * words and of two words (fr_w2), 64-bit and exact 128-bit arithmetic
+ * (fr_i128), clz, square roots and reciprocal square roots, and the Q.30
+ * unit vectors, dot products and powers of fx64; and every number format of
+ * the wire and of fx64. tests/c/arith_tests.c checks each function against a
+ * wide reference under UBSan (core_tests.c the 64- and 128-bit ones).
+ *
+ * Names say how a function rounds: asr floors (an arithmetic shift right),
+ * rsr rounds to nearest with the tie rule after it (_up: ties toward +inf,
+ * _away: ties away from zero); p15 is a result to about 15 bits. A 32 is a
+ * 32-bit operand or result where a 64-bit twin exists.
  *
  * Formats (docs/numerics.md derives the bounds quoted here):
  *   world coordinate, radius   Q.12 in int32  |x| <= 30000*4096 < 2^27
@@ -35,7 +45,7 @@ FR_INLINE int64_t fr_asr(int64_t x, unsigned s)
 }
 
 /* Round-to-nearest division by 2^s (ties toward +inf), s >= 1. */
-FR_INLINE int64_t fr_rsr(int64_t x, unsigned s)
+FR_INLINE int64_t fr_rsr_up(int64_t x, unsigned s)
 {
     return fr_asr(x + ((int64_t)1 << (s - 1)), s);
 }
@@ -45,6 +55,172 @@ FR_INLINE int64_t fr_shl(int64_t x, unsigned s)
 {
     return x * ((int64_t)1 << s);
 }
+
+/* --- 32-bit words: what fx32 is built from (and any core without 64-bit
+ * registers). No int64 below until fr_i128. ----------------------------- */
+
+/* 16x16 -> 32 products, for operands known to fit 16 bits: on the AVR these
+ * are its hardware multiplies, where a 32x32 product is a library loop */
+#define FR_MUL16U(a, b) ((uint32_t)(uint16_t)(a) * (uint16_t)(b))
+#define FR_MUL16S(a, b) ((int32_t)(int16_t)(a) * (int16_t)(b))
+
+FR_ALWAYS_INLINE int32_t fr_abs32(int32_t x) { return x < 0 ? -x : x; }
+
+FR_ALWAYS_INLINE int32_t fr_max32(int32_t a, int32_t b) { return a > b ? a : b; }
+
+/* number of bits of x (0 for 0), 32 - clz for x > 0, by halving steps: inline
+ * and branch-light where FR_CLZ32 would be a library call (AVR, and fx32 on
+ * the Cortex-M0, where its table would cost a load per call too) */
+FR_ALWAYS_INLINE unsigned fr_bits32(uint32_t x)
+{
+    unsigned n = 0;
+    if (x >= ((uint32_t)1 << 16)) { x >>= 16; n += 16; }
+    if (x >= ((uint32_t)1 << 8)) { x >>= 8; n += 8; }
+    if (x >= ((uint32_t)1 << 4)) { x >>= 4; n += 4; }
+    if (x >= ((uint32_t)1 << 2)) { x >>= 2; n += 2; }
+    if (x >= ((uint32_t)1 << 1)) { x >>= 1; n += 1; }
+    return n + (unsigned)x;
+}
+
+/* x >> s and x << s for s < 32 that the compiler cannot see: on the AVR a
+ * shift by a variable count is a loop of one bit per pass, so it goes by
+ * 16, 8, 4, 2, 1 (byte moves and a few single shifts) */
+#if defined(__AVR__)
+FR_INLINE uint32_t fr_shr32_v(uint32_t x, unsigned s)
+{
+    if (s & 16u) x >>= 16;
+    if (s & 8u) x >>= 8;
+    if (s & 4u) x >>= 4;
+    if (s & 2u) x >>= 2;
+    if (s & 1u) x >>= 1;
+    return x;
+}
+
+FR_INLINE uint32_t fr_shl32_v(uint32_t x, unsigned s)
+{
+    if (s & 16u) x <<= 16;
+    if (s & 8u) x <<= 8;
+    if (s & 4u) x <<= 4;
+    if (s & 2u) x <<= 2;
+    if (s & 1u) x <<= 1;
+    return x;
+}
+
+/* a count the compiler knows: whole bytes first (register moves), then the
+ * rest on as few bytes as remain (avr-gcc -Os loops one bit per pass) */
+FR_ALWAYS_INLINE uint32_t fr_shr32_c(uint32_t x, unsigned s)
+{
+    if (s >= 16) return (uint16_t)(x >> 16) >> (s - 16);
+    if (s >= 8) return (x >> 8) >> (s - 8);
+    return x >> s;
+}
+
+#define fr_shr32(x, s) (__builtin_constant_p(s) ? fr_shr32_c((x), (s)) : fr_shr32_v((x), (s)))
+#define fr_shl32(x, s) fr_shl32_v((x), (s))
+#else
+FR_ALWAYS_INLINE uint32_t fr_shr32(uint32_t x, unsigned s) { return x >> s; }
+FR_ALWAYS_INLINE uint32_t fr_shl32(uint32_t x, unsigned s) { return x << s; }
+#endif
+
+/* x / 2^s rounded to nearest, ties away from zero (fr_rsr_up: ties up), any
+ * sign, without shifting a negative value: one shift of the magnitude */
+FR_ALWAYS_INLINE int32_t fr_rsr32_away(int32_t x, unsigned s)
+{
+    if (s == 0) return x;
+    if (x >= 0) return (int32_t)((fr_shr32((uint32_t)x, s - 1) + 1u) >> 1);
+    return -(int32_t)((fr_shr32((uint32_t)0 - (uint32_t)x, s - 1) + 1u) >> 1);
+}
+
+/* x * 2^s for any sign (the caller keeps |x| 2^s < 2^31) */
+FR_ALWAYS_INLINE int32_t fr_shl32s(int32_t x, unsigned s)
+{
+    return x < 0 ? -(int32_t)fr_shl32((uint32_t)-x, s) : (int32_t)fr_shl32((uint32_t)x, s);
+}
+
+/* a * b as two words, from four 16x16 products (fr_umul32 is the same
+ * product as one uint64: this is for code that keeps to 32-bit registers) */
+FR_INLINE void fr_umul32_w2(uint32_t a, uint32_t b, uint32_t *hi, uint32_t *lo)
+{
+    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
+    uint32_t ll = FR_MUL16U(al, bl), lh = FR_MUL16U(al, bh), hl = FR_MUL16U(ah, bl),
+             hh = FR_MUL16U(ah, bh);
+    uint32_t mid = lh + hl, l;
+    hh += mid < lh ? ((uint32_t)1 << 16) : 0u;
+    l = ll + (mid << 16);
+    hh += (mid >> 16) + (l < ll ? 1u : 0u);
+    *hi = hh;
+    *lo = l;
+}
+
+/* (hi, lo) / 2^s rounded to nearest, ties up, 0 <= s < 64, for
+ * (hi, lo) + 2^(s-1) < 2^64 and a result that fits 32 bits */
+FR_INLINE uint32_t fr_w2_rsr_up(uint32_t hi, uint32_t lo, unsigned s)
+{
+    if (s == 0) return lo;
+    if (s <= 32) {
+        uint32_t add = (uint32_t)1 << (s - 1), l = lo + add;
+        if (l < lo) hi++;
+        return s == 32 ? hi : (l >> s) | (hi << (32 - s));
+    }
+    hi += (uint32_t)1 << (s - 33);
+    return hi >> (s - 32);
+}
+
+/* a * b / 2^s rounded to nearest, ties away from zero (the magnitude is
+ * rounded), s >= 1; the caller keeps the result within int32 */
+FR_INLINE int32_t fr_mul32_rsr_away(int32_t a, int32_t b, unsigned s)
+{
+    uint32_t ua = a < 0 ? (uint32_t)0 - (uint32_t)a : (uint32_t)a;
+    uint32_t ub = b < 0 ? (uint32_t)0 - (uint32_t)b : (uint32_t)b;
+    uint32_t hi, lo, r;
+    fr_umul32_w2(ua, ub, &hi, &lo);
+    r = fr_w2_rsr_up(hi, lo, s);
+    return (a < 0) != (b < 0) ? -(int32_t)r : (int32_t)r;
+}
+
+/* 2^15 / sqrt(x / 2^32) for x in [2^30, 2^32), relative error < 2^-14
+ * (tests/c/arith_tests.c, every input: the result depends on x >> 16 alone),
+ * in [2^15 - 1, 2^16): a quadratic
+ * seed on each quarter of [1/4, 1) (0.11% at worst) and one Newton step. The
+ * coefficients are Q.14; those above 2^16 are split so every product is
+ * 16x16 (no table: on the AVR one would sit in RAM). */
+FR_INLINE uint32_t fr_rsqrt_p15(uint32_t x)
+{
+    uint32_t g = x >> 16, g2 = FR_MUL16U(g, g) >> 16, y, h, t;
+    if (g < 24576u)                      /* [1/4, 3/8) */
+        y = 55362u - g - (FR_MUL16U(53592u, g) >> 16) + g2 + (FR_MUL16U(48893u, g2) >> 16);
+    else if (g < 32768u)                 /* [3/8, 1/2) */
+        y = 46619u - g - (FR_MUL16U(5814u, g) >> 16) + (FR_MUL16U(48940u, g2) >> 16);
+    else if (g < 49152u)                 /* [1/2, 3/4) */
+        y = 39147u - (FR_MUL16U(42118u, g) >> 16) + (FR_MUL16U(20228u, g2) >> 16);
+    else                                 /* [3/4, 1) */
+        y = 32964u - (FR_MUL16U(25226u, g) >> 16) + (FR_MUL16U(8651u, g2) >> 16);
+    y <<= 1;                                               /* Q.15 */
+    if (y > 65535u) y = 65535u;
+    h = FR_MUL16U(g, (FR_MUL16U(y, y) + 32768u) >> 16);        /* g y^2, Q.30 */
+    t = (uint32_t)3221225472u - h;                         /* 3 - g y^2, Q.30 */
+    return fr_shr32(FR_MUL16U(y, (t + 32768u) >> 16), 15);
+}
+
+/* sqrt(x) within one unit plus 2^-13 of it (tests/c/arith_tests.c: every
+ * x < 2^24 and random words, worst 2^-13.5 from the seed's truncations);
+ * fr_isqrt64 is the exact floor, for cores with 64-bit products */
+FR_INLINE uint32_t fr_sqrt_p15(uint32_t x)
+{
+    unsigned sh, h;
+    uint32_t xn, r;
+    if (x == 0) return 0;
+    sh = (32u - fr_bits32(x)) & ~1u;
+    xn = fr_shl32(x, sh);                           /* [2^30, 2^32) */
+    r = fr_shr32(FR_MUL16U(xn >> 16, fr_rsqrt_p15(xn)), 15);   /* sqrt(xn), [2^15, 2^16] */
+    h = sh / 2;
+    return h ? (fr_shr32(r, h - 1) + 1u) >> 1 : r;
+}
+
+/* --- two-word arithmetic: r = a + b for any struct of unsigned words lo, hi
+ * (fr_i128, fr_w2), the carry from the low word */
+#define FR_ADD_WORDS(r, a, b) \
+    ((r).lo = (a).lo + (b).lo, (r).hi = (a).hi + (b).hi + ((r).lo < (a).lo ? 1u : 0u))
 
 /* A signed 128-bit integer, two's complement in two 64-bit halves. C99 has
  * no portable __int128, and the discriminant of the exact intersection test
@@ -57,8 +233,7 @@ typedef struct {
 FR_INLINE fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
 {
     fr_i128 r;
-    r.lo = a.lo + b.lo;
-    r.hi = a.hi + b.hi + (r.lo < a.lo ? 1u : 0u);
+    FR_ADD_WORDS(r, a, b);
     return r;
 }
 
@@ -85,10 +260,33 @@ FR_INLINE fr_i128 fr_i128_from(int64_t x)
     return r;
 }
 
+/* An unsigned two-word value, fr_i128's shape at half the width, for code
+ * that keeps to 32-bit registers: sums and squares of 32-bit magnitudes. */
+typedef struct { uint32_t hi, lo; } fr_w2;
+
+FR_ALWAYS_INLINE fr_w2 fr_w2_add(fr_w2 a, fr_w2 b)
+{
+    fr_w2 r;
+    FR_ADD_WORDS(r, a, b);
+    return r;
+}
+
+/* x^2, exact */
+FR_ALWAYS_INLINE fr_w2 fr_w2_sq(int32_t x)
+{
+    fr_w2 r;
+    uint32_t m = (uint32_t)fr_abs32(x);
+    fr_umul32_w2(m, m, &r.hi, &r.lo);
+    return r;
+}
+
+/* a >= b */
+FR_ALWAYS_INLINE bool fr_w2_ge(fr_w2 a, fr_w2 b) { return a.hi > b.hi || (a.hi == b.hi && a.lo >= b.lo); }
+
 /* Exact 32x32 -> 64 products (FR_SLOW_WIDE_MUL in fr_util.h says why they
  * are not always a plain cast). */
 #if FR_SLOW_WIDE_MUL
-FR_ALWAYS_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
+FR_FAST_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
 {
     uint32_t a0 = a & 0xffffu, a1 = a >> 16, b0 = b & 0xffffu, b1 = b >> 16;
     /* the high word from the three upper partial products and the carries
@@ -102,7 +300,7 @@ FR_ALWAYS_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
 /* In two's complement a = ua - 2^32 [a < 0], so modulo 2^64
  * a b = ua ub - 2^32 (ub [a < 0] + ua [b < 0]): the unsigned product of the
  * bit patterns with its high word corrected, no magnitudes and no negation. */
-FR_ALWAYS_INLINE int64_t fr_smul32(int32_t a, int32_t b)
+FR_FAST_INLINE int64_t fr_smul32(int32_t a, int32_t b)
 {
     uint32_t ua = (uint32_t)a, ub = (uint32_t)b;
     uint64_t p = fr_umul32(ua, ub);
@@ -118,7 +316,7 @@ FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 
 /* (x + 2^(s-1)) >> s for 1 <= s <= 32 and a result below 2^32, in 32-bit
  * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
-FR_ALWAYS_INLINE uint32_t fr_round_shr32(uint64_t x, unsigned s)
+FR_FAST_INLINE uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2 = lo + ((uint32_t)1 << (s - 1));
     hi += lo2 < lo ? 1u : 0u;
@@ -127,7 +325,7 @@ FR_ALWAYS_INLINE uint32_t fr_round_shr32(uint64_t x, unsigned s)
 
 /* (uint32_t)((x << e) >> 32) for e < 64: the top word of x shifted left,
  * in 32-bit shifts */
-FR_ALWAYS_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
+FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32);
     if (e >= 32) return lo << (e - 32);
@@ -195,13 +393,13 @@ void fr_unit3(const int64_t v[3], int32_t out[3]);
 /* Q.30 product with rounding; |a|,|b| <= 2^31. */
 FR_INLINE int32_t fr_mul_q30(int32_t a, int32_t b)
 {
-    return (int32_t)fr_rsr(fr_smul32(a, b), FR_UNIT_FRAC);
+    return (int32_t)fr_rsr_up(fr_smul32(a, b), FR_UNIT_FRAC);
 }
 
 /* the same for 0 <= a, b <= 2^30 (the same integers, without the signs) */
-FR_ALWAYS_INLINE uint32_t fr_umul_q30(uint32_t a, uint32_t b)
+FR_FAST_INLINE uint32_t fr_umul_q30(uint32_t a, uint32_t b)
 {
-    return fr_round_shr32(fr_umul32(a, b), FR_UNIT_FRAC);
+    return fr_u64_rsr_up(fr_umul32(a, b), FR_UNIT_FRAC);
 }
 
 /* x^n in Q.30 for 0 <= x <= 1.0 (Q.30), n >= 1: binary exponentiation, each

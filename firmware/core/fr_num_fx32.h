@@ -51,12 +51,6 @@
 #define FK_NO_LIGHT_BOX 1
 #define FK_BG_SPAN 1
 
-#if defined(__GNUC__) || defined(__clang__)
-#define FK_AI static inline __attribute__((always_inline))
-#else
-#define FK_AI static inline
-#endif
-
 typedef int32_t fk_key;       /* root numerator, frame units (Q.(12 - qs) world^2) */
 typedef int32_t fk_frac;      /* Q.F */
 typedef int16_t fk_unit[3];   /* Q.F */
@@ -117,197 +111,46 @@ typedef struct {
     uint32_t sd8;                  /* shadowed diffuse strength, Q.8 (dark terms made when met) */
 } fk_acc;
 
-/* ---- 32-bit helpers ------------------------------------------------------- */
-
-/* 16x16 -> 32 products, for operands known to fit 16 bits: on the AVR these
- * are its hardware multiplies, where a 32x32 product is a library loop */
-#define FK_MULU(a, b) ((uint32_t)(uint16_t)(a) * (uint16_t)(b))
-#define FK_MULS(a, b) ((int32_t)(int16_t)(a) * (int16_t)(b))
-
-FK_AI int32_t fk_abs(int32_t x) { return x < 0 ? -x : x; }
-
-FK_AI int32_t fk_max(int32_t a, int32_t b) { return a > b ? a : b; }
-
-/* number of bits of x (0 for 0), by halving steps */
-FK_AI unsigned fk_bits(uint32_t x)
-{
-    unsigned n = 0;
-    if (x >= ((uint32_t)1 << 16)) { x >>= 16; n += 16; }
-    if (x >= ((uint32_t)1 << 8)) { x >>= 8; n += 8; }
-    if (x >= ((uint32_t)1 << 4)) { x >>= 4; n += 4; }
-    if (x >= ((uint32_t)1 << 2)) { x >>= 2; n += 2; }
-    if (x >= ((uint32_t)1 << 1)) { x >>= 1; n += 1; }
-    return n + (unsigned)x;
-}
-
-/* x >> s and x << s for s < 32 that the compiler cannot see: on the AVR a
- * shift by a variable count is a loop of one bit per pass, so it goes by
- * 16, 8, 4, 2, 1 (byte moves and a few single shifts) */
-#if defined(__AVR__)
-FR_INLINE uint32_t fk_shr_v(uint32_t x, unsigned s)
-{
-    if (s & 16u) x >>= 16;
-    if (s & 8u) x >>= 8;
-    if (s & 4u) x >>= 4;
-    if (s & 2u) x >>= 2;
-    if (s & 1u) x >>= 1;
-    return x;
-}
-
-FR_INLINE uint32_t fk_shl_v(uint32_t x, unsigned s)
-{
-    if (s & 16u) x <<= 16;
-    if (s & 8u) x <<= 8;
-    if (s & 4u) x <<= 4;
-    if (s & 2u) x <<= 2;
-    if (s & 1u) x <<= 1;
-    return x;
-}
-
-/* a count the compiler knows: whole bytes first (register moves), then the
- * rest on as few bytes as remain (avr-gcc -Os loops one bit per pass) */
-FK_AI uint32_t fk_shr_c(uint32_t x, unsigned s)
-{
-    if (s >= 16) return (uint16_t)(x >> 16) >> (s - 16);
-    if (s >= 8) return (x >> 8) >> (s - 8);
-    return x >> s;
-}
-
-#define fk_shr(x, s) (__builtin_constant_p(s) ? fk_shr_c((x), (s)) : fk_shr_v((x), (s)))
-#define fk_shlu(x, s) fk_shl_v((x), (s))
-#else
-FK_AI uint32_t fk_shr(uint32_t x, unsigned s) { return x >> s; }
-FK_AI uint32_t fk_shlu(uint32_t x, unsigned s) { return x << s; }
-#endif
-
-/* round-to-nearest x / 2^s (ties away from zero), any sign, without shifting
- * a negative value: one shift of the magnitude */
-FK_AI int32_t fk_rsr(int32_t x, unsigned s)
-{
-    if (s == 0) return x;
-    if (x >= 0) return (int32_t)((fk_shr((uint32_t)x, s - 1) + 1u) >> 1);
-    return -(int32_t)((fk_shr((uint32_t)0 - (uint32_t)x, s - 1) + 1u) >> 1);
-}
-
-/* x * 2^s for any sign (the caller keeps it in range) */
-FK_AI int32_t fk_shl(int32_t x, unsigned s)
-{
-    return x < 0 ? -(int32_t)fk_shlu((uint32_t)-x, s) : (int32_t)fk_shlu((uint32_t)x, s);
-}
-
-/* |a| * |b| as two words, from four 16x16 products */
-FR_INLINE void fk_umul(uint32_t a, uint32_t b, uint32_t *hi, uint32_t *lo)
-{
-    uint32_t al = a & 0xFFFFu, ah = a >> 16, bl = b & 0xFFFFu, bh = b >> 16;
-    uint32_t ll = FK_MULU(al, bl), lh = FK_MULU(al, bh), hl = FK_MULU(ah, bl),
-             hh = FK_MULU(ah, bh);
-    uint32_t mid = lh + hl, l;
-    hh += mid < lh ? ((uint32_t)1 << 16) : 0u;
-    l = ll + (mid << 16);
-    hh += (mid >> 16) + (l < ll ? 1u : 0u);
-    *hi = hh;
-    *lo = l;
-}
-
-/* two-word magnitude (hi, lo) >> s (0 <= s < 64), rounded; the result fits 32 bits */
-FR_INLINE uint32_t fk_shr2(uint32_t hi, uint32_t lo, unsigned s)
-{
-    if (s == 0) return lo;
-    if (s <= 32) {
-        uint32_t add = (uint32_t)1 << (s - 1), l = lo + add;
-        if (l < lo) hi++;
-        return s == 32 ? hi : (l >> s) | (hi << (32 - s));
-    }
-    hi += (uint32_t)1 << (s - 33);
-    return hi >> (s - 32);
-}
-
-/* round(a * b / 2^s) for s >= 1 (the caller keeps the result within int32) */
-FR_INLINE int32_t fk_mulsh(int32_t a, int32_t b, unsigned s)
-{
-    uint32_t ua = a < 0 ? (uint32_t)0 - (uint32_t)a : (uint32_t)a;
-    uint32_t ub = b < 0 ? (uint32_t)0 - (uint32_t)b : (uint32_t)b;
-    uint32_t hi, lo, r;
-    fk_umul(ua, ub, &hi, &lo);
-    r = fk_shr2(hi, lo, s);
-    return (a < 0) != (b < 0) ? -(int32_t)r : (int32_t)r;
-}
-
-/* 2^15 / sqrt(x / 2^32) for x in [2^30, 2^32), to about 2^-15: a quadratic
- * seed on each quarter of [1/4, 1) (0.11% at worst) and one Newton step. The
- * coefficients are Q.14; those above 2^16 are split so every product is
- * 16x16 (no table: on the AVR one would sit in RAM). */
-FR_INLINE uint32_t fk_rsqrt_n(uint32_t x)
-{
-    uint32_t g = x >> 16, g2 = FK_MULU(g, g) >> 16, y, h, t;
-    if (g < 24576u)                      /* [1/4, 3/8) */
-        y = 55362u - g - (FK_MULU(53592u, g) >> 16) + g2 + (FK_MULU(48893u, g2) >> 16);
-    else if (g < 32768u)                 /* [3/8, 1/2) */
-        y = 46619u - g - (FK_MULU(5814u, g) >> 16) + (FK_MULU(48940u, g2) >> 16);
-    else if (g < 49152u)                 /* [1/2, 3/4) */
-        y = 39147u - (FK_MULU(42118u, g) >> 16) + (FK_MULU(20228u, g2) >> 16);
-    else                                 /* [3/4, 1) */
-        y = 32964u - (FK_MULU(25226u, g) >> 16) + (FK_MULU(8651u, g2) >> 16);
-    y <<= 1;                                               /* Q.15 */
-    if (y > 65535u) y = 65535u;
-    h = FK_MULU(g, (FK_MULU(y, y) + 32768u) >> 16);        /* g y^2, Q.30 */
-    t = (uint32_t)3221225472u - h;                         /* 3 - g y^2, Q.30 */
-    return fk_shr(FK_MULU(y, (t + 32768u) >> 16), 15);
-}
-
-/* sqrt(x) to about 2^-15 relative */
-FR_INLINE uint32_t fk_sqrt32(uint32_t x)
-{
-    unsigned sh, h;
-    uint32_t xn, r;
-    if (x == 0) return 0;
-    sh = (32u - fk_bits(x)) & ~1u;
-    xn = fk_shlu(x, sh);                           /* [2^30, 2^32) */
-    r = fk_shr(FK_MULU(xn >> 16, fk_rsqrt_n(xn)), 15);   /* sqrt(xn), [2^15, 2^16] */
-    h = sh / 2;
-    return h ? (fk_shr(r, h - 1) + 1u) >> 1 : r;
-}
-
 /* Unit vector of v in Q.F (|v_i| < 2^31); returns |v| (to 2^-15 relative,
  * saturating at 2^31 - 1). The largest component is brought into
  * [2^14, 2^15), so the sum of squares fits 32 bits. */
-FK_AI int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned e, int32_t sign)
+FR_ALWAYS_INLINE int32_t fk_unit_c(uint32_t m, uint32_t y, unsigned e, int32_t sign)
 {
-    int32_t c = e ? (int32_t)fk_shr(FK_MULU(m, y) + ((uint32_t)1 << (29 - FK_F)), 30 - FK_F)
-                  : (int32_t)fk_shr(FK_MULU(m, y) + ((uint32_t)1 << (30 - FK_F)), 31 - FK_F);
+    int32_t c = e ? (int32_t)fr_shr32(FR_MUL16U(m, y) + ((uint32_t)1 << (29 - FK_F)), 30 - FK_F)
+                  : (int32_t)fr_shr32(FR_MUL16U(m, y) + ((uint32_t)1 << (30 - FK_F)), 31 - FK_F);
     if (c > FK_ONE) c = FK_ONE;
     return sign < 0 ? -c : c;
 }
 
-FK_AI int32_t fk_unit3_len(const int32_t v[3], int16_t out[3], bool want_len)
+FR_ALWAYS_INLINE int32_t fk_unit3_len(const int32_t v[3], int16_t out[3], bool want_len)
 {
-    uint32_t m0 = (uint32_t)fk_abs(v[0]), m1 = (uint32_t)fk_abs(v[1]),
-             m2 = (uint32_t)fk_abs(v[2]), top, S, y, len;
+    uint32_t m0 = (uint32_t)fr_abs32(v[0]), m1 = (uint32_t)fr_abs32(v[1]),
+             m2 = (uint32_t)fr_abs32(v[2]), top, S, y, len;
     unsigned b, e = 0;
     int sh;
     top = m0 > m1 ? m0 : m1;
     if (m2 > top) top = m2;
     if (top == 0) { out[0] = out[1] = out[2] = 0; return 0; }
-    b = fk_bits(top);
+    b = fr_bits32(top);
     sh = (int)b - 15;
-    if (sh > 0) { m0 = fk_shr(m0, (unsigned)sh); m1 = fk_shr(m1, (unsigned)sh);
-                  m2 = fk_shr(m2, (unsigned)sh); }
-    else if (sh < 0) { m0 = fk_shlu(m0, (unsigned)-sh); m1 = fk_shlu(m1, (unsigned)-sh);
-                       m2 = fk_shlu(m2, (unsigned)-sh); }
-    S = FK_MULU(m0, m0) + FK_MULU(m1, m1) + FK_MULU(m2, m2);   /* [2^28, 3 2^30] */
+    if (sh > 0) { m0 = fr_shr32(m0, (unsigned)sh); m1 = fr_shr32(m1, (unsigned)sh);
+                  m2 = fr_shr32(m2, (unsigned)sh); }
+    else if (sh < 0) { m0 = fr_shl32(m0, (unsigned)-sh); m1 = fr_shl32(m1, (unsigned)-sh);
+                       m2 = fr_shl32(m2, (unsigned)-sh); }
+    S = FR_MUL16U(m0, m0) + FR_MUL16U(m1, m1) + FR_MUL16U(m2, m2);   /* [2^28, 3 2^30] */
     if (S < ((uint32_t)1 << 30)) { S <<= 2; e = 1; }
-    y = fk_rsqrt_n(S);                             /* 2^31 / sqrt(S'): 1/|m| = y 2^e / 2^31 */
+    y = fr_rsqrt_p15(S);                             /* 2^31 / sqrt(S'): 1/|m| = y 2^e / 2^31 */
     out[0] = (int16_t)fk_unit_c(m0, y, e, v[0]);
     out[1] = (int16_t)fk_unit_c(m1, y, e, v[1]);
     out[2] = (int16_t)fk_unit_c(m2, y, e, v[2]);
     if (!want_len) return 0;
-    len = fk_shr(FK_MULU(S >> 16, y), 15);         /* sqrt(S') = |m| 2^e */
+    len = fr_shr32(FR_MUL16U(S >> 16, y), 15);         /* sqrt(S') = |m| 2^e */
     sh -= (int)e;
     if (sh >= 0) {
-        if (sh > 0 && len >= fk_shlu(1u, 31u - (unsigned)sh)) return INT32_MAX;
-        return (int32_t)fk_shlu(len, (unsigned)sh);
+        if (sh > 0 && len >= fr_shl32(1u, 31u - (unsigned)sh)) return INT32_MAX;
+        return (int32_t)fr_shl32(len, (unsigned)sh);
     }
-    return (int32_t)((fk_shr(len, (unsigned)(-sh - 1)) + 1u) >> 1);
+    return (int32_t)((fr_shr32(len, (unsigned)(-sh - 1)) + 1u) >> 1);
 }
 
 FR_INLINE int32_t fk_unit3(const int32_t v[3], int16_t out[3])
@@ -331,11 +174,11 @@ FR_INLINE void fk_unit3_dir(const int32_t v[3], int16_t out[3])
 #if FR_COORD_FRAC != 12
 #error "fk_coord assumes Q.12 coordinates"
 #endif
-FK_AI int32_t fk_coord(uint16_t i) { return (int32_t)((uint32_t)(uint16_t)((unsigned)i << 4) << 8); }
+FR_ALWAYS_INLINE int32_t fk_coord(uint16_t i) { return (int32_t)((uint32_t)(uint16_t)((unsigned)i << 4) << 8); }
 
-FK_AI int32_t fk_dotu(const int16_t a[3], const int16_t b[3])
+FR_ALWAYS_INLINE int32_t fk_dotu(const int16_t a[3], const int16_t b[3])
 {
-    return fk_rsr(FK_MULS(a[0], b[0]) + FK_MULS(a[1], b[1]) + FK_MULS(a[2], b[2]), FK_F);
+    return fr_rsr32_away(FR_MUL16S(a[0], b[0]) + FR_MUL16S(a[1], b[1]) + FR_MUL16S(a[2], b[2]), FK_F);
 }
 
 /* ---- frame and sphere set-up ---------------------------------------------- */
@@ -343,44 +186,44 @@ FK_AI int32_t fk_dotu(const int16_t a[3], const int16_t b[3])
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f)
 {
     /* the rays' largest components over the image (at its corners) */
-    int32_t dx = fk_max(fk_abs(s->viewer[0]),
-                        fk_abs((int32_t)(s->width - 1) * FK_CONE - s->viewer[0]));
-    int32_t dy = fk_max(fk_abs(s->viewer[1]),
-                        fk_abs((int32_t)(s->height - 1) * FK_CONE - s->viewer[1]));
-    int32_t dz = fk_abs(s->viewer[2]);
+    int32_t dx = fr_max32(fr_abs32(s->viewer[0]),
+                        fr_abs32((int32_t)(s->width - 1) * FK_CONE - s->viewer[0]));
+    int32_t dy = fr_max32(fr_abs32(s->viewer[1]),
+                        fr_abs32((int32_t)(s->height - 1) * FK_CONE - s->viewer[1]));
+    int32_t dz = fr_abs32(s->viewer[2]);
     int32_t mb = 0, amax;
     int bd, bm, q, i, k;
     for (i = 0; i < s->nspheres; i++) {
         const fr_sphere *sp = &s->spheres[i];
-        mb = fk_max(mb, sp->radius);
-        for (k = 0; k < 3; k++) mb = fk_max(mb, fk_abs(s->viewer[k] - sp->center[k]));
+        mb = fr_max32(mb, sp->radius);
+        for (k = 0; k < 3; k++) mb = fr_max32(mb, fr_abs32(s->viewer[k] - sp->center[k]));
     }
-    bd = (int)fk_bits((uint32_t)fk_max(fk_max(dx, dy), dz));
-    bm = (int)fk_bits((uint32_t)mb);
+    bd = (int)fr_bits32((uint32_t)fr_max32(fr_max32(dx, dy), dz));
+    bm = (int)fr_bits32((uint32_t)mb);
     /* products of two of m, d (Q.24, < 2^(bm+bd)) then sit below 2^26 in Q.(12-qs) */
     q = bm + bd - 38;
     if (2 * bd - 38 > q) q = 2 * bd - 38;
     if (2 * bm - 38 > q) q = 2 * bm - 38;
     if (q < 0) q = 0;
     f->qs = (uint8_t)q;
-    amax = fk_mulsh(dx, dx, 12 + (unsigned)q) + fk_mulsh(dy, dy, 12 + (unsigned)q) +
-           fk_mulsh(dz, dz, 12 + (unsigned)q);
-    f->ba = (uint8_t)fk_bits((uint32_t)amax);
+    amax = fr_mul32_rsr_away(dx, dx, 12 + (unsigned)q) + fr_mul32_rsr_away(dy, dy, 12 + (unsigned)q) +
+           fr_mul32_rsr_away(dz, dz, 12 + (unsigned)q);
+    f->ba = (uint8_t)fr_bits32((uint32_t)amax);
     f->sd = (uint8_t)(bd > 14 ? bd - 14 : 0);
     /* every segment's origin and every centre lie within `big` of 0 (points on
      * spheres, on the image, lights), so |a - C| < 2 big */
     {
-        int32_t big = fk_max(fk_max(dx, dy), dz), t;
+        int32_t big = fr_max32(fr_max32(dx, dy), dz), t;
         unsigned bb;
-        big = fk_max(big, fk_max((int32_t)s->width, (int32_t)s->height) * FK_CONE);
+        big = fr_max32(big, fr_max32((int32_t)s->width, (int32_t)s->height) * FK_CONE);
         for (i = 0; i < s->nlights; i++)
-            for (k = 0; k < 3; k++) big = fk_max(big, fk_abs(s->lights[i][k]));
+            for (k = 0; k < 3; k++) big = fr_max32(big, fr_abs32(s->lights[i][k]));
         for (i = 0; i < s->nspheres; i++)
             for (k = 0; k < 3; k++) {
-                t = fk_abs(s->spheres[i].center[k]) + s->spheres[i].radius;
-                big = fk_max(big, t);
+                t = fr_abs32(s->spheres[i].center[k]) + s->spheres[i].radius;
+                big = fr_max32(big, t);
             }
-        bb = fk_bits((uint32_t)big) + 1;
+        bb = fr_bits32((uint32_t)big) + 1;
         f->sc = (uint8_t)(bb > 15 ? bb - 15 : 0);
     }
 }
@@ -394,14 +237,14 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     int k, t, y, idx = (int)(sp - s->spheres), j;
     for (k = 0; k < 3; k++) {
         p->mw[k] = s->viewer[k] - sp->center[k];
-        p->mq[k] = fk_rsr(p->mw[k], q);
-        mm += fk_mulsh(p->mw[k], p->mw[k], sq);
+        p->mq[k] = fr_rsr32_away(p->mw[k], q);
+        mm += fr_mul32_rsr_away(p->mw[k], p->mw[k], sq);
     }
-    r2 = fk_mulsh(r, r, sq);
+    r2 = fr_mul32_rsr_away(r, r, sq);
     p->c = mm - r2;
     p->qs = (uint8_t)q;
     /* |w|^2 <= a R^2 < 2^(ba + br2) on a hit: (w >> s2)^2 < 2^(2 RW) */
-    br2 = fk_bits((uint32_t)r2);
+    br2 = fr_bits32((uint32_t)r2);
     t = (int)(ba + br2) - 2 * FK_RW;
     p->s2 = (uint8_t)(t > 0 ? (t + 1) / 2 : 0);
     /* a >> xa < 2^RW (< 2^16 with room for drift), so R^2 keeps RW bits too */
@@ -412,20 +255,20 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     /* R^2 / 2^(12 + qs + y) straight from R, not from the rounded r2: a small
      * sphere keeps RW bits whatever the frame's qs */
     t = (int)sq + y;
-    p->r2s = t >= 0 ? fk_mulsh(r, r, (unsigned)t) : fk_shl(fk_mulsh(r, r, 0), (unsigned)-t);
+    p->r2s = t >= 0 ? fr_mul32_rsr_away(r, r, (unsigned)t) : fr_shl32s(fr_mul32_rsr_away(r, r, 0), (unsigned)-t);
     /* for the tangent decision: R^2 with 2 g more fraction bits, below 2^28 */
     t = (28 - (int)br2) / 2;
     if (t > (int)sq / 2) t = (int)sq / 2;
     if (t < 0) t = 0;
     p->g = (uint8_t)t;
-    p->r2g = fk_mulsh(r, r, sq - 2u * (unsigned)t);
-    rmax = FK_MULU((((uint32_t)1 << ba) - 1u) >> p->xa, p->r2s);
-    p->wb = fk_shl((int32_t)fk_sqrt32(rmax) + 2, p->s2);
+    p->r2g = fr_mul32_rsr_away(r, r, sq - 2u * (unsigned)t);
+    rmax = FR_MUL16U((((uint32_t)1 << ba) - 1u) >> p->xa, p->r2s);
+    p->wb = fr_shl32s((int32_t)fr_sqrt_p15(rmax) + 2, p->s2);
     p->simple = (uint8_t)(p->c > 0 && sp->center[2] - r > 0 &&
                           sp->center[2] + r < s->viewer[2]);
     p->twin = (uint8_t)idx;
     {
-        unsigned rb = fk_bits((uint32_t)r);
+        unsigned rb = fr_bits32((uint32_t)r);
         p->rk = (uint8_t)(rb > 16 ? rb - 16 : 0);
     }
     for (j = 0; j < idx; j++) {
@@ -446,28 +289,28 @@ FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_r
     r->d[1] = (int32_t)j * FK_CONE - s->viewer[1];
     r->d[2] = -s->viewer[2];
     r->qs = f->qs;
-    r->da = fk_rsr(2 * r->d[0] + FK_CONE, f->qs);
+    r->da = fr_rsr32_away(2 * r->d[0] + FK_CONE, f->qs);
 }
 
 FR_INLINE void fk_ray_next(fk_ray *r)
 {
     r->d[0] += FK_CONE;
-    r->da = fk_rsr(2 * r->d[0] + FK_CONE, r->qs);
+    r->da = fr_rsr32_away(2 * r->d[0] + FK_CONE, r->qs);
 }
 
 FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 {
     unsigned sq = 12u + p->qs;
     const int32_t *m = p->mw, *d = r->d;
-    st->wx = fk_mulsh(m[1], d[2], sq) - fk_mulsh(m[2], d[1], sq);
-    st->wy = fk_mulsh(m[2], d[0], sq) - fk_mulsh(m[0], d[2], sq);
-    st->wz = fk_mulsh(m[0], d[1], sq) - fk_mulsh(m[1], d[0], sq);
-    st->b = fk_mulsh(m[0], d[0], sq) + fk_mulsh(m[1], d[1], sq) + fk_mulsh(m[2], d[2], sq);
-    st->a = fk_mulsh(d[0], d[0], sq) + fk_mulsh(d[1], d[1], sq) + fk_mulsh(d[2], d[2], sq);
-    if (fk_abs(st->wx) > p->wb) st->lx = UINT32_MAX;
+    st->wx = fr_mul32_rsr_away(m[1], d[2], sq) - fr_mul32_rsr_away(m[2], d[1], sq);
+    st->wy = fr_mul32_rsr_away(m[2], d[0], sq) - fr_mul32_rsr_away(m[0], d[2], sq);
+    st->wz = fr_mul32_rsr_away(m[0], d[1], sq) - fr_mul32_rsr_away(m[1], d[0], sq);
+    st->b = fr_mul32_rsr_away(m[0], d[0], sq) + fr_mul32_rsr_away(m[1], d[1], sq) + fr_mul32_rsr_away(m[2], d[2], sq);
+    st->a = fr_mul32_rsr_away(d[0], d[0], sq) + fr_mul32_rsr_away(d[1], d[1], sq) + fr_mul32_rsr_away(d[2], d[2], sq);
+    if (fr_abs32(st->wx) > p->wb) st->lx = UINT32_MAX;
     else {
-        int32_t ws = fk_abs(fk_rsr(st->wx, p->s2));
-        st->lx = FK_MULU(ws, ws);
+        int32_t ws = fr_abs32(fr_rsr32_away(st->wx, p->s2));
+        st->lx = FR_MUL16U(ws, ws);
     }
 }
 
@@ -479,17 +322,17 @@ FR_INLINE bool fk_tangent_hit(const fk_prep *p, int32_t wx, int32_t wy, int32_t 
     int32_t w[3];
     int k;
     w[0] = wx; w[1] = wy; w[2] = wz;
-    fk_umul((uint32_t)a, (uint32_t)p->r2g, &ah, &al);
+    fr_umul32_w2((uint32_t)a, (uint32_t)p->r2g, &ah, &al);
     for (k = 0; k < 3; k++) {
-        uint32_t m = (uint32_t)fk_abs(w[k]);
-        fk_umul(m, m, &h, &l);
+        uint32_t m = (uint32_t)fr_abs32(w[k]);
+        fr_umul32_w2(m, m, &h, &l);
         t = wl + l;
         wh += h + (t < l ? 1u : 0u);
         wl = t;
     }
     if (g2) {
-        wh = fk_shlu(wh, g2) | fk_shr(wl, 32u - g2);
-        wl = fk_shlu(wl, g2);
+        wh = fr_shl32(wh, g2) | fr_shr32(wl, 32u - g2);
+        wl = fr_shl32(wl, g2);
     }
     return wh < ah || (wh == ah && wl <= al);
 }
@@ -505,21 +348,21 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
     st->wz = wz - p->mq[1];
     st->b = b + p->mq[0];
     st->a = a + r->da;                   /* p->qs is the frame's: the ray's step */
-    rhs = FK_MULU(fk_shr((uint32_t)a, p->xa), p->r2s);
+    rhs = FR_MUL16U(fr_shr32((uint32_t)a, p->xa), p->r2s);
     lhs = st->lx;
-    if (lhs > rhs || fk_abs(wy) > p->wb || fk_abs(wz) > p->wb) return 0;
-    ws = fk_abs(fk_rsr(wy, p->s2));
-    lhs += FK_MULU(ws, ws);
-    ws = fk_abs(fk_rsr(wz, p->s2));
-    lhs += FK_MULU(ws, ws);
+    if (lhs > rhs || fr_abs32(wy) > p->wb || fr_abs32(wz) > p->wb) return 0;
+    ws = fr_abs32(fr_rsr32_away(wy, p->s2));
+    lhs += FR_MUL16U(ws, ws);
+    ws = fr_abs32(fr_rsr32_away(wz, p->s2));
+    lhs += FR_MUL16U(ws, ws);
     /* within the reduction's rounding of tangency, decide on the unreduced
      * a R^2 - |w|^2 in two words (a few pixels along each silhouette) */
     if ((lhs > rhs ? lhs - rhs : rhs - lhs) <=
-        fk_shr(rhs, FK_RW - 3) + ((uint32_t)4 << FK_RW)) {
+        fr_shr32(rhs, FK_RW - 3) + ((uint32_t)4 << FK_RW)) {
         if (!fk_tangent_hit(p, st->wx, wy, wz, a)) return 0;
         if (lhs > rhs) lhs = rhs;
     } else if (lhs > rhs) return 0;
-    sq = fk_shl((int32_t)fk_sqrt32(rhs - lhs), p->s2);     /* sqrt(D), frame units */
+    sq = fr_shl32s((int32_t)fr_sqrt_p15(rhs - lhs), p->s2);     /* sqrt(D), frame units */
     if (p->simple) hit = 1;
     else {
         int32_t c = p->c, g1 = a + 2 * b + c;
@@ -538,10 +381,10 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 /* ---- the hit ------------------------------------------------------------ */
 
 /* R N in coordinates: R reduced to 16 bits, one product per component */
-FK_AI int32_t fk_rmul(int32_t r16, unsigned rk, int16_t n)
+FR_ALWAYS_INLINE int32_t fk_rmul(int32_t r16, unsigned rk, int16_t n)
 {
     int32_t x = r16 * n;
-    return rk <= FK_F ? fk_rsr(x, FK_F - rk) : fk_shl(x, rk - FK_F);
+    return rk <= FK_F ? fr_rsr32_away(x, FK_F - rk) : fr_shl32s(x, rk - FK_F);
 }
 
 /* The normal without a division: with w = m x d at this pixel,
@@ -551,30 +394,30 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
                          const fr_sphere *sp, const fk_row *st, bool inner, fk_key key,
                          const fk_ray *r, fk_hit *h)
 {
-    int32_t wx = fk_rsr(st->wx, pp->s2), wy = fk_rsr(st->wy - pp->mq[2], pp->s2),
-            wz = fk_rsr(st->wz + pp->mq[1], pp->s2);
+    int32_t wx = fr_rsr32_away(st->wx, pp->s2), wy = fr_rsr32_away(st->wy - pp->mq[2], pp->s2),
+            wz = fr_rsr32_away(st->wz + pp->mq[1], pp->s2);
     int32_t a = st->a - r->da;
-    int32_t dx = fk_rsr(r->d[0], f->sd), dy = fk_rsr(r->d[1], f->sd),
-            dz = fk_rsr(r->d[2], f->sd), sq, v[3], r16;
+    int32_t dx = fr_rsr32_away(r->d[0], f->sd), dy = fr_rsr32_away(r->d[1], f->sd),
+            dz = fr_rsr32_away(r->d[2], f->sd), sq, v[3], r16;
     unsigned rk = pp->rk;
     int c;
     (void)s;
     /* fk_pixel's sqrt(D) << s2 is in the key, unless it clamped it */
     if (key > 0 && key < a) {
         int32_t b = st->b - pp->mq[0];
-        sq = (int32_t)fk_shr((uint32_t)(inner ? key + b : -b - key), pp->s2);
+        sq = (int32_t)fr_shr32((uint32_t)(inner ? key + b : -b - key), pp->s2);
     } else {
-        uint32_t lhs = FK_MULU(fk_abs(wx), fk_abs(wx)) + FK_MULU(fk_abs(wy), fk_abs(wy)) +
-                       FK_MULU(fk_abs(wz), fk_abs(wz));
-        uint32_t rhs = FK_MULU(fk_shr((uint32_t)a, pp->xa), pp->r2s);
-        sq = rhs > lhs ? (int32_t)fk_sqrt32(rhs - lhs) : 0;
+        uint32_t lhs = FR_MUL16U(fr_abs32(wx), fr_abs32(wx)) + FR_MUL16U(fr_abs32(wy), fr_abs32(wy)) +
+                       FR_MUL16U(fr_abs32(wz), fr_abs32(wz));
+        uint32_t rhs = FR_MUL16U(fr_shr32((uint32_t)a, pp->xa), pp->r2s);
+        sq = rhs > lhs ? (int32_t)fr_sqrt_p15(rhs - lhs) : 0;
     }
     if (inner) sq = -sq;
     v[0] = dy * wz - dz * wy - sq * dx;
     v[1] = dz * wx - dx * wz - sq * dy;
     v[2] = dx * wy - dy * wx - sq * dz;
     fk_unit3_dir(v, h->n);                                 /* outward */
-    r16 = fk_rsr(sp->radius, rk);
+    r16 = fr_rsr32_away(sp->radius, rk);
     for (c = 0; c < 3; c++) {
         h->rel[c] = fk_rmul(r16, rk, h->n[c]);             /* p - C = R N */
         h->p[c] = sp->center[c] + h->rel[c];
@@ -617,22 +460,22 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
         h->have_v = true;
     }
     num = h->nl + h->nv;                          /* Q.F, <= 2^(F+1) */
-    lvd = FK_MULS(lu[0], h->vu[0]) + FK_MULS(lu[1], h->vu[1]) + FK_MULS(lu[2], h->vu[2]);
+    lvd = FR_MUL16S(lu[0], h->vu[0]) + FR_MUL16S(lu[1], h->vu[1]) + FR_MUL16S(lu[2], h->vu[2]);
     if (num <= 0 || lvd <= -((int32_t)1 << (2 * FK_F))) return 0;
     S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |L + V|^2, Q.2F, < 2^30 */
-    e = (32u - fk_bits(S)) >> 1;
-    y = fk_rsqrt_n(fk_shlu(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
-    return (fk_frac)fk_shr(FK_MULU(num, y), 31u - FK_F - e);
+    e = (32u - fr_bits32(S)) >> 1;
+    y = fr_rsqrt_p15(fr_shl32(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
+    return (fk_frac)fr_shr32(FR_MUL16U(num, y), 31u - FK_F - e);
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
     uint32_t r = (uint32_t)FK_ONE, ux = (uint32_t)x, half = (uint32_t)1 << (FK_F - 1);
     while (n != 0) {
-        if (n & 1u) r = (FK_MULU(r, ux) + half) >> FK_F;
+        if (n & 1u) r = (FR_MUL16U(r, ux) + half) >> FK_F;
         n >>= 1;
         if (n != 0) {
-            ux = (FK_MULU(ux, ux) + half) >> FK_F;
+            ux = (FR_MUL16U(ux, ux) + half) >> FK_F;
             if (ux == 0) return 0;
         }
     }
@@ -719,7 +562,7 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
  * the resolution is the same, max(|m|, R) 2^-14. */
 /* the sphere lies a world unit clear of both the plane and a light at height
  * lz: a plane point's segment then meets it only well inside (a sign decides) */
-FK_AI bool fk_clear_between(const fr_sphere *sp, int32_t lz)
+FR_ALWAYS_INLINE bool fk_clear_between(const fr_sphere *sp, int32_t lz)
 {
     return sp->center[2] - sp->radius >= FK_CONE && sp->center[2] + sp->radius <= lz - FK_CONE;
 }
@@ -731,10 +574,10 @@ FR_INLINE unsigned fk_reduce14(int32_t v[3], uint32_t lo)
     unsigned b, sh;
     int k;
     for (k = 0; k < 3; k++)
-        if ((uint32_t)fk_abs(v[k]) > lo) lo = (uint32_t)fk_abs(v[k]);
-    b = fk_bits(lo);
+        if ((uint32_t)fr_abs32(v[k]) > lo) lo = (uint32_t)fr_abs32(v[k]);
+    b = fr_bits32(lo);
     sh = b > 14 ? b - 14 : 0;
-    for (k = 0; k < 3; k++) v[k] = fk_rsr(v[k], sh);
+    for (k = 0; k < 3; k++) v[k] = fr_rsr32_away(v[k], sh);
     return sh;
 }
 
@@ -758,8 +601,8 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
             if (plane) {
                 (void)fk_reduce14(d, 0);
                 for (k = 0; k < 3; k++) g->u[k] = (int16_t)d[k];
-                g->len = FK_MULS(g->u[0], g->u[0]) + FK_MULS(g->u[1], g->u[1]) +
-                          FK_MULS(g->u[2], g->u[2]);          /* < 3 2^28 */
+                g->len = FR_MUL16S(g->u[0], g->u[0]) + FR_MUL16S(g->u[1], g->u[1]) +
+                          FR_MUL16S(g->u[2], g->u[2]);          /* < 3 2^28 */
                 g->have_u = 2;
             } else {
                 g->len = fk_unit3(d, g->u);
@@ -777,50 +620,50 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
          * margin of 3 units covers the rounding */
         unsigned sc = g->sc;
         const uint32_t bias = (uint32_t)1 << 30;       /* |m| < 2^28: m + bias > 0 */
-        uint32_t hb = bias + (((uint32_t)1 << sc) >> 1), bs = fk_shr(bias, sc);
-        int32_t c0 = (int32_t)(fk_shr((uint32_t)m[0] + hb, sc) - bs),
-                c1 = (int32_t)(fk_shr((uint32_t)m[1] + hb, sc) - bs),
-                c2 = (int32_t)(fk_shr((uint32_t)m[2] + hb, sc) - bs);
-        int32_t rc = (int32_t)fk_shl((int32_t)fk_shr((uint32_t)sp->radius, sc) + 3, FK_F), x;
-        x = FK_MULS(c0, g->u[0]) + FK_MULS(c1, g->u[1]) + FK_MULS(c2, g->u[2]);
-        if (x > rc || -x > (int32_t)fk_shlu(fk_shr((uint32_t)g->len, sc), FK_F) + rc)
+        uint32_t hb = bias + (((uint32_t)1 << sc) >> 1), bs = fr_shr32(bias, sc);
+        int32_t c0 = (int32_t)(fr_shr32((uint32_t)m[0] + hb, sc) - bs),
+                c1 = (int32_t)(fr_shr32((uint32_t)m[1] + hb, sc) - bs),
+                c2 = (int32_t)(fr_shr32((uint32_t)m[2] + hb, sc) - bs);
+        int32_t rc = (int32_t)fr_shl32s((int32_t)fr_shr32((uint32_t)sp->radius, sc) + 3, FK_F), x;
+        x = FR_MUL16S(c0, g->u[0]) + FR_MUL16S(c1, g->u[1]) + FR_MUL16S(c2, g->u[2]);
+        if (x > rc || -x > (int32_t)fr_shl32(fr_shr32((uint32_t)g->len, sc), FK_F) + rc)
             return false;
-        x = FK_MULS(c1, g->u[2]) - FK_MULS(c2, g->u[1]);
+        x = FR_MUL16S(c1, g->u[2]) - FR_MUL16S(c2, g->u[1]);
         if (x > rc || -x > rc) return false;
-        x = FK_MULS(c2, g->u[0]) - FK_MULS(c0, g->u[2]);
+        x = FR_MUL16S(c2, g->u[0]) - FR_MUL16S(c0, g->u[2]);
         if (x > rc || -x > rc) return false;
-        x = FK_MULS(c0, g->u[1]) - FK_MULS(c1, g->u[0]);
+        x = FR_MUL16S(c0, g->u[1]) - FR_MUL16S(c1, g->u[0]);
         if (x > rc || -x > rc) return false;
     }
     sh = fk_reduce14(m, (uint32_t)sp->radius);
-    rf = fk_rsr(sp->radius, sh);
+    rf = fr_rsr32_away(sp->radius, sh);
     if (plane) {
         lim = 2 * rf + 1;                     /* |w| <= rf |d| 2^-14 < 2 rf on a hit */
     } else {
-        bb = fk_rsr(FK_MULS(m[0], g->u[0]) + FK_MULS(m[1], g->u[1]) + FK_MULS(m[2], g->u[2]),
+        bb = fr_rsr32_away(FR_MUL16S(m[0], g->u[0]) + FR_MUL16S(m[1], g->u[1]) + FR_MUL16S(m[2], g->u[2]),
                     FK_F);
         if (bb > rf + 1) return false;                  /* wholly behind the origin */
-        lenf = (int32_t)fk_shr((uint32_t)g->len, sh);
+        lenf = (int32_t)fr_shr32((uint32_t)g->len, sh);
         if (-bb > lenf + rf + 1) return false;          /* wholly beyond the far end */
         lim = rf;
     }
-    w[0] = FK_MULS(m[1], g->u[2]) - FK_MULS(m[2], g->u[1]);
-    w[1] = FK_MULS(m[2], g->u[0]) - FK_MULS(m[0], g->u[2]);
-    w[2] = FK_MULS(m[0], g->u[1]) - FK_MULS(m[1], g->u[0]);
-    for (k = 0; k < 3; k++) w[k] = plane ? fk_rsr(w[k], 14) : fk_rsr(w[k], FK_F);
+    w[0] = FR_MUL16S(m[1], g->u[2]) - FR_MUL16S(m[2], g->u[1]);
+    w[1] = FR_MUL16S(m[2], g->u[0]) - FR_MUL16S(m[0], g->u[2]);
+    w[2] = FR_MUL16S(m[0], g->u[1]) - FR_MUL16S(m[1], g->u[0]);
+    for (k = 0; k < 3; k++) w[k] = plane ? fr_rsr32_away(w[k], 14) : fr_rsr32_away(w[k], FK_F);
     w2 = 0;
     for (k = 0; k < 3; k++) {
-        int32_t a = fk_abs(w[k]);
+        int32_t a = fr_abs32(w[k]);
         if (a > lim) return false;
-        w2 += FK_MULU(a, a);                  /* < 2^32 */
+        w2 += FR_MUL16U(a, a);                  /* < 2^32 */
     }
     if (plane)   /* rf^2 |d|^2 / 2^28 in two rounded 32-bit products (|d|^2 >= 2^26) */
         return w2 <= (uint32_t)rf * (((uint32_t)rf * (((uint32_t)g->len + 2048u) >> 12) +
                                       32768u) >> 16);
-    if (w2 > FK_MULU(rf, rf)) return false;
-    sq = (int32_t)fk_sqrt32(FK_MULU(rf, rf) - w2);
-    s0 = fk_shl(-bb - sq, sh);                          /* coordinates */
-    s1 = fk_shl(-bb + sq, sh);
+    if (w2 > FR_MUL16U(rf, rf)) return false;
+    sq = (int32_t)fr_sqrt_p15(FR_MUL16U(rf, rf) - w2);
+    s0 = fr_shl32s(-bb - sq, sh);                          /* coordinates */
+    s1 = fr_shl32s(-bb + sq, sh);
     lo = FK_EPS;
     hi = g->len - FK_EPS;
     return (s0 > lo && s0 < hi) || (s1 > lo && s1 < hi);
@@ -843,62 +686,42 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
  * function of the scene, the light, the sphere and the pixel alone. */
 #define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
 
-typedef struct { uint32_t hi, lo; } fk_w2;
-
-FK_AI fk_w2 fk_w2_add(fk_w2 a, fk_w2 b)
-{
-    fk_w2 r;
-    r.lo = a.lo + b.lo;
-    r.hi = a.hi + b.hi + (r.lo < a.lo ? 1u : 0u);
-    return r;
-}
-
-FK_AI fk_w2 fk_w2_sq(int32_t x)
-{
-    fk_w2 r;
-    uint32_t m = (uint32_t)fk_abs(x);
-    fk_umul(m, m, &r.hi, &r.lo);
-    return r;
-}
-
-FK_AI bool fk_w2_ge(fk_w2 a, fk_w2 b) { return a.hi > b.hi || (a.hi == b.hi && a.lo >= b.lo); }
-
 typedef struct {
     int32_t k1, k2;           /* a pixel in the two reductions */
     int32_t c1x, l2x;         /* C.x reduced by s1, L.x by s2 */
     int32_t my, mz, ex, ey, ez;
     uint32_t r2, dyz2;        /* R^2 and (L - X)'s y, z part squared, reduced */
-    fk_w2 wx2;                /* the x component of (X - C) x (L - C), squared */
+    fr_w2 wx2;                /* the x component of (X - C) x (L - C), squared */
 } fk_span;
 
 /* g's two parts at pixel x: p = R^2 |L - X|^2 and w = |(X - C) x (L - C)|^2
  * (reduced; every factor < 2^15, so p < 2^61 and w < 3 2^58) */
-FR_INLINE void fk_span_pw(const fk_span *sp, int32_t x, fk_w2 *p, fk_w2 *w)
+FR_INLINE void fk_span_pw(const fk_span *sp, int32_t x, fr_w2 *p, fr_w2 *w)
 {
     int32_t mx = x * sp->k1 - sp->c1x, dx = sp->l2x - x * sp->k2;
     int32_t wy = sp->mz * sp->ex - mx * sp->ez, wz = mx * sp->ey - sp->my * sp->ex;
-    fk_umul(sp->r2, (uint32_t)(dx * dx) + sp->dyz2, &p->hi, &p->lo);
-    *w = fk_w2_add(sp->wx2, fk_w2_add(fk_w2_sq(wy), fk_w2_sq(wz)));
+    fr_umul32_w2(sp->r2, (uint32_t)(dx * dx) + sp->dyz2, &p->hi, &p->lo);
+    *w = fr_w2_add(sp->wx2, fr_w2_add(fr_w2_sq(wy), fr_w2_sq(wz)));
 }
 
 /* g at a pixel as its two parts (fr_span.h compares them without forming g) */
-typedef struct { fk_w2 p, w; } fk_span_val;
+typedef struct { fr_w2 p, w; } fk_span_val;
 
-FK_AI void fk_span_at(const fk_span *sp, int32_t x, fk_span_val *v) { fk_span_pw(sp, x, &v->p, &v->w); }
+FR_ALWAYS_INLINE void fk_span_at(const fk_span *sp, int32_t x, fk_span_val *v) { fk_span_pw(sp, x, &v->p, &v->w); }
 
-FK_AI bool fk_span_nonneg(const fk_span_val *v) { return fk_w2_ge(v->p, v->w); }
+FR_ALWAYS_INLINE bool fk_span_nonneg(const fk_span_val *v) { return fr_w2_ge(v->p, v->w); }
 
 /* g(x) > g(y), from their parts: p_x + w_y > p_y + w_x (sums < 2^64) */
-FK_AI bool fk_span_gt(const fk_span_val *x, const fk_span_val *y)
+FR_ALWAYS_INLINE bool fk_span_gt(const fk_span_val *x, const fk_span_val *y)
 {
-    return !fk_w2_ge(fk_w2_add(y->p, x->w), fk_w2_add(x->p, y->w));
+    return !fr_w2_ge(fr_w2_add(y->p, x->w), fr_w2_add(x->p, y->w));
 }
 
 #include "fr_span.h"
 
-FK_AI int32_t fk_max_abs3(int32_t m, int32_t a, int32_t b)
+FR_ALWAYS_INLINE int32_t fk_max_abs3(int32_t m, int32_t a, int32_t b)
 {
-    return fk_max(m, fk_max(fk_abs(a), fk_abs(b)));
+    return fr_max32(m, fr_max32(fr_abs32(a), fr_abs32(b)));
 }
 
 /* g of row j for light L and sphere sp over pixels [x0, x1] (x0 <= x1, both
@@ -917,35 +740,35 @@ FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, 
     m1 = fk_max_abs3(fk_max_abs3(sp->radius, X0 - C[0], X1 - C[0]), Y - C[1], C[2]);
     m2 = fk_max_abs3(fk_max_abs3(L[2], L[0] - X0, L[0] - X1), L[1] - Y, L[0] - C[0]);
     m2 = fk_max_abs3(m2, L[1] - C[1], L[2] - C[2]);
-    b1 = fk_bits((uint32_t)m1);
-    b2 = fk_bits((uint32_t)m2);
+    b1 = fr_bits32((uint32_t)m1);
+    b2 = fr_bits32((uint32_t)m2);
     s1 = b1 > 14 ? b1 - 14 : 0;
     s2 = b2 > 14 ? b2 - 14 : 0;
     if (s1 > 12 || s2 > 12) return false;
     sp2.k1 = (int32_t)1 << (12 - s1);
     sp2.k2 = (int32_t)1 << (12 - s2);
     for (u = 0; u < 3; u++) {
-        c1[u] = fk_rsr(C[u], s1);
-        l2[u] = fk_rsr(L[u], s2);
+        c1[u] = fr_rsr32_away(C[u], s1);
+        l2[u] = fr_rsr32_away(L[u], s2);
     }
-    r1 = fk_rsr(sp->radius, s1);
-    sp2.r2 = FK_MULU(r1, r1);
+    r1 = fr_rsr32_away(sp->radius, s1);
+    sp2.r2 = FR_MUL16U(r1, r1);
     sp2.c1x = c1[0];
     sp2.l2x = l2[0];
     sp2.my = j * sp2.k1 - c1[1];
     sp2.mz = -c1[2];
-    sp2.ex = fk_rsr(L[0] - C[0], s2);
-    sp2.ey = fk_rsr(L[1] - C[1], s2);
-    sp2.ez = fk_rsr(L[2] - C[2], s2);
+    sp2.ex = fr_rsr32_away(L[0] - C[0], s2);
+    sp2.ey = fr_rsr32_away(L[1] - C[1], s2);
+    sp2.ez = fr_rsr32_away(L[2] - C[2], s2);
     dy = l2[1] - j * sp2.k2;
     sp2.dyz2 = (uint32_t)(dy * dy) + (uint32_t)(l2[2] * l2[2]);
-    sp2.wx2 = fk_w2_sq(sp2.my * sp2.ez - sp2.mz * sp2.ey);
+    sp2.wx2 = fr_w2_sq(sp2.my * sp2.ez - sp2.mz * sp2.ey);
     /* concave: k1^2 (ey^2 + ez^2) > R^2 k2^2, i.e. E 2^v > R^2 with v = 2 (s2 - s1)
      * (E < 2^31: each of ey, ez < 2^15) */
     e = (uint32_t)(sp2.ey * sp2.ey) + (uint32_t)(sp2.ez * sp2.ez);
-    if (s2 >= s1 ? e <= fk_shr(sp2.r2, 2u * (s2 - s1))
-                 : (sp2.r2 > fk_shr(0xffffffffu, 2u * (s1 - s2)) ||
-                    e <= fk_shlu(sp2.r2, 2u * (s1 - s2)))) return false;
+    if (s2 >= s1 ? e <= fr_shr32(sp2.r2, 2u * (s2 - s1))
+                 : (sp2.r2 > fr_shr32(0xffffffffu, 2u * (s1 - s2)) ||
+                    e <= fr_shl32(sp2.r2, 2u * (s1 - s2)))) return false;
     *out = sp2;
     return true;
 }

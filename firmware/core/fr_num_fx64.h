@@ -97,11 +97,11 @@ FR_INLINE int64_t fk_dot3s(const int64_t a[3], const int64_t b[3])
 FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
 {
     int64_t s = fr_smul32(a[0], b[0]) + fr_smul32(a[1], b[1]) + fr_smul32(a[2], b[2]);
-    return fr_rsr(s, FR_UNIT_FRAC);
+    return fr_rsr_up(s, FR_UNIT_FRAC);
 }
 
 /* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves */
-FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
+FR_FAST_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
 {
     return fr_i128_sub(fr_mul128(b, b), fr_mul128(a, c));
 }
@@ -208,7 +208,7 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t r
     sh = 32u - FR_CLZ32((uint32_t)sp->radius << FK_TO_Q16);
     for (c = 0; c < 3; c++) {
         uint32_t m = rel[c] < 0 ? (uint32_t)-rel[c] : (uint32_t)rel[c];
-        uint64_t q = fr_round_shr32(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
+        uint64_t q = fr_u64_rsr_up(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
     }
@@ -227,7 +227,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
     for (c = 0; c < 3; c++) {
-        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
+        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr_up(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
                                                        14 + FR_COORD_FRAC);   /* |d| < 2^28 */
         h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + rel[c];
     }
@@ -269,7 +269,7 @@ FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
     for (c = 0; c < 3; c++) {
         uint32_t m = r->d[c] < 0 ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
-        uint64_t q = fr_round_shr32(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
+        uint64_t q = fr_u64_rsr_up(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         vu[c] = r->d[c] < 0 ? (int32_t)q : -(int32_t)q;
     }
@@ -352,7 +352,7 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
  * The direction keeps Q.16 (its far end is the light: a light on a surface
  * needs it) unless the segment is longer than 4096 units. */
 /* |x| >> s, with x's sign: truncation toward zero, error < 1 */
-FR_ALWAYS_INLINE int32_t fk_cut(int32_t x, unsigned s)
+FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 {
     return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
 }

@@ -40,13 +40,24 @@ void FR_ASSERT_HOOK(const char *file, int line);
 #define FR_INLINE static inline
 #endif
 
-/* For the few tiny arithmetic helpers whose call would cost as much as
- * their body on a core without a widening multiply. */
+/* Two strengths of forced inlining, so no helper has to pick its own:
+ * FR_ALWAYS_INLINE on every target, for helpers whose call costs more than
+ * their body everywhere (shifts and products of 32-bit words);
+ * FR_FAST_INLINE for the wide helpers whose call would cost as much as their
+ * body on a core without a widening multiply, except on the AVR, where
+ * flash comes first and they stay calls. */
 #ifndef FR_ALWAYS_INLINE
-#if (defined(__GNUC__) || defined(__clang__)) && !defined(__AVR__)   /* AVR: flash first */
+#if defined(__GNUC__) || defined(__clang__)
 #define FR_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
 #define FR_ALWAYS_INLINE static inline
+#endif
+#endif
+#ifndef FR_FAST_INLINE
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(__AVR__)   /* AVR: flash first */
+#define FR_FAST_INLINE static inline __attribute__((always_inline))
+#else
+#define FR_FAST_INLINE static inline
 #endif
 #endif
 
@@ -69,9 +80,10 @@ void FR_ASSERT_HOOK(const char *file, int line);
 
 /* Count of leading zero bits of a non-zero 32-bit value. The compiler's
  * builtin is one instruction where the core has CLZ and a short library
- * routine where it has not (AVR); on ARMv6-M libgcc's is a 17-instruction
- * search, and two halvings and a 256-byte table (fr_fixed.c) take about 11,
- * about 3.4 times a pixel in fx64; the portable fallback halves the range. */
+ * routine where it has not (AVR); on ARMv6-M, whose libgcc routine is a
+ * search, two halvings and a 256-byte table (fr_clz32_table, fr_fixed.c) are
+ * cheaper (docs/performance.md measures it); elsewhere 32 - fr_bits32
+ * (fr_fixed.h), by halving. */
 unsigned fr_clz32_table(uint32_t x);   /* 32 for 0 */
 #ifndef FR_CLZ32
 #if FR_THUMB1
@@ -79,17 +91,7 @@ unsigned fr_clz32_table(uint32_t x);   /* 32 for 0 */
 #elif defined(__GNUC__) || defined(__clang__)
 #define FR_CLZ32(x) ((unsigned)__builtin_clz(x))
 #else
-static inline unsigned fr_clz32_portable(uint32_t x)
-{
-    unsigned n = 0;
-    if (!(x & 0xffff0000u)) { n += 16; x <<= 16; }
-    if (!(x & 0xff000000u)) { n += 8; x <<= 8; }
-    if (!(x & 0xf0000000u)) { n += 4; x <<= 4; }
-    if (!(x & 0xc0000000u)) { n += 2; x <<= 2; }
-    if (!(x & 0x80000000u)) n += 1;
-    return n;
-}
-#define FR_CLZ32(x) fr_clz32_portable(x)
+#define FR_CLZ32(x) (32u - fr_bits32(x))
 #endif
 #endif
 

@@ -142,8 +142,8 @@ static void test_word_shifts(void)
               (unsigned long long)x, e);
         if (want >> 32) continue;   /* outside round_shr32's contract */
         n++;
-        CHECK(fr_round_shr32(x, sh) == (uint32_t)want, "round_shr32(%llu, %u) = %u, not %llu",
-              (unsigned long long)x, sh, fr_round_shr32(x, sh), (unsigned long long)want);
+        CHECK(fr_u64_rsr_up(x, sh) == (uint32_t)want, "round_shr32(%llu, %u) = %u, not %llu",
+              (unsigned long long)x, sh, fr_u64_rsr_up(x, sh), (unsigned long long)want);
     }
     CHECK(n > 100000, "round_shr32 checked on %d values only", n);
     for (i = 0; i < 200000; i++) {   /* the products themselves (16-bit halves with FR_SLOW_WIDE_MUL) */

@@ -14,7 +14,7 @@
 
 #include "span_check.h"
 
-static uint64_t w2(fk_w2 v) { return ((uint64_t)v.hi << 32) | v.lo; }
+static uint64_t w2(fr_w2 v) { return ((uint64_t)v.hi << 32) | v.lo; }
 
 int main(void)
 {
@@ -35,7 +35,7 @@ int main(void)
             int64_t wy = (int64_t)g.mz * g.ex - mx * g.ez, wz = mx * g.ey - (int64_t)g.my * g.ex;
             uint64_t p = (uint64_t)g.r2 * ((uint64_t)(dx * dx) + g.dyz2);
             uint64_t w = (uint64_t)(wx * wx) + (uint64_t)(wy * wy) + (uint64_t)(wz * wz);
-            fk_w2 P, W;
+            fr_w2 P, W;
             bool in;
             CHECK(mx > -32768 && mx < 32768 && dx > -32768 && dx < 32768 && wx > -(1 << 30) &&
                   wx < (1 << 30), "a factor beyond its bound at x = %d", (int)x);
