@@ -16,7 +16,7 @@ static bool coef_ok(int32_t k, int32_t max)
 #define FAIL(err, name, idx) \
     return fail((err), FR_STR(name), (idx), bad_field, bad_index)
 
-static int fail(int err, const char *name, int idx, const char **bad_field,
+FR_WARN_UNUSED static int fail(int err, const char *name, int idx, const char **bad_field,
                 int *bad_index)
 {
     if (bad_field) *bad_field = name;

@@ -85,7 +85,7 @@ static size_t run_length(span_pos c)
 }
 
 /* writes the next n bytes after c (none of them zero) and moves c past them */
-static int put_bytes(fr_write_fn write, void *ctx, span_pos *c, size_t n)
+FR_WARN_UNUSED static int put_bytes(fr_write_fn write, void *ctx, span_pos *c, size_t n)
 {
     while (n > 0) {
         size_t k;

@@ -18,25 +18,27 @@ size_t fr_device_rx_max(const fr_device *d)
     return decoded_max(d->rx.size);
 }
 
-void fr_device_init(fr_device *d, const fr_port *port, uint8_t *rx_buf,
-                    size_t rx_size, uint8_t *line, fr_scene *scene,
-                    fr_renderer *renderer)
+int fr_device_init(fr_device *d, const fr_device_config *cfg)
 {
-    d->port = port;
-    fr_cobs_rx_init(&d->rx, rx_buf, rx_size);
+    if (!cfg->port || !cfg->rx_buf || decoded_max(cfg->rx_size) < 16 || !cfg->line ||
+        cfg->line_size < FR_DEVICE_LINE_BYTES || !cfg->scene || !cfg->renderer)
+        return FR_ERR_INVAL;
+    d->port = cfg->port;
+    fr_cobs_rx_init(&d->rx, cfg->rx_buf, cfg->rx_size);
     d->tx_seq = 0;
-    d->line = line;
-    d->scene = scene;
-    d->renderer = renderer;
+    d->line = cfg->line;
+    d->scene = cfg->scene;
+    d->renderer = cfg->renderer;
     d->spheres_received = 0;
     d->have_header = false;
     d->ready = false;
-    d->poll = NULL;
+    d->poll = cfg->poll;
     d->pending = 0;
     d->scene_err = FR_OK;
     d->scene_err_index = -1;
     d->scene_err_what = FR_STR("");
     memset(&d->job, 0, sizeof d->job);
+    return FR_OK;
 }
 
 /* --- framing out: type, seq, body..., crc; COBS-coded straight from where
@@ -65,7 +67,7 @@ static void str_spans(fr_span *sp, uint8_t *len, const char *s)
     sp[1].rom = true;
 }
 
-static int send_frame(fr_device *d, uint8_t type, const fr_span *body, size_t nbody)
+FR_WARN_UNUSED static int send_frame(fr_device *d, uint8_t type, const fr_span *body, size_t nbody)
 {
     fr_span sp[BODY_SPANS_MAX + 2];
     uint8_t head[2], crc[4];
@@ -92,7 +94,7 @@ static int send_frame(fr_device *d, uint8_t type, const fr_span *body, size_t nb
     return fr_cobs_send(d->port->write, d->port->ctx, sp, nbody + 2);
 }
 
-static int send_error(fr_device *d, int code, uint8_t req, int index,
+FR_WARN_UNUSED static int send_error(fr_device *d, int code, uint8_t req, int index,
                       const char *what)
 {
     uint8_t b[5], len;
@@ -106,7 +108,7 @@ static int send_error(fr_device *d, int code, uint8_t req, int index,
     return send_frame(d, FR_MSG_ERROR, sp, 3);
 }
 
-static int send_ack(fr_device *d, uint8_t req, uint16_t value)
+FR_WARN_UNUSED static int send_ack(fr_device *d, uint8_t req, uint16_t value)
 {
     uint8_t b[3];
     fr_span sp;
@@ -116,7 +118,7 @@ static int send_ack(fr_device *d, uint8_t req, uint16_t value)
     return send_frame(d, FR_MSG_ACK, &sp, 1);
 }
 
-static int hello(fr_device *d, uint8_t boot)
+FR_WARN_UNUSED static int hello(fr_device *d, uint8_t boot)
 {
     uint8_t b[14], len[3];
     fr_span sp[8];
@@ -164,7 +166,7 @@ static bool have_credit(const fr_device *d)
  * the credit; any other intact frame stops the render and is handled after
  * it (d->pending); garbage is skipped up to the next delimiter. Returns 1 to
  * stop, 0 to go on, or a negative error. */
-static int take_input(fr_device *d, bool block)
+FR_WARN_UNUSED static int take_input(fr_device *d, bool block)
 {
     for (;;) {
         int c, n;
@@ -194,7 +196,7 @@ static int take_input(fr_device *d, bool block)
 
 /* The row is in d->line + FR_RLE_SLACK(width) as RGB888 (do_render); RGB565
  * and RLE code it in place (fr_pixels.h), and the frame is sent from there. */
-static int send_line(fr_device *d, uint16_t j)
+FR_WARN_UNUSED static int send_line(fr_device *d, uint16_t j)
 {
     uint8_t head[4];
     fr_span sp[2];
@@ -220,7 +222,7 @@ static bool wanted(const fr_device *d, uint16_t k)
 
 /* Kept out of do_render, whose frame is on the stack while rows render: the
  * stack's deepest point is under fr_render_row. */
-FR_NOINLINE static int send_done(fr_device *d, uint64_t busy, uint64_t total)
+FR_WARN_UNUSED FR_NOINLINE static int send_done(fr_device *d, uint64_t busy, uint64_t total)
 {
     uint8_t done[20], len;
     fr_span sp[3];
@@ -237,7 +239,7 @@ FR_NOINLINE static int send_done(fr_device *d, uint64_t busy, uint64_t total)
 
 /* Checks the request and copies it to d->job (reading CREDIT frames reuses
  * the receive buffer); 0, or what sending the ERROR returned. */
-FR_NOINLINE static int start_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq,
+FR_WARN_UNUSED FR_NOINLINE static int start_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq,
                                     bool *ok)
 {
     fr_render_job *job = &d->job;
@@ -274,7 +276,7 @@ FR_NOINLINE static int start_render(fr_device *d, const uint8_t *b, size_t n, ui
 
 /* Rows rendered and sent under credit. Its state is in d->job, not in
  * locals: this frame is on the stack under fr_render_row, the deepest path. */
-FR_NOINLINE static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
+FR_WARN_UNUSED FR_NOINLINE static int do_render(fr_device *d, const uint8_t *b, size_t n, uint8_t seq)
 {
     fr_render_job *job = &d->job;
     bool ok;
@@ -387,16 +389,12 @@ int fr_device_feed(fr_device *d, uint8_t byte)
     return err;
 }
 
-void fr_device_set_poll(fr_device *d, fr_poll_fn poll)
-{
-    d->poll = poll;
-}
-
 int fr_device_run(fr_device *d)
 {
     const uint8_t delim = 0;
     int err = d->port->write(d->port->ctx, &delim, 1);
     if (err == 0) err = hello(d, 1);
+    if (err < 0) return err;   /* the link failed (a reset, on the host build) */
     for (;;) {
         int c = d->port->getc(d->port->ctx);
         if (c < 0) return c;

@@ -6,10 +6,13 @@
  *     static fr_scene scene;
  *     static fr_renderer renderer;
  *     static fr_device dev;
- *     fr_port port = { my_getc, my_write, my_ticks, "board", "unit", 0 };
- *     fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
- *     fr_device_set_poll(&dev, my_poll);   // optional, see below
- *     fr_device_run(&dev);   // returns only when getc reports failure
+ *     static const fr_port port = { my_getc, my_write, my_ticks, "board", "unit", 0 };
+ *     static const fr_device_config cfg = {
+ *         &port, rx, sizeof rx, line, sizeof line, &scene, &renderer,
+ *         my_poll,                       // optional (NULL), see below
+ *     };
+ *     if (fr_device_init(&dev, &cfg) == FR_OK)
+ *         fr_device_run(&dev);   // returns only when the link fails
  *
  * Without a poll callback the device reads the host's CREDIT frames only when
  * it runs out of credit (blocking getc); they wait in the port's receive
@@ -86,16 +89,33 @@ typedef struct {
     uint8_t mask[FR_MASK_MAX];
 } fr_device;
 
-void fr_device_init(fr_device *d, const fr_port *port, uint8_t *rx_buf,
-                    size_t rx_size, uint8_t *line, fr_scene *scene,
-                    fr_renderer *renderer);
+/* Everything the device is given, in the manner of littlefs's lfs_config:
+ * the port, and every buffer with its size. All of it is the caller's and
+ * must outlive the device (static, on a board). */
+typedef struct {
+    const fr_port *port;
+    /* One received frame, still COBS-coded; HELLO announces the largest
+     * decoded frame it always holds (fr_device_rx_max), at least 16 bytes. */
+    uint8_t *rx_buf;
+    size_t rx_size;
+    /* One rendered row and the slack RLE needs in front of it: at least
+     * FR_DEVICE_LINE_BYTES. */
+    uint8_t *line;
+    size_t line_size;
+    fr_scene *scene;         /* the uploaded scene */
+    fr_renderer *renderer;   /* its per-frame state (fr_render.h) */
+    /* Optional (NULL): a non-blocking read (fr_poll_fn), so CREDIT frames
+     * are taken between lines. */
+    fr_poll_fn poll;
+} fr_device_config;
+
+/* Starts the device on cfg: 0, or FR_ERR_INVAL (naming nothing: a port's
+ * build error) when a buffer is missing or too small. */
+FR_WARN_UNUSED int fr_device_init(fr_device *d, const fr_device_config *cfg);
 
 /* The largest decoded frame (type..crc) the receive buffer always holds, as
  * announced in HELLO (the buffer holds frames still COBS-encoded). */
 size_t fr_device_rx_max(const fr_device *d);
-
-/* Optional: a non-blocking read (see fr_poll_fn). Call after init. */
-void fr_device_set_poll(fr_device *d, fr_poll_fn poll);
 
 /* Handles one decoded frame (payload incl. type, seq and crc). Exposed for
  * the fuzz harness and unit tests; fr_device_run calls it. */
@@ -105,8 +125,9 @@ FR_WARN_UNUSED int fr_device_handle(fr_device *d, uint8_t *frame, size_t n);
 FR_WARN_UNUSED int fr_device_feed(fr_device *d, uint8_t byte);
 
 /* Sends a lone delimiter (ends whatever frame a reset cut short on the
- * host's side) and HELLO, then serves requests until getc fails. */
-int fr_device_run(fr_device *d);
+ * host's side) and HELLO, then serves requests until getc fails or a write
+ * does; returns that error. */
+FR_WARN_UNUSED int fr_device_run(fr_device *d);
 
 /* Sends the HELLO frame (at boot, and on HELLO_REQ). */
 FR_WARN_UNUSED int fr_device_hello(fr_device *d);

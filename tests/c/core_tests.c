@@ -641,6 +641,31 @@ static void send_to(fr_device *d, uint8_t type, const uint8_t *body, size_t n, i
     }
 }
 
+/* the device on the tests' buffers; every buffer is checked at init */
+static void device_init(fr_device *d, const fr_port *port, uint8_t *rx, size_t rx_size)
+{
+    fr_device_config cfg;
+    cfg.port = port;
+    cfg.rx_buf = rx;
+    cfg.rx_size = rx_size;
+    cfg.line = line;
+    cfg.line_size = sizeof line;
+    cfg.scene = &scene;
+    cfg.renderer = &renderer;
+    cfg.poll = NULL;
+    CHECK(fr_device_init(d, &cfg) == FR_OK, "device init");
+    cfg.line_size = sizeof line - 1;
+    CHECK(fr_device_init(d, &cfg) == FR_ERR_INVAL, "a line buffer short of FR_DEVICE_LINE_BYTES");
+    cfg.line_size = sizeof line;
+    cfg.rx_size = 16;
+    CHECK(fr_device_init(d, &cfg) == FR_ERR_INVAL, "a receive buffer too small for a frame");
+    cfg.rx_size = rx_size;
+    cfg.renderer = NULL;
+    CHECK(fr_device_init(d, &cfg) == FR_ERR_INVAL, "no renderer");
+    cfg.renderer = &renderer;
+    CHECK(fr_device_init(d, &cfg) == FR_OK, "device init again");
+}
+
 static void test_device_loop(void)
 {
     static uint8_t rx[FR_RX_MAX];
@@ -648,7 +673,7 @@ static void test_device_loop(void)
     fr_port port;
     int n;
     test_port(&port);
-    fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+    device_init(&dev, &port, rx, sizeof rx);
     dev_out.len = 0;
     send_to(&dev, FR_MSG_HELLO_REQ, NULL, 0, 0);
     CHECK(dev_out.len > 20 && dev_out.buf[dev_out.len - 1] == 0, "HELLO frame out (%zu)", dev_out.len);
@@ -684,7 +709,7 @@ static void test_device_credit(void)
     size_t i, start = 0;
     int lines = 0, other = 0;
     test_port(&port);
-    fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+    device_init(&dev, &port, rx, sizeof rx);
     base_scene();
     CHECK(fr_render_begin(&renderer, &scene) == FR_OK, "scene for the credit test");
     dev.ready = true;

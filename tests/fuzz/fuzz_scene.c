@@ -57,12 +57,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (size < 1) return 0;
     memset(&io, 0, sizeof io);
     io.on_frame = check_line;
-    fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+    fuzz_device_init(&dev, &port, rx, sizeof rx, line, sizeof line, &scene, &renderer, fuzz_poll);
     /* every frame the device says it takes must be taken (found by this fuzzer:
      * rx_max once ignored the COBS overhead) */
     hlen = data[0];
     if (hlen > size - 1 || hlen + FR_FRAME_OVERHEAD > fr_device_rx_max(&dev)) return 0;
-    fr_device_set_poll(&dev, fuzz_poll);
     (void)fuzz_send(&dev, FR_MSG_SCENE_HEADER, 0, data + 1, hlen);
     FUZZ_REQUIRE(io.frames == 1, "one answer to SCENE_HEADER");
     width = hlen >= 4 ? fr_get_u16(data + 1) : 0;

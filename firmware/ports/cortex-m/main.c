@@ -52,17 +52,36 @@ static uint64_t port_ticks(void *ctx)
     return board_ticks();
 }
 
-int main(void)
+/* Out of line: the config is on the stack only while the device starts, not
+ * under main's frame while it serves (the stack is budgeted to the byte). */
+FR_NOINLINE static int device_init(void)
 {
     static fr_port port;
-    board_init();
+    fr_device_config cfg;
     port.getc = port_getc;
     port.write = port_write;
     port.ticks = port_ticks;
     port.board = board_name;
     port.tick_unit = board_tick_unit;
     port.ctx = NULL;
-    fr_device_init(&dev, &port, rx_buf, sizeof rx_buf, line, &scene, &renderer);
-    fr_device_run(&dev);   /* getc never fails on a board: serves forever */
+    cfg.port = &port;
+    cfg.rx_buf = rx_buf;
+    cfg.rx_size = sizeof rx_buf;
+    cfg.line = line;
+    cfg.line_size = sizeof line;
+    cfg.scene = &scene;
+    cfg.renderer = &renderer;
+    cfg.poll = NULL;   /* CREDIT frames wait in the ring (board.h sizes it) */
+    return fr_device_init(&dev, &cfg);
+}
+
+int main(void)
+{
+    board_init();
+    /* getc never fails on a board and writes block: run returns only if a
+     * write fails, and then serving again (delimiter, boot HELLO) is all
+     * there is to do */
+    if (device_init() == FR_OK)
+        while (fr_device_run(&dev) < 0) {}
     for (;;) __asm__ volatile("wfi");
 }

@@ -123,7 +123,7 @@ static void tx_discard(void)
     pthread_mutex_unlock(&txq.mu);
 }
 
-/* non-blocking read for fr_device_set_poll: CREDIT frames between lines */
+/* non-blocking read for fr_device_config.poll: CREDIT frames between lines */
 static int link_poll(void *ctx)
 {
     posix_link *l = ctx;
@@ -269,6 +269,7 @@ int main(int argc, char **argv)
     int slave = -1, tcp = -1, i;
     long baud = 0;
     fr_port port;
+    fr_device_config cfg;
     pthread_t tid;
     sigset_t usr1;
     struct sigaction sa;
@@ -301,11 +302,21 @@ int main(int argc, char **argv)
     port.board = "posix";
     port.tick_unit = "ns-cpu";
     port.ctx = &lnk;
+    cfg.port = &port;
+    cfg.rx_buf = rx_buf;
+    cfg.rx_size = sizeof rx_buf;
+    cfg.line = line;
+    cfg.line_size = sizeof line;
+    cfg.scene = &scene;
+    cfg.renderer = &renderer;
+    cfg.poll = link_poll;
     for (;;) {
-        fr_device_init(&dev, &port, rx_buf, sizeof rx_buf, line, &scene, &renderer);
-        fr_device_set_poll(&dev, link_poll);
-        fr_device_run(&dev);
-        if (!reset_requested) break;
+        if (fr_device_init(&dev, &cfg) != FR_OK) {
+            fprintf(stderr, "fixray-sim: a device buffer is missing or too small\n");
+            return 1;
+        }
+        /* it returns when the link is gone, or a reset asks for a boot */
+        if (fr_device_run(&dev) < 0 && !reset_requested) break;
         /* reset: RAM and unsent bytes are lost; boot again */
         reset_requested = 0;
         tx_discard();

@@ -43,19 +43,37 @@ static uint64_t port_ticks(void *ctx)
     return uno_ticks();
 }
 
-int main(void)
+/* Out of line: the config is on the stack only while the device starts, not
+ * under main's frame while it serves (2 KB of RAM). */
+FR_NOINLINE static int device_init(void)
 {
-    uno_uart_init();
-    uno_ticks_init();
-    sei();
+    fr_device_config cfg;
     port.getc = port_getc;
     port.write = port_write;
     port.ticks = port_ticks;
     port.board = FR_STR("uno");        /* in flash: uno_rom.h */
     port.tick_unit = FR_STR("cycles");
     port.ctx = NULL;
-    fr_device_init(&dev, &port, rx_buf, sizeof rx_buf, line, &scene, &renderer);
-    fr_device_set_poll(&dev, port_poll);
-    fr_device_run(&dev);   /* getc never fails on a board: serves forever */
+    cfg.port = &port;
+    cfg.rx_buf = rx_buf;
+    cfg.rx_size = sizeof rx_buf;
+    cfg.line = line;
+    cfg.line_size = sizeof line;
+    cfg.scene = &scene;
+    cfg.renderer = &renderer;
+    cfg.poll = port_poll;
+    return fr_device_init(&dev, &cfg);
+}
+
+int main(void)
+{
+    uno_uart_init();
+    uno_ticks_init();
+    sei();
+    /* getc never fails on a board and writes block: run returns only if a
+     * write fails, and then serving again (delimiter, boot HELLO) is all
+     * there is to do */
+    if (device_init() == FR_OK)
+        while (fr_device_run(&dev) < 0) {}
     for (;;) {}
 }
