@@ -11,7 +11,7 @@
 /* Number profile (docs/numerics.md, "Profiles"): fx64 wide fixed point with
  * an exact discriminant (default), fx32 32-bit registers only with
  * FR_FX32_FRAC fraction bits, f32 IEEE single precision. The ids are the
- * HELLO profile byte. */
+ * HELLO profile byte (the wire has no other names for them). */
 #define FR_NUM_FX64 1
 #define FR_NUM_FX32 2
 #define FR_NUM_F32  3
@@ -51,7 +51,7 @@
 #define FR_MAX_LIGHTS 1
 #endif
 #endif
-/* Plane shadows by runs (FK_BG_SPAN, fr_span.h): 1 keeps, per light and
+/* Plane shadows by runs (FK_PLANE_RUNS, fr_run.h): 1 keeps, per light and
  * sphere, the row's run of plane pixels the sphere shadows (4 bytes each), so
  * a plane pixel costs two compares per footprint instead of a segment test.
  * 0 (the Uno: no RAM for them) tests segments at every plane pixel. */
@@ -73,15 +73,18 @@
 #error "FR_MAX_WIDTH must be 1..4096"
 #endif
 
-/* Feature bits, as announced in HELLO (docs/protocol.md). */
-#define FR_FEAT_DIFFUSE    0x01u
-#define FR_FEAT_SHADOWS    0x02u
-#define FR_FEAT_HIGHLIGHTS 0x04u
-#define FR_FEAT_MULTILIGHT 0x08u
-#define FR_FEATURES_COMPILED \
-    ((FR_FEATURE_DIFFUSE ? FR_FEAT_DIFFUSE : 0u) | \
-     (FR_FEATURE_SHADOWS ? FR_FEAT_SHADOWS : 0u) | \
-     (FR_FEATURE_HIGHLIGHTS ? FR_FEAT_HIGHLIGHTS : 0u) | \
-     (FR_FEATURE_MULTILIGHT ? FR_FEAT_MULTILIGHT : 0u))
+/* Effect bits: one name for an effect wherever it is a bit, in a scene's
+ * effects (shadows and highlights each require diffuse) and in the features
+ * HELLO announces (docs/protocol.md; multilight only there). FR_FEATURE_x above
+ * is the build switch that compiles effect FR_FX_x in or out. */
+#define FR_FX_DIFFUSE    0x01u
+#define FR_FX_SHADOWS    0x02u
+#define FR_FX_HIGHLIGHTS 0x04u
+#define FR_FX_MULTILIGHT 0x08u
+#define FR_FX_COMPILED \
+    ((FR_FEATURE_DIFFUSE ? FR_FX_DIFFUSE : 0u) | \
+     (FR_FEATURE_SHADOWS ? FR_FX_SHADOWS : 0u) | \
+     (FR_FEATURE_HIGHLIGHTS ? FR_FX_HIGHLIGHTS : 0u) | \
+     (FR_FEATURE_MULTILIGHT ? FR_FX_MULTILIGHT : 0u))
 
 #endif

@@ -29,7 +29,7 @@
  *   FK_NO_LIGHT_BOX  its segment test rejects a far sphere as cheaply as the
  *                    footprint box would: a sphere hit tests the row's shadow
  *                    candidates without the box of its own footprint
- *   FK_BG_SPAN       it provides plane shadows by runs (fk_span_*, fr_span.h),
+ *   FK_PLANE_RUNS       it provides plane shadows by runs (fk_run_*, fr_run.h),
  *                    used where the build keeps them (FR_BG_RUNS) */
 #ifndef FR_NUM_H
 #define FR_NUM_H
@@ -46,7 +46,7 @@
 #error "FR_PROFILE must be FR_NUM_FX64, FR_NUM_FX32 or FR_NUM_F32"
 #endif
 
-#if !defined(FK_NO_LIGHT_BOX) || !defined(FK_BG_SPAN) || !defined(FR_PROFILE_NAME)
+#if !defined(FK_NO_LIGHT_BOX) || !defined(FK_PLANE_RUNS) || !defined(FR_PROFILE_NAME)
 #error "a kernel defines FR_PROFILE_NAME and every capability flag (fr_num.h)"
 #endif
 
@@ -93,12 +93,12 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
  * world unit at both ends)? */
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp);
 
-#if FK_BG_SPAN
+#if FK_PLANE_RUNS
 /* Row j's plane-shadow function for light L and sphere sp over pixels
  * [x0, x1]; false where a run does not decide (then the segment test does).
- * fk_span_at, fk_span_nonneg, fk_span_gt: fr_span.h. */
-FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
-                             int32_t j, fk_span *g);
+ * fk_run_at, fk_run_nonneg, fk_run_gt: fr_run.h. */
+FR_INLINE bool fk_run_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
+                             int32_t j, fk_run *g);
 #endif
 
 #endif

@@ -16,7 +16,7 @@
 #define FR_PROFILE_NAME "f32"
 /* capabilities (fr_num.h): none; plane pixels test their segments */
 #define FK_NO_LIGHT_BOX 0
-#define FK_BG_SPAN 0
+#define FK_PLANE_RUNS 0
 #define FK_ONE 1.0f
 
 typedef float fk_key;      /* root numerator: t = key / a */

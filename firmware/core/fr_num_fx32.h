@@ -49,7 +49,7 @@
  * does not project its point from the light (64-bit divisions) to cull; plane
  * shadows by runs (below) */
 #define FK_NO_LIGHT_BOX 1
-#define FK_BG_SPAN 1
+#define FK_PLANE_RUNS 1
 
 typedef int32_t fk_key;       /* root numerator, frame units (Q.(12 - qs) world^2) */
 typedef int32_t fk_frac;      /* Q.F */
@@ -670,7 +670,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 }
 
 
-/* ---- plane shadows along a row, by runs (fr_render.c, FK_BG_SPAN) ----------
+/* ---- plane shadows along a row, by runs (fr_render.c, FK_PLANE_RUNS) ----------
  * For a plane point X = (x, j, 0) and a sphere a world unit clear of both the
  * plane and the light, the segment is blocked exactly when the line XL meets
  * the sphere: g = R^2 |L - X|^2 - |(X - C) x (L - C)|^2 >= 0 (Lagrange). Per
@@ -684,7 +684,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
  * pixels keep the segment test, which decides these spheres by the same sign
  * with both vectors reduced per pixel. Either way the decision of a pixel is a
  * function of the scene, the light, the sphere and the pixel alone. */
-#define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
+#define FK_RUN_NONE INT16_MIN      /* no run: the segment test decides */
 
 typedef struct {
     int32_t k1, k2;           /* a pixel in the two reductions */
@@ -692,11 +692,11 @@ typedef struct {
     int32_t my, mz, ex, ey, ez;
     uint32_t r2, dyz2;        /* R^2 and (L - X)'s y, z part squared, reduced */
     fr_w2 wx2;                /* the x component of (X - C) x (L - C), squared */
-} fk_span;
+} fk_run;
 
 /* g's two parts at pixel x: p = R^2 |L - X|^2 and w = |(X - C) x (L - C)|^2
  * (reduced; every factor < 2^15, so p < 2^61 and w < 3 2^58) */
-FR_INLINE void fk_span_pw(const fk_span *sp, int32_t x, fr_w2 *p, fr_w2 *w)
+FR_INLINE void fk_run_pw(const fk_run *sp, int32_t x, fr_w2 *p, fr_w2 *w)
 {
     int32_t mx = x * sp->k1 - sp->c1x, dx = sp->l2x - x * sp->k2;
     int32_t wy = sp->mz * sp->ex - mx * sp->ez, wz = mx * sp->ey - sp->my * sp->ex;
@@ -704,20 +704,20 @@ FR_INLINE void fk_span_pw(const fk_span *sp, int32_t x, fr_w2 *p, fr_w2 *w)
     *w = fr_w2_add(sp->wx2, fr_w2_add(fr_w2_sq(wy), fr_w2_sq(wz)));
 }
 
-/* g at a pixel as its two parts (fr_span.h compares them without forming g) */
-typedef struct { fr_w2 p, w; } fk_span_val;
+/* g at a pixel as its two parts (fr_run.h compares them without forming g) */
+typedef struct { fr_w2 p, w; } fk_run_val;
 
-FR_ALWAYS_INLINE void fk_span_at(const fk_span *sp, int32_t x, fk_span_val *v) { fk_span_pw(sp, x, &v->p, &v->w); }
+FR_ALWAYS_INLINE void fk_run_at(const fk_run *sp, int32_t x, fk_run_val *v) { fk_run_pw(sp, x, &v->p, &v->w); }
 
-FR_ALWAYS_INLINE bool fk_span_nonneg(const fk_span_val *v) { return fr_w2_ge(v->p, v->w); }
+FR_ALWAYS_INLINE bool fk_run_nonneg(const fk_run_val *v) { return fr_w2_ge(v->p, v->w); }
 
 /* g(x) > g(y), from their parts: p_x + w_y > p_y + w_x (sums < 2^64) */
-FR_ALWAYS_INLINE bool fk_span_gt(const fk_span_val *x, const fk_span_val *y)
+FR_ALWAYS_INLINE bool fk_run_gt(const fk_run_val *x, const fk_run_val *y)
 {
     return !fr_w2_ge(fr_w2_add(y->p, x->w), fr_w2_add(x->p, y->w));
 }
 
-#include "fr_span.h"
+#include "fr_run.h"
 
 FR_ALWAYS_INLINE int32_t fk_max_abs3(int32_t m, int32_t a, int32_t b)
 {
@@ -727,15 +727,15 @@ FR_ALWAYS_INLINE int32_t fk_max_abs3(int32_t m, int32_t a, int32_t b)
 /* g of row j for light L and sphere sp over pixels [x0, x1] (x0 <= x1, both
  * on the image), reduced; false where a run does not decide (the sphere not
  * clear of the plane and the light, a reduction beyond 12 bits, g not concave) */
-FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
-                             int32_t j, fk_span *out)
+FR_INLINE bool fk_run_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
+                             int32_t j, fk_run *out)
 {
     const int32_t *C = sp->center;
     int32_t X0 = fk_coord((uint16_t)x0), X1 = fk_coord((uint16_t)x1), Y = fk_coord((uint16_t)j);
     int32_t m1, m2, c1[3], r1, l2[3], dy;
     uint32_t e;
     unsigned s1, s2, b1, b2, u;
-    fk_span sp2;
+    fk_run sp2;
     if (!fk_clear_between(sp, L[2])) return false;
     m1 = fk_max_abs3(fk_max_abs3(sp->radius, X0 - C[0], X1 - C[0]), Y - C[1], C[2]);
     m2 = fk_max_abs3(fk_max_abs3(L[2], L[0] - X0, L[0] - X1), L[1] - Y, L[0] - C[0]);

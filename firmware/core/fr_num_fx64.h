@@ -14,7 +14,7 @@
 /* capabilities (fr_num.h): sphere hits cull their shadow candidates by the
  * footprint box; plane shadows by runs (below) */
 #define FK_NO_LIGHT_BOX 0
-#define FK_BG_SPAN 1
+#define FK_PLANE_RUNS 1
 #define FK_ONE ((int64_t)FR_UNIT_ONE)      /* 1.0 in fk_frac */
 
 #define FK_ONE_Q16 ((int64_t)1 << 16)
@@ -537,7 +537,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
 }
 
-/* --- plane shadows by runs (fr_render.c and fr_span.h, FK_BG_SPAN) ---
+/* --- plane shadows by runs (fr_render.c and fr_run.h, FK_PLANE_RUNS) ---
  * For a plane point X and a sphere strictly between the plane and the light
  * (by a world unit), fk_seg_hits above says "blocked" exactly when its
  * discriminant disc = bh^2 - dd c >= 0: then both roots lie in (0, 1) with
@@ -547,21 +547,21 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
  *     disc = alpha s^2 + beta s + gamma,   alpha = R^2 - u.y^2 - u.z^2,
  *     beta = 2 u.x (d.z u.z + d.y u.y),    gamma = (R^2 - u.x^2)(d.y^2 + d.z^2) - (d.y u.z - d.z u.y)^2,
  * the same integers, exactly, wherever fk_seg_hits would scale nothing
- * (sd = sh = 0: the bounds fk_span_setup checks at the footprint's ends).
+ * (sd = sh = 0: the bounds fk_run_setup checks at the footprint's ends).
  * u.z > R (the sphere is below the light by more than its radius) makes
  * alpha < 0: disc is concave in x, its pixels with disc >= 0 are one run, and
  * the decision is bit-identical to the segment test's. */
-#define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
+#define FK_RUN_NONE INT16_MIN      /* no run: the segment test decides */
 
 typedef struct {
     int64_t alpha, p;        /* alpha < 0; p = L.x in Q.16, so s = p - 2^16 x */
     fr_i128 beta, gamma;
-} fk_span;
+} fk_run;
 
-typedef fr_i128 fk_span_val;
+typedef fr_i128 fk_run_val;
 
 /* disc at pixel x of the set-up row: (alpha s + beta) s + gamma, < 2^118 */
-FR_INLINE void fk_span_at(const fk_span *g, int32_t x, fk_span_val *v)
+FR_INLINE void fk_run_at(const fk_run *g, int32_t x, fk_run_val *v)
 {
     int64_t s = g->p - fr_shl(x, 16);                    /* |s| < 2^28 */
     uint32_t ms = s < 0 ? (uint32_t)-s : (uint32_t)s;
@@ -570,10 +570,10 @@ FR_INLINE void fk_span_at(const fk_span *g, int32_t x, fk_span_val *v)
     *v = fr_i128_add(s < 0 ? fr_i128_neg(t) : t, g->gamma);
 }
 
-FR_INLINE bool fk_span_nonneg(const fk_span_val *v) { return !fr_i128_neg_p(*v); }
+FR_INLINE bool fk_run_nonneg(const fk_run_val *v) { return !fr_i128_neg_p(*v); }
 
 /* the difference of two values < 2^118 fits */
-FR_INLINE bool fk_span_gt(const fk_span_val *a, const fk_span_val *b)
+FR_INLINE bool fk_run_gt(const fk_run_val *a, const fk_run_val *b)
 {
     return fr_i128_neg_p(fr_i128_sub(*b, *a));
 }
@@ -581,8 +581,8 @@ FR_INLINE bool fk_span_gt(const fk_span_val *a, const fk_span_val *b)
 /* Row j's disc for light L and sphere sp over pixels [x0, x1]; false where a
  * run does not decide (the sphere not a world unit clear of the plane and the
  * light, or a bound the segment test would scale for). */
-FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
-                             int32_t j, fk_span *g)
+FR_INLINE bool fk_run_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
+                             int32_t j, fk_run *g)
 {
     const int64_t lim_d = (int64_t)1 << 28, lim_m = (int64_t)1 << 25;
     int64_t zlo = (int64_t)sp->center[2] - sp->radius, zhi = (int64_t)sp->center[2] + sp->radius;
@@ -618,6 +618,6 @@ FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, 
     return true;
 }
 
-#include "fr_span.h"
+#include "fr_run.h"
 
 #endif

@@ -62,8 +62,8 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 #if FR_FEATURE_SHADOWS
         for (k = 0; k < s->nlights; k++) {
             r->light_box[k][i] = fr_cull_sphere(s->lights[k], sp->center, sp->radius);
-#if FR_BG_SPANS
-            r->span_lo[k][i] = FK_SPAN_NONE;   /* no run yet: the first row starts mid-footprint */
+#if FR_USE_RUNS
+            r->run_lo[k][i] = FK_RUN_NONE;   /* no run yet: the first row starts mid-footprint */
 #endif
             /* and by the footprint's left edge, so each row's candidate lists
              * come out sorted without a sort per row */
@@ -239,27 +239,27 @@ typedef struct {
     uint16_t start[FR_MAX_LIGHTS], next[FR_MAX_LIGHTS];
 } fr_bg_sweep;
 
-#if FR_BG_SPANS
+#if FR_USE_RUNS
 /* The kernel's set-up of row j's g for light l and sphere q over the
- * footprint's pixels [x0, x1]. Out of line, as is bg_span_start: their wide
+ * footprint's pixels [x0, x1]. Out of line, as is bg_run_start: their wide
  * temporaries stay off the stack of the per-pixel path and of the walk. */
-FR_NOINLINE static bool span_setup(const fr_scene *s, int l, int q, int x0, int x1, uint16_t j,
-                                   fk_span *g)
+FR_NOINLINE static bool run_setup(const fr_scene *s, int l, int q, int x0, int x1, uint16_t j,
+                                   fk_run *g)
 {
-    return fk_span_setup(s->lights[l], &s->spheres[q], x0, x1, j, g);
+    return fk_run_setup(s->lights[l], &s->spheres[q], x0, x1, j, g);
 }
 
-/* Footprint q's run of shadowed plane pixels on row j (fr_span.h), or
- * FK_SPAN_NONE where the kernel's set-up refuses the row: then its pixels
+/* Footprint q's run of shadowed plane pixels on row j (fr_run.h), or
+ * FK_RUN_NONE where the kernel's set-up refuses the row: then its pixels
  * keep the segment test */
-FR_NOINLINE static void bg_span_start(fr_renderer *r, int l, int q, uint16_t j)
+FR_NOINLINE static void bg_run_start(fr_renderer *r, int l, int q, uint16_t j)
 {
     const fr_scene *s = r->scene;
     const fr_box *b = &r->light_box[l][q];
     int x0 = b->x0 < 0 ? 0 : b->x0, x1 = b->x1 < (int)s->width ? b->x1 : (int)s->width - 1;
-    fk_span g;
-    if (span_setup(s, l, q, x0, x1, j, &g)) fk_span_run(&g, x0, x1, &r->span_lo[l][q], &r->span_hi[l][q]);
-    else r->span_lo[l][q] = FK_SPAN_NONE;
+    fk_run g;
+    if (run_setup(s, l, q, x0, x1, j, &g)) fk_run_find(&g, x0, x1, &r->run_lo[l][q], &r->run_hi[l][q]);
+    else r->run_lo[l][q] = FK_RUN_NONE;
 }
 #endif
 
@@ -283,7 +283,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
         const fr_sidx *cand_n;
-#if FR_BG_SPANS
+#if FR_USE_RUNS
         fr_sidx unstated[FR_MAX_SPHERES];
         int n_unstated = 0;
 #endif
@@ -294,14 +294,14 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
             int k, n;
             bool blocked = false;
             while (sw->next[l] < r->n_bg[l] && r->light_box[l][cand[sw->next[l]]].x0 <= (int)i) {
-#if FR_BG_SPANS
+#if FR_USE_RUNS
                 /* a footprint that starts: its run on this row (over all of its
                  * pixels, whichever pixel met it first) */
-                bg_span_start(r, l, cand[sw->next[l]], j);
+                bg_run_start(r, l, cand[sw->next[l]], j);
 #endif
                 sw->next[l]++;
             }
-#if FR_BG_SPANS
+#if FR_USE_RUNS
             /* one pass: footprints that ended move before start (as met: one
              * left behind by the early exit has no pixel here), those with a
              * run answer by two compares, the others need the segment */
@@ -313,9 +313,9 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
                     cand[sw->start[l]++] = q;
                     continue;
                 }
-                lo = r->span_lo[l][q];
-                if (lo == FK_SPAN_NONE) unstated[n_unstated++] = q;
-                else blocked = (int)i >= lo && (int)i <= r->span_hi[l][q];
+                lo = r->run_lo[l][q];
+                if (lo == FK_RUN_NONE) unstated[n_unstated++] = q;
+                else blocked = (int)i >= lo && (int)i <= r->run_hi[l][q];
             }
             cand_n = unstated;
             n = n_unstated;
@@ -388,7 +388,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
         for (q = 0; q < nact; q++) {
             int k = r->active[q], hit;
             fk_key key = 0;
-            if (r->view_box[k].x1 < i) {          /* its span has ended */
+            if (r->view_box[k].x1 < i) {          /* its box has ended */
                 r->active[q--] = r->active[--nact];
                 continue;
             }

@@ -21,7 +21,7 @@
 #include "fr_num.h"
 
 /* plane shadows by runs: where the kernel has them and the build keeps them */
-#define FR_BG_SPANS (FR_FEATURE_SHADOWS && FK_BG_SPAN && FR_BG_RUNS)
+#define FR_USE_RUNS (FR_FEATURE_SHADOWS && FK_PLANE_RUNS && FR_BG_RUNS)
 
 /* A sphere index: one byte on boards with at most 255 spheres (RAM is tight). */
 #if FR_MAX_SPHERES <= 255
@@ -39,7 +39,7 @@ typedef struct {
     fr_box view_box[FR_MAX_SPHERES];     /* pixels whose ray can meet it */
     fr_sidx by_x0[FR_MAX_SPHERES];      /* sphere indices sorted by view_box.x0 */
     fk_row row[FR_MAX_SPHERES];          /* per-sphere state along the row */
-    fr_sidx active[FR_MAX_SPHERES];     /* spheres whose span covers the pixel */
+    fr_sidx active[FR_MAX_SPHERES];     /* spheres whose box covers the pixel */
 #if FR_FEATURE_SHADOWS
     fr_box light_box[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* shadow footprints */
     fr_sidx by_lx0[FR_MAX_LIGHTS][FR_MAX_SPHERES];  /* spheres by footprint x0, per frame */
@@ -47,9 +47,9 @@ typedef struct {
     fr_sidx sp_cand[FR_MAX_LIGHTS][FR_MAX_SPHERES]; /* can shade this row's hits, by x0 */
     uint16_t n_bg[FR_MAX_LIGHTS], n_sp[FR_MAX_LIGHTS];
     int16_t sp_w[FR_MAX_LIGHTS];                     /* widest sp_cand footprint - 1 */
-#if FR_BG_SPANS
-    /* this row's run of plane pixels each footprint shadows (FK_SPAN_NONE: test segments) */
-    int16_t span_lo[FR_MAX_LIGHTS][FR_MAX_SPHERES], span_hi[FR_MAX_LIGHTS][FR_MAX_SPHERES];
+#if FR_USE_RUNS
+    /* this row's run of plane pixels each footprint shadows (FK_RUN_NONE: test segments) */
+    int16_t run_lo[FR_MAX_LIGHTS][FR_MAX_SPHERES], run_hi[FR_MAX_LIGHTS][FR_MAX_SPHERES];
 #endif
 #endif
 } fr_renderer;

@@ -8,11 +8,6 @@
 #include "fr_fixed.h"
 #include "fr_err.h"
 
-/* Effect bits of a scene; shadows and highlights each require diffuse. */
-#define FR_FX_DIFFUSE    0x01u
-#define FR_FX_SHADOWS    0x02u
-#define FR_FX_HIGHLIGHTS 0x04u
-
 typedef struct {
     int32_t center[3];   /* Q.12 world units, |c| <= FR_COORD_MAX */
     int32_t radius;      /* Q.12, 0 < r <= FR_COORD_MAX */

@@ -48,17 +48,17 @@ int fr_cobs_rx_byte(fr_cobs_rx *rx, uint8_t byte)
     }
 }
 
-/* --- encoding in place, from a list of spans ------------------------------- */
+/* --- encoding in place, from a list of slices ------------------------------- */
 
-/* a position in the span list: span s, byte off of it; at the end when
- * left == 0 (always normalised past exhausted spans) */
+/* a position in the slice list: slice s, byte off of it; at the end when
+ * left == 0 (always normalised past exhausted slices) */
 typedef struct {
-    const fr_span *s;
+    const fr_slice *s;
     size_t left;
     size_t off;
-} span_pos;
+} slice_pos;
 
-static void normalise(span_pos *c)
+static void normalise(slice_pos *c)
 {
     while (c->left > 0 && c->off == c->s->n) {
         c->s++;
@@ -67,13 +67,13 @@ static void normalise(span_pos *c)
     }
 }
 
-static uint8_t byte_at(const span_pos *c)
+static uint8_t byte_at(const slice_pos *c)
 {
     return c->s->rom ? FR_ROM_READ_U8(c->s->p + c->off) : c->s->p[c->off];
 }
 
 /* how many non-zero bytes follow c, at most 254 */
-static size_t run_length(span_pos c)
+static size_t run_length(slice_pos c)
 {
     size_t n = 0;
     for (;;) {
@@ -85,7 +85,7 @@ static size_t run_length(span_pos c)
 }
 
 /* writes the next n bytes after c (none of them zero) and moves c past them */
-FR_WARN_UNUSED static int put_bytes(fr_write_fn write, void *ctx, span_pos *c, size_t n)
+FR_WARN_UNUSED static int put_bytes(fr_write_fn write, void *ctx, slice_pos *c, size_t n)
 {
     while (n > 0) {
         size_t k;
@@ -109,12 +109,12 @@ FR_WARN_UNUSED static int put_bytes(fr_write_fn write, void *ctx, span_pos *c, s
     return 0;
 }
 
-int fr_cobs_send(fr_write_fn write, void *ctx, const fr_span *spans, size_t count)
+int fr_cobs_send(fr_write_fn write, void *ctx, const fr_slice *slices, size_t count)
 {
     const uint8_t delim = 0;
-    span_pos c;
+    slice_pos c;
     int e;
-    c.s = spans;
+    c.s = slices;
     c.left = count;
     c.off = 0;
     for (;;) {

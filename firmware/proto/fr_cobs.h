@@ -5,7 +5,7 @@
  * resynchronises at the next delimiter.
  *
  * fr_cobs_send encodes a frame straight from where its pieces already are (a
- * list of spans: header fields, the line buffer, the CRC): it looks ahead for
+ * list of slices: header fields, the line buffer, the CRC): it looks ahead for
  * the next zero instead of holding a block back, so it needs no buffer at all,
  * which is what a 2 KB board cannot spare. (The tests' streaming encoder, which
  * gives the same canonical bytes, is tests/c/cobs_tx.h.) */
@@ -41,13 +41,13 @@ typedef struct {
     const uint8_t *p;
     size_t n;
     bool rom;
-} fr_span;
+} fr_slice;
 
-/* Sends the bytes of spans[0..count), in order, as one canonically COBS-coded
- * frame and its 0x00 delimiter through write: RAM spans are written where they
- * are, in runs between zeros, ROM spans through a few bytes of stack. Stops at
+/* Sends the bytes of slices[0..count), in order, as one canonically COBS-coded
+ * frame and its 0x00 delimiter through write: RAM slices are written where they
+ * are, in runs between zeros, ROM slices through a few bytes of stack. Stops at
  * the first write error and returns it; 0 when all was sent. */
-FR_WARN_UNUSED int fr_cobs_send(fr_write_fn write, void *ctx, const fr_span *spans,
+FR_WARN_UNUSED int fr_cobs_send(fr_write_fn write, void *ctx, const fr_slice *slices,
                                 size_t count);
 
 #endif

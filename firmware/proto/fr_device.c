@@ -44,39 +44,39 @@ int fr_device_init(fr_device *d, const fr_device_config *cfg)
 /* --- framing out: type, seq, body..., crc; COBS-coded straight from where
  * the pieces are (fr_cobs_send), so the device holds no transmit buffer --- */
 
-#define BODY_SPANS_MAX 8
+#define BODY_SLICES_MAX 8
 
-static fr_span ram_span(const void *p, size_t n)
+static fr_slice ram_slice(const void *p, size_t n)
 {
-    fr_span s;
+    fr_slice s;
     s.p = (const uint8_t *)p;
     s.n = n;
     s.rom = false;
     return s;
 }
 
-/* a str field (len:u8, then the bytes) of an FR_STR string: two spans, the
+/* a str field (len:u8, then the bytes) of an FR_STR string: two slices, the
  * length byte kept in *len */
-static void str_spans(fr_span *sp, uint8_t *len, const char *s)
+static void str_slices(fr_slice *sp, uint8_t *len, const char *s)
 {
     size_t n = fr_rom_strlen(s);
     *len = (uint8_t)(n > 255 ? 255 : n);
-    sp[0] = ram_span(len, 1);
+    sp[0] = ram_slice(len, 1);
     sp[1].p = (const uint8_t *)s;
     sp[1].n = *len;
     sp[1].rom = true;
 }
 
-FR_WARN_UNUSED static int send_frame(fr_device *d, uint8_t type, const fr_span *body, size_t nbody)
+FR_WARN_UNUSED static int send_frame(fr_device *d, uint8_t type, const fr_slice *body, size_t nbody)
 {
-    fr_span sp[BODY_SPANS_MAX + 2];
+    fr_slice sp[BODY_SLICES_MAX + 2];
     uint8_t head[2], crc[4];
     uint32_t reg;
     size_t i, k;
-    FR_ASSERT(nbody <= BODY_SPANS_MAX);
+    FR_ASSERT(nbody <= BODY_SLICES_MAX);
     head[0] = type;
     head[1] = d->tx_seq++;
-    sp[0] = ram_span(head, 2);
+    sp[0] = ram_slice(head, 2);
     reg = fr_crc32_update(FR_CRC32_INIT, head, 2);
     for (i = 0; i < nbody; i++) {
         sp[i + 1] = body[i];
@@ -90,7 +90,7 @@ FR_WARN_UNUSED static int send_frame(fr_device *d, uint8_t type, const fr_span *
         }
     }
     fr_put_u32(crc, FR_CRC32_FINAL(reg));
-    sp[nbody + 1] = ram_span(crc, 4);
+    sp[nbody + 1] = ram_slice(crc, 4);
     return fr_cobs_send(d->port->write, d->port->ctx, sp, nbody + 2);
 }
 
@@ -98,30 +98,30 @@ FR_WARN_UNUSED static int send_error(fr_device *d, int code, uint8_t req, int in
                       const char *what)
 {
     uint8_t b[5], len;
-    fr_span sp[3];
+    fr_slice sp[3];
     int16_t c = (int16_t)code;
     fr_put_u16(b, (uint16_t)c);
     b[2] = req;
     fr_put_u16(b + 3, (uint16_t)(int16_t)index);
-    sp[0] = ram_span(b, 5);
-    str_spans(sp + 1, &len, what);
+    sp[0] = ram_slice(b, 5);
+    str_slices(sp + 1, &len, what);
     return send_frame(d, FR_MSG_ERROR, sp, 3);
 }
 
 FR_WARN_UNUSED static int send_ack(fr_device *d, uint8_t req, uint16_t value)
 {
     uint8_t b[3];
-    fr_span sp;
+    fr_slice sp;
     b[0] = req;
     fr_put_u16(b + 1, value);
-    sp = ram_span(b, 3);
+    sp = ram_slice(b, 3);
     return send_frame(d, FR_MSG_ACK, &sp, 1);
 }
 
 FR_WARN_UNUSED static int hello(fr_device *d, uint8_t boot)
 {
     uint8_t b[14], len[3];
-    fr_span sp[8];
+    fr_slice sp[8];
     b[0] = FR_PROTO_VERSION;
     b[1] = FR_PROFILE;          /* fr_config.h: 1 fx64, 2 fx32, 3 f32 */
     b[2] = FR_COORD_FRAC;
@@ -129,16 +129,16 @@ FR_WARN_UNUSED static int hello(fr_device *d, uint8_t boot)
     fr_put_u16(b + 4, FR_MAX_SPHERES);
     b[6] = FR_MAX_LIGHTS;
     fr_put_u16(b + 7, FR_MAX_WIDTH);
-    b[9] = (uint8_t)FR_FEATURES_COMPILED;
+    b[9] = (uint8_t)FR_FX_COMPILED;
     b[10] = FR_PIX_RGB888 | FR_PIX_RGB565;
     fr_put_u16(b + 11, (uint16_t)fr_device_rx_max(d));
     b[13] = (1u << FR_COMP_NONE) | (1u << FR_COMP_RLE);  /* compressions */
-    sp[0] = ram_span(b, sizeof b);
-    str_spans(sp + 1, &len[0], FR_STR(FR_PROFILE_NAME));
-    str_spans(sp + 3, &len[1], d->port->board);
-    str_spans(sp + 5, &len[2], d->port->tick_unit);
+    sp[0] = ram_slice(b, sizeof b);
+    str_slices(sp + 1, &len[0], FR_STR(FR_PROFILE_NAME));
+    str_slices(sp + 3, &len[1], d->port->board);
+    str_slices(sp + 5, &len[2], d->port->tick_unit);
     /* 1 at boot: a host tells a device that reset from a late answer */
-    sp[7] = ram_span(&boot, 1);
+    sp[7] = ram_slice(&boot, 1);
     return send_frame(d, FR_MSG_HELLO, sp, 8);
 }
 
@@ -199,7 +199,7 @@ FR_WARN_UNUSED static int take_input(fr_device *d, bool block)
 FR_WARN_UNUSED static int send_line(fr_device *d, uint16_t j)
 {
     uint8_t head[4];
-    fr_span sp[2];
+    fr_slice sp[2];
     uint16_t w = d->scene->width;
     uint8_t *px = d->line + FR_RLE_SLACK(w);
     size_t bpp = 3;
@@ -207,11 +207,11 @@ FR_WARN_UNUSED static int send_line(fr_device *d, uint16_t j)
     fr_put_u16(head, j);
     head[2] = d->job.format;
     head[3] = d->job.compress;
-    sp[0] = ram_span(head, 4);
+    sp[0] = ram_slice(head, 4);
     if (d->job.compress == FR_COMP_RLE)
-        sp[1] = ram_span(d->line, fr_pixels_rle(d->line, w, bpp));
+        sp[1] = ram_slice(d->line, fr_pixels_rle(d->line, w, bpp));
     else
-        sp[1] = ram_span(px, bpp * w);
+        sp[1] = ram_slice(px, bpp * w);
     return send_frame(d, FR_MSG_LINE, sp, 2);
 }
 
@@ -225,15 +225,15 @@ static bool wanted(const fr_device *d, uint16_t k)
 FR_WARN_UNUSED FR_NOINLINE static int send_done(fr_device *d, uint64_t busy, uint64_t total)
 {
     uint8_t done[20], len;
-    fr_span sp[3];
+    fr_slice sp[3];
     fr_put_u32(done, (uint32_t)busy);
     fr_put_u32(done + 4, (uint32_t)(busy >> 32));
     fr_put_u32(done + 8, (uint32_t)total);
     fr_put_u32(done + 12, (uint32_t)(total >> 32));
     fr_put_u16(done + 16, d->job.row0);
     fr_put_u16(done + 18, d->job.count);
-    sp[0] = ram_span(done, sizeof done);
-    str_spans(sp + 1, &len, d->port->tick_unit);
+    sp[0] = ram_slice(done, sizeof done);
+    str_slices(sp + 1, &len, d->port->tick_unit);
     return send_frame(d, FR_MSG_DONE, sp, 3);
 }
 

@@ -31,10 +31,8 @@
 /* RENDER body: row0 count format compress window, then an optional row mask */
 #define FR_RENDER_FIXED 7
 
-/* number profiles */
-#define FR_PROFILE_FX64 1
-#define FR_PROFILE_FX32 2   /* name fx32-F: F fraction bits */
-#define FR_PROFILE_F32  3
+/* number profiles: HELLO's profile byte is FR_PROFILE, one of FR_NUM_FX64,
+ * FR_NUM_FX32 (named fx32-F: F fraction bits), FR_NUM_F32 (fr_config.h) */
 
 /* payload = type(1) seq(1) body crc32(4, little-endian, over type..body) */
 #define FR_FRAME_OVERHEAD 6

@@ -406,7 +406,7 @@ static void test_frame_vectors(const char *dir)
         {
             size_t cut, step = np / 300 + 1;
             for (cut = 0; cut <= np; cut += step) {
-                fr_span sp[3];
+                fr_slice sp[3];
                 sp[0].p = payload;
                 sp[0].n = cut;
                 sp[0].rom = false;
@@ -481,7 +481,7 @@ static void test_cobs_send(void)
     for (pat = 0; pat < (1u << 10); pat++) {
         for (li = 0; li < 3; li++) {
             size_t n = li == 0 ? 10 : (li == 1 ? 9 : 5);
-            fr_span sp[2];
+            fr_slice sp[2];
             fr_cobs_tx tx;
             int n2;
             for (i = 0; i < n; i++) in[i] = (pat >> i) & 1u ? (uint8_t)(i + 1) : 0;
@@ -507,7 +507,7 @@ static void test_cobs_send(void)
     for (li = 0; li < sizeof lens / sizeof lens[0]; li++) {
         size_t n = lens[li], z;
         for (z = 0; z < 4; z++) {
-            fr_span sp;
+            fr_slice sp;
             fr_cobs_tx tx;
             for (i = 0; i < n; i++) in[i] = (uint8_t)(1 + i % 200);
             if (z == 1) in[n - 1] = 0;          /* a zero last */
@@ -527,7 +527,7 @@ static void test_cobs_send(void)
     }
     {
         /* a full sink: the write error comes back */
-        fr_span sp;
+        fr_slice sp;
         a.len = sizeof a.buf - 3;
         sp.p = in;
         sp.n = 100;

@@ -1,9 +1,9 @@
-/* fx32's plane shadows by row runs (fr_num_fx32.h, FK_BG_SPAN), checked on
+/* fx32's plane shadows by row runs (fr_num_fx32.h, FK_PLANE_RUNS), checked on
  * this machine with 64-bit arithmetic the kernel does not use:
- *  - fk_span_pw's two-word parts are the exact R^2 |L - X|^2 and
+ *  - fk_run_pw's two-word parts are the exact R^2 |L - X|^2 and
  *    |(X - C) x (L - C)|^2 of the reduced integers (no factor overflows);
- *  - where fk_span_setup accepts a row, the pixels with g >= 0 are one run
- *    (the concavity the walk relies on), and fk_span_run finds exactly it
+ *  - where fk_run_setup accepts a row, the pixels with g >= 0 are one run
+ *    (the concavity the walk relies on), and fk_run_find finds exactly it
  *    from any hint: none, the previous row's, a wrong one, an empty one.
  * Built with -DFR_PROFILE=FR_NUM_FX32 (Makefile, test-c). */
 #include <stdio.h>
@@ -22,11 +22,11 @@ int main(void)
     for (t = 0; t < 20000; t++) {
         int32_t L[3], x0, x1, x, j;
         fr_sphere sp;
-        fk_span g;
+        fk_run g;
         int run_lo = -1, run_hi = -2, pieces = 0;
         bool prev = false;
         if (!span_row(t, L, &sp, &x0, &x1, &j)) continue;
-        if (!fk_span_setup(L, &sp, x0, x1, j, &g)) continue;
+        if (!fk_run_setup(L, &sp, x0, x1, j, &g)) continue;
         accepted++;
         for (x = x0; x <= x1; x++) {
             /* the two-word parts against 64-bit products of the same integers */
@@ -39,7 +39,7 @@ int main(void)
             bool in;
             CHECK(mx > -32768 && mx < 32768 && dx > -32768 && dx < 32768 && wx > -(1 << 30) &&
                   wx < (1 << 30), "a factor beyond its bound at x = %d", (int)x);
-            fk_span_pw(&g, x, &P, &W);
+            fk_run_pw(&g, x, &P, &W);
             CHECK(w2(P) == p && w2(W) == w, "parts at x = %d differ from 64-bit", (int)x);
             in = p >= w;
             if (in && !prev) pieces++;

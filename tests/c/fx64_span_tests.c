@@ -1,11 +1,11 @@
-/* fx64's plane shadows by runs (fr_num_fx64.h, FK_BG_SPAN), checked against
+/* fx64's plane shadows by runs (fr_num_fx64.h, FK_PLANE_RUNS), checked against
  * the segment test they stand in for:
- *  - where fk_span_setup accepts a row, fk_span_at's alpha s^2 + beta s + gamma
+ *  - where fk_run_setup accepts a row, fk_run_at's alpha s^2 + beta s + gamma
  *    is, at every pixel of the footprint, the very integer the segment test
  *    forms (fk_bg_disc), and its sign is the segment test's decision
  *    (fk_seg_hits on the plane point's segment);
  *  - the pixels with disc >= 0 are one run (the concavity the walk relies
- *    on), and fk_span_run finds exactly it from any hint.
+ *    on), and fk_run_find finds exactly it from any hint.
  * Built for the default profile (Makefile, test-c). */
 #include <stdio.h>
 #include <string.h>
@@ -16,7 +16,7 @@
 #include "span_check.h"
 
 /* fk_seg_hits's discriminant for the plane point of pixel (i, j) and light l,
- * formed as the segment test forms it (the tests check fk_span_at against it) */
+ * formed as the segment test forms it (the tests check fk_run_at against it) */
 static fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t i, int32_t j)
 {
     int64_t m[3], bh, c, rad = fr_shl(sp->radius, FK_TO_Q16);
@@ -39,23 +39,23 @@ int main(void)
     for (t = 0; t < 6000; t++) {
         int32_t x0, x1, x, j;
         fr_sphere *sp = &s.spheres[0];
-        fk_span g;
+        fk_run g;
         int run_lo = -1, run_hi = -2, pieces = 0;
         bool prev = false;
         memset(&s, 0, sizeof s);
         s.nlights = 1;
         s.nspheres = 1;
         if (!span_row(t, s.lights[0], sp, &x0, &x1, &j)) continue;
-        if (!fk_span_setup(s.lights[0], sp, x0, x1, j, &g)) continue;
+        if (!fk_run_setup(s.lights[0], sp, x0, x1, j, &g)) continue;
         accepted++;
         for (x = x0; x <= x1; x++) {
-            fk_span_val v;
+            fk_run_val v;
             fk_seg seg;
             bool in, hit;
-            fk_span_at(&g, x, &v);
+            fk_run_at(&g, x, &v);
             CHECK(same(v, fk_bg_disc(&s, 0, sp, x, j)), "disc at x = %d differs from the segment test's",
                   (int)x);
-            in = fk_span_nonneg(&v);
+            in = fk_run_nonneg(&v);
             fk_seg_from_bg(&seg, &s, NULL, 0, (uint16_t)x, (uint16_t)j);
             hit = fk_seg_hits(&seg, sp, NULL);
             CHECK(in == hit, "x = %d: the run says %d, the segment test %d", (int)x, in, hit);

@@ -1,5 +1,5 @@
-/* span_check.h - what the span tests of every kernel share (fr_span.h): the
- * random rows they draw and the check that fk_span_run finds exactly the
+/* span_check.h - what the span tests of every kernel share (fr_run.h): the
+ * random rows they draw and the check that fk_run_find finds exactly the
  * run from any hint, and their CHECK. Include after fr_num.h. */
 #ifndef SPAN_CHECK_H
 #define SPAN_CHECK_H
@@ -57,22 +57,22 @@ static bool span_row(int t, int32_t L[3], fr_sphere *sp, int32_t *x0, int32_t *x
     return true;
 }
 
-/* fk_span_run from five hints (none, the run itself, a random pair, an empty
+/* fk_run_find from five hints (none, the run itself, a random pair, an empty
  * one, far off) gives the run [run_lo, run_hi] found pixel by pixel, or an
  * empty answer inside [x0, x1] when pieces == 0 */
-static void check_walk(const fk_span *g, int32_t x0, int32_t x1, int run_lo, int run_hi, int pieces)
+static void check_walk(const fk_run *g, int32_t x0, int32_t x1, int run_lo, int run_hi, int pieces)
 {
     int16_t lo, hi;
     int h;
     for (h = 0; h < 5; h++) {
-        if (h == 0) lo = FK_SPAN_NONE, hi = 0;
+        if (h == 0) lo = FK_RUN_NONE, hi = 0;
         else if (h == 1) lo = (int16_t)run_lo, hi = (int16_t)run_hi;
         else if (h == 2) lo = (int16_t)(x0 + (int)(rnd() % (uint64_t)(x1 - x0 + 1))),
                          hi = (int16_t)(lo + (int)(rnd() % 40));
         else if (h == 3) hi = (int16_t)(x0 + (int)(rnd() % (uint64_t)(x1 - x0 + 1))),
                          lo = (int16_t)(hi + 1);
         else lo = (int16_t)(x1 + 50), hi = (int16_t)(x1 + 90);
-        fk_span_run(g, x0, x1, &lo, &hi);
+        fk_run_find(g, x0, x1, &lo, &hi);
         if (pieces)
             CHECK(lo == run_lo && hi == run_hi, "hint %d: run [%d, %d], want [%d, %d]", h, lo, hi,
                   run_lo, run_hi);
