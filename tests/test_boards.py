@@ -103,6 +103,23 @@ def test_microbit_fits_its_budget():
     assert 0 < ram <= 8 * 1024, f"micro:bit static RAM {ram} > 8 KB"
 
 
+@pytest.mark.parametrize("name", BOARDS)
+def test_deepest_stack_fits_the_reserved_stack(name):
+    """The deepest call chain gcc's call graph gives for the image (tools/stack_depth.py,
+    `make stack`), with an interrupt arriving at its bottom, fits the .stack section the
+    linker reserved: on the micro:bit that is what is left of 8 KB, so a frame that grows
+    must show up here before it overruns .bss on a board."""
+    subprocess.run(["make", "-s", "-C", str(ROOT), "stack", f"BOARD={name}"], check=True,
+                   capture_output=True)
+    r = json.loads((ROOT / "out" / "fw" / name / "stack.json").read_text())
+    assert any(f.startswith("fr_render_row ") for f in r["chain"]), r["chain"]
+    assert r["interrupt_bytes"] > 32, "an interrupt's frame on top of the exception frame"
+    out = subprocess.run(["arm-none-eabi-size", "-A", str(ROOT / "out" / "fw" / name / "fixray.elf")],
+                         check=True, capture_output=True, text=True).stdout
+    reserved = int(re.search(r"^\.stack\s+(\d+)", out, re.M)[1])
+    assert r["bytes"] <= reserved, f"deepest stack {r['bytes']} B > reserved {reserved} B: {r['chain']}"
+
+
 def test_hello_says_what_the_board_is(board):
     name, sess = board
     h = sess.hello_info

@@ -1,31 +1,11 @@
 /* fr_num_fx32.h - the fx32 kernel: every operation on 32-bit words (16x16
  * and 32x32 products, shifts, adds; no int64, no division per pixel or per
- * hit), for the Cortex-M0 and 8-bit parts. F = FR_FX32_FRAC (8..14) is the
- * build parameter: the fraction bits of every unit vector and shading factor,
- * and (plus one) the bits a normalised discriminant keeps (docs/numerics.md,
- * "fx32").
- *
- * Primary visibility is Lagrange's identity, D = a R^2 - |w|^2 with
- * w = m x d (m = VP - C, d = P1 - VP): along a row w, b' = d.m and a = |d|^2
- * are linear or quadratic in the column, so they are carried by additions in
- * one frame-wide fixed format (world units squared, Q.(12 - qs)); each sphere
- * reduces w by its own shift to F + 1 bits before squaring, and a ray within
- * that rounding of tangency is decided on the unreduced values in two words.
- * Roots are compared as numerators -b' -+ sqrt(D) (a is the same for every
- * sphere on a ray), so no division is done per sphere. The winner's normal is
- * the direction of d x w -+ sqrt(D) d (= (p - C) a), from its row state, and
- * the hit point is C + R N, on the sphere to R 2^-F.
- *
- * Square roots and unit vectors use a reciprocal square root seeded by a
- * quadratic per quarter of [1/4, 1) and one Newton step (no table: on the AVR
- * a table would sit in RAM); normalisations count bits by halving steps.
- * Shadow segments use the same identity with the segment's unit direction,
- * first coarsely at one frame-wide scale, then scaled per sphere to the
- * larger of |a - C| and R; a sphere identical to the one shaded (same centre
- * and radius) never shadows its outer surface. A plane point and a sphere
- * strictly between the plane and the light need only the sign of
- * R^2 |d|^2 - |m x d|^2: no unit vector and no root. On the AVR, products whose
- * operands fit 16 bits use its multiplier and shifts go by whole bytes. */
+ * hit), for the Cortex-M0 and 8-bit parts, written in fr_fixed.h's 32-bit
+ * and two-word arithmetic. F = FR_FX32_FRAC (8..14) is the build parameter:
+ * the fraction bits of every unit vector and shading factor, and (plus one)
+ * the bits a normalised discriminant keeps. How visibility, the normal, the
+ * shadow segments and the plane runs are computed without wide words, and
+ * their bounds: docs/numerics.md, "fx32". */
 #ifndef FR_NUM_FX32_H
 #define FR_NUM_FX32_H
 

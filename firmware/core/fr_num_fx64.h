@@ -1,10 +1,7 @@
-/* fr_num_fx64.h - the fx64 kernel: wide fixed-point words, 64-bit products and
- * an exact 128-bit discriminant (docs/numerics.md). This is the arithmetic
- * fr_render.c had before profiles existed, moved here unchanged, so the
- * default profile's images stay bit-identical.
- *
- * Every kernel (fr_num_*.h) defines the same types and functions; fr_render.c
- * holds what is common (row loop, active lists, culling, shading combine). */
+/* fr_num_fx64.h - the fx64 kernel (the default profile): wide fixed-point
+ * words, 64-bit products and an exact 128-bit discriminant, so visibility is
+ * decided exactly on the scene's Q.12 values (docs/numerics.md). It
+ * implements the contract of fr_num.h in fr_fixed.h's arithmetic. */
 #ifndef FR_NUM_FX64_H
 #define FR_NUM_FX64_H
 

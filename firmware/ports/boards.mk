@@ -55,7 +55,18 @@ mps2-an385-noshadows_FLAGS   := $(mps2-an385_FLAGS) -DFR_FEATURE_SHADOWS=0
 mps2-an385-nohighlights_PORT := mps2
 mps2-an385-nohighlights_FLAGS := $(mps2-an385_FLAGS) -DFR_FEATURE_HIGHLIGHTS=0
 
-.PHONY: firmware firmware-all size
+.PHONY: firmware firmware-all size stack
+
+# The deepest stack an image can use, computed from gcc's call graph of the same sources
+# and flags (-fcallgraph-info=su, tools/stack_depth.py): out/fw/BOARD/stack.json. The
+# interrupt handlers can arrive at the deepest point; the fr_port callbacks are what
+# fr_device.c calls through pointers. tests/test_boards.py checks it fits the reserved
+# stack (memory.ld's STACK_SIZE).
+STACK_INDIRECT := port_getc,port_write,port_ticks
+microbit_ISRS   := uart0_irq
+mps2-an385_ISRS := uart0_rx_irq,systick_irq
+mps2-an386_ISRS := uart0_rx_irq,systick_irq
+stack: $(FW)/$(BOARD)/stack.json
 
 firmware: $(FW)/$(IMG)/fixray.elf $(FW)/$(IMG)/fixray.hex $(FW)/$(IMG)/fixray.bin
 
@@ -70,6 +81,12 @@ $(FW)/$(1)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(CORTEXM) $(PORT_HEADERS) \
 	$(ARM_CC) $(ARM_CFLAGS) $($(1)_FLAGS) $(ARM_LDFLAGS) \
 	  -T firmware/ports/$($(1)_PORT)/memory.ld -Wl,-Map=$(FW)/$(1)/fixray.map \
 	  -o $$@ $(wildcard firmware/ports/$($(1)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE) -lgcc
+
+$(FW)/$(1)/stack.json: $(FW)/$(1)/fixray.elf tools/stack_depth.py
+	@rm -rf $(FW)/$(1)/callgraph && mkdir -p $(FW)/$(1)/callgraph
+	cd $(FW)/$(1)/callgraph && for f in $(wildcard firmware/ports/$($(1)_PORT)/*.c) $(CORTEXM) $(PROTO) $(CORE); do \
+	  $(ARM_CC) $(ARM_CFLAGS) $($(1)_FLAGS) -fcallgraph-info=su -c -o $$$$(basename $$$$f .c).o $(CURDIR)/$$$$f || exit 1; done
+	$(PYTHON) tools/stack_depth.py $(FW)/$(1)/callgraph --isr $($(1)_ISRS) --indirect $(STACK_INDIRECT) --json > $$@
 endef
 $(foreach b,$(BOARDS) $(VARIANT_BOARDS),$(eval $(call board_rules,$(b))))
 

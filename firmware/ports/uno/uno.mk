@@ -37,17 +37,13 @@ UNO_PROFILE_FLAGS = $(if $(filter fx32-%,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_FX3
 # `int i < s->nspheres` loops warn under -Wextra (harmless: both sides are
 # 0..4096). -Wno-sign-compare on this target only, until the core casts.
 UNO_WAIVERS := -Wno-sign-compare
-# Optimisation, measured on uno4 (fx32-12) under simavr (tools/uno_profile.py):
-#   everything -fno-inline -Os (fx64's flags)         150.1 M cycles
-#   plain -Os                                          91.4 M, 27.3 KB flash
-#   and fr_render.c (with the kernel) and fr_cull.c    84.5 M, 29.6 KB, same stack
-#     at -O2, inlining limited, shared prologues (UNO_OPT_HOT)
-# fr_render.c at plain -O2 does not fit the 32 KB (-O2 everywhere is 2 KB over).
-# Since the fx32 kernel forms normals from the row state and steps its discriminant
-# (more code, fewer cycles) even plain -Os is over: every profile builds small.
-# fx64's 64- and 128-bit arithmetic is ~35 KB at plain -Os: out-of-line helpers
-# (-fno-inline), shared prologues and no loop rewriting bring it under the 32 KB
-# (minus the 512-byte Optiboot bootloader), at some speed, and nothing is -O2.
+# Optimisation: flash comes first (32 KB less the 512-byte Optiboot bootloader). Every
+# profile builds small: -Os with shared prologues, no inlining beyond what the code forces
+# (FR_ALWAYS_INLINE) and no loop rewriting. That is what brings fx64's 64- and 128-bit
+# arithmetic under the limit; fx32's row state (more code, fewer cycles) is over it even
+# at plain -Os. UNO_OPT_HOT compiles UNO_HOT_SRC with other flags, to try a faster hot
+# path within the budget: `make uno-report` measures flash and cycles (README), and
+# tools/uno_profile.py says where the cycles go (their history is in the commit log).
 UNO_OPT_SMALL := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
                  -fno-tree-loop-optimize
 UNO_OPT ?= $(UNO_OPT_SMALL) -ffunction-sections -fdata-sections
