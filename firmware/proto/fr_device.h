@@ -7,10 +7,8 @@
  *     static fr_renderer renderer;
  *     static fr_device dev;
  *     static const fr_port port = { my_getc, my_write, my_ticks, "board", "unit", 0 };
- *     static const fr_device_config cfg = {
- *         &port, rx, sizeof rx, line, sizeof line, &scene, &renderer,
- *         my_poll,                       // optional (NULL), see below
- *     };
+ *     fr_device_config cfg = FR_DEVICE_CONFIG(&port, rx, line, &scene, &renderer,
+ *                                             my_poll);   // poll: optional, see below
  *     if (fr_device_init(&dev, &cfg) == FR_OK)
  *         fr_device_run(&dev);   // returns only when the link fails
  *
@@ -108,6 +106,11 @@ typedef struct {
      * are taken between lines. */
     fr_poll_fn poll;
 } fr_device_config;
+
+/* A config of arrays: each buffer's size is its sizeof, so a pointer passed
+ * by mistake is refused at init rather than overrun. */
+#define FR_DEVICE_CONFIG(port, rx_buf, line, scene, renderer, poll) \
+    { (port), (rx_buf), sizeof(rx_buf), (line), sizeof(line), (scene), (renderer), (poll) }
 
 /* Starts the device on cfg: 0, or FR_ERR_INVAL (naming nothing: a port's
  * build error) when a buffer is missing or too small. */

@@ -644,15 +644,9 @@ static void send_to(fr_device *d, uint8_t type, const uint8_t *body, size_t n, i
 /* the device on the tests' buffers; every buffer is checked at init */
 static void device_init(fr_device *d, const fr_port *port, uint8_t *rx, size_t rx_size)
 {
-    fr_device_config cfg;
-    cfg.port = port;
+    fr_device_config cfg = FR_DEVICE_CONFIG(port, line, line, &scene, &renderer, NULL);
     cfg.rx_buf = rx;
     cfg.rx_size = rx_size;
-    cfg.line = line;
-    cfg.line_size = sizeof line;
-    cfg.scene = &scene;
-    cfg.renderer = &renderer;
-    cfg.poll = NULL;
     CHECK(fr_device_init(d, &cfg) == FR_OK, "device init");
     cfg.line_size = sizeof line - 1;
     CHECK(fr_device_init(d, &cfg) == FR_ERR_INVAL, "a line buffer short of FR_DEVICE_LINE_BYTES");

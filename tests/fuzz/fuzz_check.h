@@ -19,22 +19,12 @@
         }                                                                     \
     } while (0)
 
-/* the device on the harness's buffers, as a port starts it */
-static void fuzz_device_init(fr_device *d, const fr_port *port, uint8_t *rx, size_t rx_size,
-                             uint8_t *line, size_t line_size, fr_scene *scene,
-                             fr_renderer *renderer, fr_poll_fn poll)
-{
-    fr_device_config cfg;
-    cfg.port = port;
-    cfg.rx_buf = rx;
-    cfg.rx_size = rx_size;
-    cfg.line = line;
-    cfg.line_size = line_size;
-    cfg.scene = scene;
-    cfg.renderer = renderer;
-    cfg.poll = poll;
-    FUZZ_REQUIRE(fr_device_init(d, &cfg) == FR_OK, "the device starts on its buffers");
-}
+/* the device on the harness's buffers (arrays), as a port starts it */
+#define FUZZ_DEVICE_INIT(dev, port, rx, line, scene, renderer, poll)          \
+    do {                                                                      \
+        fr_device_config cfg_ = FR_DEVICE_CONFIG(port, rx, line, scene, renderer, poll); \
+        FUZZ_REQUIRE(fr_device_init(dev, &cfg_) == FR_OK, "the device starts"); \
+    } while (0)
 
 /* the last frame the device sent, decoded, and how many it sent */
 typedef struct {

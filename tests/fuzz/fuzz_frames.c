@@ -23,7 +23,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memset(&io, 0, sizeof io);
     io.in = data;
     io.in_len = size;
-    fuzz_device_init(&dev, &port, rx, sizeof rx, line, sizeof line, &scene, &renderer, fuzz_poll);
+    FUZZ_DEVICE_INIT(&dev, &port, rx, line, &scene, &renderer, fuzz_poll);
     /* the device reads the input both here and, while it waits for credit,
      * through getc: exactly as on a link */
     while (io.in_pos < io.in_len && err != FR_ERR_IO)

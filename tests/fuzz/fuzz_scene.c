@@ -57,7 +57,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (size < 1) return 0;
     memset(&io, 0, sizeof io);
     io.on_frame = check_line;
-    fuzz_device_init(&dev, &port, rx, sizeof rx, line, sizeof line, &scene, &renderer, fuzz_poll);
+    FUZZ_DEVICE_INIT(&dev, &port, rx, line, &scene, &renderer, fuzz_poll);
     /* every frame the device says it takes must be taken (found by this fuzzer:
      * rx_max once ignored the COBS overhead) */
     hlen = data[0];

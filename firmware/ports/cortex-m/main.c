@@ -57,21 +57,14 @@ static uint64_t port_ticks(void *ctx)
 FR_NOINLINE static int device_init(void)
 {
     static fr_port port;
-    fr_device_config cfg;
+    /* no poll: CREDIT frames wait in the ring (board.h sizes it) */
+    fr_device_config cfg = FR_DEVICE_CONFIG(&port, rx_buf, line, &scene, &renderer, NULL);
     port.getc = port_getc;
     port.write = port_write;
     port.ticks = port_ticks;
     port.board = board_name;
     port.tick_unit = board_tick_unit;
     port.ctx = NULL;
-    cfg.port = &port;
-    cfg.rx_buf = rx_buf;
-    cfg.rx_size = sizeof rx_buf;
-    cfg.line = line;
-    cfg.line_size = sizeof line;
-    cfg.scene = &scene;
-    cfg.renderer = &renderer;
-    cfg.poll = NULL;   /* CREDIT frames wait in the ring (board.h sizes it) */
     return fr_device_init(&dev, &cfg);
 }
 

@@ -269,7 +269,7 @@ int main(int argc, char **argv)
     int slave = -1, tcp = -1, i;
     long baud = 0;
     fr_port port;
-    fr_device_config cfg;
+    fr_device_config cfg = FR_DEVICE_CONFIG(&port, rx_buf, line, &scene, &renderer, link_poll);
     pthread_t tid;
     sigset_t usr1;
     struct sigaction sa;
@@ -302,14 +302,6 @@ int main(int argc, char **argv)
     port.board = "posix";
     port.tick_unit = "ns-cpu";
     port.ctx = &lnk;
-    cfg.port = &port;
-    cfg.rx_buf = rx_buf;
-    cfg.rx_size = sizeof rx_buf;
-    cfg.line = line;
-    cfg.line_size = sizeof line;
-    cfg.scene = &scene;
-    cfg.renderer = &renderer;
-    cfg.poll = link_poll;
     for (;;) {
         if (fr_device_init(&dev, &cfg) != FR_OK) {
             fprintf(stderr, "fixray-sim: a device buffer is missing or too small\n");

@@ -47,7 +47,7 @@ static uint64_t port_ticks(void *ctx)
  * under main's frame while it serves (2 KB of RAM). */
 FR_NOINLINE static int device_init(void)
 {
-    fr_device_config cfg;
+    fr_device_config cfg;   /* field by field: an initializer would be a copy in .data (RAM) */
     port.getc = port_getc;
     port.write = port_write;
     port.ticks = port_ticks;
