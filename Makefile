@@ -29,6 +29,7 @@ help:
 	@echo "make test-usb  the device suite again, through the simulated USB device (usb-sim)"
 	@echo "make firmware BOARD=microbit|mps2-an385|mps2-an386   board image (.elf .hex .bin)"
 	@echo "make size      flash and static RAM per board"
+	@echo "make stack BOARD=microbit   the deepest stack, from gcc's call graph -> out/fw/BOARD/stack.json"
 	@echo "make test-boards  the board images under QEMU against the simulated device"
 	@echo "make boards-report  re-measure the README's per-board figures"
 	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"

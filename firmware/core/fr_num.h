@@ -60,26 +60,34 @@ FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_r
 FR_INLINE void fk_ray_next(fk_ray *r);
 /* A sphere's row state at the pixel whose ray is r (when it joins the active set). */
 FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r);
-/* 0 no hit, 1 outer, 2 inner, with the root numerator in *key (0 <= key <= a);
- * steps st to the next pixel. fx64 decides on the exact discriminant. */
+/* 0 no hit, 1 outer, 2 inner, with the root numerator in *key, clamped to
+ * [0, a]; steps st to the next pixel. fx64 classifies on the exact
+ * discriminant, its key's root to 2^-30 relative; fx32 on the discriminant
+ * reduced to F + 1 bits, two words within the rounding of tangency. */
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key);
-/* The hit at key on ray r: point, normal (reversed for an inner hit). st is the
- * sphere's row state, already stepped past the pixel (fx32 forms the normal
- * from it; the others do not need it). */
+/* The hit at key on ray r: point, normal (reversed for an inner hit), each
+ * normal component within 1.0. st is the sphere's row state, already stepped
+ * past the pixel (fx32 forms the normal from it; the others do not need it).
+ * Bounds: fx64 p to 2^-14 + |d| 2^-28 units, N to e_p / R + 2^-26; fx32 p on
+ * the sphere to R 2^-F (docs/numerics.md). */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
                          const fr_sphere *sp, const fk_row *st, bool inner, fk_key key,
                          const fk_ray *r, fk_hit *h);
 /* floor of the hit point's height in coordinate units (Q.12), for the
  * "below the light" test of fr_render.c (which allows a unit either way) */
 FR_INLINE int32_t fk_hit_floor_z(const fk_hit *h);
-/* N.L for light l, unclamped (<= 0: no term); lu gets unit(L - p) where the
- * kernel forms it (fx64 keeps its pieces in h instead). */
+/* N.L for light l, unclamped (<= 0: no term; fr_render.c clamps it to
+ * FK_ONE); lu gets unit(L - p) where the kernel forms it (fx64 keeps its
+ * pieces in h instead). fx64 within e_p/R + e_p/|L - p| + 2^-25. */
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l, fk_unit lu);
 /* H.N for the last fk_light's light: the Blinn-Phong half vector's cosine. */
 FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu);
-/* x^n for 0 <= x <= FK_ONE, n >= 1. */
+/* x^n for 0 <= x <= FK_ONE, n >= 1, by squaring: each product rounded to
+ * nearest (ties up), so the error grows with log2 n, not n. */
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n);
-/* out = colour * (ka + sum kd N.L (kd * sd where shadowed)) + 255 ks sum hf, clamped */
+/* out = colour * (ka + sum kd N.L (kd * sd where shadowed)) + 255 ks sum hf,
+ * rounded to nearest and clamped to 255 (never wraps: the sums have room for
+ * every coefficient up to 2.0 and FR_MAX_LIGHTS lights) */
 FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp, const fk_prep *pp);
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr);
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf);

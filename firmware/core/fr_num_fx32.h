@@ -529,17 +529,6 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     g->twin = FK_NOTWIN;
 }
 
-/* A root in (eps, |d| - eps) along the segment's unit direction u: with
- * m = a - C scaled (with R) to 14 bits, D = R^2 - |m x u|^2 and the roots are
- * -b +- sqrt(D), b = u.m.
- *
- * A plane point's segment and a sphere strictly between the plane and the
- * light (a world unit clear of both) need neither u nor a root: any point
- * where the line meets the sphere lies inside the segment, well clear of the
- * eps window, so it is blocked exactly when R^2 |d|^2 - |m x d|^2 >= 0
- * (Lagrange again). d = L - a is then reduced to 14 bits once per segment
- * (kept in u, |d|^2 in len: have_u = 2) and m and R are scaled as below, so
- * the resolution is the same, max(|m|, R) 2^-14. */
 /* the sphere lies a world unit clear of both the plane and a light at height
  * lz: a plane point's segment then meets it only well inside (a sign decides) */
 FR_ALWAYS_INLINE bool fk_clear_between(const fr_sphere *sp, int32_t lz)
@@ -561,6 +550,17 @@ FR_INLINE unsigned fk_reduce14(int32_t v[3], uint32_t lo)
     return sh;
 }
 
+/* A root in (eps, |d| - eps) along the segment's unit direction u: with
+ * m = a - C scaled (with R) to 14 bits, D = R^2 - |m x u|^2 and the roots are
+ * -b +- sqrt(D), b = u.m.
+ *
+ * A plane point's segment and a sphere strictly between the plane and the
+ * light (a world unit clear of both) need neither u nor a root: any point
+ * where the line meets the sphere lies inside the segment, well clear of the
+ * eps window, so it is blocked exactly when R^2 |d|^2 - |m x d|^2 >= 0
+ * (Lagrange again). d = L - a is then reduced to 14 bits once per segment
+ * (kept in u, |d|^2 in len: have_u = 2) and m and R are scaled as below, so
+ * the resolution is the same, max(|m|, R) 2^-14. */
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
     int32_t m[3], w[3], rf, bb = 0, lenf, sq, s0, s1, lo, hi, lim;

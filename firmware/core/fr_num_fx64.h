@@ -442,12 +442,6 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     fk_seg_init(g, a, d, s->lights[l], NULL);
 }
 
-/* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
- * The origin's offset from the sphere decides self-shadow acne, so it is kept
- * in Q.16 and only scaled down, by sh bits, for spheres so large or far that
- * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
- * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
- * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
 /* A conservative reject in 32-bit products, before the exact test: the
  * segment cannot meet the sphere when the line through the light along d
  * passes farther than R + M from its centre. With u = C - L cut to 14 bits
@@ -494,6 +488,12 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
 #endif
 }
 
+/* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
+ * The origin's offset from the sphere decides self-shadow acne, so it is kept
+ * in Q.16 and only scaled down, by sh bits, for spheres so large or far that
+ * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
+ * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
+ * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
     int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
