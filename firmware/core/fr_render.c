@@ -244,7 +244,7 @@ typedef struct {
  * footprint's pixels [x0, x1]. Out of line, as is bg_run_start: their wide
  * temporaries stay off the stack of the per-pixel path and of the walk. */
 FR_NOINLINE static bool run_setup(const fr_scene *s, int l, int q, int x0, int x1, uint16_t j,
-                                   fk_run *g)
+                                  fk_run *g)
 {
     return fk_run_setup(s->lights[l], &s->spheres[q], x0, x1, j, g);
 }
@@ -301,33 +301,27 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
 #endif
                 sw->next[l]++;
             }
-#if FR_USE_RUNS
             /* one pass: footprints that ended move before start (as met: one
-             * left behind by the early exit has no pixel here), those with a
-             * run answer by two compares, the others need the segment */
+             * left behind by the early exit has no pixel here); with runs,
+             * those with a run answer by two compares, the others need the
+             * segment */
             for (k = sw->start[l]; k < sw->next[l] && !blocked; k++) {
                 fr_sidx q = cand[k];
-                int lo;
-                if (r->light_box[l][q].x1 < (int)i) {
+                if (r->light_box[l][q].x1 < (int)i) {   /* its footprint ended */
                     cand[k] = cand[sw->start[l]];
                     cand[sw->start[l]++] = q;
                     continue;
                 }
-                lo = r->run_lo[l][q];
-                if (lo == FK_RUN_NONE) unstated[n_unstated++] = q;
-                else blocked = (int)i >= lo && (int)i <= r->run_hi[l][q];
+#if FR_USE_RUNS
+                if (r->run_lo[l][q] == FK_RUN_NONE) unstated[n_unstated++] = q;
+                else blocked = (int)i >= r->run_lo[l][q] && (int)i <= r->run_hi[l][q];
+#endif
             }
+#if FR_USE_RUNS
             cand_n = unstated;
             n = n_unstated;
             n_unstated = 0;
 #else
-            for (k = sw->start[l]; k < sw->next[l]; k++) {
-                if (r->light_box[l][cand[k]].x1 < (int)i) {   /* its footprint ended */
-                    fr_sidx t = cand[k];
-                    cand[k] = cand[sw->start[l]];
-                    cand[sw->start[l]++] = t;
-                }
-            }
             /* without runs, every footprint under way needs the segment */
             n = sw->next[l] - sw->start[l];
             cand_n = cand + sw->start[l];
