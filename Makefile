@@ -29,6 +29,7 @@ help:
 	@echo "make test-usb  the device suite again, through the simulated USB device (usb-sim)"
 	@echo "make firmware BOARD=microbit|mps2-an385|mps2-an386   board image (.elf .hex .bin)"
 	@echo "make size      flash and static RAM per board"
+	@echo "make stack BOARD=microbit   the deepest stack, from gcc's call graph -> out/fw/BOARD/stack.json"
 	@echo "make test-boards  the board images under QEMU against the simulated device"
 	@echo "make boards-report  re-measure the README's per-board figures"
 	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"
@@ -81,17 +82,17 @@ $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 	$(CC) $(CSTD) $(SIM_FLAGS_$*) -o $@ $(POSIX) $(PROTO) $(CORE) -pthread
 
 # --- C unit tests ------------------------------------------------------------------------
-$(OUT)/test/core_tests: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests: tests/c/core_tests.c tests/c/xorshift.h tests/c/cobs_tx.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 -g -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
-$(OUT)/test/core_tests-asan: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests-asan: tests/c/core_tests.c tests/c/xorshift.h tests/c/cobs_tx.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
 # the same tests with the Cortex-M0's products (fr_umul32 from 16-bit halves), under UBSan:
 # the board path of every bound, checked on this machine
-$(OUT)/test/core_tests-halves: tests/c/core_tests.c tests/c/xorshift.h $(CORE) $(PROTO) $(HEADERS)
+$(OUT)/test/core_tests-halves: tests/c/core_tests.c tests/c/xorshift.h tests/c/cobs_tx.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/core_tests.c $(PROTO) $(CORE) -lm
 
@@ -106,8 +107,22 @@ $(OUT)/test/fx64_span_tests: tests/c/fx64_span_tests.c $(SPAN_TEST_DEPS) $(CORE)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c
 
+# the fixed-point library against wide references, under UBSan: with the
+# host's products and with the M0's (fr_umul32 from 16-bit halves)
+ARITH_TEST_DEPS := tests/c/arith_tests.c tests/c/xorshift.h $(HEADERS) firmware/core/fr_fixed.c
+UBSAN := -fsanitize=undefined -fno-sanitize-recover=all -g
+$(OUT)/test/arith_tests: $(ARITH_TEST_DEPS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(UBSAN) -o $@ tests/c/arith_tests.c firmware/core/fr_fixed.c -lm
+
+$(OUT)/test/arith_tests-halves: $(ARITH_TEST_DEPS)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(UBSAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/arith_tests.c firmware/core/fr_fixed.c -lm
+
 test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_span_tests \
-        $(OUT)/test/fx64_span_tests
+        $(OUT)/test/fx64_span_tests $(OUT)/test/arith_tests $(OUT)/test/arith_tests-halves
+	$(OUT)/test/arith_tests
+	$(OUT)/test/arith_tests-halves
 	$(OUT)/test/core_tests tests/vectors
 	$(OUT)/test/core_tests-halves tests/vectors
 	$(OUT)/test/fx32_span_tests
@@ -145,7 +160,7 @@ FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 15
 FUZZ_DEFS    := -DFR_MAX_WIDTH=64 -DFR_MAX_SPHERES=8
 FUZZ_HARNESS := frames scene
-FUZZ_SRC     := $(PROTO) $(CORE) $(HEADERS) tests/fuzz/fuzz_check.h
+FUZZ_SRC     := $(PROTO) $(CORE) $(HEADERS) tests/fuzz/fuzz_check.h tests/c/cobs_tx.h
 
 $(OUT)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/standalone.c $(FUZZ_SRC)
 	@mkdir -p $(dir $@)
@@ -200,11 +215,11 @@ bench: venv sim
 # --- the core as a shared library with per-pixel probes, for tests/probe.py ------------------
 $(OUT)/test/libfrprobe.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 -fPIC -shared -DFR_PROBE -o $@ tests/c/probe.c $(PROTO) $(CORE)
+	$(CC) $(CSTD) -O1 -fPIC -shared -include tests/c/fr_probe.h -o $@ tests/c/probe.c $(PROTO) $(CORE)
 
 $(OUT)/test/libfrprobe-asan.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PROTO) $(HEADERS)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 -fPIC -shared -DFR_PROBE -fsanitize=undefined -fno-sanitize-recover=all -o $@ tests/c/probe.c $(PROTO) $(CORE)
+	$(CC) $(CSTD) -O1 -fPIC -shared -include tests/c/fr_probe.h -fsanitize=undefined -fno-sanitize-recover=all -o $@ tests/c/probe.c $(PROTO) $(CORE)
 
 # --- real boards: Cortex-M images, run under QEMU by the tests -------------------------
 include firmware/ports/boards.mk

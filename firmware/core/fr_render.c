@@ -6,14 +6,19 @@
  * fr_num_*.h, selected by FR_PROFILE (docs/numerics.md). */
 #include "fr_render.h"
 
-/* Test builds (tests/c/probe.c) record each pixel's decisions through these
- * hooks, so classification and per-quantity errors can be checked against
- * the reference; in every other build they vanish. */
-#ifdef FR_PROBE
-#include "../../tests/c/fr_probe.h"
-#else
-#define FR_PROBE_HIT(i, k, inner, t30, n) ((void)(i))
+/* Per-pixel hooks: a test build supplies them (the probe library force-includes
+ * tests/c/fr_probe.h) to check each pixel's decisions against the reference;
+ * in every other build they vanish. */
+#ifndef FR_PROBE_HIT
+#define FR_PROBE_HIT(i, k, inner, hit) ((void)(i))   /* a lit sphere's hit (fk_hit *) */
+#endif
+#ifndef FR_PROBE_FLAT
+#define FR_PROBE_FLAT(i, k, inner) ((void)(i))       /* a sphere drawn in its flat colour */
+#endif
+#ifndef FR_PROBE_LIGHT
 #define FR_PROBE_LIGHT(i, l, fctr, lit, hf) ((void)0)
+#endif
+#ifndef FR_PROBE_BG
 #define FR_PROBE_BG(i, lit) ((void)0)
 #endif
 
@@ -57,8 +62,8 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 #if FR_FEATURE_SHADOWS
         for (k = 0; k < s->nlights; k++) {
             r->light_box[k][i] = fr_cull_sphere(s->lights[k], sp->center, sp->radius);
-#ifdef FR_BG_SPANS
-            r->span_lo[k][i] = FK_SPAN_NONE;   /* no run yet: the first row starts mid-footprint */
+#if FR_USE_RUNS
+            r->run_lo[k][i] = FK_RUN_NONE;   /* no run yet: the first row starts mid-footprint */
 #endif
             /* and by the footprint's left edge, so each row's candidate lists
              * come out sorted without a sort per row */
@@ -173,19 +178,13 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
     int l;
 
     if (!(r->fx & FR_FX_DIFFUSE)) {
-#ifdef FR_PROBE
-        int32_t n0[3] = {0, 0, 0};
-        FR_PROBE_HIT(i, k, inner, 0, n0);   /* flat: which sphere is all there is */
-#endif
+        FR_PROBE_FLAT(i, k, inner);
         for (c = 0; c < 3; c++) out[c] = sp->color[c];
         return;
     }
-#ifdef FK_HIT_ROW
-    fk_hit_row(&h, &r->row[k]);     /* a kernel that forms the hit from the row state */
-#endif
-    fk_hit_at(s, &r->frame, &r->prep[k], sp, inner, key, ray, &h);
+    fk_hit_at(s, &r->frame, &r->prep[k], sp, &r->row[k], inner, key, ray, &h);
     fk_acc_init(&acc, s, sp, &r->prep[k]);
-    FR_PROBE_HIT(i, k, inner, h.t30, h.n);
+    FR_PROBE_HIT(i, k, inner, &h);
 
     for (l = 0; l < s->nlights; l++) {
         fk_frac fctr;
@@ -200,22 +199,15 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
 #if FR_FEATURE_SHADOWS
         if (r->fx & FR_FX_SHADOWS) {
             fk_seg g;
-#ifdef FK_NO_LIGHT_BOX
-            /* a kernel whose segment test rejects cheaply: the row's candidates,
-             * without projecting the point from the light */
-            fk_seg_from_hit(&g, s, &r->frame, &h, l);
-            if (fk_hit_below(&h, s, l))
-                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], NULL);
-            else
-                lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
-#else
-            int64_t qz = fk_hit_floor_z(&h);
+            int32_t qz = fk_hit_floor_z(&h);
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
             if (qz + 2 >= s->lights[l][2] || qz - 1 < 0)   /* not below the light */
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
-            else   /* p and its blockers all shade the plane point behind p: k's footprint */
-                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l], &r->light_box[l][k]);
-#endif
+            else   /* p and its blockers all shade the plane point behind p: k's
+                    * footprint (a kernel that rejects cheaply tests the row's
+                    * candidates without the box) */
+                lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l],
+                                       FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][k]);
         }
 #endif
         fk_acc_diffuse(&acc, lit, fctr);
@@ -247,27 +239,27 @@ typedef struct {
     uint16_t start[FR_MAX_LIGHTS], next[FR_MAX_LIGHTS];
 } fr_bg_sweep;
 
-#ifdef FR_BG_SPANS
+#if FR_USE_RUNS
 /* The kernel's set-up of row j's g for light l and sphere q over the
- * footprint's pixels [x0, x1]. Out of line, as is bg_span_start: their wide
+ * footprint's pixels [x0, x1]. Out of line, as is bg_run_start: their wide
  * temporaries stay off the stack of the per-pixel path and of the walk. */
-FR_NOINLINE static bool span_setup(const fr_scene *s, int l, int q, int x0, int x1, uint16_t j,
-                                   fk_span *g)
+FR_NOINLINE static bool run_setup(const fr_scene *s, int l, int q, int x0, int x1, uint16_t j,
+                                  fk_run *g)
 {
-    return fk_span_setup(s->lights[l], &s->spheres[q], x0, x1, j, g);
+    return fk_run_setup(s->lights[l], &s->spheres[q], x0, x1, j, g);
 }
 
-/* Footprint q's run of shadowed plane pixels on row j (fr_span.h), or
- * FK_SPAN_NONE where the kernel's set-up refuses the row: then its pixels
+/* Footprint q's run of shadowed plane pixels on row j (fr_run.h), or
+ * FK_RUN_NONE where the kernel's set-up refuses the row: then its pixels
  * keep the segment test */
-FR_NOINLINE static void bg_span_start(fr_renderer *r, int l, int q, uint16_t j)
+FR_NOINLINE static void bg_run_start(fr_renderer *r, int l, int q, uint16_t j)
 {
     const fr_scene *s = r->scene;
     const fr_box *b = &r->light_box[l][q];
     int x0 = b->x0 < 0 ? 0 : b->x0, x1 = b->x1 < (int)s->width ? b->x1 : (int)s->width - 1;
-    fk_span g;
-    if (span_setup(s, l, q, x0, x1, j, &g)) fk_span_run(&g, x0, x1, &r->span_lo[l][q], &r->span_hi[l][q]);
-    else r->span_lo[l][q] = FK_SPAN_NONE;
+    fk_run g;
+    if (run_setup(s, l, q, x0, x1, j, &g)) fk_run_find(&g, x0, x1, &r->run_lo[l][q], &r->run_hi[l][q]);
+    else r->run_lo[l][q] = FK_RUN_NONE;
 }
 #endif
 
@@ -291,7 +283,7 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
     if (r->fx & FR_FX_SHADOWS) {
         const fr_scene *s = r->scene;
         const fr_sidx *cand_n;
-#ifdef FR_BG_SPANS
+#if FR_USE_RUNS
         fr_sidx unstated[FR_MAX_SPHERES];
         int n_unstated = 0;
 #endif
@@ -302,40 +294,34 @@ FR_NOINLINE static void shade_background(fr_renderer *r, uint16_t i, uint16_t j,
             int k, n;
             bool blocked = false;
             while (sw->next[l] < r->n_bg[l] && r->light_box[l][cand[sw->next[l]]].x0 <= (int)i) {
-#ifdef FR_BG_SPANS
+#if FR_USE_RUNS
                 /* a footprint that starts: its run on this row (over all of its
                  * pixels, whichever pixel met it first) */
-                bg_span_start(r, l, cand[sw->next[l]], j);
+                bg_run_start(r, l, cand[sw->next[l]], j);
 #endif
                 sw->next[l]++;
             }
-#ifdef FR_BG_SPANS
             /* one pass: footprints that ended move before start (as met: one
-             * left behind by the early exit has no pixel here), those with a
-             * run answer by two compares, the others need the segment */
+             * left behind by the early exit has no pixel here); with runs,
+             * those with a run answer by two compares, the others need the
+             * segment */
             for (k = sw->start[l]; k < sw->next[l] && !blocked; k++) {
                 fr_sidx q = cand[k];
-                int lo;
-                if (r->light_box[l][q].x1 < (int)i) {
+                if (r->light_box[l][q].x1 < (int)i) {   /* its footprint ended */
                     cand[k] = cand[sw->start[l]];
                     cand[sw->start[l]++] = q;
                     continue;
                 }
-                lo = r->span_lo[l][q];
-                if (lo == FK_SPAN_NONE) unstated[n_unstated++] = q;
-                else blocked = (int)i >= lo && (int)i <= r->span_hi[l][q];
+#if FR_USE_RUNS
+                if (r->run_lo[l][q] == FK_RUN_NONE) unstated[n_unstated++] = q;
+                else blocked = (int)i >= r->run_lo[l][q] && (int)i <= r->run_hi[l][q];
+#endif
             }
+#if FR_USE_RUNS
             cand_n = unstated;
             n = n_unstated;
             n_unstated = 0;
 #else
-            for (k = sw->start[l]; k < sw->next[l]; k++) {
-                if (r->light_box[l][cand[k]].x1 < (int)i) {   /* its footprint ended */
-                    fr_sidx t = cand[k];
-                    cand[k] = cand[sw->start[l]];
-                    cand[sw->start[l]++] = t;
-                }
-            }
             /* without runs, every footprint under way needs the segment */
             n = sw->next[l] - sw->start[l];
             cand_n = cand + sw->start[l];
@@ -369,9 +355,6 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     /* the pipeline of this frame, decided once: not per pixel inside the loop */
     const bool lighting = (r->fx & FR_FX_DIFFUSE) != 0;
     const bool shadows = (r->fx & FR_FX_SHADOWS) != 0;
-#ifdef FR_PROBE
-    const int32_t zero_n[3] = {0, 0, 0};
-#endif
     if (s == NULL) return FR_ERR_NOSCENE;
     if (j >= s->height) return FR_ERR_RANGE;
 
@@ -399,7 +382,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
         for (q = 0; q < nact; q++) {
             int k = r->active[q], hit;
             fk_key key = 0;
-            if (r->view_box[k].x1 < i) {          /* its span has ended */
+            if (r->view_box[k].x1 < i) {          /* its box has ended */
                 r->active[q--] = r->active[--nact];
                 continue;
             }
@@ -414,7 +397,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
         /* flat spheres and an unshadowed plane need no call at all */
         if (best >= 0) {
             if (lighting) shade_hit(r, i, best, best_inner, best_key, &ray, rgb + 3 * i);
-            else memcpy(rgb + 3 * i, s->spheres[best].color, 3), FR_PROBE_HIT(i, best, best_inner, 0, zero_n);
+            else memcpy(rgb + 3 * i, s->spheres[best].color, 3), FR_PROBE_FLAT(i, best, best_inner);
         } else if (shadows) {
             shade_background(r, (uint16_t)i, j, &sweep, rgb + 3 * i);
         } else {
