@@ -10,7 +10,10 @@ from fixray import reference
 from fixray.ambiguity import band
 from fixray.cli import main
 from fixray.compare import load_rgb, metrics
-from fixray.scene import bundled_scenes, load_scene
+from fixray.scene import bundled_scenes, load_scene, parse_scene
+
+import measured
+import pinned
 
 SCENES = bundled_scenes()
 
@@ -36,6 +39,72 @@ def test_bundled_scene_matches_reference(session, name):
     assert m["over2_pct"] <= 0.05, m
     bad = np.abs(img.astype(int) - ref).max(axis=-1) > 2
     assert not (bad & ~band(scene)).any(), "misclassified pixel outside the band"
+
+
+@pytest.mark.parametrize("name", sorted(pinned.SCENES))
+def test_pinned_scene_matches_reference(session, name):
+    """The pinned-semantics scenes (tests/pinned.py: eps at a segment's end, a grazed
+    neighbour, ties, inner surfaces, lit counts, clamping): off by at most 2 outside the
+    band, exact where flat."""
+    scene = parse_scene(pinned.SCENES[name](), name)
+    img = render_on(session, scene)
+    ref = reference.render(scene)
+    err = np.abs(img.astype(int) - ref).max(axis=-1)
+    if not scene.effects:
+        assert err.max() == 0, "flat scenes must match exactly"
+    bad = (err > 2) & ~band(scene)
+    assert not bad.any(), f"{int(bad.sum())} pixels off by > 2 outside the band, first {np.argwhere(bad)[0]}"
+
+
+def test_masked_render_returns_exactly_the_rows_asked_for(session):
+    """A RENDER with a row mask on a clean link: exactly the rows whose bit is set, in
+    order, each identical to the full render, then DONE; and the device's frames come
+    with consecutive sequence numbers."""
+    from fixray import protocol as P
+
+    scene = load_scene("demo")
+    full = render_on(session, scene)
+    gaps = session.stats.seq_gaps
+    for row0, rows in ((0, {0, 2, 3, 9, 17}), (100, {100, 107, 108, 115, 116, 139}),
+                       (230, {237, 239})):
+        count = max(rows) - row0 + 1
+        session.send(P.RENDER, P.render_request(row0, count, P.PIX_RGB888, P.COMP_RLE,
+                                                window=64, rows=rows))
+        got = []
+        while True:
+            f = session.read_frame()
+            assert f is not None, "the device went silent"
+            if f.type == P.DONE:
+                break
+            assert f.type == P.LINE
+            line = P.parse_line(f.body)
+            got.append(line.row)
+            assert np.array_equal(P.decode_pixels(line, scene.width), full[line.row])
+        assert got == sorted(rows)
+    assert session.stats.seq_gaps == gaps, "the device skipped or repeated a sequence number"
+
+
+def test_small_window_streams_without_a_stall():
+    """A window of 4 lines for 240 rows on a clean link: the host's credit keeps the device
+    streaming, so nothing times out and nothing is asked for twice."""
+    from conftest import session_on
+
+    scene = load_scene("demo")
+    gen = session_on(device_name(), window_limit=4, timeout=3.0)
+    sess = next(gen)
+    def no_stall(_lines):   # fail at the first stall, not after 60 passes of 3 s
+        assert sess.stats.timeouts == 0, "the device ran out of credit and went quiet"
+
+    try:
+        assert sess.window(scene.width) == 4
+        sess.load_scene(scene)
+        res = sess.render(scene, progress=no_stall)
+    finally:
+        gen.close()
+    st = res.stats
+    assert (st.timeouts, st.retransmits, st.lines_rerequested) == (0, 0, 0), st
+    assert st.credits_sent >= scene.height - 5, st   # one a line (every window // 4 = 1)
+    assert metrics(res.image, reference.render(scene))["psnr_db"] >= 50
 
 
 def test_rows_in_any_order_are_identical(session):
@@ -75,6 +144,8 @@ def test_cli_render_writes_image_and_stats(tmp_path, capsys):
     assert (s["width"], s["height"], s["lines"]) == (320, 240, 240)
     # compressed (rle, the default) well below raw RGB888, and every line counted
     assert s["device_ticks"] > 0 and 320 * 240 < s["link_bytes"] < 320 * 240 * 3 / 2
+    if device_name() == "sim":   # within 2% of what was measured (make floors)
+        assert s["link_bytes"] <= measured.ceiling(measured.get("link_bytes")["demo_sim_rle"])
     img = load_rgb(out)
     assert metrics(img, reference.render(load_scene("demo")))["psnr_db"] >= 50
     assert load_rgb(tmp_path / "diff.png").shape == img.shape
@@ -124,11 +195,21 @@ def test_device_refuses_what_it_cannot_hold(session):
                             for i in range(session.hello_info.max_spheres + 1)]}
     with pytest.raises(SceneError, match="spheres"):
         session.load_scene(parse_scene(too_many))
-    wide = {"width": session.hello_info.max_width + 1, "height": 1, "viewer": [0, 0, 1],
-            "light": [0, 0, 1]} if session.hello_info.max_width < 4096 else None
-    if wide:
-        with pytest.raises(SceneError, match="width"):
-            session.load_scene(parse_scene(wide))
+    # the width: on this device if it announces less than the format's 4096, and always
+    # on the Uno's limits (sim:uno announces 64), so the refusal runs in every CI
+    from conftest import session_on
+    devices = ["sim:uno"] + ([None] if session.hello_info.max_width < 4096 else [])
+    for dev in devices:
+        gen = session_on(dev) if dev else None
+        sess = next(gen) if gen else session
+        try:
+            wide = {"width": sess.hello_info.max_width + 1, "height": 1, "viewer": [0, 0, 1],
+                    "light": [0, 0, 1]}
+            with pytest.raises(SceneError, match="width"):
+                sess.load_scene(parse_scene(wide))
+        finally:
+            if gen:
+                gen.close()
 
 
 def test_device_checks_values_itself(session):

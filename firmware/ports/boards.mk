@@ -34,10 +34,12 @@ RV_LDFLAGS := -nostdlib -nostartfiles -Wl,--gc-sections -Lfirmware/ports/riscv
 
 # per architecture: compiler, flags, the sources every board of it links
 cortex-m_CC      := $(ARM_CC)
+cortex-m_COMPILE := $(ARM_CFLAGS)
 cortex-m_CFLAGS  := $(ARM_CFLAGS) $(ARM_LDFLAGS)
 cortex-m_OBJCOPY := $(ARM_OBJCOPY)
 cortex-m_SIZE    := $(ARM_SIZE)
 riscv_CC         := $(RV_PREFIX)gcc
+riscv_COMPILE    := $(RV_CFLAGS)
 riscv_CFLAGS     := $(RV_CFLAGS) $(RV_LDFLAGS)
 riscv_OBJCOPY    := $(RV_PREFIX)objcopy
 riscv_SIZE       := $(RV_PREFIX)size
@@ -102,7 +104,18 @@ mps2-an385-noshadows_FLAGS   := $(mps2-an385_FLAGS) -DFR_FEATURE_SHADOWS=0
 mps2-an385-nohighlights_PORT := mps2
 mps2-an385-nohighlights_FLAGS := $(mps2-an385_FLAGS) -DFR_FEATURE_HIGHLIGHTS=0
 
-.PHONY: firmware firmware-all size
+.PHONY: firmware firmware-all size stack
+
+# The deepest stack an image can use, computed from gcc's call graph of the same sources
+# and flags (-fcallgraph-info=su, tools/stack_depth.py): out/fw/BOARD/stack.json. The
+# interrupt handlers can arrive at the deepest point; the fr_port callbacks are what
+# fr_device.c calls through pointers. tests/test_boards.py checks it fits the reserved
+# stack (memory.ld's STACK_SIZE).
+STACK_INDIRECT := port_getc,port_write,port_ticks
+microbit_ISRS   := uart0_irq
+mps2-an385_ISRS := uart0_rx_irq,systick_irq
+mps2-an386_ISRS := uart0_rx_irq,systick_irq
+stack: $(FW)/$(BOARD)/stack.json
 
 firmware: $(FW)/$(IMG)/fixray.elf $(FW)/$(IMG)/fixray.hex $(FW)/$(IMG)/fixray.bin \
           $(if $(filter pico,$(BOARD)),$(FW)/$(IMG)/fixray.uf2)
@@ -145,6 +158,12 @@ $(FW)/$(2)/fixray.hex: $(FW)/$(2)/fixray.elf
 	$($($(1)_ARCH)_OBJCOPY) -O ihex $$< $$@
 $(FW)/$(2)/fixray.bin: $(FW)/$(2)/fixray.elf
 	$($($(1)_ARCH)_OBJCOPY) -O binary $$< $$@
+
+$(FW)/$(2)/stack.json: $(FW)/$(2)/fixray.elf tools/stack_depth.py
+	@rm -rf $(FW)/$(2)/callgraph && mkdir -p $(FW)/$(2)/callgraph
+	cd $(FW)/$(2)/callgraph && for f in $(filter %.c,$(wildcard firmware/ports/$($(1)_PORT)/*.c) $($(1)_EXTRA) $($($(1)_ARCH)_SRC) $(PROTO) $(CORE)); do \
+	  $($($(1)_ARCH)_CC) $($($(1)_ARCH)_COMPILE) $($(1)_FLAGS) $(3) -fcallgraph-info=su -c -o $$$$(basename $$$$f .c).o $(CURDIR)/$$$$f || exit 1; done
+	$(PYTHON) tools/stack_depth.py $(FW)/$(2)/callgraph --isr $($(1)_ISRS) --indirect $(STACK_INDIRECT) --json > $$@
 endef
 $(foreach b,$(BOARDS) $(VARIANT_BOARDS),$(eval $(call board_rules,$(b),$(b),)))
 

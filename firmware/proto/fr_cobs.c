@@ -48,65 +48,17 @@ int fr_cobs_rx_byte(fr_cobs_rx *rx, uint8_t byte)
     }
 }
 
-static void flush_block(fr_cobs_tx *tx)
-{
-    int e;
-    tx->block[0] = tx->len;
-    tx->after_full = tx->len == 0xFF;
-    if (tx->err == 0) {
-        e = tx->write(tx->ctx, tx->block, tx->len);
-        if (e < 0) tx->err = e;
-    }
-    tx->len = 1;
-}
+/* --- encoding in place, from a list of slices ------------------------------- */
 
-void fr_cobs_tx_begin(fr_cobs_tx *tx, fr_write_fn write, void *ctx)
-{
-    tx->write = write;
-    tx->ctx = ctx;
-    tx->len = 1;
-    tx->err = 0;
-    tx->after_full = false;
-}
-
-void fr_cobs_tx_bytes(fr_cobs_tx *tx, const uint8_t *p, size_t n)
-{
-    while (n--) {
-        uint8_t b = *p++;
-        if (b == 0) {
-            flush_block(tx);
-        } else {
-            tx->block[tx->len++] = b;
-            if (tx->len == 0xFF) flush_block(tx);
-        }
-    }
-}
-
-int fr_cobs_tx_end(fr_cobs_tx *tx)
-{
-    const uint8_t delim = 0;
-    int e;
-    /* a frame ending right after a full block needs no empty final block
-     * (the canonical encoding, as the host's cobs package produces) */
-    if (!(tx->len == 1 && tx->after_full)) flush_block(tx);
-    if (tx->err == 0) {
-        e = tx->write(tx->ctx, &delim, 1);
-        if (e < 0) tx->err = e;
-    }
-    return tx->err;
-}
-
-/* --- encoding in place, from a list of spans ------------------------------- */
-
-/* a position in the span list: span s, byte off of it; at the end when
- * left == 0 (always normalised past exhausted spans) */
+/* a position in the slice list: slice s, byte off of it; at the end when
+ * left == 0 (always normalised past exhausted slices) */
 typedef struct {
-    const fr_span *s;
+    const fr_slice *s;
     size_t left;
     size_t off;
-} span_pos;
+} slice_pos;
 
-static void normalise(span_pos *c)
+static void normalise(slice_pos *c)
 {
     while (c->left > 0 && c->off == c->s->n) {
         c->s++;
@@ -115,13 +67,13 @@ static void normalise(span_pos *c)
     }
 }
 
-static uint8_t byte_at(const span_pos *c)
+static uint8_t byte_at(const slice_pos *c)
 {
     return c->s->rom ? FR_ROM_READ_U8(c->s->p + c->off) : c->s->p[c->off];
 }
 
 /* how many non-zero bytes follow c, at most 254 */
-static size_t run_length(span_pos c)
+static size_t run_length(slice_pos c)
 {
     size_t n = 0;
     for (;;) {
@@ -133,7 +85,7 @@ static size_t run_length(span_pos c)
 }
 
 /* writes the next n bytes after c (none of them zero) and moves c past them */
-static int put_bytes(fr_write_fn write, void *ctx, span_pos *c, size_t n)
+FR_WARN_UNUSED static int put_bytes(fr_write_fn write, void *ctx, slice_pos *c, size_t n)
 {
     while (n > 0) {
         size_t k;
@@ -157,12 +109,12 @@ static int put_bytes(fr_write_fn write, void *ctx, span_pos *c, size_t n)
     return 0;
 }
 
-int fr_cobs_send(fr_write_fn write, void *ctx, const fr_span *spans, size_t count)
+int fr_cobs_send(fr_write_fn write, void *ctx, const fr_slice *slices, size_t count)
 {
     const uint8_t delim = 0;
-    span_pos c;
+    slice_pos c;
     int e;
-    c.s = spans;
+    c.s = slices;
     c.left = count;
     c.off = 0;
     for (;;) {

@@ -19,6 +19,7 @@
 #include "../../firmware/proto/fr_pixels.h"
 #include "../../firmware/proto/fr_scene_decode.h"
 #include "../../firmware/proto/fr_wire.h"
+#include "cobs_tx.h"
 
 static int failures, checks;
 
@@ -107,9 +108,10 @@ static void test_rsqrt_and_ratio(void)
     int i;
     for (i = 0; i < 300000; i++) {
         uint32_t x = (uint32_t)(((uint64_t)1 << 30) + rnd() % (((uint64_t)3) << 30));
-        double want = 1073741824.0 / sqrt((double)x / 4294967296.0);
-        double err = fabs(fr_rsqrt32(x) - want) / want;
-        if (i < 4) x = i == 0 ? (1u << 30) : (i == 1 ? 0xffffffffu : x);
+        double want, err;
+        if (i < 2) x = i == 0 ? (1u << 30) : 0xffffffffu;   /* the range's ends, scored too */
+        want = 1073741824.0 / sqrt((double)x / 4294967296.0);
+        err = fabs(fr_rsqrt32(x) - want) / want;
         CHECK(fr_rsqrt32(x) <= (1u << 31), "rsqrt32(%u) = %u above 2^31", x, fr_rsqrt32(x));
         if (err > worst) worst = err;
     }
@@ -141,8 +143,8 @@ static void test_word_shifts(void)
               (unsigned long long)x, e);
         if (want >> 32) continue;   /* outside round_shr32's contract */
         n++;
-        CHECK(fr_round_shr32(x, sh) == (uint32_t)want, "round_shr32(%llu, %u) = %u, not %llu",
-              (unsigned long long)x, sh, fr_round_shr32(x, sh), (unsigned long long)want);
+        CHECK(fr_u64_rsr_up(x, sh) == (uint32_t)want, "round_shr32(%llu, %u) = %u, not %llu",
+              (unsigned long long)x, sh, fr_u64_rsr_up(x, sh), (unsigned long long)want);
     }
     CHECK(n > 100000, "round_shr32 checked on %d values only", n);
     for (i = 0; i < 200000; i++) {   /* the products themselves (16-bit halves with FR_SLOW_WIDE_MUL) */
@@ -405,7 +407,7 @@ static void test_frame_vectors(const char *dir)
         {
             size_t cut, step = np / 300 + 1;
             for (cut = 0; cut <= np; cut += step) {
-                fr_span sp[3];
+                fr_slice sp[3];
                 sp[0].p = payload;
                 sp[0].n = cut;
                 sp[0].rom = false;
@@ -480,7 +482,7 @@ static void test_cobs_send(void)
     for (pat = 0; pat < (1u << 10); pat++) {
         for (li = 0; li < 3; li++) {
             size_t n = li == 0 ? 10 : (li == 1 ? 9 : 5);
-            fr_span sp[2];
+            fr_slice sp[2];
             fr_cobs_tx tx;
             int n2;
             for (i = 0; i < n; i++) in[i] = (pat >> i) & 1u ? (uint8_t)(i + 1) : 0;
@@ -506,7 +508,7 @@ static void test_cobs_send(void)
     for (li = 0; li < sizeof lens / sizeof lens[0]; li++) {
         size_t n = lens[li], z;
         for (z = 0; z < 4; z++) {
-            fr_span sp;
+            fr_slice sp;
             fr_cobs_tx tx;
             for (i = 0; i < n; i++) in[i] = (uint8_t)(1 + i % 200);
             if (z == 1) in[n - 1] = 0;          /* a zero last */
@@ -526,7 +528,7 @@ static void test_cobs_send(void)
     }
     {
         /* a full sink: the write error comes back */
-        fr_span sp;
+        fr_slice sp;
         a.len = sizeof a.buf - 3;
         sp.p = in;
         sp.n = 100;
@@ -601,6 +603,34 @@ static void test_rle_in_place(void)
     }
 }
 
+/* The device's coder on the golden vectors (tests/vectors/rle.txt, written by
+ * tools/make_vectors.py from docs/protocol.md's words): runs of 1, 2, 127, 128,
+ * 129 and more, literals of 128 and 129, and a line mixing them. */
+static void test_rle_vectors(const char *dir)
+{
+    char path[512];
+    FILE *f;
+    unsigned bpp, width;
+    int count = 0;
+    snprintf(path, sizeof path, "%s/rle.txt", dir);
+    f = fopen(path, "r");
+    CHECK(f != NULL, "cannot open %s", path);
+    if (!f) return;
+    while (fscanf(f, "%63s %u %u %139999s %139999s", name, &bpp, &width, hex1, hex2) == 5) {
+        size_t slack = FR_RLE_SLACK(width);
+        size_t np = unhex(hex1, work + slack, sizeof work - slack);
+        size_t nc = unhex(hex2, frame, sizeof frame);
+        size_t ng;
+        count++;
+        CHECK(np == (size_t)bpp * width, "%s: %zu pixel bytes for width %u", name, np, width);
+        ng = fr_pixels_rle(work, (uint16_t)width, bpp);
+        CHECK(ng == nc && memcmp(work, frame, nc) == 0,
+              "%s: the device's RLE differs from the vector (%zu vs %zu bytes)", name, ng, nc);
+    }
+    fclose(f);
+    CHECK(count >= 20, "only %d RLE vectors", count);
+}
+
 /* The device loop, driven through a memory port: HELLO_REQ gets HELLO, a bad
  * CRC is dropped, an unknown type gets ERROR. */
 static mem_sink dev_out;
@@ -640,6 +670,25 @@ static void send_to(fr_device *d, uint8_t type, const uint8_t *body, size_t n, i
     }
 }
 
+/* the device on the tests' buffers; every buffer is checked at init */
+static void device_init(fr_device *d, const fr_port *port, uint8_t *rx, size_t rx_size)
+{
+    fr_device_config cfg = FR_DEVICE_CONFIG(port, line, line, &scene, &renderer, NULL);
+    cfg.rx_buf = rx;
+    cfg.rx_size = rx_size;
+    CHECK(fr_device_init(d, &cfg) == FR_OK, "device init");
+    cfg.line_size = sizeof line - 1;
+    CHECK(fr_device_init(d, &cfg) == FR_ERR_INVAL, "a line buffer short of FR_DEVICE_LINE_BYTES");
+    cfg.line_size = sizeof line;
+    cfg.rx_size = 16;
+    CHECK(fr_device_init(d, &cfg) == FR_ERR_INVAL, "a receive buffer too small for a frame");
+    cfg.rx_size = rx_size;
+    cfg.renderer = NULL;
+    CHECK(fr_device_init(d, &cfg) == FR_ERR_INVAL, "no renderer");
+    cfg.renderer = &renderer;
+    CHECK(fr_device_init(d, &cfg) == FR_OK, "device init again");
+}
+
 static void test_device_loop(void)
 {
     static uint8_t rx[FR_RX_MAX];
@@ -647,7 +696,7 @@ static void test_device_loop(void)
     fr_port port;
     int n;
     test_port(&port);
-    fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+    device_init(&dev, &port, rx, sizeof rx);
     dev_out.len = 0;
     send_to(&dev, FR_MSG_HELLO_REQ, NULL, 0, 0);
     CHECK(dev_out.len > 20 && dev_out.buf[dev_out.len - 1] == 0, "HELLO frame out (%zu)", dev_out.len);
@@ -683,7 +732,7 @@ static void test_device_credit(void)
     size_t i, start = 0;
     int lines = 0, other = 0;
     test_port(&port);
-    fr_device_init(&dev, &port, rx, sizeof rx, line, &scene, &renderer);
+    device_init(&dev, &port, rx, sizeof rx);
     base_scene();
     CHECK(fr_render_begin(&renderer, &scene) == FR_OK, "scene for the credit test");
     dev.ready = true;
@@ -718,6 +767,7 @@ int main(int argc, char **argv)
     test_scene_check();
     test_frame_vectors(dir);
     test_cobs_send();
+    test_rle_vectors(dir);
     test_rle_in_place();
     test_device_credit();
     test_scene_vectors(dir);
