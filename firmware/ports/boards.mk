@@ -23,13 +23,14 @@ FW          := $(OUT)/fw
 
 FW_WARN    := -std=c99 -Wall -Wextra -pedantic -Werror
 FW_OPT     := -Os -g -ffunction-sections -fdata-sections -fno-tree-loop-distribute-patterns
-ARM_CFLAGS := $(FW_WARN) $(FW_OPT) -mthumb -Ifirmware/ports/cortex-m
+ARM_CFLAGS := $(FW_WARN) $(FW_OPT) -mthumb -I$(CURDIR)/firmware/ports/cortex-m
 ARM_LDFLAGS := -nostdlib -nostartfiles -Wl,--gc-sections -Lfirmware/ports/cortex-m
 # RV32IMAC as on the FE310; -ffreestanding because the compiler's own stdint.h
 # is the freestanding one (no C library headers are used), no small-data
 # section so nothing depends on gp
 RV_CFLAGS  := $(FW_WARN) $(FW_OPT) -march=rv32imac_zicsr -mabi=ilp32 -ffreestanding \
-              -msmall-data-limit=0 -Ifirmware/ports/riscv -isystem firmware/ports/riscv/include
+              -msmall-data-limit=0 -I$(CURDIR)/firmware/ports/riscv \
+              -isystem $(CURDIR)/firmware/ports/riscv/include
 RV_LDFLAGS := -nostdlib -nostartfiles -Wl,--gc-sections -Lfirmware/ports/riscv
 
 # per architecture: compiler, flags, the sources every board of it links
