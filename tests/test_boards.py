@@ -228,7 +228,8 @@ HARD_CASES = [(k, s) for k in sorted(hardcases.KINDS) for s in hardcases.SUITE_S
 # what each board refuses by its limits (README, "Boards"): the micro:bit's width 320,
 # 32 spheres and 3 lights leave out the 4096-wide strip, the 60 sub-pixel spheres and the
 # four saturating lights; the M3 holds every hard case
-REFUSED = {"microbit": {"wide_image", "sub_pixel", "saturation"}, "mps2-an385": set()}
+REFUSED = {"microbit": {"wide_image", "sub_pixel", "saturation"}, "mps2-an385": set(),
+           "hifive1": {"wide_image", "sub_pixel", "saturation"}}   # the micro:bit's limits
 
 
 def test_refusals_are_few():
