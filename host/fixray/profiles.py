@@ -1,26 +1,54 @@
-"""What each number profile can represent, checked on the host before anything is sent.
+"""What each number profile can represent and what it guarantees, checked on the host
+before anything is sent.
 
 The device announces its profile in HELLO (`fx64`, `fx32-F`, `f32`); every profile takes
-the same wire encoding (coordinates Q.12, coefficients Q.16, docs/protocol.md). fx64 and
-f32 hold every scene within the declared range. fx32 carries its per-pixel visibility
-quantities (products of the viewer offsets and the rays) in one frame-wide format,
-Q.(12 - qs) world units squared, with qs chosen so that the scene's largest products fit
-32 bits (firmware/core/fr_num_fx32.h, fk_frame_init). There a ray's a = |d|^2 is rounded
-to one unit, which moves a sphere's silhouette by about R / (4 a) world units: a sphere
-with 2 R (world units) above the smallest a (the viewer's height squared, in that format)
-would be misplaced by more than 1/8 unit, so the host refuses it, naming the sphere. That
-happens only with huge spheres seen from close by (qs is raised by their size while the
-rays stay short); the bundled scenes are far inside the limit. The width F does not change
-what fx32 can hold, only how finely.
+the same wire encoding (coordinates Q.12, coefficients Q.16, docs/protocol.md). Each
+profile states a bound (`stated_bound`: the PSNR and the share of pixels off by more
+than 2 it holds on every scene it accepts) and the limits under which its formats hold
+that bound (`refusals`); a scene outside them is refused by name, with the reason and the
+profiles that would hold it. docs/numerics.md ("Bounds and limits per profile") derives
+every figure here from the profile's formats:
+
+- fx64: visibility is exact on the Q.12 scene; it holds every scene of the declared range.
+- fx32-F carries the per-pixel visibility quantities in one frame-wide format, Q.(12 - qs)
+  world units squared (firmware/core/fr_num_fx32.h, fk_frame_init). A ray's a = |d|^2 is
+  rounded to one unit of it (a huge sphere seen from close by is misplaced), and w = m x d
+  is rounded and drifts along a row, so a silhouette is placed only to
+  ((sqrt 3 + width) u/2)/|d| + R u/(4 |d|^2) world units, u = 2^(qs - 12): a far viewer or
+  a wide image raises qs until that exceeds 1/64 pixel. Its shadow directions are Q.F, so a
+  light just outside a sphere's surface, whose shadow cone opens to a half-plane, moves that
+  cone's edge by (R + h)/sqrt(2Rh + h^2) times the ordinary shadow-edge error.
+- f32 forms D = b'^2 - a c in single precision: the silhouette moves by 2^-22 |m|^2 / R
+  world units (|m| the viewer's distance from the centre), so a far viewer is refused.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from .errors import SceneError
 
 COORD_FRAC = 12
+PROFILES = ("fx64", "fx32-8", "fx32-10", "fx32-12", "fx32-14", "f32")
+# how finely a silhouette must be placed, in pixels, for a profile to hold a scene: where
+# it is placed no worse, a pixel centre flips only if it lies that close to the true
+# silhouette, which the hard-case suite's 45 dB bar tolerates (docs/numerics.md)
+SILHOUETTE_PX = 1.0 / 64
+# fx32: the most a light close to a sphere may magnify that sphere's shadow-edge error
+# over a distant light's (the cone's half-angle; docs/numerics.md)
+MAGNIFY_MAX = 2.0
+EPS = 1.0 / 256   # the semantics' shadow window
+
+
+@dataclass(frozen=True)
+class Bound:
+    """On every scene the profile accepts: PSNR >= min_psnr_db and at most max_over2_pct %
+    of pixels off by more than 2 (None: not bounded, the shading quantum exceeds 2)."""
+    profile: str
+    min_psnr_db: float
+    max_over2_pct: float | None
+    quantum: float   # worst shading error outside the band, channel levels
 
 
 def fx32_frac(profile: str) -> int | None:
@@ -28,6 +56,19 @@ def fx32_frac(profile: str) -> int | None:
     if profile.startswith("fx32-") and profile[5:].isdigit():
         return int(profile[5:])
     return None
+
+
+def stated_bound(profile: str) -> Bound:
+    """The bound docs/numerics.md derives for `profile`. The shading quantum is the output
+    rounding (1 level) plus, for fx32-F, four units of kd·lights at N·L's error from two
+    Q.F unit vectors (sqrt 3 · 2^-F); PSNR of a uniform error of that size, capped at the
+    suite's 45 dB (the band's pixels come on top); off by > 2 bounded where it is <= 2."""
+    frac = fx32_frac(profile)
+    if frac is None:
+        return Bound(profile, 45.0, 0.1, 1.0)
+    q = 1.0 + 4 * 255 * math.sqrt(3) * 2.0 ** -frac
+    psnr = min(45.0, math.floor(20 * math.log10(255 / q) * 10) / 10)
+    return Bound(profile, psnr, 0.1 if q <= 2 else None, q)
 
 
 def _q(v: float) -> int:
@@ -52,17 +93,143 @@ def fx32_frame_shift(scene) -> int:
     return max(0, bm + bd - 38, 2 * bd - 38, 2 * bm - 38)
 
 
-def check_profile(scene, profile: str) -> None:
-    """Raises SceneError for what `profile` cannot represent."""
+def _to_pixels(scene, s) -> float:
+    """A sideways move at the sphere, seen on the image plane (similar triangles along z)."""
+    vz = scene.viewer[2]
+    return vz / max(vz - s.center[2], s.radius)
+
+
+def fx32_silhouette(scene, s) -> float:
+    """How far fx32's frame format can move sphere s's silhouette, in pixels."""
+    u = 2.0 ** (fx32_frame_shift(scene) - COORD_FRAC)
+    vz = scene.viewer[2]
+    world = (math.sqrt(3) + scene.width) * u / 2 / vz + s.radius * u / (4 * vz * vz)
+    return world * _to_pixels(scene, s)
+
+
+def f32_silhouette(scene, s, worst: bool = False) -> float:
+    """How far single precision moves sphere s's silhouette, in pixels: D = b'^2 - a c
+    takes seven roundings of at most 2^-24 of a |m|^2 each, and the distance from the
+    centre moves by D's error over 2 a R. Independent roundings of zero mean add as their
+    root sum of squares: sqrt(7/3) 2^-24 (rms) rather than 7 2^-24 (worst)."""
+    mm = sum((v - c) ** 2 for v, c in zip(scene.viewer, s.center))
+    k = 7.0 if worst else math.sqrt(7 / 3)
+    return k * 2.0 ** -25 * mm / s.radius * _to_pixels(scene, s)
+
+
+def fx32_key_resolution(frac: int, radius: float) -> float:
+    """The depth (world units along a ray) to which fx32-F orders two hits: each key's
+    sqrt(D) keeps F + 1 bits, R 2^-(F+1) of depth, and two keys are compared."""
+    return radius * 2.0 ** -frac
+
+
+def tolerance(scene, profile: str) -> dict:
+    """The ambiguity band's tolerances (ambiguity.band) for `profile`: fx64's (the scene's
+    rounding to Q.12) plus, on visibility, how far the profile's own formats move a
+    silhouette, in world units at the sphere."""
+    from .ambiguity import fx64_tolerance
+
+    tol = dict(fx64_tolerance(scene))
+    if fx32_frac(profile) is not None:
+        extra = max((fx32_silhouette(scene, s) / _to_pixels(scene, s) for s in scene.spheres),
+                    default=0.0)
+    elif profile == "f32":
+        extra = max((f32_silhouette(scene, s, worst=True) / _to_pixels(scene, s)
+                     for s in scene.spheres), default=0.0)
+        # a hit point p = VP + t d is rounded to a few 2^-24 of the scene's extent, and a
+        # segment's root moves by that over the cosine: a coincident twin's root at t = 0
+        # can land in the eps window (acne; fx64 and fx32 exempt twins, f32 does not)
+        extent = max(abs(c) for p in [scene.viewer, *scene.lights,
+                                       *(s.center for s in scene.spheres)] for c in p)
+        arith = 4 * 2.0 ** -24 * (extent + max((s.radius for s in scene.spheres), default=0))
+        for k in ("shadow", "twin"):
+            tol[k] = tol.get(k, tol["shadow"]) + arith
+    else:
+        extra = 0.0
+    tol["primary"] += extra
+    return tol
+
+
+def _light_magnification(r: float, h: float) -> float:
+    """Shadow-edge magnification of a light h outside a sphere of radius r: 1/cos of the
+    shadow cone's half-angle, asin(r/(r + h))."""
+    return (r + h) / math.sqrt(2 * r * h + h * h)
+
+
+def refusals(scene, profile: str) -> list[tuple[str, str]]:
+    """(field, reason) for each limit of `profile` the scene exceeds; [] if it holds it."""
+    out = []
     frac = fx32_frac(profile)
+    if profile == "f32":
+        for i, s in enumerate(scene.spheres):
+            px = f32_silhouette(scene, s)
+            if px > SILHOUETTE_PX:
+                out.append((f"spheres[{i}]", f"seen from {math.dist(scene.viewer, s.center):g} "
+                            f"units, f32's 24-bit significand places its silhouette only to "
+                            f"{px:.3g} pixels (it must hold 1/64)"))
+                break
+        return out
     if frac is None:
-        return
+        return out
     qs = fx32_frame_shift(scene)
     vz = _q(scene.viewer[2])
     a_min = (vz * vz) >> (COORD_FRAC + qs)    # the shortest ray's |d|^2, frame units
     for i, s in enumerate(scene.spheres):
         if 2 * s.radius > a_min:
-            raise SceneError(f"spheres[{i}].radius",
-                             f"{s.radius:g} is too large for {profile} with the viewer this "
-                             f"close (a radius up to {a_min / 2:g} at this distance; fx64 or "
-                             f"f32 holds it)")
+            out.append((f"spheres[{i}].radius",
+                        f"{s.radius:g} is too large for {profile} with the viewer this "
+                        f"close (a radius up to {a_min / 2:g} at this distance)"))
+            return out
+    for i, s in enumerate(scene.spheres):
+        px = fx32_silhouette(scene, s)
+        if px > SILHOUETTE_PX:
+            out.append(("viewer", f"{profile}'s frame format (units of 2^{qs - COORD_FRAC} "
+                        f"world units squared for this {scene.width}-pixel-wide view from "
+                        f"z = {scene.viewer[2]:g}) places spheres[{i}]'s silhouette only to "
+                        f"{px:.3g} pixels (it must hold 1/64)"))
+            break
+    for i, s in enumerate(scene.spheres):
+        for k in range(i):
+            o = scene.spheres[k]
+            gap = math.dist(s.center, o.center) + abs(s.radius - o.radius)
+            res = fx32_key_resolution(frac, max(s.radius, o.radius))
+            if 0 < gap < res:
+                out.append((f"spheres[{i}]", f"within {gap:.3g} units of spheres[{k}] "
+                            f"(centres and radii): {profile} orders two hits only to "
+                            f"{res:.3g} units of depth, so it cannot tell which is in front"))
+                return out
+    for j, lp in enumerate(scene.lights):
+        for i, s in enumerate(scene.spheres):
+            h = math.dist(lp, s.center) - s.radius
+            if abs(h) <= EPS:
+                out.append((f"lights[{j}].position",
+                            f"lies on spheres[{i}]'s surface ({abs(h):.3g} units from it): "
+                            f"{profile}'s Q.{frac} shadow directions cannot place that "
+                            f"sphere's shadow edge, which opens to a half-plane there (it "
+                            f"holds a light inside a sphere, or at least "
+                            f"{0.155 * s.radius:.3g} units outside it)"))
+                return out
+            if h > 0 and _light_magnification(s.radius, h) > MAGNIFY_MAX:
+                out.append((f"lights[{j}].position",
+                            f"{h:.3g} units outside spheres[{i}]'s surface: {profile}'s Q.{frac} "
+                            f"shadow directions move that sphere's shadow edges "
+                            f"{_light_magnification(s.radius, h):.3g} times more than a "
+                            f"distant light's (it holds at most {MAGNIFY_MAX:g}: a light inside "
+                            f"a sphere, or at least {0.155 * s.radius:.3g} units outside it)"))
+                return out
+    return out
+
+
+def holders(scene) -> list[str]:
+    """The profiles that hold the scene."""
+    return [p for p in PROFILES if not refusals(scene, p)]
+
+
+def check_profile(scene, profile: str) -> None:
+    """Raises SceneError for what `profile` cannot hold, naming the profiles that would."""
+    bad = refusals(scene, profile)
+    if bad:
+        field, why = bad[0]
+        ok = [p for p in holders(scene) if p != profile]
+        raise SceneError(field, why + (f"; {' or '.join(ok)} holds it" if ok else
+                                       "; no profile holds it"))
