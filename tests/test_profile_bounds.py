@@ -1,0 +1,134 @@
+"""The stability suite for every profile: each hard case of fixray.hardcases x every number
+profile, on the profile's own host build (`sim:fx32-12`, ...). A profile renders a case
+within the bound it states (profiles.stated_bound, derived in docs/numerics.md) outside
+its ambiguity band, or the host refuses it before a byte is sent, naming the reason and
+the profiles that would hold it. Never silently wrong.
+"""
+
+import contextlib
+import io
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from conftest import session_on
+from fixray import hardcases, matrix, reference
+from fixray.cli import main
+from fixray.errors import SceneError
+from fixray.profiles import PROFILES, holders, refusals, stated_bound
+from fixray.scene import bundled_scenes, load_scene, parse_scene
+from test_properties import EXAMPLES
+
+# What each profile refuses of the suite (every seed of each generator), by derived limit
+# (docs/numerics.md, "Bounds and limits per profile"); every other case it must hold.
+FX32_REFUSES = {"huge_spheres": "spheres[0].radius", "far_viewer": "viewer",
+                "wide_image": "viewer", "inside": "lights[0].position"}
+REFUSES = {"fx64": {}, "f32": {"far_viewer": "spheres[", "wide_image": "spheres["},
+           **{f"fx32-{f}": FX32_REFUSES for f in (8, 10, 12, 14)}}
+
+
+@pytest.fixture(scope="module")
+def cells():
+    return {(c.case, c.profile): c for c in matrix.run(matrix.suite_cases())}
+
+
+CELLS = [(k, s, p) for k in hardcases.KINDS for s in hardcases.SUITE_SEEDS for p in PROFILES]
+
+
+@pytest.mark.parametrize("kind,seed,profile", CELLS, ids=[f"{k}-{s}-{p}" for k, s, p in CELLS])
+def test_within_its_bound_or_refused(cells, kind, seed, profile):
+    c = cells[(f"{kind}-{seed}", profile)]
+    want = REFUSES[profile].get(kind)
+    if want is None:
+        assert c.refused is None, f"{profile} refuses a case it holds: {c.refused}"
+        b = stated_bound(profile)
+        assert c.within_bound, (b, c.outside)
+        assert c.band_pct < 0.5, f"the band covers {c.band_pct:.2f}% of the pixels"
+    else:
+        assert c.refused is not None and c.refused.startswith(want), c.refused
+        assert "holds it" in c.refused, "a refusal names the profiles that would hold it"
+
+
+@pytest.mark.parametrize("profile", ["fx64", "fx32-12", "fx32-14"])
+def test_the_45_db_bar_on_the_whole_image(cells, profile):
+    """fx64, fx32-12 and fx32-14 on every suite case they accept: PSNR >= 45 dB with at most
+    0.1% of the pixels off by more than 2, band included."""
+    for (case, p), c in cells.items():
+        if p == profile and c.refused is None:
+            assert c.metrics["psnr_db"] >= 45.0 and c.metrics["over2_pct"] <= 0.1, (case, c.metrics)
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+def test_every_bundled_scene_is_still_held(profile):
+    """The limits refuse none of the bundled scenes for any profile (they all held before)."""
+    for name in bundled_scenes():
+        assert refusals(load_scene(name), profile) == [], (profile, name)
+
+
+def test_refused_before_anything_is_sent_with_exit_2(capsys):
+    """fx32-12 refuses the light on a sphere's surface of the `inside` hard case: no frame
+    goes to the device, and the CLI says why in one line with status 2."""
+    scene = parse_scene(hardcases.inside(1), "inside-1")
+    with contextlib.ExitStack() as stack:
+        sess = next(stack.enter_context(contextlib.closing(session_on("sim:fx32-12"))))
+        sent = []
+        sess.send = lambda *a, **k: sent.append(a)
+        with pytest.raises(SceneError, match=r"lights\[0\]\.position: lies on spheres\[1\]"):
+            sess.load_scene(scene)
+        assert sent == []
+    import json
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "inside.json"
+        path.write_text(json.dumps(hardcases.inside(1)))
+        rc = main(["render", str(path), "--device", "sim:fx32-12", "-o", str(Path(d) / "x.png")])
+        assert not (Path(d) / "x.png").exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1, err
+    assert "fx64 or f32 holds it" in err[0], err
+
+
+def test_holders_agree_with_refusals():
+    for name, scene in matrix.suite_cases():
+        assert holders(scene) == [p for p in PROFILES if not refusals(scene, p)]
+        assert "fx64" in holders(scene), name   # fx64 holds the declared range
+
+
+SESSIONS = {}
+
+
+def _session(profile):
+    if profile not in SESSIONS:
+        gen = session_on(matrix.sim_device(profile), timeout=30.0)
+        SESSIONS[profile] = (gen, next(gen))
+    return SESSIONS[profile][1]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _close_sessions():
+    yield
+    for gen, _ in SESSIONS.values():
+        gen.close()
+    SESSIONS.clear()
+
+
+@settings(max_examples=max(12, EXAMPLES // 2), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(PROFILES), st.sampled_from(sorted(hardcases.KINDS)),
+       st.integers(1000, 10 ** 6))
+def test_fresh_hard_cases_within_bound_or_refused(profile, kind, seed):
+    """Fresh seeds of every generator, on every profile: within the stated bound outside
+    the profile's band, or refused before sending with the reason."""
+    scene = parse_scene(hardcases.KINDS[kind](seed))
+    sess = _session(profile)
+    try:
+        sess.load_scene(scene)
+    except SceneError as exc:
+        assert refusals(scene, profile), exc          # the refusal is one of the limits
+        assert "holds it" in str(exc)
+        return
+    img = sess.render(scene).image
+    c = matrix.score(f"{kind}-{seed}", profile, scene, img, reference.render(scene))
+    assert c.within_bound, (profile, kind, seed, stated_bound(profile), c.outside)
