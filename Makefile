@@ -17,7 +17,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
+.PHONY: atlas profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
 
 all: sim venv
 
@@ -38,6 +38,7 @@ help:
 	@echo "               instructions per function and source line of a board image under QEMU"
 	@echo "make firmware BOARD=uno [UNO_PROFILE=fx32-12]   Arduino Uno image; make test-uno runs it under simavr"
 	@echo "make uno-report  re-measure the README's Uno figures (simavr)"
+	@echo "make atlas     every profile on every hard case -> docs/accuracy-atlas.{md,png}"
 
 # --- host tool ---------------------------------------------------------------------------
 $(VENV)/.installed: pyproject.toml
@@ -209,4 +210,9 @@ profile: venv
 # --- the hard cases, scored: docs/stability.md ----------------------------------------------
 stability-report: venv sim $(OUT)/test/libfrprobe.so
 	$(PY) tools/stability_report.py
+
+# --- every profile on every hard case: docs/accuracy-atlas.{md,png} ---------------------------
+FX_SIMS := $(foreach p,fx32-8 fx32-10 fx32-12 fx32-14 f32,$(OUT)/sim/fixray-sim-$(p))
+atlas: venv sim $(FX_SIMS)
+	$(PY) tools/accuracy_atlas.py
 include firmware/ports/uno/uno.mk

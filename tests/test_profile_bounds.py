@@ -8,17 +8,22 @@ the profiles that would hold it. Never silently wrong.
 import contextlib
 import io
 
+from pathlib import Path
+
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import session_on
-from fixray import hardcases, matrix, reference
+from fixray import atlas, hardcases, matrix, reference
 from fixray.cli import main
 from fixray.errors import SceneError
 from fixray.profiles import PROFILES, holders, refusals, stated_bound
 from fixray.scene import bundled_scenes, load_scene, parse_scene
 from test_properties import EXAMPLES
+
+ROOT = Path(__file__).resolve().parents[1]
 
 # What each profile refuses of the suite (every seed of each generator), by derived limit
 # (docs/numerics.md, "Bounds and limits per profile"); every other case it must hold.
@@ -29,8 +34,15 @@ REFUSES = {"fx64": {}, "f32": {"far_viewer": "spheres[", "wide_image": "spheres[
 
 
 @pytest.fixture(scope="module")
-def cells():
-    return {(c.case, c.profile): c for c in matrix.run(matrix.suite_cases())}
+def suite():
+    cases = matrix.suite_cases()
+    refs = {n: reference.render(s) for n, s in cases}
+    return matrix.run(cases, keep_images=True, refs=refs), refs
+
+
+@pytest.fixture(scope="module")
+def cells(suite):
+    return {(c.case, c.profile): c for c in suite[0]}
 
 
 CELLS = [(k, s, p) for k in hardcases.KINDS for s in hardcases.SUITE_SEEDS for p in PROFILES]
@@ -88,6 +100,51 @@ def test_refused_before_anything_is_sent_with_exit_2(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1, err
     assert "fx64 or f32 holds it" in err[0], err
+
+
+def test_atlas_is_current(suite):
+    """docs/accuracy-atlas.md and its heatmap grid are what `make atlas` writes now."""
+    from fixray.compare import load_rgb
+
+    got, refs = suite
+    assert (ROOT / "docs" / "accuracy-atlas.md").read_text() == atlas.markdown(got), \
+        "docs/accuracy-atlas.md is stale: run `make atlas`"
+    want = atlas.grid(got, refs)
+    have = load_rgb(ROOT / "docs" / "accuracy-atlas.png")
+    assert have.shape == want.shape, "docs/accuracy-atlas.png is stale: run `make atlas`"
+    # the heatmaps themselves (labels are drawn with whatever font Pillow has)
+    cells_area = (slice(atlas.LABEL_H, None), slice(atlas.LABEL_W, None))
+    assert np.array_equal(have[cells_area], want[cells_area]), \
+        "docs/accuracy-atlas.png is stale: run `make atlas`"
+
+
+def test_bench_advice_names_the_hard_cases_of_its_profiles():
+    """Each advice line (README's bench block, docs/accuracy-vs-time.md) carries, for every
+    profile it recommends, what that profile refuses among the hard cases and its bound
+    where looser than fx64's, as the limits are now."""
+    for doc in ("README.md", "docs/accuracy-vs-time.md"):
+        lines = [l for l in (ROOT / doc).read_text().splitlines()
+                 if l.startswith("- **") and "use " in l]
+        assert len(lines) >= 4, doc
+        for line in lines:
+            assert atlas.refresh_advice(line) == line, f"{doc} advice is stale: run `make atlas`"
+            assert "On the hard cases" in line
+    cm0 = next(l for l in (ROOT / "README.md").read_text().splitlines()
+               if l.startswith("- **cortex-m0**"))
+    assert "fx32-12 refuses 4 of 9 (far_viewer, huge_spheres, wide_image, inside)" in cm0, cm0
+
+
+def test_advice_sentences_come_with_the_note():
+    from fixray.bench import Row
+    from fixray.bench_report import advice
+
+    rows = [Row("fx32", 10, "avr", "all", "simavr-uno:fx32-10", ticks_per_pixel=100.0,
+                tick_unit="cycles", psnr_db=55.0),
+            Row("fx64", 12, "avr", "all", "simavr-uno:fx64", ticks_per_pixel=300.0,
+                tick_unit="cycles", psnr_db=80.0)]
+    text = " ".join(advice(rows, "avr"))
+    assert "use fx32-10" in text and atlas.hardcase_note("fx32-10") in text, text
+    assert "looser than fx64's: PSNR >= 39.4 dB" in text
 
 
 def test_holders_agree_with_refusals():

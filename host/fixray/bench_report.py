@@ -64,7 +64,9 @@ def advice(agg, target):
         else:
             out.append(f"f32 is {1 / ratio:.1f}x faster than fx64 here ({_psnr(f32)} dB vs "
                        f"{_psnr(fx64)} dB): with a fast FPU, float is the cheaper choice.")
-    return out
+    # what the recommended profiles do on the hard cases (docs/accuracy-atlas.md)
+    from .atlas import advice_notes
+    return out + advice_notes(" ".join(out))
 
 
 def targets(agg, target="cortex-m0"):
