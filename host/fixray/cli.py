@@ -287,6 +287,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .bench_cli import add_parser as add_bench  # accuracy vs time (bench.py)
     add_bench(sub)
+    from .advise import add_parser as add_advise  # which profile for my scene (advise.py)
+    add_advise(sub)
     return p
 
 
