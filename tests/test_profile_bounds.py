@@ -20,7 +20,7 @@ from fixray import atlas, hardcases, matrix, reference
 from fixray.cli import main
 from fixray.errors import SceneError
 from fixray.profiles import PROFILES, holders, refusals, stated_bound
-from fixray.scene import bundled_scenes, load_scene, parse_scene
+from fixray.scene import bundled_scenes, check_limits, load_scene, parse_scene
 from test_properties import EXAMPLES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -71,11 +71,21 @@ def test_the_45_db_bar_on_the_whole_image(cells, profile):
             assert c.metrics["psnr_db"] >= 45.0 and c.metrics["over2_pct"] <= 0.1, (case, c.metrics)
 
 
+@pytest.fixture(scope="module")
+def bundled():
+    return matrix.run([(n, load_scene(n)) for n in bundled_scenes()])
+
+
 @pytest.mark.parametrize("profile", PROFILES)
-def test_every_bundled_scene_is_still_held(profile):
-    """The limits refuse none of the bundled scenes for any profile (they all held before)."""
-    for name in bundled_scenes():
-        assert refusals(load_scene(name), profile) == [], (profile, name)
+def test_every_bundled_scene_is_held_within_the_bound(bundled, profile):
+    """The suite's scenes: the limits refuse none of them for any profile (they all held
+    before), and each renders within the profile's stated bound."""
+    for c in bundled:
+        if c.profile == profile:
+            assert c.refused is None, (c.case, c.refused)
+            assert c.within_bound, (c.case, stated_bound(profile), c.outside)
+            if profile in ("fx64", "fx32-12", "fx32-14", "f32"):
+                assert c.metrics["psnr_db"] >= 45.0, (c.case, c.metrics)
 
 
 def test_refused_before_anything_is_sent_with_exit_2(capsys):
@@ -189,3 +199,49 @@ def test_fresh_hard_cases_within_bound_or_refused(profile, kind, seed):
     img = sess.render(scene).image
     c = matrix.score(f"{kind}-{seed}", profile, scene, img, reference.render(scene))
     assert c.within_bound, (profile, kind, seed, stated_bound(profile), c.outside)
+
+
+BOARD_PROFILES = ("fx32-8", "fx32-12", "f32")
+
+
+@pytest.mark.parametrize("profile", BOARD_PROFILES)
+def test_board_tier_subset(cells, profile):
+    """A subset on the Cortex-M0 tier (the micro:bit image built with the profile, under
+    QEMU): each hard case of the first suite seed renders within the profile's bound, and
+    the fixed-point images are the host build's, pixel for pixel (f32 is soft-float there)."""
+    import os
+
+    from fixray import qemu
+    missing = qemu.missing_tools()
+    if missing:
+        if os.environ.get("FIXRAY_REQUIRE_BOARDS") == "1":
+            pytest.fail(f"FIXRAY_REQUIRE_BOARDS=1 but {', '.join(missing)} missing")
+        pytest.skip(f"the board tier needs {', '.join(missing)}")
+    seed = hardcases.SUITE_SEEDS[0]
+    cases = [(f"{k}-{seed}", parse_scene(g(seed))) for k, g in hardcases.KINDS.items()]
+    gen = session_on(f"qemu-microbit:{profile}", timeout=60.0, window_limit=255)
+    sess = next(gen)
+    try:
+        assert sess.hello_info.profile == profile
+        held = 0
+        for name, scene in cases:
+            host = cells[(name, profile)]
+            try:
+                check_limits(scene, sess.hello_info)
+            except SceneError:
+                continue   # the board's limits (width, spheres), not the profile's
+            try:
+                sess.load_scene(scene)
+            except SceneError as exc:
+                assert host.refused is not None, (name, str(exc))
+                continue
+            assert host.refused is None, name
+            img = sess.render(scene).image
+            c = matrix.score(name, profile, scene, img, reference.render(scene))
+            assert c.within_bound, (name, c.outside)
+            if profile != "f32":
+                assert np.array_equal(img, host.image), f"{name}: the board and sim differ"
+            held += 1
+        assert held >= 3   # tangent, contacts, grazing (the others exceed its limits or are refused)
+    finally:
+        gen.close()
