@@ -25,15 +25,15 @@ def _bound_text(b: Bound) -> str:
     return f"PSNR >= {b.min_psnr_db:g} dB, off by > 2 {over2}"
 
 
+def _scene(gen, seed):
+    from .scene import parse_scene
+    return parse_scene(gen(seed))
+
+
 def refused_kinds(profile: str) -> list[str]:
     """The generators of which `profile` refuses some suite case (host-side, no render)."""
     return [k for k, gen in hardcases.KINDS.items()
             if any(refusals(_scene(gen, s), profile) for s in hardcases.SUITE_SEEDS)]
-
-
-def _scene(gen, seed):
-    from .scene import parse_scene
-    return parse_scene(gen(seed))
 
 
 def hardcase_note(profile: str) -> str:

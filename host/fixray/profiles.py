@@ -17,9 +17,11 @@ every figure here from the profile's formats:
   ((sqrt 3 + width) u/2)/|d| + R u/(4 |d|^2) world units, u = 2^(qs - 12): a far viewer or
   a wide image raises qs until that exceeds 1/64 pixel. Its shadow directions are Q.F, so a
   light just outside a sphere's surface, whose shadow cone opens to a half-plane, moves that
-  cone's edge by (R + h)/sqrt(2Rh + h^2) times the ordinary shadow-edge error.
-- f32 forms D = b'^2 - a c in single precision: the silhouette moves by 2^-22 |m|^2 / R
-  world units (|m| the viewer's distance from the centre), so a far viewer is refused.
+  cone's edge by (R + h)/sqrt(2Rh + h^2) times the ordinary shadow-edge error. Its keys
+  order two hits only to R 2^-F of depth, so near-coincident spheres are refused.
+- f32 forms D = b'^2 - a c in single precision: the silhouette moves by 7 2^-25 |m|^2 / R
+  world units at worst, sqrt(7/3) 2^-25 |m|^2 / R typically (|m| the viewer's distance
+  from the centre), so a far viewer is refused.
 """
 
 from __future__ import annotations
@@ -31,9 +33,9 @@ from .errors import SceneError
 
 COORD_FRAC = 12
 PROFILES = ("fx64", "fx32-8", "fx32-10", "fx32-12", "fx32-14", "f32")
-# how finely a silhouette must be placed, in pixels, for a profile to hold a scene: where
-# it is placed no worse, a pixel centre flips only if it lies that close to the true
-# silhouette, which the hard-case suite's 45 dB bar tolerates (docs/numerics.md)
+# how finely a silhouette must be placed, in pixels, for a profile to hold a scene (a pixel
+# centre flips only if it lies that close to the true silhouette): a stated choice, four
+# times the largest error of the bundled scenes (docs/numerics.md)
 SILHOUETTE_PX = 1.0 / 64
 # fx32: the most a light close to a sphere may magnify that sphere's shadow-edge error
 # over a distant light's (the cone's half-angle; docs/numerics.md)
