@@ -245,3 +245,25 @@ def test_board_tier_subset(cells, profile):
         assert held >= 3   # tangent, contacts, grazing (the others exceed its limits or are refused)
     finally:
         gen.close()
+
+
+@settings(max_examples=max(12, EXAMPLES // 3), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(PROFILES), st.sampled_from(sorted(hardcases.KINDS)),
+       st.integers(1000, 10 ** 6), st.floats(0.5, 40.0))
+def test_hard_cases_seen_from_other_heights(profile, kind, seed, k):
+    """The same, with the viewer raised or lowered (z times k, within the range): across
+    the limits' edges (frame shift, f32's distance), not only where the generators sit."""
+    spec = hardcases.KINDS[kind](seed)
+    vx, vy, vz = spec["viewer"]
+    spec = dict(spec, viewer=[vx, vy, min(29000.0, vz * k)])
+    scene = parse_scene(spec)
+    sess = _session(profile)
+    try:
+        sess.load_scene(scene)
+    except SceneError as exc:
+        assert refusals(scene, profile) and "holds it" in str(exc), exc
+        return
+    img = sess.render(scene).image
+    c = matrix.score(f"{kind}-{seed}", profile, scene, img, reference.render(scene))
+    assert c.within_bound, (profile, kind, seed, k, c.floor_db, c.over2_checked_pct, c.outside)

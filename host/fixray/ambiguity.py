@@ -155,7 +155,8 @@ def _light_terms(scene: Scene, kh, th, inner, dh, delta):
         yield lpos, R._dot(normal, R._unit(lv)), dn + dl
 
 
-def shading_bound_rows(scene: Scene, row0: int, rows: int, delta: float) -> np.ndarray:
+def shading_bound_rows(scene: Scene, row0: int, rows: int, delta: float,
+                       angle: float = 0.0) -> np.ndarray:
     """First-order bound, in channel levels, on how far a pixel's shade can move when every
     scene coordinate moves by up to `delta` (the device's input quantisation).
 
@@ -163,7 +164,9 @@ def shading_bound_rows(scene: Scene, row0: int, rows: int, delta: float) -> np.n
     normal), which tilts the normal by (|dp| + 2*delta)/R and the light and view directions
     by (|dp| + delta)/distance; diffuse terms move by kd*colour*dfctr and the highlight by
     255*ks*n*x^(n-1)*dx. Background pixels have no continuous error (their shade is a
-    table), so their bound is 0. docs/numerics.md states the bound; tests assert it.
+    table), so their bound is 0. `angle` is the profile's own error in each unit vector
+    (N, L, V: fx32-F's Q.F components), added to their tilts. docs/numerics.md states the
+    bound; tests assert it.
     """
     jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
     vp = np.asarray(scene.viewer)
@@ -186,14 +189,14 @@ def shading_bound_rows(scene: Scene, row0: int, rows: int, delta: float) -> np.n
     cos = np.abs(R._dot(normal, R._unit(dh)))
     with np.errstate(divide="ignore"):
         dp = np.minimum(3 * delta / cos, 2 * r)
-        dn = np.minimum((dp + 2 * delta) / r, 2.0)
+        dn = np.minimum((dp + 2 * delta) / r + angle, 2.0)
     view = R._unit(vp - p)
-    dv = (dp + delta) / np.maximum(np.sqrt(R._dot(vp - p, vp - p)), delta)
+    dv = (dp + delta) / np.maximum(np.sqrt(R._dot(vp - p, vp - p)), delta) + angle
     bound = np.zeros(len(kh))
     for lpos in scene.lights:
         lv = np.asarray(lpos) - p
         lu = R._unit(lv)
-        dl = np.minimum((dp + delta) / np.maximum(np.sqrt(R._dot(lv, lv)), delta), 2.0)
+        dl = np.minimum((dp + delta) / np.maximum(np.sqrt(R._dot(lv, lv)), delta) + angle, 2.0)
         dfctr = dn + dl
         bound += kd * col * dfctr
         if "highlights" in scene.effects:
@@ -210,11 +213,11 @@ def shading_bound_rows(scene: Scene, row0: int, rows: int, delta: float) -> np.n
     return out.reshape(rows, scene.width)
 
 
-def shading_bound(scene: Scene, delta: float) -> np.ndarray:
+def shading_bound(scene: Scene, delta: float, angle: float = 0.0) -> np.ndarray:
     out = np.zeros((scene.height, scene.width))
     for r0 in range(0, scene.height, R.ROWS_PER_CHUNK):
         n = min(R.ROWS_PER_CHUNK, scene.height - r0)
-        out[r0:r0 + n] = shading_bound_rows(scene, r0, n, delta)
+        out[r0:r0 + n] = shading_bound_rows(scene, r0, n, delta, angle)
     return out
 
 

@@ -92,6 +92,9 @@ def markdown(cells) -> str:
            "3-7, red >= 8; grey: refused. One row per generator (seed "
            f"{hardcases.SUITE_SEEDS[0]}), scaled to {CELL_W}x{CELL_H} by the largest error of "
            "each block.", "", "## Stated bounds", "",
+           "The profile-wide summary; on each scene the floor is the lower of this and that of "
+           "the per-pixel shading bound 1 + B, and off by > 2 is counted where 1 + B <= 2 "
+           "(numerics.md).", "",
            "| profile | bound outside its band | shading quantum (levels) |", "|---|---|---:|"]
     for p in PROFILES:
         b = stated_bound(p)

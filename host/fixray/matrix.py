@@ -16,11 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import hardcases, reference
-from .ambiguity import band
+from .ambiguity import band, shading_bound
 from .compare import metrics
 from .errors import SceneError
 from .link import open_link
-from .profiles import PROFILES, stated_bound, tolerance
+from .profiles import PROFILES, stated_bound, tolerance, unit_vector_error
 from .scene import parse_scene
 from .session import Session
 
@@ -38,6 +38,8 @@ class Cell:
     metrics: dict | None = None     # whole image, compare.metrics
     outside: dict | None = None     # the pixels outside the profile's band
     band_pct: float = 0.0
+    floor_db: float = 0.0           # the stated PSNR floor on this scene (outside the band)
+    over2_checked_pct: float = 0.0  # % of all pixels off by > 2 where the bound says <= 2
     ticks_per_pixel: float | None = None
     tick_unit: str | None = None
     image: np.ndarray | None = None
@@ -48,9 +50,8 @@ class Cell:
         if self.refused is not None:
             return None
         b = stated_bound(self.profile)
-        m = self.outside
-        return m["psnr_db"] >= b.min_psnr_db and \
-            (b.max_over2_pct is None or m["over2_pct"] <= b.max_over2_pct)
+        return self.outside["psnr_db"] >= self.floor_db and \
+            (b.max_over2_pct is None or self.over2_checked_pct <= b.max_over2_pct)
 
 
 def suite_cases(seeds=hardcases.SUITE_SEEDS) -> list[tuple[str, object]]:
@@ -68,9 +69,24 @@ def _outside(img, ref, amb) -> dict:
 
 
 def score(case: str, profile: str, scene, img, ref) -> Cell:
-    amb = band(scene, tolerance(scene, profile))
+    """The image against the reference and against the profile's stated bound on this
+    scene: outside the band each pixel is within 1 + B levels (B: ambiguity.shading_bound
+    with the profile's unit-vector error), so the PSNR floor is the lower of the profile's
+    and that of an error of 1 + B, and where 1 + B <= 2 at most max_over2_pct % of the
+    pixels may be off by more than 2 (docs/numerics.md)."""
+    tol = tolerance(scene, profile)
+    amb = band(scene, tol)
+    allowed = 1.0 + shading_bound(scene, tol["delta"], unit_vector_error(profile))
+    keep = ~amb
+    mse = float(np.mean(np.minimum(allowed[keep], 255.0) ** 2)) if keep.any() else 0.0
+    floor = stated_bound(profile).min_psnr_db
+    if mse > 0:
+        floor = min(floor, 10 * math.log10(255.0 ** 2 / mse))
+    err = np.abs(img.astype(np.int16) - ref.astype(np.int16)).max(axis=-1)
+    checked = keep & (allowed <= 2.0)
     return Cell(case, profile, metrics=metrics(img, ref), outside=_outside(img, ref, amb),
-                band_pct=100.0 * float(amb.mean()), image=img)
+                band_pct=100.0 * float(amb.mean()), image=img, floor_db=floor,
+                over2_checked_pct=100.0 * float(np.count_nonzero(checked & (err > 2))) / err.size)
 
 
 def run(cases, profiles=PROFILES, progress=None, keep_images=False, refs=None) -> list[Cell]:

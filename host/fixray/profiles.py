@@ -73,6 +73,14 @@ def stated_bound(profile: str) -> Bound:
     return Bound(profile, psnr, 0.1 if q <= 2 else None, q)
 
 
+def unit_vector_error(profile: str) -> float:
+    """How far the profile's own unit vectors (N, L, V) can be off, beyond what the scene's
+    rounding moves: fx32-F rounds each component to Q.F, sqrt 3 2^-(F+1) in all; fx64's and
+    f32's (2^-26, 2^-22) are far inside the shading bound's delta."""
+    frac = fx32_frac(profile)
+    return 0.0 if frac is None else math.sqrt(3) * 2.0 ** -(frac + 1)
+
+
 def _q(v: float) -> int:
     return int(math.floor(v * (1 << COORD_FRAC) + 0.5))
 
@@ -135,6 +143,14 @@ def tolerance(scene, profile: str) -> dict:
     if fx32_frac(profile) is not None:
         extra = max((fx32_silhouette(scene, s) / _to_pixels(scene, s) for s in scene.spheres),
                     default=0.0)
+        # the segment test reduces m = a - C and R to 14 bits: a root to max(|m|, R) 2^-14,
+        # |m| at most a sphere's reach to the farthest other sphere or image corner
+        corners = [(x, y, 0.0) for x in (0, scene.width - 1) for y in (0, scene.height - 1)]
+        reach = max((max([math.dist(s.center, o.center) + o.radius for o in scene.spheres] +
+                         [math.dist(s.center, c) for c in corners]) for s in scene.spheres),
+                    default=0.0)
+        for k in ("shadow", "shadow_end"):
+            tol[k] += reach * 2.0 ** -14
     elif profile == "f32":
         extra = max((f32_silhouette(scene, s, worst=True) / _to_pixels(scene, s)
                      for s in scene.spheres), default=0.0)
@@ -163,6 +179,19 @@ def refusals(scene, profile: str) -> list[tuple[str, str]]:
     out = []
     frac = fx32_frac(profile)
     if profile == "f32":
+        if "shadows" in scene.effects:
+            for i, s in enumerate(scene.spheres):
+                twin = next((k for k in range(i) if (scene.spheres[k].center, scene.spheres[k].radius)
+                             == (s.center, s.radius)), None)
+                e = f32_silhouette(scene, s) / _to_pixels(scene, s)   # the hit's depth error
+                if twin is not None and e > EPS / 4:
+                    out.append((f"spheres[{i}]", f"coincides with spheres[{twin}], and seen from "
+                                f"{math.dist(scene.viewer, s.center):g} units f32 places a hit on "
+                                f"it only to {e:.3g} units: the twin's shadow root at the "
+                                f"segment's start then lands in the 1/256 window (acne) wherever "
+                                f"N.L < {min(1.0, e / EPS):.2g} (it holds {EPS / 4:g} units, "
+                                f"N.L < 1/4; fx64 and fx32 exempt identical twins)"))
+                    return out
         for i, s in enumerate(scene.spheres):
             px = f32_silhouette(scene, s)
             if px > SILHOUETTE_PX:
