@@ -5,9 +5,7 @@ its ambiguity band, or the host refuses it before a byte is sent, naming the rea
 the profiles that would hold it. Never silently wrong.
 """
 
-import contextlib
-import io
-
+import json
 from pathlib import Path
 
 import numpy as np
@@ -88,25 +86,25 @@ def test_every_bundled_scene_is_held_within_the_bound(bundled, profile):
                 assert c.metrics["psnr_db"] >= 45.0, (c.case, c.metrics)
 
 
-def test_refused_before_anything_is_sent_with_exit_2(capsys):
+def test_refused_before_anything_is_sent_with_exit_2(tmp_path, capsys):
     """fx32-12 refuses the light on a sphere's surface of the `inside` hard case: no frame
     goes to the device, and the CLI says why in one line with status 2."""
     scene = parse_scene(hardcases.inside(1), "inside-1")
-    with contextlib.ExitStack() as stack:
-        sess = next(stack.enter_context(contextlib.closing(session_on("sim:fx32-12"))))
+    gen = session_on("sim:fx32-12")
+    sess = next(gen)
+    try:
         sent = []
         sess.send = lambda *a, **k: sent.append(a)
         with pytest.raises(SceneError, match=r"lights\[0\]\.position: lies on spheres\[1\]"):
             sess.load_scene(scene)
         assert sent == []
-    import json
-    import tempfile
-    from pathlib import Path
-    with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "inside.json"
-        path.write_text(json.dumps(hardcases.inside(1)))
-        rc = main(["render", str(path), "--device", "sim:fx32-12", "-o", str(Path(d) / "x.png")])
-        assert not (Path(d) / "x.png").exists()
+    finally:
+        gen.close()
+    path = tmp_path / "inside.json"
+    path.write_text(json.dumps(hardcases.inside(1)))
+    capsys.readouterr()
+    rc = main(["render", str(path), "--device", "sim:fx32-12", "-o", str(tmp_path / "x.png")])
+    assert not (tmp_path / "x.png").exists()
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1, err
     assert "fx64 or f32 holds it" in err[0], err
@@ -181,6 +179,20 @@ def _close_sessions():
     SESSIONS.clear()
 
 
+def within_or_refused(profile, scene, label):
+    """The promise on one scene: refused before sending by one of the limits, naming the
+    profiles that hold it, or rendered within the profile's stated bound."""
+    sess = _session(profile)
+    try:
+        sess.load_scene(scene)
+    except SceneError as exc:
+        assert refusals(scene, profile) and "holds it" in str(exc), exc
+        return
+    img = sess.render(scene).image
+    c = matrix.score(scene.name, profile, scene, img, reference.render(scene))
+    assert c.within_bound, (profile, label, c.floor_db, c.over2_checked_pct, c.outside)
+
+
 @settings(max_examples=max(12, EXAMPLES // 2), deadline=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(PROFILES), st.sampled_from(sorted(hardcases.KINDS)),
@@ -188,18 +200,7 @@ def _close_sessions():
 def test_fresh_hard_cases_within_bound_or_refused(profile, kind, seed):
     """Fresh seeds of every generator, on every profile: within the stated bound outside
     the profile's band, or refused before sending with the reason."""
-    scene = parse_scene(hardcases.KINDS[kind](seed))
-    sess = _session(profile)
-    try:
-        sess.load_scene(scene)
-    except SceneError as exc:
-        assert refusals(scene, profile), exc          # the refusal is one of the limits
-        assert "holds it" in str(exc)
-        return
-    img = sess.render(scene).image
-    c = matrix.score(f"{kind}-{seed}", profile, scene, img, reference.render(scene))
-    assert c.within_bound, (profile, kind, seed, stated_bound(profile), c.outside)
-
+    within_or_refused(profile, parse_scene(hardcases.KINDS[kind](seed)), (kind, seed))
 
 BOARD_PROFILES = ("fx32-8", "fx32-12", "f32")
 
@@ -257,13 +258,4 @@ def test_hard_cases_seen_from_other_heights(profile, kind, seed, k):
     spec = hardcases.KINDS[kind](seed)
     vx, vy, vz = spec["viewer"]
     spec = dict(spec, viewer=[vx, vy, min(29000.0, vz * k)])
-    scene = parse_scene(spec)
-    sess = _session(profile)
-    try:
-        sess.load_scene(scene)
-    except SceneError as exc:
-        assert refusals(scene, profile) and "holds it" in str(exc), exc
-        return
-    img = sess.render(scene).image
-    c = matrix.score(f"{kind}-{seed}", profile, scene, img, reference.render(scene))
-    assert c.within_bound, (profile, kind, seed, k, c.floor_db, c.over2_checked_pct, c.outside)
+    within_or_refused(profile, parse_scene(spec), (kind, seed, k))
