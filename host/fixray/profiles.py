@@ -174,6 +174,16 @@ def _light_magnification(r: float, h: float) -> float:
     return (r + h) / math.sqrt(2 * r * h + h * h)
 
 
+def _misplaced(scene, silhouette):
+    """(index, pixels) of the first sphere whose silhouette error exceeds SILHOUETTE_PX,
+    or (None, 0)."""
+    for i, s in enumerate(scene.spheres):
+        px = silhouette(scene, s)
+        if px > SILHOUETTE_PX:
+            return i, px
+    return None, 0.0
+
+
 def refusals(scene, profile: str) -> list[tuple[str, str]]:
     """(field, reason) for each limit of `profile` the scene exceeds; [] if it holds it."""
     out = []
@@ -192,13 +202,12 @@ def refusals(scene, profile: str) -> list[tuple[str, str]]:
                                 f"N.L < {min(1.0, e / EPS):.2g} (it holds {EPS / 4:g} units, "
                                 f"N.L < 1/4; fx64 and fx32 exempt identical twins)"))
                     return out
-        for i, s in enumerate(scene.spheres):
-            px = f32_silhouette(scene, s)
-            if px > SILHOUETTE_PX:
-                out.append((f"spheres[{i}]", f"seen from {math.dist(scene.viewer, s.center):g} "
-                            f"units, f32's 24-bit significand places its silhouette only to "
-                            f"{px:.3g} pixels (it must hold 1/64)"))
-                break
+        i, px = _misplaced(scene, f32_silhouette)
+        if i is not None:
+            out.append((f"spheres[{i}]", f"seen from "
+                        f"{math.dist(scene.viewer, scene.spheres[i].center):g} units, f32's "
+                        f"24-bit significand places its silhouette only to {px:.3g} pixels "
+                        f"(it must hold 1/64)"))
         return out
     if frac is None:
         return out
@@ -211,14 +220,12 @@ def refusals(scene, profile: str) -> list[tuple[str, str]]:
                         f"{s.radius:g} is too large for {profile} with the viewer this "
                         f"close (a radius up to {a_min / 2:g} at this distance)"))
             return out
-    for i, s in enumerate(scene.spheres):
-        px = fx32_silhouette(scene, s)
-        if px > SILHOUETTE_PX:
-            out.append(("viewer", f"{profile}'s frame format (units of 2^{qs - COORD_FRAC} "
-                        f"world units squared for this {scene.width}-pixel-wide view from "
-                        f"z = {scene.viewer[2]:g}) places spheres[{i}]'s silhouette only to "
-                        f"{px:.3g} pixels (it must hold 1/64)"))
-            break
+    i, px = _misplaced(scene, fx32_silhouette)
+    if i is not None:
+        out.append(("viewer", f"{profile}'s frame format (units of 2^{qs - COORD_FRAC} "
+                    f"world units squared for this {scene.width}-pixel-wide view from "
+                    f"z = {scene.viewer[2]:g}) places spheres[{i}]'s silhouette only to "
+                    f"{px:.3g} pixels (it must hold 1/64)"))
     for i, s in enumerate(scene.spheres):
         for k in range(i):
             o = scene.spheres[k]
