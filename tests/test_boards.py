@@ -103,6 +103,23 @@ def test_microbit_fits_its_budget():
     assert 0 < ram <= 8 * 1024, f"micro:bit static RAM {ram} > 8 KB"
 
 
+@pytest.mark.parametrize("name", BOARDS)
+def test_deepest_stack_fits_the_reserved_stack(name):
+    """The deepest call chain gcc's call graph gives for the image (tools/stack_depth.py,
+    `make stack`), with an interrupt arriving at its bottom, fits the .stack section the
+    linker reserved: on the micro:bit that is what is left of 8 KB, so a frame that grows
+    must show up here before it overruns .bss on a board."""
+    subprocess.run(["make", "-s", "-C", str(ROOT), "stack", f"BOARD={name}"], check=True,
+                   capture_output=True)
+    r = json.loads((ROOT / "out" / "fw" / name / "stack.json").read_text())
+    assert any(f.startswith("fr_render_row ") for f in r["chain"]), r["chain"]
+    assert r["interrupt_bytes"] > 32, "an interrupt's frame on top of the exception frame"
+    out = subprocess.run(["arm-none-eabi-size", "-A", str(ROOT / "out" / "fw" / name / "fixray.elf")],
+                         check=True, capture_output=True, text=True).stdout
+    reserved = int(re.search(r"^\.stack\s+(\d+)", out, re.M)[1])
+    assert r["bytes"] <= reserved, f"deepest stack {r['bytes']} B > reserved {reserved} B: {r['chain']}"
+
+
 def test_hello_says_what_the_board_is(board):
     name, sess = board
     h = sess.hello_info
@@ -195,6 +212,17 @@ def test_readme_figures_are_current(board):
 
 
 HARD_CASES = [(k, s) for k in sorted(hardcases.KINDS) for s in hardcases.SUITE_SEEDS]
+# what each board refuses by its limits (README, "Boards"): the micro:bit's width 320,
+# 32 spheres and 3 lights leave out the 4096-wide strip, the 60 sub-pixel spheres and the
+# four saturating lights; the M3 holds every hard case
+REFUSED = {"microbit": {"wide_image", "sub_pixel", "saturation"}, "mps2-an385": set()}
+
+
+def test_refusals_are_few():
+    """Most hard cases render on every board: the bit-identity test checks pixels, not
+    refusals, for all but these."""
+    for name, kinds in REFUSED.items():
+        assert len(kinds) * len(hardcases.SUITE_SEEDS) <= len(HARD_CASES) // 3, name
 
 
 @pytest.mark.parametrize("kind,seed", HARD_CASES, ids=[f"{k}-{s}" for k, s in HARD_CASES])
@@ -204,8 +232,11 @@ def test_hard_case_is_bit_identical_to_sim(board, sim, kind, seed):
     name, sess = board
     scene = parse_scene(hardcases.KINDS[kind](seed))
     h = sess.hello_info
-    if scene.width > h.max_width or len(scene.spheres) > h.max_spheres \
-            or len(scene.lights) > h.max_lights:
+    too_big = scene.width > h.max_width or len(scene.spheres) > h.max_spheres \
+        or len(scene.lights) > h.max_lights
+    # the refusals are the board's announced limits at work, counted, not a way to pass
+    assert too_big == (kind in REFUSED[name]), (name, kind, "refusal not as expected")
+    if too_big:
         with pytest.raises(SceneError):
             sess.load_scene(scene)
         return

@@ -1,16 +1,17 @@
-/* fr_num_fx64.h - the fx64 kernel: wide fixed-point words, 64-bit products and
- * an exact 128-bit discriminant (docs/numerics.md). This is the arithmetic
- * fr_render.c had before profiles existed, moved here unchanged, so the
- * default profile's images stay bit-identical.
- *
- * Every kernel (fr_num_*.h) defines the same types and functions; fr_render.c
- * holds what is common (row loop, active lists, culling, shading combine). */
+/* fr_num_fx64.h - the fx64 kernel (the default profile): wide fixed-point
+ * words, 64-bit products and an exact 128-bit discriminant, so visibility is
+ * decided exactly on the scene's Q.12 values (docs/numerics.md). It
+ * implements the contract of fr_num.h in fr_fixed.h's arithmetic. */
 #ifndef FR_NUM_FX64_H
 #define FR_NUM_FX64_H
 
 #include "fr_scene.h"
 
 #define FR_PROFILE_NAME "fx64"
+/* capabilities (fr_num.h): sphere hits cull their shadow candidates by the
+ * footprint box; plane shadows by runs (below) */
+#define FK_NO_LIGHT_BOX 0
+#define FK_PLANE_RUNS 1
 #define FK_ONE ((int64_t)FR_UNIT_ONE)      /* 1.0 in fk_frac */
 
 #define FK_ONE_Q16 ((int64_t)1 << 16)
@@ -93,11 +94,11 @@ FR_INLINE int64_t fk_dot3s(const int64_t a[3], const int64_t b[3])
 FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
 {
     int64_t s = fr_smul32(a[0], b[0]) + fr_smul32(a[1], b[1]) + fr_smul32(a[2], b[2]);
-    return fr_rsr(s, FR_UNIT_FRAC);
+    return fr_rsr_up(s, FR_UNIT_FRAC);
 }
 
 /* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves */
-FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
+FR_FAST_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
 {
     return fr_i128_sub(fr_mul128(b, b), fr_mul128(a, c));
 }
@@ -204,7 +205,7 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t r
     sh = 32u - FR_CLZ32((uint32_t)sp->radius << FK_TO_Q16);
     for (c = 0; c < 3; c++) {
         uint32_t m = rel[c] < 0 ? (uint32_t)-rel[c] : (uint32_t)rel[c];
-        uint64_t q = fr_round_shr32(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
+        uint64_t q = fr_u64_rsr_up(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
     }
@@ -212,18 +213,18 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t r
 
 /* Hit point, offset from the centre and normal of the hit at t = num / a. */
 FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp,
-                         const fr_sphere *sp, bool inner, fk_key num, const fk_ray *r,
-                         fk_hit *h)
+                         const fr_sphere *sp, const fk_row *st, bool inner, fk_key num,
+                         const fk_ray *r, fk_hit *h)
 {
     int64_t rel[3];         /* p - C, Q.16 */
     int c;
-    (void)s; (void)f;
+    (void)s; (void)f; (void)st;
     /* t = num / a in Q.30 (0 <= num <= a), by reciprocal: no 64-bit division */
     h->t30 = (int64_t)fr_ratio_q30((uint64_t)num, (uint64_t)r->a);
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
     for (c = 0; c < 3; c++) {
-        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
+        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr_up(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
                                                        14 + FR_COORD_FRAC);   /* |d| < 2^28 */
         h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + rel[c];
     }
@@ -234,9 +235,8 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     h->pp = pp;
 }
 
-/* floor of the hit point's height in coordinate format (for the shadow
- * footprint test) */
-FR_INLINE int64_t fk_hit_floor_z(const fk_hit *h) { return fr_asr(h->p[2], FK_TO_Q16); }
+/* floor of the hit point's height in coordinates (|p| < 2^28 there) */
+FR_INLINE int32_t fk_hit_floor_z(const fk_hit *h) { return (int32_t)fr_asr(h->p[2], FK_TO_Q16); }
 
 /* N.L (unclamped) for light l; keeps L - p for the shadow segment */
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l,
@@ -266,7 +266,7 @@ FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
     for (c = 0; c < 3; c++) {
         uint32_t m = r->d[c] < 0 ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
-        uint64_t q = fr_round_shr32(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
+        uint64_t q = fr_u64_rsr_up(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         vu[c] = r->d[c] < 0 ? (int32_t)q : -(int32_t)q;
     }
@@ -349,7 +349,7 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
  * The direction keeps Q.16 (its far end is the light: a light on a surface
  * needs it) unless the segment is longer than 4096 units. */
 /* |x| >> s, with x's sign: truncation toward zero, error < 1 */
-FR_ALWAYS_INLINE int32_t fk_cut(int32_t x, unsigned s)
+FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 {
     return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
 }
@@ -442,12 +442,6 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     fk_seg_init(g, a, d, s->lights[l], NULL);
 }
 
-/* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
- * The origin's offset from the sphere decides self-shadow acne, so it is kept
- * in Q.16 and only scaled down, by sh bits, for spheres so large or far that
- * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
- * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
- * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
 /* A conservative reject in 32-bit products, before the exact test: the
  * segment cannot meet the sphere when the line through the light along d
  * passes farther than R + M from its centre. With u = C - L cut to 14 bits
@@ -494,6 +488,12 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
 #endif
 }
 
+/* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
+ * The origin's offset from the sphere decides self-shadow acne, so it is kept
+ * in Q.16 and only scaled down, by sh bits, for spheres so large or far that
+ * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
+ * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
+ * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
     int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
@@ -534,7 +534,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
 }
 
-/* --- plane shadows by runs (fr_render.c and fr_span.h, FK_BG_SPAN) ---
+/* --- plane shadows by runs (fr_render.c and fr_run.h, FK_PLANE_RUNS) ---
  * For a plane point X and a sphere strictly between the plane and the light
  * (by a world unit), fk_seg_hits above says "blocked" exactly when its
  * discriminant disc = bh^2 - dd c >= 0: then both roots lie in (0, 1) with
@@ -544,22 +544,21 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
  *     disc = alpha s^2 + beta s + gamma,   alpha = R^2 - u.y^2 - u.z^2,
  *     beta = 2 u.x (d.z u.z + d.y u.y),    gamma = (R^2 - u.x^2)(d.y^2 + d.z^2) - (d.y u.z - d.z u.y)^2,
  * the same integers, exactly, wherever fk_seg_hits would scale nothing
- * (sd = sh = 0: the bounds fk_span_setup checks at the footprint's ends).
+ * (sd = sh = 0: the bounds fk_run_setup checks at the footprint's ends).
  * u.z > R (the sphere is below the light by more than its radius) makes
  * alpha < 0: disc is concave in x, its pixels with disc >= 0 are one run, and
  * the decision is bit-identical to the segment test's. */
-#define FK_BG_SPAN 1
-#define FK_SPAN_NONE INT16_MIN      /* no run: the segment test decides */
+#define FK_RUN_NONE INT16_MIN      /* no run: the segment test decides */
 
 typedef struct {
     int64_t alpha, p;        /* alpha < 0; p = L.x in Q.16, so s = p - 2^16 x */
     fr_i128 beta, gamma;
-} fk_span;
+} fk_run;
 
-typedef fr_i128 fk_span_val;
+typedef fr_i128 fk_run_val;
 
 /* disc at pixel x of the set-up row: (alpha s + beta) s + gamma, < 2^118 */
-FR_INLINE void fk_span_at(const fk_span *g, int32_t x, fk_span_val *v)
+FR_INLINE void fk_run_at(const fk_run *g, int32_t x, fk_run_val *v)
 {
     int64_t s = g->p - fr_shl(x, 16);                    /* |s| < 2^28 */
     uint32_t ms = s < 0 ? (uint32_t)-s : (uint32_t)s;
@@ -568,34 +567,19 @@ FR_INLINE void fk_span_at(const fk_span *g, int32_t x, fk_span_val *v)
     *v = fr_i128_add(s < 0 ? fr_i128_neg(t) : t, g->gamma);
 }
 
-FR_INLINE bool fk_span_nonneg(const fk_span_val *v) { return !fr_i128_neg_p(*v); }
+FR_INLINE bool fk_run_nonneg(const fk_run_val *v) { return !fr_i128_neg_p(*v); }
 
 /* the difference of two values < 2^118 fits */
-FR_INLINE bool fk_span_gt(const fk_span_val *a, const fk_span_val *b)
+FR_INLINE bool fk_run_gt(const fk_run_val *a, const fk_run_val *b)
 {
     return fr_i128_neg_p(fr_i128_sub(*b, *a));
-}
-
-/* fk_seg_hits's discriminant for the plane point of pixel (i, j) and light l,
- * formed as the segment test forms it (the tests check fk_span_at against it) */
-FR_INLINE fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t i, int32_t j)
-{
-    int64_t m[3], bh, c, rad = fr_shl(sp->radius, FK_TO_Q16);
-    fk_seg g;
-    int k;
-    fk_seg_from_bg(&g, s, NULL, l, (uint16_t)i, (uint16_t)j);   /* fx64 needs no frame */
-    fk_seg_ready(&g);
-    for (k = 0; k < 3; k++) m[k] = g.a[k] - fr_shl(sp->center[k], FK_TO_Q16);
-    bh = fk_dot3s(g.d, m);
-    c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
-    return fk_disc(bh, fk_seg_dd(&g), c);
 }
 
 /* Row j's disc for light L and sphere sp over pixels [x0, x1]; false where a
  * run does not decide (the sphere not a world unit clear of the plane and the
  * light, or a bound the segment test would scale for). */
-FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
-                             int32_t j, fk_span *g)
+FR_INLINE bool fk_run_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, int32_t x1,
+                             int32_t j, fk_run *g)
 {
     const int64_t lim_d = (int64_t)1 << 28, lim_m = (int64_t)1 << 25;
     int64_t zlo = (int64_t)sp->center[2] - sp->radius, zhi = (int64_t)sp->center[2] + sp->radius;
@@ -631,6 +615,6 @@ FR_INLINE bool fk_span_setup(const int32_t *L, const fr_sphere *sp, int32_t x0, 
     return true;
 }
 
-#include "fr_span.h"
+#include "fr_run.h"
 
 #endif

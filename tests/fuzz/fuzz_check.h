@@ -8,6 +8,7 @@
 #include "../../firmware/proto/fr_crc32.h"
 #include "../../firmware/proto/fr_device.h"
 #include "../../firmware/proto/fr_wire.h"
+#include "../c/cobs_tx.h"
 
 #define FUZZ_REQUIRE(cond, what)                                              \
     do {                                                                      \
@@ -16,6 +17,13 @@
                     __LINE__);                                                \
             abort();                                                          \
         }                                                                     \
+    } while (0)
+
+/* the device on the harness's buffers (arrays), as a port starts it */
+#define FUZZ_DEVICE_INIT(dev, port, rx, line, scene, renderer, poll)          \
+    do {                                                                      \
+        fr_device_config cfg_ = FR_DEVICE_CONFIG(port, rx, line, scene, renderer, poll); \
+        FUZZ_REQUIRE(fr_device_init(dev, &cfg_) == FR_OK, "the device starts"); \
     } while (0)
 
 /* the last frame the device sent, decoded, and how many it sent */
