@@ -20,14 +20,17 @@ from pathlib import Path
 
 from . import __version__
 from . import outputs
+from .link import NAMED
 from .errors import FixrayError
 
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
 
 DEVICE_HELP = ("device to use: 'sim' (the firmware built for this machine, default), "
-               "'sim-tcp', 'qemu-microbit' or 'qemu-mps2-an385' (the board's firmware "
-               "under QEMU), a serial port such as /dev/ttyACM0, any pyserial URL, "
-               "'usb' / 'usb:VID:PID[:SERIAL]' (libusb), or 'usb-sim'")
+               "'sim-tcp', 'sim:VARIANT', an emulated board ("
+               + ", ".join(f"'{n}'" for n in NAMED if n.startswith(("qemu-", "simavr-", "rp2040js-"))
+                           and ":" not in n and "-an385-" not in n)
+               + ", each also as NAME:PROFILE), a serial port such as /dev/ttyACM0, any "
+               "pyserial URL, 'usb' / 'usb:VID:PID[:SERIAL]' (libusb), or 'usb-sim'")
 
 
 def _progress(total: int, desc: str):
