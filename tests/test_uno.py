@@ -191,6 +191,23 @@ def test_uno4_render_cycles_do_not_grow(measured):
         f"{measured.render_ticks} cycles ({measured.seconds:.2f} s at 16 MHz) > {ceiling:.0f}"
 
 
+@pytest.mark.skipif("wire_cycles" not in UNO_MEASURED.get(PROFILE, {}),
+                    reason=f"no wire cycles measured for {PROFILE} (make floors)")
+def test_uno4_frame_on_a_real_link_overlaps_transmit_with_rendering(measured):
+    """What a user on a real 115200-baud link waits, in simulated cycles from the RENDER
+    request's first bit to DONE's last (harness --wire, its byte log): within 1.1x the
+    larger of the render and the link alone, as when each line leaves by interrupt while
+    the next renders, and no more than was measured. Deterministic but for where Timer1's overflow interrupt falls before the
+    first tick read (39 cycles), far inside the ceiling."""
+    w = measured.wire
+    assert w.cycles_per_byte == simavr.CLOCK_HZ * 10 // 117647   # 8N1 at the Uno's 115200
+    assert w.render == measured.render_ticks and w.bytes_out > 64 * 10
+    assert w.total <= uno_report.TARGET_WIRE * max(w.render, w.link), \
+        f"{w.total} cycles on the link = {w.ratio:.3f} x max(render {w.render}, link {w.link})"
+    ceiling = measured_file.ceiling(UNO_MEASURED[PROFILE]["wire_cycles"])
+    assert w.total <= ceiling, f"{w.total} cycles > {ceiling:.0f}"
+
+
 @pytest.mark.skipif(PROFILE not in UNO_MEASURED, reason=f"nothing measured for {PROFILE} (make floors)")
 def test_uno4_psnr_at_what_was_measured(measured):
     floor = measured_file.floor_db(UNO_MEASURED[PROFILE]["psnr_db"])

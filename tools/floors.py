@@ -4,7 +4,8 @@
 
     pinned_psnr_db   each profile's PSNR on each pinned scene (tests/pinned.py), null if refused
     profile_psnr_db  each profile's PSNR per bundled scene and pooled (tests/test_profiles.py)
-    uno              uno4 under simavr (UNO_PROFILE): render cycles, PSNR, flash (tests/test_uno.py)
+    uno              uno4 under simavr (UNO_PROFILE): render cycles, PSNR, flash, the frame's
+                     cycles on the --wire link (tests/test_uno.py)
     link_bytes       link bytes of `fixray render demo` on sim (tests/test_end_to_end.py)
 
 Run it after a change that moves a figure on purpose; the diff shows by how much.
@@ -70,7 +71,8 @@ def uno(old):
     import uno_report
     m = uno_report.measure()
     return {**(old or {}), m.profile: {"render_cycles": m.render_ticks,
-                                       "psnr_db": round(m.psnr_db, 2), "flash_bytes": m.flash}}
+                                       "psnr_db": round(m.psnr_db, 2), "flash_bytes": m.flash,
+                                       "wire_cycles": m.wire.total}}
 
 
 def link_bytes(old):

@@ -2,7 +2,8 @@
  * running the very ELF that avrdude would flash, its USART0 bridged to a
  * pseudo-terminal that the host opens with pyserial.
  *
- *     simavr-uno [--stats FILE] [--profile FILE] [--wire] [--mcu atmega328p] [--freq 16000000] fixray.elf
+ *     simavr-uno [--stats FILE] [--profile FILE] [--wire] [--timing FILE] [--mcu atmega328p]
+ *                [--freq 16000000] fixray.elf
  *
  * prints "fixray-simavr: pty /dev/pts/N" and runs until SIGTERM/SIGINT or the
  * AVR stops. With --stats it then writes one JSON line: the cycles simulated
@@ -25,7 +26,14 @@
  * one per character time at the programmed baud rate, with no flow control,
  * and a byte that completes while the USART already holds two unread ones is
  * lost (a data overrun, as on the ATmega328P's two-byte receive buffer); the
- * stats count them ("overruns"). */
+ * stats count them ("overruns").
+ *
+ * With --timing every byte is logged with the simulated cycle it crossed the
+ * USART at: "i CYCLE HEX" when a byte from the host reaches it (with --wire,
+ * when its last bit has arrived), "o CYCLE HEX" when the firmware writes one
+ * to UDR (it is on the wire for the next cycles_per_byte: the last line,
+ * "cpb N"), so tools/uno_report.py can time a frame as a user on a real link
+ * waits for it: from the request's first bit to the last bit of the answer. */
 #define _XOPEN_SOURCE 700
 #define _DEFAULT_SOURCE
 #define _GNU_SOURCE   /* ppoll */
@@ -62,6 +70,8 @@ typedef struct {
     int wire_busy;              /* a byte is on the wire (its timer is registered) */
     avr_uart_t *uart;
     unsigned long overruns;
+    FILE *timing;               /* --timing: the byte log, or NULL */
+    avr_t *avr;
 } bridge;
 
 static volatile sig_atomic_t stop_requested;
@@ -100,6 +110,7 @@ static void uart_output(struct avr_irq_t *irq, uint32_t value, void *param)
 {
     bridge *b = param;
     (void)irq;
+    if (b->timing) fprintf(b->timing, "o %llu %02x\n", (unsigned long long)b->avr->cycle, value & 0xffu);
     if (b->out_len == sizeof b->out) flush_out(b);
     b->out[b->out_len++] = (uint8_t)value;
 }
@@ -132,8 +143,12 @@ static avr_cycle_count_t wire_byte(avr_t *avr, avr_cycle_count_t when, void *par
      * chip's two-byte buffer */
     held = ((unsigned)b->uart->input.write + uart_fifo_fifo_size - b->uart->input.read) &
            (uart_fifo_fifo_size - 1);
-    if (held >= 2) b->overruns++;
-    else avr_raise_irq(b->uart_in, b->in[b->in_pos]);
+    if (held >= 2) {
+        b->overruns++;
+    } else {
+        if (b->timing) fprintf(b->timing, "i %llu %02x\n", (unsigned long long)when, b->in[b->in_pos]);
+        avr_raise_irq(b->uart_in, b->in[b->in_pos]);
+    }
     b->in_pos++;
     return when + b->uart->cycles_per_byte;
 }
@@ -156,8 +171,10 @@ static void service_input(bridge *b, avr_t *avr)
         }
         return;
     }
-    while (b->xon && b->in_pos < b->in_len)
+    while (b->xon && b->in_pos < b->in_len) {
+        if (b->timing) fprintf(b->timing, "i %llu %02x\n", (unsigned long long)avr->cycle, b->in[b->in_pos]);
         avr_raise_irq(b->uart_in, b->in[b->in_pos++]);
+    }
 }
 
 /* simavr calls this when the firmware sleeps (waiting for a byte) for
@@ -177,6 +194,23 @@ static void sleep_until_input(avr_t *avr, avr_cycle_count_t how_long)
     ts.tv_sec = (time_t)(ns / 1000000000ull);
     ts.tv_nsec = (long)(ns % 1000000000ull);
     ppoll(&p, 1, &ts, NULL);
+}
+
+/* The USART's character time from its registers, as the chip has it:
+ * (UBRR + 1) * (U2X ? 8 : 16) cycles a bit, start + data + parity + stop bits.
+ * simavr 1.6 computes it only when UBRR is written (so a U2X set afterwards,
+ * as the firmware does, runs the link at half its speed) and always counts a
+ * parity bit; the harness recomputes it whenever the registers change, so
+ * bytes leave and arrive at the rate a real Uno's do. */
+static void fix_char_time(avr_t *avr, avr_uart_t *u)
+{
+    static const int databits[8] = { 5, 6, 7, 8, 8, 8, 8, 9 };
+    uint32_t ubrr = (uint32_t)avr_regbit_get(avr, u->ubrrl) | ((uint32_t)avr_regbit_get(avr, u->ubrrh) << 8);
+    uint32_t bits = 1u + (uint32_t)databits[avr_regbit_get(avr, u->ucsz) | (avr_regbit_get(avr, u->ucsz2) << 2)] +
+                    ((avr->data[u->usbs.reg] & 0x20u) ? 1u : 0u) /* UPMn1: parity on */ +
+                    1u + (uint32_t)avr_regbit_get(avr, u->usbs);
+    avr_cycle_count_t cpb = (avr_cycle_count_t)(ubrr + 1u) * (avr_regbit_get(avr, u->u2x) ? 8u : 16u) * bits;
+    u->cycles_per_byte = cpb;
 }
 
 /* The ATmega328P's 26 interrupt vectors, 4 bytes each, from address 0. */
@@ -225,14 +259,14 @@ static int open_pty(int *keep_slave)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: simavr-uno [--stats FILE] [--profile FILE] [--wire] [--mcu NAME] "
-                    "[--freq HZ] FIRMWARE.elf\n");
+    fprintf(stderr, "usage: simavr-uno [--stats FILE] [--profile FILE] [--wire] [--timing FILE] "
+                    "[--mcu NAME] [--freq HZ] FIRMWARE.elf\n");
     exit(2);
 }
 
 int main(int argc, char **argv)
 {
-    const char *stats = NULL, *profile = NULL, *mcu = "atmega328p", *elf = NULL;
+    const char *stats = NULL, *profile = NULL, *timing = NULL, *mcu = "atmega328p", *elf = NULL;
     int wire = 0;
     avr_io_t *io;
     static uint64_t pc_cycles[1u << 15];   /* per flash word: 32 KB of flash */
@@ -259,6 +293,7 @@ int main(int argc, char **argv)
         if (strcmp(argv[i], "--stats") == 0 && i + 1 < argc) stats = argv[++i];
         else if (strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = argv[++i];
         else if (strcmp(argv[i], "--wire") == 0) wire = 1;
+        else if (strcmp(argv[i], "--timing") == 0 && i + 1 < argc) timing = argv[++i];
         else if (strcmp(argv[i], "--mcu") == 0 && i + 1 < argc) mcu = argv[++i];
         else if (strcmp(argv[i], "--freq") == 0 && i + 1 < argc) freq = strtoul(argv[++i], NULL, 10);
         else if (argv[i][0] != '-' && !elf) elf = argv[i];
@@ -293,6 +328,11 @@ int main(int argc, char **argv)
     memset(&b, 0, sizeof b);
     b.xon = 1;   /* the FIFO starts empty; XOFF arrives when it fills */
     b.wire = wire;
+    b.avr = avr;
+    if (timing && !(b.timing = fopen(timing, "w"))) {
+        perror(timing);
+        return 1;
+    }
     for (io = avr->io_port; io; io = io->next)   /* USART0's state, for --wire */
         if (io->kind && strcmp(io->kind, "uart") == 0 && ((avr_uart_t *)io)->name == '0')
             b.uart = (avr_uart_t *)io;
@@ -365,10 +405,15 @@ int main(int argc, char **argv)
             }
             if (state != cpu_Running) break;   /* asleep or stopped: see to the pty */
         }
+        if (b.uart) fix_char_time(avr, b.uart);
         if (b.out_len) flush_out(&b);
         service_input(&b, avr);
     }
     if (b.out_len) flush_out(&b);
+    if (b.timing) {
+        fprintf(b.timing, "cpb %llu\n", b.uart ? (unsigned long long)b.uart->cycles_per_byte : 0ull);
+        fclose(b.timing);
+    }
     if (state == cpu_Crashed) fprintf(stderr, "simavr-uno: the AVR crashed at pc 0x%04x\n", avr->pc);
     if (stats) {
         FILE *f = fopen(stats, "w");

@@ -68,14 +68,15 @@ def ensure_built(profile: str = "") -> tuple[Path, Path]:
 
 
 def start(stats: Path | None = None, profile: str = "",
-          wire: bool = False) -> tuple[subprocess.Popen, str]:
+          wire: bool = False, timing: Path | None = None) -> tuple[subprocess.Popen, str]:
     """Boots the Uno image (of `profile`, default the build's) under simavr; returns
     (process, pty path). With `wire` the host's bytes reach the USART as over a real
     Uno's bridge: paced at the baud rate, no flow control, overruns lost (and counted in
-    the stats' `overruns`)."""
+    the stats' `overruns`). With `timing` the harness logs each byte through the USART with
+    its cycle (tools/simavr_uno.c, --timing)."""
     exe, elf = ensure_built(profile)
     args = [str(exe)] + (["--stats", str(stats)] if stats else []) + \
-        (["--wire"] if wire else []) + [str(elf)]
+        (["--wire"] if wire else []) + (["--timing", str(timing)] if timing else []) + [str(elf)]
     proc = project.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     said = []
     for line in proc.stdout:   # libsimavr's loader talks first ("Loaded ... .text")

@@ -12,8 +12,12 @@
  * for again), while under simavr the input FIFO signals XOFF and the harness
  * stops sending.
  *
- * Transmit polls the data register: a LINE frame leaves byte by byte while
- * the renderer waits, and a transmit ring would cost RAM the Uno lacks. */
+ * Transmit goes through a ring too, emptied by the data-register-empty
+ * interrupt: the device returns to rendering the next row as soon as the
+ * previous LINE frame is in the ring, and the frame leaves while the row
+ * renders (at 115200 baud a byte takes 1360 cycles, a 64-pixel RGB888 line
+ * about a third of a row's render). The ring is smaller than a frame (2 KB
+ * of RAM): write waits only for what does not fit. */
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
@@ -40,12 +44,21 @@
 #error "UNO_BAUD cannot be reached within 2.5% from F_CPU"
 #endif
 
-/* A power of two; 8-bit indices, so each side's update is one store. */
+/* Powers of two up to 128; 8-bit indices, so each side's update is one store. */
 #define RX_RING_SIZE 16u
+#ifndef UNO_TX_RING
+#define UNO_TX_RING 128u
+#endif
+#if UNO_TX_RING & (UNO_TX_RING - 1) || UNO_TX_RING > 128
+#error "UNO_TX_RING must be a power of two, at most 128"
+#endif
 
 static uint8_t rx_ring[RX_RING_SIZE];
 static volatile uint8_t rx_head;   /* written by the ISR */
 static volatile uint8_t rx_tail;   /* written by the main loop */
+static uint8_t tx_ring[UNO_TX_RING];
+static volatile uint8_t tx_head;   /* written by the main loop */
+static volatile uint8_t tx_tail;   /* written by the ISR */
 
 void uno_uart_init(void)
 {
@@ -103,10 +116,28 @@ uint8_t uno_uart_getc(void)
     return b;
 }
 
+/* The next byte out; off when the ring is empty, so it does not fire again
+ * until write has put a byte in. */
+ISR(USART_UDRE_vect)
+{
+    uint8_t tail = tx_tail;
+    UDR0 = tx_ring[tail % UNO_TX_RING];
+    tx_tail = ++tail;
+    if (tail == tx_head) UCSR0B &= (uint8_t)~_BV(UDRIE0);
+}
+
 void uno_uart_write(const uint8_t *p, size_t n)
 {
     while (n--) {
-        while (!(UCSR0A & _BV(UDRE0))) {}
-        UDR0 = *p++;
+        uint8_t head = tx_head, sreg;
+        while ((uint8_t)(head - tx_tail) >= UNO_TX_RING) {}   /* full: the ISR frees a slot */
+        tx_ring[head % UNO_TX_RING] = *p++;
+        tx_head = (uint8_t)(head + 1u);
+        /* UCSR0B is outside the bit-addressable I/O space: its read-modify-write
+         * must not interleave with the receive ISR's */
+        sreg = SREG;
+        cli();
+        UCSR0B |= _BV(UDRIE0);
+        SREG = sreg;
     }
 }

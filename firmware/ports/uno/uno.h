@@ -17,7 +17,8 @@ uint8_t uno_uart_getc(void);
 /* The next received byte, or -1 when the ring is empty: never waits. */
 int uno_uart_poll(void);
 
-/* Sends n bytes, waiting on the data register; never drops a byte. */
+/* Queues n bytes for the transmit interrupt, waiting only while the ring is
+ * full; never drops a byte. */
 void uno_uart_write(const uint8_t *p, size_t n);
 
 /* Timer1 counting CPU clocks (ticks.c). */
