@@ -60,11 +60,12 @@ SYSTICK := firmware/ports/cortex-m/systick/ticks.c
 # (32 spheres, width 320, 3 lights) in 8 KB of static RAM: a 112-byte receive
 # buffer still takes the scene header with 3 lights and 3 spheres a frame (and
 # a row mask of 792 rows), and a 32-byte ring suffices because the host waits
-# for each answer. The MPS2 keeps the defaults.
+# for each answer; the transmit ring gets the 64 bytes the stack could spare
+# (memory.ld). The MPS2 keeps the defaults.
 microbit_PORT    := microbit
 microbit_ARCH    := cortex-m
 microbit_FLAGS   := -mcpu=cortex-m0 -DFR_MAX_SPHERES=32 -DFR_MAX_WIDTH=320 -DFR_MAX_LIGHTS=3 \
-                    -DFR_RX_MAX=112 -DRX_RING_SIZE=32u
+                    -DFR_RX_MAX=112 -DRX_RING_SIZE=32u -DTX_RING_SIZE=64u
 mps2-an385_PORT  := mps2
 mps2-an385_ARCH  := cortex-m
 mps2-an385_EXTRA := $(SYSTICK)

@@ -1,7 +1,7 @@
 /* board.h - what a Cortex-M board folder provides to the shared main.c.
  *
- * A board is a UART (interrupt-driven receive into rx_ring, blocking
- * transmit), a free-running tick source, and a name. main.c turns these into
+ * A board is a UART (interrupt-driven receive into rx_ring; transmit from
+ * tx_ring by interrupt, or blocking), a free-running tick source, and a name. main.c turns these into
  * the fr_port the protocol loop wants; nothing here knows about frames. */
 #ifndef BOARD_H
 #define BOARD_H
@@ -14,7 +14,9 @@ extern const char board_tick_unit[]; /* what one tick counts, in HELLO and DONE 
 /* Clocks, UART and tick source; interrupts are enabled when it returns. */
 void board_init(void);
 
-/* Sends n bytes, waiting for the transmitter; never drops a byte. */
+/* Sends n bytes; never drops a byte. The micro:bit and the MPS2 queue them
+ * for their transmit interrupt (tx_ring.h) and wait only while the ring is
+ * full; the other boards wait for the transmitter. */
 void board_uart_write(const uint8_t *p, size_t n);
 
 /* Re-arms the receive interrupt after main.c made room in rx_ring (the ISR

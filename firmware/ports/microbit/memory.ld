@@ -8,5 +8,5 @@ MEMORY
  * (`make size`); the deepest chain it must hold (under fr_render_row's shadow
  * tests) and an interrupt on top are computed from gcc's call graph by
  * `make stack BOARD=microbit`, and tests/test_boards.py checks they fit. */
-STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 1248;
+STACK_SIZE = DEFINED(STACK_SIZE) ? STACK_SIZE : 1168;
 INCLUDE sections.ld

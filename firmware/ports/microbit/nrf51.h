@@ -22,6 +22,7 @@
 #define UART_INTENSET            REG(0x40002304u)
 #define UART_INTENCLR            REG(0x40002308u)
 #define UART_INT_RXDRDY          (1u << 2)
+#define UART_INT_TXDRDY          (1u << 7)
 #define UART_ERRORSRC            REG(0x40002480u)
 #define UART_ENABLE              REG(0x40002500u)
 #define UART_PSELTXD             REG(0x4000250Cu)

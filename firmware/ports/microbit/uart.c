@@ -4,10 +4,16 @@
  * into the shared ring. When the ring is full the ISR masks its own interrupt
  * and leaves the bytes in the UART: under QEMU that stops the emulator
  * reading the socket (no byte is ever lost); on a board it never happens,
- * because the host sends one request and then waits for the answer. */
+ * because the host sends one request and then waits for the answer.
+ *
+ * Transmit is interrupt-driven too, from the shared tx_ring (TXDRDY: the byte
+ * in TXD has gone), so a line leaves while the next one renders. */
 #include "nrf51.h"
 #include "../common/board.h"
 #include "../common/rx_ring.h"
+#include "../common/tx_ring.h"
+
+tx_ring board_tx = { 0, 0, true, { 0 } };
 
 void uart0_irq(void);
 
@@ -16,12 +22,22 @@ void uart0_irq(void)
     while (UART_EVENTS_RXDRDY) {
         if (rx_ring_full(&board_rx)) {
             UART_INTENCLR = UART_INT_RXDRDY;   /* resumed by the main loop */
-            return;
+            break;
         }
         UART_EVENTS_RXDRDY = 0;   /* clear before reading RXD (RM 29.4) */
         rx_ring_put(&board_rx, (uint8_t)UART_RXD);
     }
     UART_EVENTS_ERROR = 0;
+    if (UART_EVENTS_TXDRDY) {
+        UART_EVENTS_TXDRDY = 0;
+        if (tx_ring_empty(&board_tx)) board_tx.idle = true;
+        else UART_TXD = tx_ring_next(&board_tx);
+    }
+}
+
+void tx_ring_start(void)
+{
+    UART_TXD = tx_ring_next(&board_tx);
 }
 
 void board_uart_rx_resume(void)
@@ -44,15 +60,11 @@ void uart_init(void)
     UART_EVENTS_TXDRDY = 0;
     UART_TASKS_STARTTX = 1;
     UART_TASKS_STARTRX = 1;
-    UART_INTENSET = UART_INT_RXDRDY;
+    UART_INTENSET = UART_INT_RXDRDY | UART_INT_TXDRDY;
     NVIC_ISER = 1u << UART0_IRQN;
 }
 
 void board_uart_write(const uint8_t *p, size_t n)
 {
-    while (n--) {
-        UART_EVENTS_TXDRDY = 0;
-        UART_TXD = *p++;
-        while (!UART_EVENTS_TXDRDY) {}
-    }
+    tx_ring_write(p, n);
 }

@@ -12,6 +12,7 @@
 
 /* CMSDK APB UART0: receive IRQ 0, transmit IRQ 1 */
 #define UART0_RX_IRQN    0
+#define UART0_TX_IRQN    1
 #define UART_DATA        REG(0x40004000u)
 #define UART_STATE       REG(0x40004004u)
 #define UART_STATE_TXFULL (1u << 0)
@@ -19,8 +20,10 @@
 #define UART_CTRL        REG(0x40004008u)
 #define UART_CTRL_TXEN   (1u << 0)
 #define UART_CTRL_RXEN   (1u << 1)
+#define UART_CTRL_TXINT  (1u << 2)
 #define UART_CTRL_RXINT  (1u << 3)
 #define UART_INTCLEAR    REG(0x4000400Cu)
+#define UART_INT_TX      (1u << 0)
 #define UART_INT_RX      (1u << 1)
 #define UART_BAUDDIV     REG(0x40004010u)
 

@@ -1,11 +1,12 @@
 /* vectors.c - MPS2 AN385/AN386 vector table: 16 Cortex-M exceptions and the
- * first peripheral interrupts, of which this port uses UART0 receive. */
+ * first peripheral interrupts, of which this port uses UART0 receive and transmit. */
 #include <stdint.h>
 
 extern uint32_t __stack_top[];
 void Reset_Handler(void);
 void Default_Handler(void);
 void uart0_rx_irq(void);
+void uart0_tx_irq(void);
 void systick_irq(void);
 
 typedef void (*vector)(void);
@@ -26,5 +27,5 @@ static const vector vectors[16 + 32] = {
     Default_Handler,                  /* PendSV */
     systick_irq,                      /* SysTick */
     uart0_rx_irq,                     /* 0 UART0 RX */
-    Default_Handler,                  /* 1 UART0 TX */
+    uart0_tx_irq,                     /* 1 UART0 TX */
 };
