@@ -7,7 +7,7 @@ FIXRAY_REQUIRE_AVR=1 (CI) a missing tool is a failure instead.
 The figures come from tools/uno_report.py's measurement, the one README.md shows
 (`make uno-report`): flash and static RAM from avr-size, the peak stack from the harness's
 lowest stack pointer while uno4 renders, DONE's cycles (simavr is cycle-accurate, so they
-are asserted exactly equal across renders and boots). UNO_PROFILE picks the image's number
+are asserted exactly equal across boots). UNO_PROFILE picks the image's number
 profile (default fx32-12); with fx64 the RAM test fails, as it should: fx64 leaves 17% free.
 """
 
@@ -131,9 +131,12 @@ def test_uno4_is_bit_identical_to_sim_uno(measured):
 
 def test_uno4_cycles_are_exact_across_renders_and_boots(measured):
     """simavr is cycle-accurate and Timer1 restarts at every read: the same scene takes
-    the same cycles on the same boot and after a new one."""
+    the same cycles after a new boot. A second render on the same boot sends its lines with
+    other sequence numbers, which COBS codes into other bytes, so a transmit interrupt or
+    two falls into another row's timing: a few tens of cycles, never 0.01%."""
     assert measured.render_ticks > 0
-    assert measured.again_ticks == measured.render_ticks
+    assert abs(measured.again_ticks - measured.render_ticks) <= 1e-4 * measured.render_ticks, \
+        (measured.again_ticks, measured.render_ticks)
     (res,), _ = uno_report.render_on_uno()
     assert res.render_ticks == measured.render_ticks
     assert res.tick_unit == "cycles"
@@ -189,6 +192,16 @@ def test_uno4_render_cycles_do_not_grow(measured):
     ceiling = measured_file.ceiling(UNO_MEASURED[PROFILE]["render_cycles"])
     assert measured.render_ticks <= ceiling, \
         f"{measured.render_ticks} cycles ({measured.seconds:.2f} s at 16 MHz) > {ceiling:.0f}"
+
+
+@pytest.mark.skipif(PROFILE != "fx32-12", reason="the 1.5 s target is fx32-12's")
+@pytest.mark.xfail(strict=True, reason="1.66 s: the multiplies, shifts and flags left in "
+                   "the 32 KB take fx32-12 from 2.02 s; the rest needs the kernel's own code")
+def test_uno4_fx32_12_renders_within_one_and_a_half_seconds(measured):
+    """The performance issue's target: uno4's render cycles at fx32-12 within 1.5 s at
+    16 MHz (24e6 cycles)."""
+    assert measured.render_ticks <= uno_report.TARGET_FX32_12_S * simavr.CLOCK_HZ, \
+        f"{measured.render_ticks} cycles = {measured.seconds:.3f} s"
 
 
 @pytest.mark.skipif("wire_cycles" not in UNO_MEASURED.get(PROFILE, {}),

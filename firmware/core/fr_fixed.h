@@ -61,8 +61,41 @@ FR_INLINE int64_t fr_shl(int64_t x, unsigned s)
 
 /* 16x16 -> 32 products, for operands known to fit 16 bits: on the AVR these
  * are its hardware multiplies, where a 32x32 product is a library loop */
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* avr-gcc -Os often turns these into its 32x32 routine (__mulsi3, which
+ * calls two more: ~70 cycles where the 16x16 one takes ~20), so they call
+ * libgcc's widening 16x16 routines by hand, with their register convention
+ * (r27:r26 * r19:r18 -> r25:r22, clobbering only r0 and clearing r1). The
+ * products are exact either way: the images do not change. */
+#define FR_AVR_MUL16(fn, T, S, a, b) __extension__({                          \
+    S fr_xa_ = (S)(a), fr_xb_ = (S)(b);   /* first: they may call (r18-r27) */  \
+    register S fr_ma_ __asm__("r26") = fr_xa_;                                 \
+    register S fr_mb_ __asm__("r18") = fr_xb_;                                 \
+    register T fr_mc_ __asm__("r22");                                          \
+    __asm__("%~call " fn : "=r"(fr_mc_) : "r"(fr_ma_), "r"(fr_mb_));           \
+    fr_mc_; })
+#define FR_MUL16U(a, b) (__builtin_constant_p(a) && __builtin_constant_p(b)                  \
+    ? (uint32_t)(uint16_t)(a) * (uint16_t)(b)                                               \
+    : FR_AVR_MUL16("__umulhisi3", uint32_t, uint16_t, (a), (b)))
+#define FR_MUL16S(a, b) (__builtin_constant_p(a) && __builtin_constant_p(b)                  \
+    ? (int32_t)(int16_t)(a) * (int16_t)(b)                                                  \
+    : FR_AVR_MUL16("__mulhisi3", int32_t, int16_t, (a), (b)))
+/* the same product in line (four MULs, 14 words), for the few helpers that
+ * run most often per pixel, where the call and its register moves cost as
+ * much as the product: flash allows no more (32 KB) */
+#define FR_MUL16U_NOW(a, b) __extension__({                                    \
+    uint16_t fr_na_ = (uint16_t)(a), fr_nb_ = (uint16_t)(b);                   \
+    uint32_t fr_nc_;                                                           \
+    __asm__("mul %A1, %A2\n\tmovw %A0, r0\n\tmul %B1, %B2\n\tmovw %C0, r0\n\t"   \
+            "mul %A1, %B2\n\tadd %B0, r0\n\tadc %C0, r1\n\tclr r1\n\tadc %D0, r1\n\t" \
+            "mul %B1, %A2\n\tadd %B0, r0\n\tadc %C0, r1\n\tclr r1\n\tadc %D0, r1"  \
+            : "=&r"(fr_nc_) : "r"(fr_na_), "r"(fr_nb_));                       \
+    fr_nc_; })
+#else
 #define FR_MUL16U(a, b) ((uint32_t)(uint16_t)(a) * (uint16_t)(b))
 #define FR_MUL16S(a, b) ((int32_t)(int16_t)(a) * (int16_t)(b))
+#define FR_MUL16U_NOW(a, b) FR_MUL16U(a, b)
+#endif
 
 FR_ALWAYS_INLINE int32_t fr_abs32(int32_t x) { return x < 0 ? -x : x; }
 
@@ -86,12 +119,17 @@ FR_ALWAYS_INLINE unsigned fr_bits32(uint32_t x)
  * shift by a variable count is a loop of one bit per pass, so it goes by
  * 16, 8, 4, 2, 1 (byte moves and a few single shifts) */
 #if defined(__AVR__)
+/* one bit of a 32-bit shift, four instructions: avr-gcc -Os makes x >>= 4
+ * and x >>= 2 loops (7 cycles a bit), these are unrolled (4) */
+#define FR_AVR_SHR1(x) __asm__("lsr %D0\n\tror %C0\n\tror %B0\n\tror %A0" : "+r"(x))
+#define FR_AVR_SHL1(x) __asm__("lsl %A0\n\trol %B0\n\trol %C0\n\trol %D0" : "+r"(x))
+
 FR_INLINE uint32_t fr_shr32_v(uint32_t x, unsigned s)
 {
     if (s & 16u) x >>= 16;
     if (s & 8u) x >>= 8;
-    if (s & 4u) x >>= 4;
-    if (s & 2u) x >>= 2;
+    if (s & 4u) { FR_AVR_SHR1(x); FR_AVR_SHR1(x); FR_AVR_SHR1(x); FR_AVR_SHR1(x); }
+    if (s & 2u) { FR_AVR_SHR1(x); FR_AVR_SHR1(x); }
     if (s & 1u) x >>= 1;
     return x;
 }
@@ -100,8 +138,8 @@ FR_INLINE uint32_t fr_shl32_v(uint32_t x, unsigned s)
 {
     if (s & 16u) x <<= 16;
     if (s & 8u) x <<= 8;
-    if (s & 4u) x <<= 4;
-    if (s & 2u) x <<= 2;
+    if (s & 4u) { FR_AVR_SHL1(x); FR_AVR_SHL1(x); FR_AVR_SHL1(x); FR_AVR_SHL1(x); }
+    if (s & 2u) { FR_AVR_SHL1(x); FR_AVR_SHL1(x); }
     if (s & 1u) x <<= 1;
     return x;
 }
@@ -186,20 +224,20 @@ FR_INLINE int32_t fr_mul32_rsr_away(int32_t a, int32_t b, unsigned s)
  * 16x16 (no table: on the AVR one would sit in RAM). */
 FR_INLINE uint32_t fr_rsqrt_p15(uint32_t x)
 {
-    uint32_t g = x >> 16, g2 = FR_MUL16U(g, g) >> 16, y, h, t;
+    uint32_t g = x >> 16, g2 = FR_MUL16U_NOW(g, g) >> 16, y, h, t;
     if (g < 24576u)                      /* [1/4, 3/8) */
-        y = 55362u - g - (FR_MUL16U(53592u, g) >> 16) + g2 + (FR_MUL16U(48893u, g2) >> 16);
+        y = 55362u - g - (FR_MUL16U_NOW(53592u, g) >> 16) + g2 + (FR_MUL16U_NOW(48893u, g2) >> 16);
     else if (g < 32768u)                 /* [3/8, 1/2) */
-        y = 46619u - g - (FR_MUL16U(5814u, g) >> 16) + (FR_MUL16U(48940u, g2) >> 16);
+        y = 46619u - g - (FR_MUL16U_NOW(5814u, g) >> 16) + (FR_MUL16U_NOW(48940u, g2) >> 16);
     else if (g < 49152u)                 /* [1/2, 3/4) */
-        y = 39147u - (FR_MUL16U(42118u, g) >> 16) + (FR_MUL16U(20228u, g2) >> 16);
+        y = 39147u - (FR_MUL16U_NOW(42118u, g) >> 16) + (FR_MUL16U_NOW(20228u, g2) >> 16);
     else                                 /* [3/4, 1) */
-        y = 32964u - (FR_MUL16U(25226u, g) >> 16) + (FR_MUL16U(8651u, g2) >> 16);
+        y = 32964u - (FR_MUL16U_NOW(25226u, g) >> 16) + (FR_MUL16U_NOW(8651u, g2) >> 16);
     y <<= 1;                                               /* Q.15 */
     if (y > 65535u) y = 65535u;
-    h = FR_MUL16U(g, (FR_MUL16U(y, y) + 32768u) >> 16);        /* g y^2, Q.30 */
+    h = FR_MUL16U_NOW(g, (FR_MUL16U_NOW(y, y) + 32768u) >> 16);        /* g y^2, Q.30 */
     t = (uint32_t)3221225472u - h;                         /* 3 - g y^2, Q.30 */
-    return fr_shr32(FR_MUL16U(y, (t + 32768u) >> 16), 15);
+    return fr_shr32(FR_MUL16U_NOW(y, (t + 32768u) >> 16), 15);
 }
 
 /* sqrt(x) within one unit plus 2^-13 of it (tests/c/arith_tests.c: every

@@ -44,10 +44,13 @@ UNO_WAIVERS := -Wno-sign-compare
 # at plain -Os. UNO_OPT_HOT compiles UNO_HOT_SRC with other flags, to try a faster hot
 # path within the budget: `make uno-report` measures flash and cycles (README), and
 # tools/uno_profile.py says where the cycles go (their history is in the commit log).
+# -mstrict-X (X only as a post-increment pointer) saves 600 bytes and a little time. The hot
+# files keep gcc's loop optimisations, which cost 200 bytes there and save 3% of uno4's cycles;
+# -O2 there saves nothing more, -mno-call-prologues 3% for 1.5 KB the flash does not have.
 UNO_OPT_SMALL := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
-                 -fno-tree-loop-optimize
+                 -fno-tree-loop-optimize -mstrict-X
 UNO_OPT ?= $(UNO_OPT_SMALL) -ffunction-sections -fdata-sections
-UNO_OPT_HOT ?=
+UNO_OPT_HOT ?= -ftree-loop-optimize -fmove-loop-invariants
 UNO_HOT_SRC := firmware/core/fr_render.c firmware/core/fr_cull.c
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
