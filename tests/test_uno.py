@@ -123,6 +123,30 @@ def test_no_float_routine_is_linked():
     assert floats == [], floats
 
 
+def test_avr_only_arithmetic_is_exact_on_the_chip():
+    """fr_fixed.h's AVR paths (libgcc's 16x16 routines called by hand, the MULS product,
+    the in-line product, the unrolled shifts) against avr-gcc's plain C, run on the
+    simulated ATmega328P (tests/c/avr_arith_tests.c): the host build never takes them."""
+    import serial
+
+    subprocess.run(["make", "-s", "-C", str(ROOT), "uno-arith"], check=True, capture_output=True)
+    simavr.ensure_built()
+    proc = project.start_device([str(simavr.harness()), str(simavr.image_dir() / "avr-arith.elf")],
+                                stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    try:
+        url = next(line.split()[2] for line in proc.stdout if line.startswith("fixray-simavr: pty "))
+        port = serial.serial_for_url(url, timeout=120)
+        try:
+            said = port.readline().decode()
+        finally:
+            port.close()
+    finally:
+        simavr.stop(proc)
+    m = re.fullmatch(r"avr-arith: (\d+) checks, (\d+) failures\n", said)
+    assert m, said
+    assert int(m[1]) > 100_000 and int(m[2]) == 0, said
+
+
 def test_uno4_is_bit_identical_to_sim_uno(measured):
     assert not measured.stats["crashed"]
     diff = np.argwhere((measured.image != measured.sim_image).any(axis=-1))
@@ -195,8 +219,6 @@ def test_uno4_render_cycles_do_not_grow(measured):
 
 
 @pytest.mark.skipif(PROFILE != "fx32-12", reason="the 1.5 s target is fx32-12's")
-@pytest.mark.xfail(strict=True, reason="1.66 s: the multiplies, shifts and flags left in "
-                   "the 32 KB take fx32-12 from 2.02 s; the rest needs the kernel's own code")
 def test_uno4_fx32_12_renders_within_one_and_a_half_seconds(measured):
     """The performance issue's target: uno4's render cycles at fx32-12 within 1.5 s at
     16 MHz (24e6 cycles)."""

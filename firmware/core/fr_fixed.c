@@ -1,6 +1,33 @@
 /* fr_fixed.c - wide multiply, integer square roots, normalisation. */
 #include "fr_fixed.h"
 
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* FR_MUL16S's product (fr_fixed.h): r25:r22 = r21:r20 * r19:r18, signed,
+ * as in Atmel's AVR201; r26 holds zero while r1 carries products, r1 is
+ * cleared on return */
+__asm__(".pushsection .text.fr_avr_mulhisi3,\"ax\",@progbits\n"
+        ".global fr_avr_mulhisi3\n"
+        "fr_avr_mulhisi3:\n"
+        "\tclr r26\n"
+        "\tmuls r21, r19\n"
+        "\tmovw r24, r0\n"
+        "\tmul r20, r18\n"
+        "\tmovw r22, r0\n"
+        "\tmulsu r21, r18\n"
+        "\tsbc r25, r26\n"
+        "\tadd r23, r0\n"
+        "\tadc r24, r1\n"
+        "\tadc r25, r26\n"
+        "\tmulsu r19, r20\n"
+        "\tsbc r25, r26\n"
+        "\tadd r23, r0\n"
+        "\tadc r24, r1\n"
+        "\tadc r25, r26\n"
+        "\tclr r1\n"
+        "\tret\n"
+        ".popsection\n");
+#endif
+
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */
 static const uint8_t clz8[256] = {
     8, 7, 6, 6, 5, 5, 5, 5, 4, 4, 4, 4, 4, 4, 4, 4,

@@ -77,9 +77,19 @@ FR_INLINE int64_t fr_shl(int64_t x, unsigned s)
 #define FR_MUL16U(a, b) (__builtin_constant_p(a) && __builtin_constant_p(b)                  \
     ? (uint32_t)(uint16_t)(a) * (uint16_t)(b)                                               \
     : FR_AVR_MUL16("__umulhisi3", uint32_t, uint16_t, (a), (b)))
+/* signed: libgcc's __mulhisi3 is the unsigned product and two corrections
+ * (~35 cycles); fr_avr_mulhisi3 (fr_fixed.c) forms it with MULS and MULSU
+ * (~25), which take r16-r23 only: a in r21:r20, b in r19:r18, the product
+ * in r25:r22, r26 clobbered */
 #define FR_MUL16S(a, b) (__builtin_constant_p(a) && __builtin_constant_p(b)                  \
     ? (int32_t)(int16_t)(a) * (int16_t)(b)                                                  \
-    : FR_AVR_MUL16("__mulhisi3", int32_t, int16_t, (a), (b)))
+    : __extension__({                                                                       \
+        int16_t fr_sa_ = (int16_t)(a), fr_sb_ = (int16_t)(b);                               \
+        register int16_t fr_ra_ __asm__("r20") = fr_sa_;                                    \
+        register int16_t fr_rb_ __asm__("r18") = fr_sb_;                                    \
+        register int32_t fr_rc_ __asm__("r22");                                             \
+        __asm__("%~call fr_avr_mulhisi3" : "=r"(fr_rc_) : "r"(fr_ra_), "r"(fr_rb_) : "r26"); \
+        fr_rc_; }))
 /* the same product in line (four MULs, 14 words), for the few helpers that
  * run most often per pixel, where the call and its register moves cost as
  * much as the product: flash allows no more (32 KB) */
@@ -144,13 +154,50 @@ FR_INLINE uint32_t fr_shl32_v(uint32_t x, unsigned s)
     return x;
 }
 
+#define FR_AVR_SHR1_16(x) __asm__("lsr %B0\n\tror %A0" : "+r"(x))
+
 /* a count the compiler knows: whole bytes first (register moves), then the
- * rest on as few bytes as remain (avr-gcc -Os loops one bit per pass) */
+ * rest bit by bit, unrolled on as few bytes as remain (avr-gcc loops at 7
+ * cycles a bit, at -O2 too); 5 to 7 bits after at least one whole byte go
+ * as 3 to 1 bits left and one byte more right, in the byte freed. The
+ * branches fold: s is a constant. */
 FR_ALWAYS_INLINE uint32_t fr_shr32_c(uint32_t x, unsigned s)
 {
-    if (s >= 16) return (uint16_t)(x >> 16) >> (s - 16);
-    if (s >= 8) return (x >> 8) >> (s - 8);
-    return x >> s;
+    unsigned r = s & 7u;
+    if (s >= 24) return (uint8_t)(x >> 24) >> r;
+    if (s >= 16) {
+        uint16_t h = (uint16_t)(x >> 16);
+        if (r >= 5) {   /* x >> 8 has 8 free bits: (x >> 8) << (8 - r) >> 16 */
+            uint32_t y = x >> 8;
+            FR_AVR_SHL1(y);
+            if (r <= 6) FR_AVR_SHL1(y);
+            if (r <= 5) FR_AVR_SHL1(y);
+            return (uint16_t)(y >> 16);
+        }
+        if (r >= 1) FR_AVR_SHR1_16(h);
+        if (r >= 2) FR_AVR_SHR1_16(h);
+        if (r >= 3) FR_AVR_SHR1_16(h);
+        if (r >= 4) FR_AVR_SHR1_16(h);
+        return h;
+    }
+    if (s >= 8) {
+        uint32_t y = x >> 8;
+        if (r >= 5) {
+            FR_AVR_SHL1(y);
+            if (r <= 6) FR_AVR_SHL1(y);
+            if (r <= 5) FR_AVR_SHL1(y);
+            return y >> 8;
+        }
+        x = y;
+    }
+    if (r >= 1) FR_AVR_SHR1(x);
+    if (r >= 2) FR_AVR_SHR1(x);
+    if (r >= 3) FR_AVR_SHR1(x);
+    if (r >= 4) FR_AVR_SHR1(x);
+    if (r >= 5) FR_AVR_SHR1(x);
+    if (r >= 6) FR_AVR_SHR1(x);
+    if (r >= 7) FR_AVR_SHR1(x);
+    return x;
 }
 
 #define fr_shr32(x, s) (__builtin_constant_p(s) ? fr_shr32_c((x), (s)) : fr_shr32_v((x), (s)))
@@ -196,12 +243,12 @@ FR_INLINE uint32_t fr_w2_rsr_up(uint32_t hi, uint32_t lo, unsigned s)
 {
     if (s == 0) return lo;
     if (s <= 32) {
-        uint32_t add = (uint32_t)1 << (s - 1), l = lo + add;
+        uint32_t add = fr_shl32(1u, s - 1), l = lo + add;
         if (l < lo) hi++;
-        return s == 32 ? hi : (l >> s) | (hi << (32 - s));
+        return s == 32 ? hi : fr_shr32(l, s) | fr_shl32(hi, 32 - s);
     }
-    hi += (uint32_t)1 << (s - 33);
-    return hi >> (s - 32);
+    hi += fr_shl32(1u, s - 33);
+    return fr_shr32(hi, s - 32);
 }
 
 /* a * b / 2^s rounded to nearest, ties away from zero (the magnitude is

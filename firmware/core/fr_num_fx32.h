@@ -452,10 +452,10 @@ FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
     uint32_t r = (uint32_t)FK_ONE, ux = (uint32_t)x, half = (uint32_t)1 << (FK_F - 1);
     while (n != 0) {
-        if (n & 1u) r = (FR_MUL16U(r, ux) + half) >> FK_F;
+        if (n & 1u) r = fr_shr32(FR_MUL16U(r, ux) + half, FK_F);
         n >>= 1;
         if (n != 0) {
-            ux = (FR_MUL16U(ux, ux) + half) >> FK_F;
+            ux = fr_shr32(FR_MUL16U(ux, ux) + half, FK_F);
             if (ux == 0) return 0;
         }
     }
@@ -482,13 +482,13 @@ FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
     int c;
     for (c = 0; c < 3; c++) {
         uint32_t k = lit ? a->lit[c] : (a->lit[c] * a->sd8 + 128u) >> 8;
-        a->acc[c] += (k * (uint32_t)fctr + ((uint32_t)1 << (FK_F - 1))) >> FK_F;
+        a->acc[c] += fr_shr32(k * (uint32_t)fctr + ((uint32_t)1 << (FK_F - 1)), FK_F);
     }
 }
 
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
 {
-    uint32_t add = (a->ks * (uint32_t)hf + ((uint32_t)1 << (FK_F - 1))) >> FK_F;
+    uint32_t add = fr_shr32(a->ks * (uint32_t)hf + ((uint32_t)1 << (FK_F - 1)), FK_F);
     int c;
     for (c = 0; c < 3; c++) a->acc[c] += add;
 }
@@ -638,7 +638,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
         w2 += FR_MUL16U(a, a);                  /* < 2^32 */
     }
     if (plane)   /* rf^2 |d|^2 / 2^28 in two rounded 32-bit products (|d|^2 >= 2^26) */
-        return w2 <= (uint32_t)rf * (((uint32_t)rf * (((uint32_t)g->len + 2048u) >> 12) +
+        return w2 <= (uint32_t)rf * (((uint32_t)rf * fr_shr32((uint32_t)g->len + 2048u, 12) +
                                       32768u) >> 16);
     if (w2 > FR_MUL16U(rf, rf)) return false;
     sq = (int32_t)fr_sqrt_p15(FR_MUL16U(rf, rf) - w2);

@@ -1,5 +1,5 @@
 #include "fr_crc32.h"
-#include "../core/fr_util.h"
+#include "../core/fr_fixed.h"   /* fr_shr32: on the AVR a 4-bit shift unrolled, not looped */
 
 /* in flash on a board that keeps constants there (FR_ROM, fr_util.h) */
 static const uint32_t nibble_table[16] FR_ROM = {
@@ -13,8 +13,8 @@ uint32_t fr_crc32_update(uint32_t reg, const uint8_t *p, size_t n)
 {
     while (n--) {
         reg ^= *p++;
-        reg = (reg >> 4) ^ FR_ROM_READ_U32(&nibble_table[reg & 15u]);
-        reg = (reg >> 4) ^ FR_ROM_READ_U32(&nibble_table[reg & 15u]);
+        reg = fr_shr32(reg, 4) ^ FR_ROM_READ_U32(&nibble_table[reg & 15u]);
+        reg = fr_shr32(reg, 4) ^ FR_ROM_READ_U32(&nibble_table[reg & 15u]);
     }
     return reg;
 }

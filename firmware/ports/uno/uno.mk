@@ -72,6 +72,14 @@ $(UNO_FW)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(wildcard $(UNO_DIR)/*.c $(UN
 	  $(wildcard $(UNO_DIR)/*.c) $(PROTO) $(filter-out $(UNO_HOT_SRC),$(CORE)) \
 	  $(foreach f,$(UNO_HOT_SRC),$(UNO_FW)/hot-$(notdir $(f:.c=.o)))
 
+# fr_fixed.h's AVR-only arithmetic checked on the chip (tests/test_uno.py runs it under the
+# harness): the image's flags, so the code under test is what the firmware gets
+.PHONY: uno-arith
+uno-arith: $(UNO_FW)/avr-arith.elf
+$(UNO_FW)/avr-arith.elf: tests/c/avr_arith_tests.c $(HEADERS) firmware/core/fr_fixed.c $(UNO_DIR)/uno.mk $(UNO_STAMP)
+	@mkdir -p $(dir $@)
+	$(AVR_CC) $(UNO_CFLAGS) $(UNO_LDFLAGS) -o $@ $< firmware/core/fr_fixed.c
+
 # explicit rules: they take precedence over boards.mk's ARM pattern rules
 $(UNO_FW)/fixray.hex: $(UNO_FW)/fixray.elf
 	$(AVR_OBJCOPY) -O ihex -R .eeprom $< $@
