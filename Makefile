@@ -211,7 +211,7 @@ demo: venv sim
 clean:
 	rm -rf $(OUT)
 
-# --- what accuracy costs: every profile x target (host/fixray/bench.py); board rows come
+# --- what accuracy costs: every profile x target (host/fixray/bench/run.py); board rows come
 # from the qemu-* devices when they exist, else the report says they are missing
 bench: venv sim
 	$(FIXRAY) bench -o docs/accuracy-vs-time.md --plot docs/accuracy-vs-time.png --readme README.md
@@ -231,7 +231,7 @@ include firmware/ports/boards.mk
 # --- what each piece of work costs: docs/performance.md, from the M3's own tick counts -----
 PERF_DEVICE ?= qemu-mps2-an385
 perf: venv sim
-	$(PY) -m fixray.perf --device $(PERF_DEVICE) --variants $(PERF_DEVICE)- --repeats 1 -o docs/performance.md
+	$(PY) tools/perf_report.py --device $(PERF_DEVICE) --variants $(PERF_DEVICE)- --repeats 1 -o docs/performance.md
 
 # --- where a board image's instructions go (tools/qemu_profile.py) ---------------------------
 PROFILE_SCENE ?= demo

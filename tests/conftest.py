@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import pytest_timeout  # noqa: F401  (pyproject's per-test `timeout` needs it: fail if absent)
 
-from fixray.link import open_link
+from fixray.devices import open_link
 from fixray.session import Session
 
 

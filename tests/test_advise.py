@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from fixray import advise, bench, hardcases
+from fixray import advise, hardcases
+from fixray.bench import run as bench
 from fixray.cli import main
 from fixray.profiles import PROFILES
 

@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from fixray import bench
+from fixray.bench import run as bench
 from fixray.cli import main
 from conftest import huge_close_sphere
 import measured
@@ -30,7 +30,7 @@ def test_quick_json_has_every_row(quick):
             "psnr_db", "max_err", "over2_pct"}
     for r in rows:
         assert keys <= set(r), r
-    scenes = bench.SCENES_QUICK + [f"effects-{n}" for n, _ in __import__("fixray.perf").perf.LEVELS]
+    scenes = bench.SCENES_QUICK + [f"effects-{n}" for n, _ in __import__("fixray.bench.effects").bench.effects.LEVELS]
     for prof, frac, _ in bench.PROFILES:
         for sc in scenes + ["all"]:
             got = [r for r in rows if (r["profile"], r["frac_bits"], r["target"], r["scene"]) ==
@@ -95,7 +95,7 @@ def test_unrepresentable_scene_is_refused_before_sending():
     """A sphere too large for fx32's frame format with the viewer this close: a clear
     error, no upload."""
     from fixray.errors import SceneError
-    from fixray.link import open_link
+    from fixray.devices import open_link
     from fixray.session import Session
 
     scene = huge_close_sphere()
@@ -110,7 +110,7 @@ def test_unrepresentable_scene_is_refused_before_sending():
 
 
 def _avr_missing():
-    from fixray import simavr
+    from fixray.devices import simavr
     missing = simavr.missing_tools()
     if missing and os.environ.get("FIXRAY_REQUIRE_AVR") != "1":
         pytest.skip(f"the avr rows need {', '.join(missing)} (Debian: gcc-avr avr-libc "
@@ -121,7 +121,7 @@ def test_quick_avr_rows_are_the_uno_on_uno4():
     """The avr target: fx32-12 on simavr-uno, measured on uno4 in cycles (exact: simavr is
     cycle-accurate), the suite's scenes refused by the Uno's limits and fx64 (which does not
     run in 2 KB), each said in the report rather than dropped."""
-    from fixray.bench_report import markdown
+    from fixray.bench.report import markdown
 
     _avr_missing()
     rows, notes = bench.run(["avr"], quick=True, repeats=1, effects_target="host")
@@ -156,7 +156,7 @@ def test_target_gap_is_formed_from_the_rows():
     """The per-scene gap table under the Cortex-M0 targets: each ratio is the scene's ticks
     per pixel over f32's on the same scene, the shares are of f32's pooled ticks, and a
     missed target says how many ticks per pixel it is short by."""
-    from fixray.bench_report import target_gap
+    from fixray.bench.report import target_gap
 
     def row(profile, frac, scene, tpp, pixels):
         return bench.Row(profile=profile, frac_bits=frac, target="cortex-m0", scene=scene,

@@ -19,9 +19,10 @@ import numpy as np
 import pytest
 import serial
 
-from fixray import project, qemu
+from fixray.devices import build as project
+from fixray.devices import qemu
 from fixray.cli import main
-from fixray.link import open_link
+from fixray.devices import open_link
 from fixray import hardcases
 from fixray.errors import SceneError
 from fixray.scene import bundled_scenes, load_scene, parse_scene

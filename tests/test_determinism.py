@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fixray import qemu, rp2040js, simavr
+from fixray.devices import qemu, rp2040js, simavr
 from fixray.scene import load_scene, parse_scene
 from conftest import render_on, require_tools, session_on
 

@@ -15,8 +15,8 @@ from fixray import protocol as P
 from fixray.cli import main
 from fixray.compare import load_rgb
 from fixray.errors import LinkError
-from fixray.inject import FaultSpec, FaultyPort, InjectSpecError
-from fixray.link import open_link
+from fixray.devices.inject import FaultSpec, FaultyPort, InjectSpecError
+from fixray.devices import open_link
 from fixray.scene import load_scene
 from fixray.session import Session
 
@@ -132,7 +132,7 @@ def test_silent_device_mid_render_is_exit_3_with_partial(sim_link, clean, tmp_pa
 
 @pytest.mark.parametrize("attempt", range(5))
 def test_silent_device_is_exit_3_every_time(tmp_path, capsys, attempt):
-    from fixray import sim
+    from fixray.devices import sim
 
     proc, url = sim.start_sim()
     try:

@@ -103,7 +103,7 @@ def test_emulators_started_by_the_host_die_with_it():
     """QEMU and simavr cannot be changed to watch their parent: project.start_device
     gives every device process a parent-death signal before exec. A stand-in program
     (sleep) shows it for any of them."""
-    code = ("import sys, time; from fixray import project; "
+    code = ("import sys, time; from fixray.devices import build as project; "
             "p = project.start_device(['sleep', '100']); print(p.pid, flush=True); "
             "time.sleep(100)")
     host = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)

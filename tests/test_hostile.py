@@ -20,7 +20,7 @@ from fixray.cli import main
 from fixray.compare import load_rgb
 from fixray.deadline import request_budget
 from fixray.errors import LinkError
-from fixray.link import open_link
+from fixray.devices import open_link
 from fixray.scene import load_scene
 from fixray.session import Session
 

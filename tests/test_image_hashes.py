@@ -17,7 +17,8 @@ import sys
 
 import pytest
 
-from fixray import project, qemu, simavr
+from fixray.devices import build as project
+from fixray.devices import qemu, simavr
 
 ROOT = project.root()
 sys.path.insert(0, str(ROOT / "tools"))

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from fixray import perf, qemu
+from fixray.devices import qemu
+from fixraydev import perf
 
 DEVICE = "qemu-mps2-an385"
 ROOT = Path(__file__).resolve().parents[1]

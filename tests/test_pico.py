@@ -15,8 +15,10 @@ import time
 import numpy as np
 import pytest
 
-from fixray import hardcases, project, rp2040js
-from fixray.link import open_link
+from fixray import hardcases
+from fixray.devices import build as project
+from fixray.devices import rp2040js
+from fixray.devices import open_link
 from fixray.scene import bundled_scenes, load_scene, parse_scene
 from fixray.session import Session
 from conftest import assert_burst_answered, render_result as render, require_tools, \

@@ -16,7 +16,7 @@ import measured
 import pinned
 from fixray import hardcases, reference
 from fixray.errors import SceneError
-from fixray.link import open_link
+from fixray.devices import open_link
 from fixray.scene import parse_scene
 from fixray.session import Session
 from probe import probe

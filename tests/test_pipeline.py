@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 
 from conftest import render_on, session_on
 from fixray.cli import main
-from fixray.link import open_link
+from fixray.devices import open_link
 from fixray.scene import bundled_scenes, load_scene, parse_scene
 from fixray.session import Session
 from test_properties import EXAMPLES, dense_scene, wide_scene

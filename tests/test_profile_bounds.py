@@ -14,7 +14,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import session_on
-from fixray import atlas, hardcases, matrix, reference
+from fixray import hardcases, reference
+from fixraydev import atlas, matrix
 from fixray.cli import main
 from fixray.errors import SceneError
 from fixray.profiles import PROFILES, holders, refusals, stated_bound
@@ -143,8 +144,8 @@ def test_bench_advice_names_the_hard_cases_of_its_profiles():
 
 
 def test_advice_sentences_come_with_the_note():
-    from fixray.bench import Row
-    from fixray.bench_report import advice
+    from fixray.bench.run import Row
+    from fixray.bench.report import advice
 
     rows = [Row("fx32", 10, "avr", "all", "simavr-uno:fx32-10", ticks_per_pixel=100.0,
                 tick_unit="cycles", psnr_db=55.0),
@@ -212,7 +213,7 @@ def test_board_tier_subset(cells, profile):
     the fixed-point images are the host build's, pixel for pixel (f32 is soft-float there)."""
     import os
 
-    from fixray import qemu
+    from fixray.devices import qemu
     missing = qemu.missing_tools()
     if missing:
         if os.environ.get("FIXRAY_REQUIRE_BOARDS") == "1":

@@ -7,7 +7,7 @@ import pytest
 
 from fixray import reference
 from fixray.errors import SceneError
-from fixray.link import open_link
+from fixray.devices import open_link
 from fixray.scene import bundled_scenes, load_scene
 from fixray.session import Session
 from conftest import huge_close_sphere

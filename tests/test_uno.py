@@ -22,9 +22,10 @@ import sys
 import numpy as np
 import pytest
 
-from fixray import project, simavr
+from fixray.devices import build as project
+from fixray.devices import simavr
 from fixray.cli import main
-from fixray.link import open_link
+from fixray.devices import open_link
 from fixray.scene import load_scene
 from fixray.session import Session
 from conftest import session_on

@@ -3,7 +3,7 @@
 import usb.backend.libusb1
 import usb.core
 
-from fixray.usb import backend
+from fixray.devices.usb import backend
 
 
 def test_libusb1_backend_loads_from_the_environment():

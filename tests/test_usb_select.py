@@ -9,9 +9,9 @@ import usb.core
 
 from fixray.cli import main
 from fixray.errors import LinkError
-from fixray.usb import backend as usb_backend
-from fixray.usb import select
-from fixray.usb.simbackend import SimBackend, SimUsbDevice
+from fixray.devices.usb import backend as usb_backend
+from fixray.devices.usb import select
+from fixray.devices.usb.simbackend import SimBackend, SimUsbDevice
 
 # descriptors and strings only: no firmware behind these, nothing is transferred
 BOARD_A = dict(serial="FXA", address=3)
@@ -137,7 +137,7 @@ def test_unreadable_serial_number_is_reported_not_mistaken_for_absence(monkeypat
 
 
 def test_no_permission_to_open_points_at_the_udev_rule(monkeypatch):
-    from fixray.usb.connect import open_on
+    from fixray.devices.usb.connect import open_on
 
     be = _backend(BOARD_A)
 

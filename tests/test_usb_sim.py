@@ -12,7 +12,7 @@ from fixray.cli import main
 from fixray.compare import load_rgb
 from fixray.session import Session
 from fixray.scene import load_scene
-from fixray.usb.simbackend import Faults
+from fixray.devices.usb.simbackend import Faults
 from usb_helpers import usb_port, usb_sim
 
 

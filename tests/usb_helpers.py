@@ -2,7 +2,7 @@
 
 from contextlib import contextmanager
 
-from fixray.usb.connect import open_on, start_usb_sim
+from fixray.devices.usb.connect import open_on, start_usb_sim
 
 
 @contextmanager

@@ -14,7 +14,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "host"))
 
-from fixray import atlas, matrix, reference  # noqa: E402
+from fixray import reference  # noqa: E402
+from fixraydev import atlas, matrix  # noqa: E402
 from fixray.compare import save_rgb  # noqa: E402
 
 

@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "host"))
 
 from fixray import protocol as P  # noqa: E402
-from fixray.link import open_link  # noqa: E402
+from fixray.devices import open_link  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 

@@ -23,7 +23,7 @@ import measured  # noqa: E402  (tests/measured.py: the file's path and PSNR cap)
 import numpy as np  # noqa: E402
 from fixray import reference  # noqa: E402
 from fixray.errors import SceneError  # noqa: E402
-from fixray.link import open_link  # noqa: E402
+from fixray.devices import open_link  # noqa: E402
 from fixray.scene import bundled_scenes, load_scene, parse_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 

@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT / "host"))
 
 from fixray import hardcases  # noqa: E402
 from fixray.errors import DeviceError, FixrayError, SceneError  # noqa: E402
-from fixray.link import open_link  # noqa: E402
+from fixray.devices import open_link  # noqa: E402
 from fixray.scene import bundled_scenes, load_scene, parse_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 

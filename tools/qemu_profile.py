@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "host"))
 
-from fixray import qemu  # noqa: E402
+from fixray.devices import qemu  # noqa: E402
 
 
 def scaled_scene(name: str, k: float) -> dict:

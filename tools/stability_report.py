@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from fixray import hardcases, reference  # noqa: E402
 from fixray.compare import metrics  # noqa: E402
-from fixray.link import open_link  # noqa: E402
+from fixray.devices import open_link  # noqa: E402
 from fixray.scene import parse_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 from probe import probe  # noqa: E402

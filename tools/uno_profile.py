@@ -29,7 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "host"))
 
-from fixray import simavr  # noqa: E402
+from fixray.devices import simavr  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 

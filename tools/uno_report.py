@@ -30,9 +30,9 @@ sys.path.insert(0, str(ROOT / "host"))
 
 import numpy as np  # noqa: E402
 
-from fixray import simavr  # noqa: E402
+from fixray.devices import simavr  # noqa: E402
 from fixray.compare import metrics  # noqa: E402
-from fixray.link import open_link  # noqa: E402
+from fixray.devices import open_link  # noqa: E402
 from fixray.reference import render as render_reference  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402

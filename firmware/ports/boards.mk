@@ -95,7 +95,7 @@ PFLAGS = $(if $(filter fx32-%,$(PROFILE)),$(PROFILE_FLAGS_fx32),$(PROFILE_FLAGS_
 IMG := $(BOARD)$(if $(PROFILE),-$(PROFILE))
 
 # Feature-reduced M3 images, what a board that never needs an effect would flash; only
-# the performance measurements use them (fixray.perf, docs/performance.md).
+# the performance measurements use them (tools/fixraydev/perf.py, docs/performance.md).
 VARIANT_BOARDS := mps2-an385-flat mps2-an385-noshadows mps2-an385-nohighlights
 $(foreach v,$(VARIANT_BOARDS),$(eval $(v)_ARCH := cortex-m)$(eval $(v)_EXTRA := $(SYSTICK)))
 mps2-an385-flat_PORT         := mps2

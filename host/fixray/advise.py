@@ -16,12 +16,13 @@ import math
 import re
 from dataclasses import asdict, dataclass, field
 
-from . import bench, project, reference
+from . import reference
+from .bench import run as bench
 from .compare import metrics
+from .devices import build as project
+from .devices import open_link
 from .errors import FixrayError, SceneError
-from .link import open_link
-from .matrix import sim_device
-from .profiles import PROFILES
+from .profiles import PROFILES, sim_device
 from .session import Session
 
 DEFAULT_MIN_PSNR = 50.0    # the bench's "within 50 dB of the reference"
@@ -67,9 +68,9 @@ def tier_missing(target: str) -> list[str]:
     if target == "host":
         return []
     if target == "avr":
-        from . import simavr
+        from .devices import simavr
         return simavr.missing_tools()
-    from . import qemu
+    from .devices import qemu
     return qemu.missing_tools()
 
 

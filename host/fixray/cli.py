@@ -20,7 +20,7 @@ from pathlib import Path
 
 from . import __version__
 from . import outputs
-from .link import NAMED
+from .devices import NAMED
 from .errors import FixrayError
 
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
@@ -69,12 +69,12 @@ def _save_partial(exc: BaseException, out: Path) -> str:
 def cmd_render(args) -> int:
     from . import reference
     from .compare import format_metrics, heatmap, metrics
-    from .link import open_link
+    from .devices import open_link
     from .scene import load_scene
     from .session import Session
 
     from . import protocol as P
-    from .inject import FaultSpec, FaultyPort
+    from .devices.inject import FaultSpec, FaultyPort
 
     scene = load_scene(args.scene)
     out = Path(args.output or f"{scene.name}.png")
@@ -188,7 +188,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_info(args) -> int:
-    from .link import open_link
+    from .devices import open_link
     from .session import Session
 
     with open_link(args.device, baudrate=args.baud) as link:
@@ -210,7 +210,7 @@ def cmd_info(args) -> int:
 def cmd_ports(args) -> int:
     from serial.tools import list_ports
 
-    from .usb.listing import usb_rows
+    from .devices.usb.listing import usb_rows
 
     rows = []
     for p in sorted(list_ports.comports(), key=lambda p: p.device):
@@ -334,7 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
     sc = sub.add_parser("scenes", help="list the bundled example scenes")
     sc.set_defaults(fn=cmd_scenes)
 
-    from .bench_cli import add_parser as add_bench  # accuracy vs time (bench.py)
+    from .bench.cli import add_parser as add_bench  # accuracy vs time (bench/)
     add_bench(sub)
     from .advise import add_parser as add_advise  # which profile for my scene (advise.py)
     add_advise(sub)

@@ -271,3 +271,8 @@ def check_profile(scene, profile: str) -> None:
         ok = [p for p in holders(scene) if p != profile]
         raise SceneError(field, why + (f"; {' or '.join(ok)} holds it" if ok else
                                        "; no profile holds it"))
+
+
+def sim_device(profile: str) -> str:
+    """The host build of `profile` (Makefile SIM_FLAGS_*)."""
+    return "sim" if profile == "fx64" else f"sim:{profile}"

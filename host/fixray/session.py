@@ -83,7 +83,7 @@ class Session:
                  pixel_format: int = P.PIX_RGB888, compress: int = P.COMP_RLE,
                  window_limit: int = MAX_WINDOW, baud: int | None = None):
         self.port = port
-        # A measuring host (fixray.perf, the board tier) grants a whole request up front
+        # A measuring host (tools/fixraydev/perf.py, the board tier) grants a whole request up front
         # (window_limit=255): then no CREDIT arrives while the device is timing its rows,
         # and its tick counts stay exactly reproducible under QEMU -icount.
         self.window_limit = window_limit

@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import socket
 
-from ..errors import LinkError
+from ...errors import LinkError
 
 
 def open_usb(device: str, baudrate: int, timeout: float):

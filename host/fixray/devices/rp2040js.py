@@ -7,7 +7,7 @@ drive) and the harness's packages with make, starts `tools/rp2040js/pico.mjs` on
 which boots it as the boot ROM would (boot2's checksum checked, boot2 run), and returns the
 process and the pyserial URL of its UART0 (`socket://`, as the QEMU boards). The harness ends
 when its connection or its standard input closes, and is started as every device process
-is (project.start_device: it dies with the host), so it never outlives the host.
+is (build.start_device: it dies with the host), so it never outlives the host.
 
 Ticks are SysTick on the 125 MHz clk_sys. Under rp2040js the clock advances by the
 simulator's cycle count of each instruction (its model of the Cortex-M0+: no flash wait
@@ -21,19 +21,19 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from ..errors import LinkError
 
 CLOCK_HZ = 125_000_000
 
 
 def harness_dir() -> Path:
-    return project.root() / "tools" / "rp2040js"
+    return build.root() / "tools" / "rp2040js"
 
 
 def image(profile: str = "") -> Path:
     """The UF2 file, the one copied to a Pico."""
-    return project.out_dir() / "fw" / ("pico" + (f"-{profile}" if profile else "")) / "fixray.uf2"
+    return build.out_dir() / "fw" / ("pico" + (f"-{profile}" if profile else "")) / "fixray.uf2"
 
 
 def elf(profile: str = "") -> Path:
@@ -48,7 +48,7 @@ def missing_tools() -> list[str]:
 
 def ensure_built(profile: str = "") -> Path:
     uf2 = image(profile)
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), "rp2040js", "firmware",
+    res = subprocess.run(["make", "-s", "-C", str(build.root()), "rp2040js", "firmware",
                           "BOARD=pico", f"PROFILE={profile}"], capture_output=True, text=True)
     if res.returncode != 0:
         raise LinkError(f"building the Pico firmware or installing rp2040js failed:\n"
@@ -64,7 +64,7 @@ def start(profile: str = "") -> tuple[subprocess.Popen, str]:
         raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: nodejs, npm, "
                         f"gcc-arm-none-eabi)")
     uf2 = ensure_built(profile)
-    proc = project.start_device(["node", str(harness_dir() / "pico.mjs"), str(uf2),
+    proc = build.start_device(["node", str(harness_dir() / "pico.mjs"), str(uf2),
                                  "--port", "0"], stdin=subprocess.PIPE,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     said = []
@@ -80,7 +80,7 @@ def start(profile: str = "") -> tuple[subprocess.Popen, str]:
 def stop(proc: subprocess.Popen) -> None:
     if proc.stdin:
         proc.stdin.close()   # the harness ends when its standard input closes
-    project.stop_process(proc)
+    build.stop_process(proc)
 
 
 def tick_note() -> str:

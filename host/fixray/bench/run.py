@@ -29,12 +29,13 @@ import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from . import perf, reference
-from .compare import metrics, save_rgb
-from .errors import FixrayError, LinkError, SceneError
-from .link import open_link
-from .scene import check_limits, load_scene, parse_scene
-from .session import Session
+from .. import reference
+from . import effects
+from ..compare import metrics, save_rgb
+from ..errors import FixrayError, LinkError, SceneError
+from ..devices import open_link
+from ..scene import check_limits, load_scene, parse_scene
+from ..session import Session
 
 # (profile, fraction bits, variant suffix); fraction bits: fx64 coordinates are Q.12 and
 # exact, fx32 its F, f32 the 23 stored significand bits
@@ -42,7 +43,7 @@ PROFILES = [("fx64", 12, ""), ("fx32", 8, "fx32-8"), ("fx32", 10, "fx32-10"),
             ("fx32", 12, "fx32-12"), ("fx32", 14, "fx32-14"), ("f32", 23, "f32")]
 
 # target -> (device name prefix, board or None, CPU); qemu-* devices come with the
-# Cortex-M tier (host/fixray/qemu.py)
+# Cortex-M tier (host/fixray/devices/qemu.py)
 TARGETS = {
     "host": ("sim", None, "this machine"),
     "cortex-m0": ("qemu-microbit", "microbit", "Cortex-M0, soft-float"),
@@ -135,7 +136,7 @@ def tick_scale(target: str, unit: str) -> tuple[float, str]:
         return 1.0, "cyc-model"   # SysTick at clk_sys: rp2040js's modelled cycles
     if board:
         try:
-            from . import qemu
+            from ..devices import qemu
             return qemu.BOARDS[board].insn_per_tick, "insn"
         except (ImportError, AttributeError, KeyError):
             pass
@@ -146,7 +147,7 @@ def flash_bytes(device: str) -> int | None:
     """Code + initialised data of the device's image, when there is an image to measure."""
     path = None
     if device.startswith("simavr-uno"):
-        from . import simavr
+        from ..devices import simavr
         path = simavr.image(device.partition(":")[2])
         if not path.exists() or shutil.which("avr-size") is None:
             return None
@@ -156,15 +157,15 @@ def flash_bytes(device: str) -> int | None:
         return (sizes.get(".text", 0) + sizes.get(".data", 0)) or None
     tool = "arm-none-eabi-size"
     if device.startswith("sim"):
-        from . import sim
+        from ..devices import sim
         variant = device[4:] if device.startswith("sim:") else ""
         path, tool = sim.sim_binary(variant), "size"
     elif device.startswith("rp2040js-pico"):
-        from . import rp2040js
+        from ..devices import rp2040js
         path = rp2040js.elf(device.partition(":")[2])
     else:
         try:
-            from . import qemu  # the Cortex-M tier
+            from ..devices import qemu  # the Cortex-M tier
             board, _, variant = device[len("qemu-"):].partition(":")
             elf = getattr(qemu, "elf", None)
             path = elf(board, variant) if elf else None
@@ -186,8 +187,8 @@ def flash_bytes(device: str) -> int | None:
 
 
 def _effect_scenes():
-    return [(f"effects-{name}", parse_scene(perf.effect_scene(fx), f"effects-{name}"))
-            for name, fx in perf.LEVELS]
+    return [(f"effects-{name}", parse_scene(effects.effect_scene(fx), f"effects-{name}"))
+            for name, fx in effects.LEVELS]
 
 
 def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progress=None,

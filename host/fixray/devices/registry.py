@@ -10,7 +10,7 @@
                    the Raspberry Pi Pico's UF2 image under rp2040js, UART0 on a socket
     /dev/ttyACM0   a real board on a serial port
     socket://h:p, loop://, rfc2217://...   any pyserial URL
-    usb, usb:VID:PID[:SERIAL]   a board over libusb (host/fixray/usb), no serial driver
+    usb, usb:VID:PID[:SERIAL]   a board over libusb (host/fixray/devices/usb), no serial driver
     usb-sim        the simulated firmware behind a simulated USB device (pyusb IBackend)
 
 so every test and command can run against every device by changing only --device.
@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import serial
 
 from . import qemu, rp2040js, sim, simavr
-from .errors import LinkError
+from ..errors import LinkError
 
 NAMED = {
     "sim": "the firmware's protocol loop and core built for this machine, on a pty",

@@ -21,8 +21,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from ..errors import LinkError
 
 CLOCK_HZ = 16_000_000    # the Uno's crystal; the harness and the firmware's F_CPU agree
 RAM_BYTES = 2048
@@ -32,11 +32,11 @@ RAMEND = 0x8FF           # the ATmega328P's last SRAM address: the stack starts 
 
 
 def harness() -> Path:
-    return project.out_dir() / "tools" / "simavr-uno"
+    return build.out_dir() / "tools" / "simavr-uno"
 
 
 def image_dir(profile: str = "") -> Path:
-    return project.out_dir() / "fw" / (f"uno-{profile}" if profile else "uno")
+    return build.out_dir() / "fw" / (f"uno-{profile}" if profile else "uno")
 
 
 def image(profile: str = "") -> Path:
@@ -57,7 +57,7 @@ def missing_tools() -> list[str]:
 def ensure_built(profile: str = "") -> tuple[Path, Path]:
     if shutil.which("make") is None and harness().exists() and image(profile).exists():
         return harness(), image(profile)
-    args = ["make", "-s", "-C", str(project.root()), "simavr-uno"]
+    args = ["make", "-s", "-C", str(build.root()), "simavr-uno"]
     if profile:
         args += [f"UNO_PROFILE={profile}", f"UNO_FW={image_dir(profile)}"]
     res = subprocess.run(args, capture_output=True, text=True)
@@ -76,7 +76,7 @@ def start(stats: Path | None = None, profile: str = "",
     exe, elf = ensure_built(profile)
     args = [str(exe)] + (["--stats", str(stats)] if stats else []) + \
         (["--wire"] if wire else []) + [str(elf)]
-    proc = project.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    proc = build.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     said = []
     for line in proc.stdout:   # libsimavr's loader talks first ("Loaded ... .text")
         line = line.strip()
@@ -88,7 +88,7 @@ def start(stats: Path | None = None, profile: str = "",
 
 
 def stop(proc: subprocess.Popen) -> None:
-    project.stop_process(proc)
+    build.stop_process(proc)
 
 
 def read_stats(path: Path) -> dict:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..errors import FixrayError, LinkError
+from ...errors import FixrayError, LinkError
 from .simdescriptors import FIXRAY_INTERFACE_NAME, FIXRAY_SUBCLASS
 
 # boards whose USB serial function runs fixray firmware on the target behind it

@@ -15,19 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import hardcases, reference
-from .ambiguity import band, shading_bound
-from .compare import metrics
-from .errors import SceneError
-from .link import open_link
-from .profiles import PROFILES, stated_bound, tolerance, unit_vector_error
-from .scene import parse_scene
-from .session import Session
-
-
-def sim_device(profile: str) -> str:
-    """The host build of `profile` (Makefile SIM_FLAGS_*)."""
-    return "sim" if profile == "fx64" else f"sim:{profile}"
+from fixray import hardcases, reference
+from fixray.ambiguity import band, shading_bound
+from fixray.compare import metrics
+from fixray.devices import open_link
+from fixray.errors import SceneError
+from fixray.profiles import PROFILES, sim_device, stated_bound, tolerance, unit_vector_error
+from fixray.scene import parse_scene
+from fixray.session import Session
 
 
 @dataclass

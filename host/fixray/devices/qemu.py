@@ -20,8 +20,8 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from ..errors import LinkError
 
 QEMU = os.environ.get("FIXRAY_QEMU", "qemu-system-arm")
 QEMU_RISCV = os.environ.get("FIXRAY_QEMU_RISCV", "qemu-system-riscv32")
@@ -56,7 +56,7 @@ BOARDS = {
     # minstret counts instructions retired on the FE310 as under QEMU
     "hifive1": Board("sifive_e,revb=true", "RV32IMAC (FE310-G002)", 1.0,
                      "instructions retired", arch="riscv"),
-    # feature-reduced M3 builds (firmware/ports/boards.mk VARIANT_BOARDS), for fixray.perf
+    # feature-reduced M3 builds (firmware/ports/boards.mk VARIANT_BOARDS), for tools/fixraydev/perf.py
     "mps2-an385-flat": Board("mps2-an385", "Cortex-M3, flat only", *_timer(25_000_000)),
     "mps2-an385-noshadows": Board("mps2-an385", "Cortex-M3, no shadows", *_timer(25_000_000)),
     "mps2-an385-nohighlights": Board("mps2-an385", "Cortex-M3, no highlights",
@@ -66,7 +66,7 @@ BOARDS = {
 
 def image(board: str, profile: str = "") -> Path:
     """The Intel HEX image, the same file that is copied to a board."""
-    return project.out_dir() / "fw" / (board + (f"-{profile}" if profile else "")) / "fixray.hex"
+    return build.out_dir() / "fw" / (board + (f"-{profile}" if profile else "")) / "fixray.hex"
 
 
 def elf(board: str, profile: str = "") -> Path:
@@ -88,7 +88,7 @@ def ensure_built(board: str, profile: str = "") -> Path:
     img = image(board, profile)
     if shutil.which("make") is None and img.exists():
         return img
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), "firmware", f"BOARD={board}",
+    res = subprocess.run(["make", "-s", "-C", str(build.root()), "firmware", f"BOARD={board}",
                           f"PROFILE={profile}"],
                          capture_output=True, text=True)
     if res.returncode != 0:
@@ -122,7 +122,7 @@ def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.
     img = ensure_built(board, profile)
     for _ in range(attempts):
         port = _free_port()   # another process may take it first: then try another
-        proc = project.start_device(command(board, img, port), stdin=subprocess.DEVNULL,
+        proc = build.start_device(command(board, img, port), stdin=subprocess.DEVNULL,
                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                     text=True)
         said = []
@@ -137,7 +137,7 @@ def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.
 
 
 def stop(proc: subprocess.Popen) -> None:
-    project.stop_process(proc)
+    build.stop_process(proc)
 
 
 def tick_note(board: str) -> str:

@@ -7,9 +7,9 @@ import os
 import sys
 from pathlib import Path
 
-from . import bench
-from .bench_plot import plot
-from .bench_report import advice, markdown
+from . import run as bench
+from .plot import plot
+from .report import advice, markdown
 
 
 def add_parser(sub) -> None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import FixrayError
+from ..errors import FixrayError
 
 
 class InjectSpecError(FixrayError):
@@ -107,7 +107,7 @@ class FaultyPort:
             return
         from cobs import cobs
 
-        from . import protocol as P
+        from .. import protocol as P
 
         frames = (self._tail + data).split(b"\x00")
         self._tail = frames.pop()

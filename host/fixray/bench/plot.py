@@ -9,7 +9,7 @@ import math
 
 from PIL import Image, ImageDraw
 
-from .bench import pareto
+from .run import pareto
 
 COLOURS = {"host": (60, 60, 60), "cortex-m0": (200, 50, 40), "cortex-m3": (40, 110, 200),
            "cortex-m4f": (40, 160, 70), "avr": (150, 60, 170), "rv32imac": (210, 140, 30),

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .bench import TARGETS, pareto
+from .run import TARGETS, pareto
 
 UNIT_NOTE = {
     "ns-cpu": "CPU nanoseconds of the host build (noisy)",
@@ -67,7 +67,7 @@ def advice(agg, target):
             out.append(f"f32 is {1 / ratio:.1f}x faster than fx64 here ({_psnr(f32)} dB vs "
                        f"{_psnr(fx64)} dB): with a fast FPU, float is the cheaper choice.")
     # what the recommended profiles do on the hard cases (docs/accuracy-atlas.md)
-    from .atlas import advice_notes
+    from .notes import advice_notes
     return out + advice_notes(" ".join(out))
 
 
@@ -187,7 +187,7 @@ def markdown(rows, agg, notes, command, effects_target):
     if eff:
         levels = [s for s in dict.fromkeys(r.scene for r in eff)]
         out += ["", f"## Per-effect cost on {effects_target}", "",
-                "The 160x120 scene of `fixray.perf.BASE` (four spheres, one light) at each "
+                "The 160x120 scene of `fixray.bench.effects.BASE` (four spheres, one light) at each "
                 f"effect level; ticks per pixel ({eff[0].tick_unit}), PSNR in brackets.", "",
                 "| profile | " + " | ".join(l[len('effects-'):] for l in levels) + " |",
                 "|---|" + "---:|" * len(levels)]

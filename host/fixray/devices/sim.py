@@ -14,13 +14,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from ..errors import LinkError
 
 
 def sim_binary(variant: str = "") -> Path:
     name = "fixray-sim" + (f"-{variant}" if variant else "")
-    return project.out_dir() / "sim" / name
+    return build.out_dir() / "sim" / name
 
 
 def ensure_built(variant: str = "") -> Path:
@@ -30,8 +30,8 @@ def ensure_built(variant: str = "") -> Path:
         if exe.exists():
             return exe
         raise LinkError("the simulated device is not built and 'make' is not on PATH")
-    target = str(exe.relative_to(project.root()))
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), target],
+    target = str(exe.relative_to(build.root()))
+    res = subprocess.run(["make", "-s", "-C", str(build.root()), target],
                          capture_output=True, text=True)
     if res.returncode != 0:
         raise LinkError(f"building the simulated device failed:\n{res.stderr.strip()}")
@@ -43,7 +43,7 @@ def start_sim(variant: str = "", tcp: bool = False,
     """`baud` paces the device's output to a real UART at that rate (None: unpaced)."""
     exe = ensure_built(variant)
     args = [str(exe)] + (["--tcp", "0"] if tcp else []) + (["--baud", str(baud)] if baud else [])
-    proc = project.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    proc = build.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     line = proc.stdout.readline().strip()
     if not line.startswith("fixray-sim: "):
         proc.kill()
@@ -60,4 +60,4 @@ def reset(proc: subprocess.Popen) -> None:
 
 
 def stop(proc: subprocess.Popen) -> None:
-    project.stop_process(proc)
+    build.stop_process(proc)
