@@ -7,6 +7,12 @@ class FixrayError(Exception):
     exit_code = 1
 
 
+class UsageError(FixrayError):
+    """An option or a name the tool does not know (an unknown device kind, output format)."""
+
+    exit_code = 1
+
+
 class SceneError(FixrayError):
     """A scene that is invalid, or that the device's profile cannot hold. Names the field."""
 
