@@ -71,7 +71,7 @@ def cmd_render(args) -> int:
     from .compare import format_metrics, heatmap, metrics
     from .devices import open_link
     from .scene import load_scene
-    from .session import Session
+    from .session import MAX_WINDOW, Session
 
     from . import protocol as P
     from .devices.inject import FaultSpec, FaultyPort
@@ -90,7 +90,7 @@ def cmd_render(args) -> int:
         sess = Session(port, timeout=args.timeout, retries=args.retries,
                        pixel_format={v: k for k, v in P.PIXEL_FORMATS.items()}[args.format],
                        compress={v: k for k, v in P.COMPRESSIONS.items()}[args.compress],
-                       baud=args.baud)
+                       baud=args.baud, window_limit=255 if link.exact_window else MAX_WINDOW)
         hello = sess.hello()
         sess.load_scene(scene)
         bar = _progress(scene.height, f"{scene.name} on {args.device}")

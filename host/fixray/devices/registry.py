@@ -49,6 +49,10 @@ class Link:
     _cleanup: list = field(default_factory=list)
     reset: object = None   # resets the device, where this tool can (the simulator)
     proc: object = None    # the simulator's process, when the device is one
+    # An emulated board's ticks count emulated instructions or cycles, so they are exact
+    # only if nothing reaches it while it times its rows: the host then grants the whole
+    # request's credit up front (Session.window_limit, README "Boards").
+    exact_window: bool = False
 
     def close(self) -> None:
         try:
@@ -71,6 +75,7 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
     output to a UART at that rate (default: unpaced)."""
     cleanup, reset, proc = [], None, None
     note = ""
+    emulated = False   # an emulated board (QEMU, rp2040js, simavr): exact ticks
     if device == "usb-sim" or device == "usb" or device.startswith("usb:"):
         from .usb.connect import open_usb, open_usb_sim  # pyusb only when USB is asked for
 
@@ -84,15 +89,15 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
         board, _, profile = device[len("qemu-"):].partition(":")   # qemu-BOARD[:PROFILE]
         qproc, url = qemu.start(board, profile=profile)
         cleanup.append(lambda: qemu.stop(qproc))
-        note = qemu.tick_note(board)
+        note, emulated = qemu.tick_note(board), True
     elif device == "rp2040js-pico" or device.startswith("rp2040js-pico:"):
         rproc, url = rp2040js.start(profile=device.partition(":")[2])
         cleanup.append(lambda: rp2040js.stop(rproc))
-        note = rp2040js.tick_note()
+        note, emulated = rp2040js.tick_note(), True
     elif device == "simavr-uno" or device.startswith("simavr-uno:"):
         proc, url = simavr.start(profile=device.partition(":")[2])
         cleanup.append(lambda: simavr.stop(proc))
-        note = simavr.tick_note()
+        note, emulated = simavr.tick_note(), True
     elif device in ("sim", "sim-tcp") or device.startswith("sim:"):
         variant = device[4:] if device.startswith("sim:") else os.environ.get("FIXRAY_SIM_VARIANT", "")
         proc, url = sim.start_sim(variant, tcp=device == "sim-tcp", baud=baudrate)
@@ -111,4 +116,5 @@ def open_link(device: str, baudrate: int | None = None, timeout: float = 0.02) -
         for fn in cleanup:
             fn()
         raise LinkError(f"cannot open {device}: {exc}") from None
-    return Link(port=port, name=device, note=note, _cleanup=cleanup, reset=reset, proc=proc)
+    return Link(port=port, name=device, note=note, _cleanup=cleanup, reset=reset, proc=proc,
+                exact_window=emulated)
