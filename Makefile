@@ -17,7 +17,7 @@ HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
 POSIX   := firmware/ports/posix/main.c
 SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: atlas mutate mutate-ci floors profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
+.PHONY: bench-multi atlas mutate mutate-ci floors profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
 
 all: sim venv
 
@@ -36,6 +36,7 @@ help:
 	@echo "make fuzz      libFuzzer on the frame and scene decoders, FUZZ_SECONDS each (ASan+UBSan)"
 	@echo "make bench-link  link-bound render at BENCH_BAUD -> out/bench/link.json (wall / link time)"
 	@echo "make bench     every profile on every target -> docs/accuracy-vs-time.{md,png}"
+	@echo "make bench-multi  N = 1, 2, 4, 8 paced devices on one frame -> docs/performance.md section, docs/multi-speedup.png"
 	@echo "make profile [PROFILE_SCENE=demo PROFILE_BOARD=microbit PROFILE=fx64 PROFILE_SCALE=0.25]"
 	@echo "               instructions per function and source line of a board image under QEMU"
 	@echo "make firmware BOARD=uno [UNO_PROFILE=fx32-12]   Arduino Uno image; make test-uno runs it under simavr"
@@ -230,6 +231,10 @@ include firmware/ports/boards.mk
 
 # --- what each piece of work costs: docs/performance.md, from the M3's own tick counts -----
 PERF_DEVICE ?= qemu-mps2-an385
+# --- many devices, one frame: N paced simulated devices on a link-bound frame (issue 20)
+bench-multi: venv sim
+	$(PY) tools/multi_bench.py --doc docs/performance.md --plot docs/multi-speedup.png
+
 perf: venv sim
 	$(PY) tools/perf_report.py --device $(PERF_DEVICE) --variants $(PERF_DEVICE)- --repeats 1 -o docs/performance.md
 

@@ -21,7 +21,7 @@ from pathlib import Path
 from . import __version__
 from . import outputs
 from .devices import NAMED
-from .errors import FixrayError
+from .errors import FixrayError, UsageError
 
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
 
@@ -83,6 +83,14 @@ def cmd_render(args) -> int:
     outputs.check(out)
     for path in filter(None, (outputs.partial_path(out), args.stats_json, args.diff)):
         outputs.check(path)
+    devices = args.device or ["sim"]
+    if len(devices) > 1:
+        from .multi_cli import render_many_cmd
+
+        if spec:
+            raise UsageError("--inject works on one device only")
+        return render_many_cmd(args, scene, out, devices)
+    args.device = devices[0]
     with open_link(args.device, baudrate=args.baud) as link:
         port = link.port
         if spec:
@@ -280,8 +288,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"fixray {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
-    def device_opts(sp):
-        sp.add_argument("--device", "-d", default="sim", help=DEVICE_HELP)
+    def device_opts(sp, many=False):
+        if many:   # render: several devices share out the frame's rows (fixray.multi)
+            sp.add_argument("--device", "-d", action="append", default=None,
+                            help=DEVICE_HELP + "; repeat --device to deal the rows across "
+                                 "several devices of one number profile")
+        else:
+            sp.add_argument("--device", "-d", default="sim", help=DEVICE_HELP)
         sp.add_argument("--timeout", type=TIMEOUT, default=3.0,
                         help="seconds of silence before a request is retried (default 3)")
         sp.add_argument("--retries", type=RETRIES, default=3,
@@ -295,7 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "'demo') on a device and save the image.")
     r.add_argument("scene", help="scene file or bundled scene name (see 'fixray scenes')")
     r.add_argument("-o", "--output", help="output PNG (default: SCENE.png)")
-    device_opts(r)
+    device_opts(r, many=True)
     r.add_argument("--check", action="store_true",
                    help="also render the float64 reference and print the accuracy")
     r.add_argument("--diff", metavar="DIFF.png", help="write an error heatmap (implies --check)")

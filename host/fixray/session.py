@@ -343,30 +343,38 @@ class Session:
             return min(255, self.window_limit)
         return max(2, min(self.window_limit, HOST_BUFFER_BYTES // line))
 
-    def render(self, scene: Scene, progress=None) -> RenderResult:
-        """Renders every row; re-requests lost or corrupt rows; raises when it cannot.
-        Whatever ends it (a LinkError, a DeviceError, Ctrl-C), the exception carries the
-        rows received so far as `partial = (image, have)`."""
+    def render(self, scene: Scene, progress=None, rows=None) -> RenderResult:
+        """Renders every row, or the contiguous range `rows` (a range: the part of a frame
+        dealt to this device, fixray.multi); re-requests lost or corrupt rows; raises when
+        it cannot. Whatever ends it (a LinkError, a DeviceError, Ctrl-C), the exception
+        carries the rows received so far as `partial = (image, have)`."""
         img = np.zeros((scene.height, scene.width, 3), dtype=np.uint8)
         have = np.zeros(scene.height, dtype=bool)
+        span = range(scene.height) if rows is None else rows
+        if span.step != 1 or not 0 <= span.start < span.stop <= scene.height:
+            raise ValueError(f"rows {span} are not a range of the image's {scene.height} rows")
+        have[:span.start] = have[span.stop:] = True   # not asked of this device
         try:
-            return self._render(scene, progress, img, have)
+            res = self._render(scene, progress, img, have, span)
         except BaseException as exc:
             if getattr(exc, "partial", None) is None:
+                have[:span.start] = have[span.stop:] = False
                 exc.partial = (img, have)
             raise
+        return res
 
-    def render_budget(self, scene: Scene):
+    def render_budget(self, scene: Scene, lines: int | None = None):
         """The render's overall deadline (fixray.deadline), from its lines and bytes."""
         line = scene.width * P.BYTES_PER_PIXEL[self.pixel_format] + 4 + P.FRAME_OVERHEAD
-        return render_budget(scene.height, line, self.timeout, self.retries, self.baud)
+        return render_budget(scene.height if lines is None else lines, line, self.timeout,
+                             self.retries, self.baud)
 
-    def _render(self, scene, progress, img, have) -> RenderResult:
+    def _render(self, scene, progress, img, have, span) -> RenderResult:
         t0 = time.monotonic()
         in0 = self.stats.bytes_in
         asked = np.zeros(scene.height, dtype=np.int32)
         self.ticks, self.unit = 0, self.hello_info.tick_unit if self.hello_info else "?"
-        budget = self.render_budget(scene)
+        budget = self.render_budget(scene, len(span))
         overall = Deadline(budget.seconds)
         # a row asked for this often and never intact means the link is unusable (a line
         # that gets through 1 time in 4 still fails 64 times in a row only 1e-8 of the time)
@@ -377,13 +385,13 @@ class Session:
             if overall.expired():
                 line = int(np.flatnonzero(~have)[0])
                 err = LinkError(f"the render did not finish within its deadline of {budget}: "
-                                f"{int(have.sum())}/{scene.height} lines in, at line {line}")
+                                f"{int(have[span].sum())}/{len(span)} lines in, at line {line}")
                 err.deadline = budget
                 raise err
             missing = np.flatnonzero(~have)
             row0 = int(missing[0])
             if first_pass:
-                count, rows = scene.height, None
+                count, rows = len(span), None
             else:
                 span = P.max_mask_rows(self.hello_info.rx_max)
                 rows = [int(r) for r in missing if r < row0 + span]

@@ -125,6 +125,13 @@ def main(argv=None) -> int:
                progress=lambda s: print(s, file=sys.stderr))
     text = markdown(rows, "python tools/perf_report.py " + " ".join(argv if argv is not None else sys.argv[1:]))
     if args.output:
+        try:   # keep the section make bench-multi writes into the same file
+            old = open(args.output).read()
+            a, b = old.find("<!-- bench-multi:begin"), old.find("<!-- bench-multi:end -->")
+            if a >= 0 and b > a:
+                text = text.rstrip("\n") + "\n\n" + old[a:b + len("<!-- bench-multi:end -->")] + "\n"
+        except FileNotFoundError:
+            pass
         with open(args.output, "w") as f:
             f.write(text)
     else:
