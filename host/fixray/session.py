@@ -393,8 +393,8 @@ class Session:
             if first_pass:
                 count, rows = len(span), None
             else:
-                span = P.max_mask_rows(self.hello_info.rx_max)
-                rows = [int(r) for r in missing if r < row0 + span]
+                reach = P.max_mask_rows(self.hello_info.rx_max)
+                rows = [int(r) for r in missing if r < row0 + reach]
                 count = rows[-1] - row0 + 1
                 self.stats.retransmits += 1
                 self.stats.lines_rerequested += len(rows)
