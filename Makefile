@@ -8,18 +8,12 @@ PY     := $(VENV)/bin/python
 FIXRAY := $(VENV)/bin/fixray
 OUT    := out
 
-CC      ?= cc
-CSTD    := -std=c99 -Wall -Wextra -pedantic -Werror
-CFLAGS  ?= -O2
-CORE    := $(wildcard firmware/core/*.c)
-PROTO   := $(wildcard firmware/proto/*.c)
-HEADERS := $(wildcard firmware/core/*.h firmware/proto/*.h)
-POSIX   := firmware/ports/posix/main.c
-SAN     := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g
-
 .PHONY: atlas mutate mutate-ci floors profile test-fuzz perf all demo test test-c test-py test-usb sanitize sim venv clean help fuzz fuzz-replay bench bench-link
 
 all: sim venv
+
+# the device builds (sim, its variants, board images), shipped with the package as well
+include firmware/build.mk
 
 help:
 	@echo "make demo      render the demo scene on the simulated device -> out/demo.png"
@@ -52,36 +46,6 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 venv: $(VENV)/.installed
-
-# --- simulated device: the firmware's own C on this machine ------------------------------
-sim: $(OUT)/sim/fixray-sim
-
-$(OUT)/sim/fixray-sim: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
-	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) $(CFLAGS) -o $@ $(POSIX) $(PROTO) $(CORE) -pthread
-
-# Variants of the simulated device (--device sim:NAME): sanitizers, culling off, and
-# builds with features compiled out, as a tiny board would be built.
-SIM_FLAGS_asan         := -O1 $(SAN)
-SIM_FLAGS_nocull       := $(CFLAGS) -DFR_NO_CULLING -DFR_BG_RUNS=0   # every shortcut off: segment tests everywhere
-SIM_FLAGS_flat         := $(CFLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=0 -DFR_FEATURE_HIGHLIGHTS=0
-SIM_FLAGS_noshadows    := $(CFLAGS) -DFR_FEATURE_SHADOWS=0
-SIM_FLAGS_nohighlights := $(CFLAGS) -DFR_FEATURE_HIGHLIGHTS=0
-SIM_FLAGS_onelight     := $(CFLAGS) -DFR_FEATURE_MULTILIGHT=0
-# number profiles (docs/numerics.md, "Profiles"): f32, and fx32 at several fraction widths
-FLOAT_WARN             := -Wdouble-promotion -Wfloat-conversion
-SIM_FLAGS_f32          := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 -fno-math-errno $(FLOAT_WARN)
-SIM_FLAGS_f32-softsqrt := $(CFLAGS) -DFR_PROFILE=FR_NUM_F32 $(FLOAT_WARN)
-FX32_FRACS             := 8 10 12 14
-$(foreach f,$(FX32_FRACS),$(eval SIM_FLAGS_fx32-$(f) := $(CFLAGS) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(f)))
-# the Uno's limits and profile (firmware/ports/uno/uno.mk), so HELLO matches simavr-uno's
-SIM_FLAGS_uno           = $(CFLAGS) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS)
-SIM_VARIANTS := $(patsubst SIM_FLAGS_%,%,$(filter SIM_FLAGS_%,$(.VARIABLES)))
-
-$(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
-	@test -n "$(SIM_FLAGS_$*)" || { echo "unknown sim variant '$*' (known: $(SIM_VARIANTS))"; exit 1; }
-	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) $(SIM_FLAGS_$*) -o $@ $(POSIX) $(PROTO) $(CORE) -pthread
 
 # --- C unit tests ------------------------------------------------------------------------
 $(OUT)/test/core_tests: tests/c/core_tests.c tests/c/xorshift.h tests/c/cobs_tx.h $(CORE) $(PROTO) $(HEADERS)
@@ -225,9 +189,6 @@ $(OUT)/test/libfrprobe-asan.so: tests/c/probe.c tests/c/fr_probe.h $(CORE) $(PRO
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 -fPIC -shared -include tests/c/fr_probe.h -fsanitize=undefined -fno-sanitize-recover=all -o $@ tests/c/probe.c $(PROTO) $(CORE)
 
-# --- real boards: Cortex-M images, run under QEMU by the tests -------------------------
-include firmware/ports/boards.mk
-
 # --- what each piece of work costs: docs/performance.md, from the M3's own tick counts -----
 PERF_DEVICE ?= qemu-mps2-an385
 perf: venv sim
@@ -248,4 +209,3 @@ stability-report: venv sim $(OUT)/test/libfrprobe.so
 FX_SIMS := $(foreach p,fx32-8 fx32-10 fx32-12 fx32-14 f32,$(OUT)/sim/fixray-sim-$(p))
 atlas: venv sim $(FX_SIMS)
 	$(PY) tools/accuracy_atlas.py
-include firmware/ports/uno/uno.mk

@@ -127,7 +127,7 @@ def mutate_one(m: dict, files: list[str], rev: str | None = None) -> tuple[str, 
         why = apply(tree, m)
         if why:
             return "stale", why
-        env = dict(os.environ, PYTHONPATH=str(tree / "host"), FIXRAY_ROOT=str(tree),
+        env = dict(os.environ, PYTHONPATH=str(tree / "host"),
                    HYPOTHESIS_STORAGE_DIRECTORY=str(tree / ".hypothesis"))
         env.pop("FIXRAY_TEST_DEVICE", None)
         if m["file"].startswith("firmware/"):

@@ -135,11 +135,21 @@ $(FW)/pico-boot2/boot2.o: firmware/ports/pico/boot2.S tools/rp2040_image.py
 $(FW)/%/fixray.uf2: $(FW)/%/fixray.bin tools/rp2040_image.py
 	$(PYTHON) tools/rp2040_image.py uf2 $< $@
 
-# rp2040js for tools/rp2040js/pico.mjs, at the version its lock file pins
+# rp2040js for tools/rp2040js/pico.mjs, at the version its lock file pins. RP2040JS is
+# where the harness runs with its node_modules: the checkout's tools/rp2040js, or (an
+# installed fixray, whose package folder may be read-only) a copy under its cache
 .PHONY: rp2040js
-rp2040js: tools/rp2040js/node_modules/rp2040js/package.json
-tools/rp2040js/node_modules/rp2040js/package.json: tools/rp2040js/package-lock.json
-	cd tools/rp2040js && npm ci --no-audit --no-fund --loglevel=error
+RP2040JS_SRC := tools/rp2040js
+RP2040JS     ?= $(RP2040JS_SRC)
+RP2040JS_FILES := package.json package-lock.json pico.mjs
+rp2040js: $(RP2040JS)/node_modules/rp2040js/package.json $(RP2040JS)/pico.mjs
+ifneq ($(RP2040JS),$(RP2040JS_SRC))
+$(addprefix $(RP2040JS)/,$(RP2040JS_FILES)): $(RP2040JS)/%: $(RP2040JS_SRC)/%
+	@mkdir -p $(dir $@)
+	cp $< $@
+endif
+$(RP2040JS)/node_modules/rp2040js/package.json: $(RP2040JS)/package-lock.json $(RP2040JS)/package.json
+	cd $(RP2040JS) && npm ci --no-audit --no-fund --loglevel=error
 	@touch $@
 
 firmware-all: $(foreach b,$(BOARDS),$(FW)/$(b)/fixray.elf $(FW)/$(b)/fixray.hex $(FW)/$(b)/fixray.bin)

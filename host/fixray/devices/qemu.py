@@ -88,11 +88,8 @@ def ensure_built(board: str, profile: str = "") -> Path:
     img = image(board, profile)
     if shutil.which("make") is None and img.exists():
         return img
-    res = subprocess.run(["make", "-s", "-C", str(build.root()), "firmware", f"BOARD={board}",
-                          f"PROFILE={profile}"],
-                         capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the {board} firmware failed:\n{res.stderr.strip()}")
+    build.make(["firmware"], f"the {board} firmware ({profile or 'fx64'})",
+               BOARD=board, PROFILE=profile)
     return img
 
 

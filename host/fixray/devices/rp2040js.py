@@ -28,7 +28,7 @@ CLOCK_HZ = 125_000_000
 
 
 def harness_dir() -> Path:
-    return build.root() / "tools" / "rp2040js"
+    return build.rp2040js_dir()
 
 
 def image(profile: str = "") -> Path:
@@ -47,13 +47,9 @@ def missing_tools() -> list[str]:
 
 
 def ensure_built(profile: str = "") -> Path:
-    uf2 = image(profile)
-    res = subprocess.run(["make", "-s", "-C", str(build.root()), "rp2040js", "firmware",
-                          "BOARD=pico", f"PROFILE={profile}"], capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the Pico firmware or installing rp2040js failed:\n"
-                        f"{(res.stderr or res.stdout).strip()[-2000:]}")
-    return uf2
+    build.make(["rp2040js", "firmware"], f"the Pico firmware ({profile or 'fx64'}) and "
+               f"rp2040js", BOARD="pico", PROFILE=profile)
+    return image(profile)
 
 
 def start(profile: str = "") -> tuple[subprocess.Popen, str]:

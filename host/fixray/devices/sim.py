@@ -1,7 +1,7 @@
 """The simulated device: the firmware's own C, built for this machine, behind a pty.
 
-`start_sim()` builds out/sim/fixray-sim with make when it is missing or older than its
-sources, starts it, and returns the process and the URL pyserial should open. Nothing
+`start_sim()` builds out/sim/fixray-sim (or the variant's binary) with make when it is
+missing or older than its sources (build.py: the checkout's out/ or the user's cache), starts it, and returns the process and the URL pyserial should open. Nothing
 here imitates the device; it only starts it.
 """
 
@@ -23,18 +23,17 @@ def sim_binary(variant: str = "") -> Path:
     return build.out_dir() / "sim" / name
 
 
+def variants() -> list[str]:
+    """The names `sim:VARIANT` accepts: the Makefile's SIM_FLAGS_* (firmware/build.mk)."""
+    return sorted(build.make_list("sim-variants"))
+
+
 def ensure_built(variant: str = "") -> Path:
     """Runs make for the simulator; make itself decides whether anything is stale."""
     exe = sim_binary(variant)
-    if shutil.which("make") is None:
-        if exe.exists():
-            return exe
-        raise LinkError("the simulated device is not built and 'make' is not on PATH")
-    target = str(exe.relative_to(build.root()))
-    res = subprocess.run(["make", "-s", "-C", str(build.root()), target],
-                         capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the simulated device failed:\n{res.stderr.strip()}")
+    if shutil.which("make") is None and exe.exists():
+        return exe
+    build.make([build.target(exe)], f"the simulated device ({variant or 'fx64'})")
     return exe
 
 

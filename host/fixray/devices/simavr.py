@@ -17,6 +17,7 @@ tick counts are ATmega328P cycles at 16 MHz: real, not emulated time.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -57,13 +58,9 @@ def missing_tools() -> list[str]:
 def ensure_built(profile: str = "") -> tuple[Path, Path]:
     if shutil.which("make") is None and harness().exists() and image(profile).exists():
         return harness(), image(profile)
-    args = ["make", "-s", "-C", str(build.root()), "simavr-uno"]
-    if profile:
-        args += [f"UNO_PROFILE={profile}", f"UNO_FW={image_dir(profile)}"]
-    res = subprocess.run(args, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the Uno firmware{f' ({profile})' if profile else ''} or the "
-                        f"simavr harness failed:\n{res.stderr.strip()[-2000:]}")
+    extra = {"UNO_PROFILE": profile, "UNO_FW": str(image_dir(profile))} if profile else {}
+    build.make(["simavr-uno"], f"the Uno firmware ({profile or os.environ.get('UNO_PROFILE', 'fx32-12')}) and the "
+               f"simavr harness", **extra)
     return harness(), image(profile)
 
 
