@@ -95,6 +95,16 @@ def test_render_demo_from_an_empty_folder_builds_once(installed, tmp_path):
     assert "building" not in second.stderr
     assert np.array_equal(np.asarray(Image.open(tmp_path / "y.png")), img)
 
+    # other build flags are another key: built afresh, beside the first build
+    bindir, env, base = installed
+    third = subprocess.run([str(bindir / "fixray"), "render", "demo", "-o", "z.png"],
+                           capture_output=True, text=True, cwd=tmp_path, timeout=240,
+                           env=dict(env, CFLAGS="-O1"))
+    assert third.returncode == 0, third.stderr
+    assert "fixray: building the simulated device (fx64)" in third.stderr
+    assert len(list(cache.glob("*/sim/fixray-sim"))) == 2
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "z.png")), img)
+
 
 def test_a_failed_build_says_what_the_compiler_said(installed, tmp_path):
     """Broken sources in the installed package: a new cache key, a build that fails, and

@@ -1,6 +1,6 @@
 """A simulated USB board wired to a fresh fixray-sim, for the USB tests."""
 
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 
 from fixray.devices.usb.connect import open_on, start_usb_sim
 
@@ -8,12 +8,8 @@ from fixray.devices.usb.connect import open_on, start_usb_sim
 @contextmanager
 def usb_sim(layout="cdc", faults=None):
     """Yields (backend, SimUsbDevice); stops the firmware process afterwards."""
-    be, simdev, cleanups = start_usb_sim(layout, faults)
-    try:
-        yield be, simdev
-    finally:
-        for fn in reversed(cleanups):
-            fn()
+    with ExitStack() as stack:
+        yield start_usb_sim(layout, faults, "", stack)
 
 
 @contextmanager

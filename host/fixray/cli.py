@@ -20,17 +20,12 @@ from pathlib import Path
 
 from . import __version__
 from . import outputs
-from .devices import NAMED
+from .devices.registry import device_help
 from .errors import FixrayError
 
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
 
-DEVICE_HELP = ("device to use: 'sim' (the firmware built for this machine, default), "
-               "'sim-tcp', 'sim:VARIANT', an emulated board ("
-               + ", ".join(f"'{n}'" for n in NAMED if n.startswith(("qemu-", "simavr-", "rp2040js-"))
-                           and ":" not in n and "-an385-" not in n)
-               + ", each also as NAME:PROFILE), a serial port such as /dev/ttyACM0, any "
-               "pyserial URL, 'usb' / 'usb:VID:PID[:SERIAL]' (libusb), or 'usb-sim'")
+DEVICE_HELP = device_help()   # generated from the device registry (devices/registry.py)
 
 
 def _progress(total: int, desc: str):
@@ -338,6 +333,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_bench(sub)
     from .advise import add_parser as add_advise  # which profile for my scene (advise.py)
     add_advise(sub)
+    from .doctor import add_parser as add_doctor  # which devices work here (doctor.py)
+    add_doctor(sub)
     return p
 
 

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import build
+from .needs import Needs
 from ..errors import LinkError
 
 QEMU = os.environ.get("FIXRAY_QEMU", "qemu-system-arm")
@@ -73,10 +74,15 @@ def elf(board: str, profile: str = "") -> Path:
     return image(board, profile).with_suffix(".elf")
 
 
+def needs(board: str) -> Needs:
+    """What `board`'s tier (its architecture) needs: make, its toolchain, its QEMU."""
+    emulator, tools, debian = ARCHS[BOARDS[board].arch]
+    return Needs(tools=("make", *tools, emulator), debian=debian)
+
+
 def missing_tools(board: str = "microbit") -> list[str]:
-    """The programs `board`'s tier (its architecture) needs that are not on PATH."""
-    emulator, build, _ = ARCHS[BOARDS[board].arch]
-    return [t for t in ("make", *build, emulator) if shutil.which(t) is None]
+    """The programs `board`'s tier needs that are not on PATH."""
+    return needs(board).missing()
 
 
 def install_hint(board: str) -> str:

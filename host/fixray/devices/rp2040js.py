@@ -22,6 +22,7 @@ import subprocess
 from pathlib import Path
 
 from . import build
+from .needs import Needs
 from ..errors import LinkError
 
 CLOCK_HZ = 125_000_000
@@ -40,10 +41,13 @@ def elf(profile: str = "") -> Path:
     return image(profile).with_suffix(".elf")
 
 
+NEEDS = Needs(tools=("make", "node", "npm", "arm-none-eabi-gcc", "arm-none-eabi-objcopy"),
+              debian="nodejs, npm, gcc-arm-none-eabi, libnewlib-arm-none-eabi")
+
+
 def missing_tools() -> list[str]:
     """What this tier needs that is not installed: Node and npm, the ARM toolchain."""
-    return [t for t in ("make", "node", "npm", "arm-none-eabi-gcc", "arm-none-eabi-objcopy")
-            if shutil.which(t) is None]
+    return NEEDS.missing()
 
 
 def ensure_built(profile: str = "") -> Path:
@@ -57,8 +61,7 @@ def start(profile: str = "") -> tuple[subprocess.Popen, str]:
     (process, pyserial URL). The chip starts when the host connects."""
     missing = missing_tools()
     if missing:
-        raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: nodejs, npm, "
-                        f"gcc-arm-none-eabi)")
+        raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: {NEEDS.debian})")
     uf2 = ensure_built(profile)
     proc = build.start_device(["node", str(harness_dir() / "pico.mjs"), str(uf2),
                                  "--port", "0"], stdin=subprocess.PIPE,

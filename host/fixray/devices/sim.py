@@ -12,10 +12,15 @@ import shutil
 import signal
 import subprocess
 import sys
+from functools import lru_cache
 from pathlib import Path
 
 from . import build
+from .needs import Needs
 from ..errors import LinkError
+
+
+NEEDS = Needs(tools=("make", os.environ.get("CC", "cc")), debian="make, gcc (build-essential)")
 
 
 def sim_binary(variant: str = "") -> Path:
@@ -23,9 +28,10 @@ def sim_binary(variant: str = "") -> Path:
     return build.out_dir() / "sim" / name
 
 
-def variants() -> list[str]:
+@lru_cache(maxsize=None)
+def variants() -> tuple:
     """The names `sim:VARIANT` accepts: the Makefile's SIM_FLAGS_* (firmware/build.mk)."""
-    return sorted(build.make_list("sim-variants"))
+    return tuple(sorted(build.make_list("sim-variants")))
 
 
 def ensure_built(variant: str = "") -> Path:

@@ -23,6 +23,7 @@ import subprocess
 from pathlib import Path
 
 from . import build
+from .needs import Needs
 from ..errors import LinkError
 
 CLOCK_HZ = 16_000_000    # the Uno's crystal; the harness and the firmware's F_CPU agree
@@ -44,15 +45,15 @@ def image(profile: str = "") -> Path:
     return image_dir(profile) / "fixray.elf"
 
 
+NEEDS = Needs(tools=("make", os.environ.get("CC", "cc"), "avr-gcc", "avr-objcopy", "avr-size",
+                     "avr-nm"),
+              files=("/usr/include/simavr/sim_avr.h", "/usr/lib/avr/include/avr/io.h"),
+              debian="gcc-avr, binutils-avr, avr-libc, libsimavr-dev")
+
+
 def missing_tools() -> list[str]:
-    """What this tier needs that is not installed: the AVR toolchain and libsimavr."""
-    missing = [t for t in ("make", "avr-gcc", "avr-objcopy", "avr-size", "avr-nm")
-               if shutil.which(t) is None]
-    if not Path("/usr/include/simavr/sim_avr.h").exists():
-        missing.append("libsimavr-dev (/usr/include/simavr)")
-    if not Path("/usr/lib/avr/include/avr/io.h").exists():
-        missing.append("avr-libc (/usr/lib/avr/include)")
-    return missing
+    """What this tier needs that is not installed: the AVR toolchain, avr-libc, libsimavr."""
+    return NEEDS.missing()
 
 
 def ensure_built(profile: str = "") -> tuple[Path, Path]:

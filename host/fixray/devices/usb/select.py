@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ...errors import FixrayError, LinkError
+from ...errors import LinkError, UsageError
 from .simdescriptors import FIXRAY_INTERFACE_NAME, FIXRAY_SUBCLASS
 
 # boards whose USB serial function runs fixray firmware on the target behind it
@@ -22,10 +22,8 @@ KNOWN_BOARDS = {
 CLASS_CDC, SUBCLASS_ACM, CLASS_CDC_DATA, CLASS_VENDOR = 0x02, 0x02, 0x0A, 0xFF
 
 
-class DeviceSpecError(FixrayError):
+class DeviceSpecError(UsageError):
     """A malformed usb:... name: a usage error, not a device failure."""
-
-    exit_code = 1
 
 
 @dataclass(frozen=True)
