@@ -11,7 +11,7 @@ from setuptools.command.build_py import build_py
 HERE = Path(__file__).resolve().parent
 # what the device builds read (firmware/build.mk and the files its rules name outside
 # firmware/); MANIFEST.in lists the same for an sdist
-SHIPPED = ["firmware", "tools/simavr_uno.c", "tools/rp2040_image.py",
+SHIPPED = ["firmware", "tools/simavr_uno.c", "tools/rp2040_image.py", "tools/stack_depth.py",
            "tools/rp2040js/package.json", "tools/rp2040js/package-lock.json",
            "tools/rp2040js/pico.mjs"]
 

@@ -12,8 +12,10 @@ failure.
 
 from __future__ import annotations
 
+import ast
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -31,6 +33,37 @@ SKIP = shutil.ignore_patterns(".git", ".venv", "out", "build", "node_modules", "
                               ".hypothesis", ".pytest_cache", "__pycache__")
 
 
+def _shipped() -> list[str]:
+    """setup.py's SHIPPED list, read without running setup()."""
+    tree = ast.parse((ROOT / "setup.py").read_text())
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and getattr(node.targets[0], "id", "") == "SHIPPED":
+            return ast.literal_eval(node.value)
+    raise AssertionError("setup.py has no SHIPPED list")
+
+
+def test_the_package_ships_every_file_the_device_rules_read():
+    """Every tools/ file a rule of the shipped makefiles reads is shipped, and MANIFEST.in
+    (the sdist) names the same: a board rule that gains a helper script must ship it.
+    Rules run with $(PY), the checkout's venv (boards-report, uno-report), are development
+    targets and are not shipped; $(OUT)/tools/... are outputs."""
+    shipped = _shipped()
+    named = set()
+    for mk in [ROOT / "firmware" / "build.mk", *(ROOT / "firmware").rglob("*.mk")]:
+        for line in mk.read_text().splitlines():
+            line = line.split("#", 1)[0]
+            if "$(PY) " in line:
+                continue
+            named |= {m for m in re.findall(r"(?<![\w/)])tools/[\w./-]+", line)}
+    assert named, "no tools/ file found in the makefiles"
+    for path in named:
+        assert any(path == s or path.startswith(s + "/") or s.startswith(path + "/")
+                   for s in shipped), f"{path} is read by a device rule but not in setup.py SHIPPED"
+    manifest = (ROOT / "MANIFEST.in").read_text()
+    for s in shipped:
+        assert s in manifest, f"MANIFEST.in does not name {s}"
+
+
 def _missing() -> list[str]:
     missing = [t for t in ("make", os.environ.get("CC", "cc")) if shutil.which(t) is None]
     try:
@@ -40,12 +73,10 @@ def _missing() -> list[str]:
     return missing
 
 
-require_tools("FIXRAY_REQUIRE_INSTALL", _missing(), "the installed-package test")
-
-
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     """(bin folder of a fresh virtualenv holding this tree's wheel, a clean environment)."""
+    require_tools("FIXRAY_REQUIRE_INSTALL", _missing(), "the installed-package test")
     base = tmp_path_factory.mktemp("install")
     src = base / "src"   # a copy: setuptools' build/ in the checkout may hold stale files
     shutil.copytree(ROOT, src, ignore=SKIP)
@@ -58,7 +89,8 @@ def installed(tmp_path_factory):
     env_dir = base / "venv"
     venv.EnvBuilder(with_pip=True).create(env_dir)
     py = env_dir / "bin" / "python"
-    site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+    site = subprocess.run([str(py), "-c", "import sysconfig; "
+                           "print(sysconfig.get_paths()['purelib'])"],
                           capture_output=True, text=True, check=True).stdout.strip()
     deps = {str(Path(m.__file__).resolve().parents[1]) for m in (np, Image)}
     Path(site, "fixray-test-deps.pth").write_text("\n".join(sorted(deps)) + "\n")

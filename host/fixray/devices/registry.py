@@ -153,7 +153,8 @@ KINDS: list[Kind] = [
          _start_simavr, simavr.NEEDS,
          (("UNO_PROFILE", "the profile of plain simavr-uno and sim:uno (default fx32-12)"),)),
     Kind("rp2040js-pico[:PROFILE]", "the Raspberry Pi Pico UF2 image (RP2040, Cortex-M0+) "
-         "under rp2040js", rf"rp2040js-pico{_PROFILE}", _start_pico, rp2040js.NEEDS),
+         "under rp2040js (npm installs rp2040js on first use)", rf"rp2040js-pico{_PROFILE}",
+         _start_pico, rp2040js.NEEDS),
     Kind("usb, usb:VID:PID[:SERIAL]", "a board over libusb (CDC-ACM or vendor bulk), no "
          "serial driver", r"usb(?::.*)?", _start_usb, USB),
     Kind("SCHEME://...", "any pyserial URL: socket://HOST:PORT, rfc2217://..., loop://",

@@ -17,7 +17,6 @@ in, not cycles measured on a chip; `tick_note()` says so.
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 

@@ -1,8 +1,9 @@
 """The simulated device: the firmware's own C, built for this machine, behind a pty.
 
 `start_sim()` builds out/sim/fixray-sim (or the variant's binary) with make when it is
-missing or older than its sources (build.py: the checkout's out/ or the user's cache), starts it, and returns the process and the URL pyserial should open. Nothing
-here imitates the device; it only starts it.
+missing or older than its sources (build.py: in the checkout's out/ or the user's cache),
+starts it, and returns the process and the URL pyserial should open. Nothing here imitates
+the device; it only starts it.
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 from functools import lru_cache
 from pathlib import Path
 

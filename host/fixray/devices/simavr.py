@@ -60,8 +60,8 @@ def ensure_built(profile: str = "") -> tuple[Path, Path]:
     if shutil.which("make") is None and harness().exists() and image(profile).exists():
         return harness(), image(profile)
     extra = {"UNO_PROFILE": profile, "UNO_FW": str(image_dir(profile))} if profile else {}
-    build.make(["simavr-uno"], f"the Uno firmware ({profile or os.environ.get('UNO_PROFILE', 'fx32-12')}) and the "
-               f"simavr harness", **extra)
+    shown = profile or os.environ.get("UNO_PROFILE", "fx32-12")   # uno.mk's default
+    build.make(["simavr-uno"], f"the Uno firmware ({shown}) and the simavr harness", **extra)
     return harness(), image(profile)
 
 
