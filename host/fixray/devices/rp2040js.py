@@ -17,18 +17,18 @@ in, not cycles measured on a chip; `tick_note()` says so.
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 
 from . import build
+from .needs import Needs
 from ..errors import LinkError
 
 CLOCK_HZ = 125_000_000
 
 
 def harness_dir() -> Path:
-    return build.root() / "tools" / "rp2040js"
+    return build.rp2040js_dir()
 
 
 def image(profile: str = "") -> Path:
@@ -40,20 +40,19 @@ def elf(profile: str = "") -> Path:
     return image(profile).with_suffix(".elf")
 
 
+NEEDS = Needs(tools=("make", "node", "npm", "arm-none-eabi-gcc", "arm-none-eabi-objcopy"),
+              debian="nodejs, npm, gcc-arm-none-eabi, libnewlib-arm-none-eabi")
+
+
 def missing_tools() -> list[str]:
     """What this tier needs that is not installed: Node and npm, the ARM toolchain."""
-    return [t for t in ("make", "node", "npm", "arm-none-eabi-gcc", "arm-none-eabi-objcopy")
-            if shutil.which(t) is None]
+    return NEEDS.missing()
 
 
 def ensure_built(profile: str = "") -> Path:
-    uf2 = image(profile)
-    res = subprocess.run(["make", "-s", "-C", str(build.root()), "rp2040js", "firmware",
-                          "BOARD=pico", f"PROFILE={profile}"], capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the Pico firmware or installing rp2040js failed:\n"
-                        f"{(res.stderr or res.stdout).strip()[-2000:]}")
-    return uf2
+    build.make(["rp2040js", "firmware"], f"the Pico firmware ({profile or 'fx64'}) and "
+               f"rp2040js", BOARD="pico", PROFILE=profile)
+    return image(profile)
 
 
 def start(profile: str = "") -> tuple[subprocess.Popen, str]:
@@ -61,8 +60,7 @@ def start(profile: str = "") -> tuple[subprocess.Popen, str]:
     (process, pyserial URL). The chip starts when the host connects."""
     missing = missing_tools()
     if missing:
-        raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: nodejs, npm, "
-                        f"gcc-arm-none-eabi)")
+        raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: {NEEDS.debian})")
     uf2 = ensure_built(profile)
     proc = build.start_device(["node", str(harness_dir() / "pico.mjs"), str(uf2),
                                  "--port", "0"], stdin=subprocess.PIPE,
