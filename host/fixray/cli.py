@@ -20,17 +20,12 @@ from pathlib import Path
 
 from . import __version__
 from . import outputs
-from .link import NAMED
-from .errors import FixrayError
+from .devices.registry import device_help
+from .errors import FixrayError, UsageError
 
 EXIT_OK, EXIT_USAGE, EXIT_INPUT, EXIT_DEVICE = 0, 1, 2, 3
 
-DEVICE_HELP = ("device to use: 'sim' (the firmware built for this machine, default), "
-               "'sim-tcp', 'sim:VARIANT', an emulated board ("
-               + ", ".join(f"'{n}'" for n in NAMED if n.startswith(("qemu-", "simavr-", "rp2040js-"))
-                           and ":" not in n and "-an385-" not in n)
-               + ", each also as NAME:PROFILE), a serial port such as /dev/ttyACM0, any "
-               "pyserial URL, 'usb' / 'usb:VID:PID[:SERIAL]' (libusb), or 'usb-sim'")
+DEVICE_HELP = device_help()   # generated from the device registry (devices/registry.py)
 
 
 def _progress(total: int, desc: str):
@@ -69,12 +64,12 @@ def _save_partial(exc: BaseException, out: Path) -> str:
 def cmd_render(args) -> int:
     from . import reference
     from .compare import format_metrics, heatmap, metrics
-    from .link import open_link
+    from .devices import open_link
     from .scene import load_scene
-    from .session import Session
+    from .session import MAX_WINDOW, Session
 
     from . import protocol as P
-    from .inject import FaultSpec, FaultyPort
+    from .devices.inject import FaultSpec, FaultyPort
 
     scene = load_scene(args.scene)
     out = Path(args.output or f"{scene.name}.png")
@@ -83,6 +78,14 @@ def cmd_render(args) -> int:
     outputs.check(out)
     for path in filter(None, (outputs.partial_path(out), args.stats_json, args.diff)):
         outputs.check(path)
+    devices = args.device or ["sim"]
+    if len(devices) > 1:
+        from .multi_cli import render_many_cmd
+
+        if spec:
+            raise UsageError("--inject works on one device only")
+        return render_many_cmd(args, scene, out, devices)
+    args.device = devices[0]
     with open_link(args.device, baudrate=args.baud) as link:
         port = link.port
         if spec:
@@ -90,7 +93,7 @@ def cmd_render(args) -> int:
         sess = Session(port, timeout=args.timeout, retries=args.retries,
                        pixel_format={v: k for k, v in P.PIXEL_FORMATS.items()}[args.format],
                        compress={v: k for k, v in P.COMPRESSIONS.items()}[args.compress],
-                       baud=args.baud)
+                       baud=args.baud, window_limit=255 if link.exact_window else MAX_WINDOW)
         hello = sess.hello()
         sess.load_scene(scene)
         bar = _progress(scene.height, f"{scene.name} on {args.device}")
@@ -188,7 +191,7 @@ def cmd_compare(args) -> int:
 
 
 def cmd_info(args) -> int:
-    from .link import open_link
+    from .devices import open_link
     from .session import Session
 
     with open_link(args.device, baudrate=args.baud) as link:
@@ -210,7 +213,7 @@ def cmd_info(args) -> int:
 def cmd_ports(args) -> int:
     from serial.tools import list_ports
 
-    from .usb.listing import usb_rows
+    from .devices.usb.listing import usb_rows
 
     rows = []
     for p in sorted(list_ports.comports(), key=lambda p: p.device):
@@ -280,8 +283,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"fixray {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
-    def device_opts(sp):
-        sp.add_argument("--device", "-d", default="sim", help=DEVICE_HELP)
+    def device_opts(sp, many=False):
+        if many:   # render: several devices share out the frame's rows (fixray.multi)
+            sp.add_argument("--device", "-d", action="append", default=None,
+                            help=DEVICE_HELP + "; repeat --device to deal the rows across "
+                                 "several devices of one number profile")
+        else:
+            sp.add_argument("--device", "-d", default="sim", help=DEVICE_HELP)
         sp.add_argument("--timeout", type=TIMEOUT, default=3.0,
                         help="seconds of silence before a request is retried (default 3)")
         sp.add_argument("--retries", type=RETRIES, default=3,
@@ -295,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "'demo') on a device and save the image.")
     r.add_argument("scene", help="scene file or bundled scene name (see 'fixray scenes')")
     r.add_argument("-o", "--output", help="output PNG (default: SCENE.png)")
-    device_opts(r)
+    device_opts(r, many=True)
     r.add_argument("--check", action="store_true",
                    help="also render the float64 reference and print the accuracy")
     r.add_argument("--diff", metavar="DIFF.png", help="write an error heatmap (implies --check)")
@@ -334,10 +342,12 @@ def build_parser() -> argparse.ArgumentParser:
     sc = sub.add_parser("scenes", help="list the bundled example scenes")
     sc.set_defaults(fn=cmd_scenes)
 
-    from .bench_cli import add_parser as add_bench  # accuracy vs time (bench.py)
+    from .bench.cli import add_parser as add_bench  # accuracy vs time (bench/)
     add_bench(sub)
     from .advise import add_parser as add_advise  # which profile for my scene (advise.py)
     add_advise(sub)
+    from .doctor import add_parser as add_doctor  # which devices work here (doctor.py)
+    add_doctor(sub)
     return p
 
 

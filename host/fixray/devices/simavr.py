@@ -17,12 +17,14 @@ tick counts are ATmega328P cycles at 16 MHz: real, not emulated time.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from .needs import Needs
+from ..errors import LinkError
 
 CLOCK_HZ = 16_000_000    # the Uno's crystal; the harness and the firmware's F_CPU agree
 RAM_BYTES = 2048
@@ -32,38 +34,34 @@ RAMEND = 0x8FF           # the ATmega328P's last SRAM address: the stack starts 
 
 
 def harness() -> Path:
-    return project.out_dir() / "tools" / "simavr-uno"
+    return build.out_dir() / "tools" / "simavr-uno"
 
 
 def image_dir(profile: str = "") -> Path:
-    return project.out_dir() / "fw" / (f"uno-{profile}" if profile else "uno")
+    return build.out_dir() / "fw" / (f"uno-{profile}" if profile else "uno")
 
 
 def image(profile: str = "") -> Path:
     return image_dir(profile) / "fixray.elf"
 
 
+NEEDS = Needs(tools=("make", os.environ.get("CC", "cc"), "avr-gcc", "avr-objcopy", "avr-size",
+                     "avr-nm"),
+              files=("/usr/include/simavr/sim_avr.h", "/usr/lib/avr/include/avr/io.h"),
+              debian="gcc-avr, binutils-avr, avr-libc, libsimavr-dev")
+
+
 def missing_tools() -> list[str]:
-    """What this tier needs that is not installed: the AVR toolchain and libsimavr."""
-    missing = [t for t in ("make", "avr-gcc", "avr-objcopy", "avr-size", "avr-nm")
-               if shutil.which(t) is None]
-    if not Path("/usr/include/simavr/sim_avr.h").exists():
-        missing.append("libsimavr-dev (/usr/include/simavr)")
-    if not Path("/usr/lib/avr/include/avr/io.h").exists():
-        missing.append("avr-libc (/usr/lib/avr/include)")
-    return missing
+    """What this tier needs that is not installed: the AVR toolchain, avr-libc, libsimavr."""
+    return NEEDS.missing()
 
 
 def ensure_built(profile: str = "") -> tuple[Path, Path]:
     if shutil.which("make") is None and harness().exists() and image(profile).exists():
         return harness(), image(profile)
-    args = ["make", "-s", "-C", str(project.root()), "simavr-uno"]
-    if profile:
-        args += [f"UNO_PROFILE={profile}", f"UNO_FW={image_dir(profile)}"]
-    res = subprocess.run(args, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the Uno firmware{f' ({profile})' if profile else ''} or the "
-                        f"simavr harness failed:\n{res.stderr.strip()[-2000:]}")
+    extra = {"UNO_PROFILE": profile, "UNO_FW": str(image_dir(profile))} if profile else {}
+    shown = profile or os.environ.get("UNO_PROFILE", "fx32-12")   # uno.mk's default
+    build.make(["simavr-uno"], f"the Uno firmware ({shown}) and the simavr harness", **extra)
     return harness(), image(profile)
 
 
@@ -77,7 +75,7 @@ def start(stats: Path | None = None, profile: str = "",
     exe, elf = ensure_built(profile)
     args = [str(exe)] + (["--stats", str(stats)] if stats else []) + \
         (["--wire"] if wire else []) + (["--timing", str(timing)] if timing else []) + [str(elf)]
-    proc = project.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    proc = build.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     said = []
     for line in proc.stdout:   # libsimavr's loader talks first ("Loaded ... .text")
         line = line.strip()
@@ -89,7 +87,7 @@ def start(stats: Path | None = None, profile: str = "",
 
 
 def stop(proc: subprocess.Popen) -> None:
-    project.stop_process(proc)
+    build.stop_process(proc)
 
 
 def read_stats(path: Path) -> dict:

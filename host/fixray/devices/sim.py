@@ -1,8 +1,9 @@
 """The simulated device: the firmware's own C, built for this machine, behind a pty.
 
-`start_sim()` builds out/sim/fixray-sim with make when it is missing or older than its
-sources, starts it, and returns the process and the URL pyserial should open. Nothing
-here imitates the device; it only starts it.
+`start_sim()` builds out/sim/fixray-sim (or the variant's binary) with make when it is
+missing or older than its sources (build.py: in the checkout's out/ or the user's cache),
+starts it, and returns the process and the URL pyserial should open. Nothing here imitates
+the device; it only starts it.
 """
 
 from __future__ import annotations
@@ -11,30 +12,34 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
+from functools import lru_cache
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from .needs import Needs
+from ..errors import LinkError
+
+
+NEEDS = Needs(tools=("make", os.environ.get("CC", "cc")), debian="make, gcc (build-essential)")
 
 
 def sim_binary(variant: str = "") -> Path:
     name = "fixray-sim" + (f"-{variant}" if variant else "")
-    return project.out_dir() / "sim" / name
+    return build.out_dir() / "sim" / name
+
+
+@lru_cache(maxsize=None)
+def variants() -> tuple:
+    """The names `sim:VARIANT` accepts: the Makefile's SIM_FLAGS_* (firmware/build.mk)."""
+    return tuple(sorted(build.make_list("sim-variants")))
 
 
 def ensure_built(variant: str = "") -> Path:
     """Runs make for the simulator; make itself decides whether anything is stale."""
     exe = sim_binary(variant)
-    if shutil.which("make") is None:
-        if exe.exists():
-            return exe
-        raise LinkError("the simulated device is not built and 'make' is not on PATH")
-    target = str(exe.relative_to(project.root()))
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), target],
-                         capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the simulated device failed:\n{res.stderr.strip()}")
+    if shutil.which("make") is None and exe.exists():
+        return exe
+    build.make([build.target(exe)], f"the simulated device ({variant or 'fx64'})")
     return exe
 
 
@@ -43,7 +48,7 @@ def start_sim(variant: str = "", tcp: bool = False,
     """`baud` paces the device's output to a real UART at that rate (None: unpaced)."""
     exe = ensure_built(variant)
     args = [str(exe)] + (["--tcp", "0"] if tcp else []) + (["--baud", str(baud)] if baud else [])
-    proc = project.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
+    proc = build.start_device(args, stdout=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True)
     line = proc.stdout.readline().strip()
     if not line.startswith("fixray-sim: "):
         proc.kill()
@@ -60,4 +65,4 @@ def reset(proc: subprocess.Popen) -> None:
 
 
 def stop(proc: subprocess.Popen) -> None:
-    project.stop_process(proc)
+    build.stop_process(proc)

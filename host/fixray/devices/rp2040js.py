@@ -7,7 +7,7 @@ drive) and the harness's packages with make, starts `tools/rp2040js/pico.mjs` on
 which boots it as the boot ROM would (boot2's checksum checked, boot2 run), and returns the
 process and the pyserial URL of its UART0 (`socket://`, as the QEMU boards). The harness ends
 when its connection or its standard input closes, and is started as every device process
-is (project.start_device: it dies with the host), so it never outlives the host.
+is (build.start_device: it dies with the host), so it never outlives the host.
 
 Ticks are SysTick on the 125 MHz clk_sys. Under rp2040js the clock advances by the
 simulator's cycle count of each instruction (its model of the Cortex-M0+: no flash wait
@@ -17,43 +17,42 @@ in, not cycles measured on a chip; `tick_note()` says so.
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from .needs import Needs
+from ..errors import LinkError
 
 CLOCK_HZ = 125_000_000
 
 
 def harness_dir() -> Path:
-    return project.root() / "tools" / "rp2040js"
+    return build.rp2040js_dir()
 
 
 def image(profile: str = "") -> Path:
     """The UF2 file, the one copied to a Pico."""
-    return project.out_dir() / "fw" / ("pico" + (f"-{profile}" if profile else "")) / "fixray.uf2"
+    return build.out_dir() / "fw" / ("pico" + (f"-{profile}" if profile else "")) / "fixray.uf2"
 
 
 def elf(profile: str = "") -> Path:
     return image(profile).with_suffix(".elf")
 
 
+NEEDS = Needs(tools=("make", "node", "npm", "arm-none-eabi-gcc", "arm-none-eabi-objcopy"),
+              debian="nodejs, npm, gcc-arm-none-eabi, libnewlib-arm-none-eabi")
+
+
 def missing_tools() -> list[str]:
     """What this tier needs that is not installed: Node and npm, the ARM toolchain."""
-    return [t for t in ("make", "node", "npm", "arm-none-eabi-gcc", "arm-none-eabi-objcopy")
-            if shutil.which(t) is None]
+    return NEEDS.missing()
 
 
 def ensure_built(profile: str = "") -> Path:
-    uf2 = image(profile)
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), "rp2040js", "firmware",
-                          "BOARD=pico", f"PROFILE={profile}"], capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the Pico firmware or installing rp2040js failed:\n"
-                        f"{(res.stderr or res.stdout).strip()[-2000:]}")
-    return uf2
+    build.make(["rp2040js", "firmware"], f"the Pico firmware ({profile or 'fx64'}) and "
+               f"rp2040js", BOARD="pico", PROFILE=profile)
+    return image(profile)
 
 
 def start(profile: str = "") -> tuple[subprocess.Popen, str]:
@@ -61,10 +60,9 @@ def start(profile: str = "") -> tuple[subprocess.Popen, str]:
     (process, pyserial URL). The chip starts when the host connects."""
     missing = missing_tools()
     if missing:
-        raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: nodejs, npm, "
-                        f"gcc-arm-none-eabi)")
+        raise LinkError(f"rp2040js-pico needs {', '.join(missing)} (Debian: {NEEDS.debian})")
     uf2 = ensure_built(profile)
-    proc = project.start_device(["node", str(harness_dir() / "pico.mjs"), str(uf2),
+    proc = build.start_device(["node", str(harness_dir() / "pico.mjs"), str(uf2),
                                  "--port", "0"], stdin=subprocess.PIPE,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     said = []
@@ -80,7 +78,7 @@ def start(profile: str = "") -> tuple[subprocess.Popen, str]:
 def stop(proc: subprocess.Popen) -> None:
     if proc.stdin:
         proc.stdin.close()   # the harness ends when its standard input closes
-    project.stop_process(proc)
+    build.stop_process(proc)
 
 
 def tick_note() -> str:

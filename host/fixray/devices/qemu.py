@@ -20,8 +20,9 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import project
-from .errors import LinkError
+from . import build
+from .needs import Needs
+from ..errors import LinkError
 
 QEMU = os.environ.get("FIXRAY_QEMU", "qemu-system-arm")
 QEMU_RISCV = os.environ.get("FIXRAY_QEMU_RISCV", "qemu-system-riscv32")
@@ -56,7 +57,7 @@ BOARDS = {
     # minstret counts instructions retired on the FE310 as under QEMU
     "hifive1": Board("sifive_e,revb=true", "RV32IMAC (FE310-G002)", 1.0,
                      "instructions retired", arch="riscv"),
-    # feature-reduced M3 builds (firmware/ports/boards.mk VARIANT_BOARDS), for fixray.perf
+    # feature-reduced M3 builds (firmware/ports/boards.mk VARIANT_BOARDS), for tools/fixraydev/perf.py
     "mps2-an385-flat": Board("mps2-an385", "Cortex-M3, flat only", *_timer(25_000_000)),
     "mps2-an385-noshadows": Board("mps2-an385", "Cortex-M3, no shadows", *_timer(25_000_000)),
     "mps2-an385-nohighlights": Board("mps2-an385", "Cortex-M3, no highlights",
@@ -66,17 +67,22 @@ BOARDS = {
 
 def image(board: str, profile: str = "") -> Path:
     """The Intel HEX image, the same file that is copied to a board."""
-    return project.out_dir() / "fw" / (board + (f"-{profile}" if profile else "")) / "fixray.hex"
+    return build.out_dir() / "fw" / (board + (f"-{profile}" if profile else "")) / "fixray.hex"
 
 
 def elf(board: str, profile: str = "") -> Path:
     return image(board, profile).with_suffix(".elf")
 
 
+def needs(board: str) -> Needs:
+    """What `board`'s tier (its architecture) needs: make, its toolchain, its QEMU."""
+    emulator, tools, debian = ARCHS[BOARDS[board].arch]
+    return Needs(tools=("make", *tools, emulator), debian=debian)
+
+
 def missing_tools(board: str = "microbit") -> list[str]:
-    """The programs `board`'s tier (its architecture) needs that are not on PATH."""
-    emulator, build, _ = ARCHS[BOARDS[board].arch]
-    return [t for t in ("make", *build, emulator) if shutil.which(t) is None]
+    """The programs `board`'s tier needs that are not on PATH."""
+    return needs(board).missing()
 
 
 def install_hint(board: str) -> str:
@@ -88,11 +94,8 @@ def ensure_built(board: str, profile: str = "") -> Path:
     img = image(board, profile)
     if shutil.which("make") is None and img.exists():
         return img
-    res = subprocess.run(["make", "-s", "-C", str(project.root()), "firmware", f"BOARD={board}",
-                          f"PROFILE={profile}"],
-                         capture_output=True, text=True)
-    if res.returncode != 0:
-        raise LinkError(f"building the {board} firmware failed:\n{res.stderr.strip()}")
+    build.make(["firmware"], f"the {board} firmware ({profile or 'fx64'})",
+               BOARD=board, PROFILE=profile)
     return img
 
 
@@ -122,7 +125,7 @@ def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.
     img = ensure_built(board, profile)
     for _ in range(attempts):
         port = _free_port()   # another process may take it first: then try another
-        proc = project.start_device(command(board, img, port), stdin=subprocess.DEVNULL,
+        proc = build.start_device(command(board, img, port), stdin=subprocess.DEVNULL,
                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                     text=True)
         said = []
@@ -137,7 +140,7 @@ def start(board: str, attempts: int = 3, profile: str = "") -> tuple[subprocess.
 
 
 def stop(proc: subprocess.Popen) -> None:
-    project.stop_process(proc)
+    build.stop_process(proc)
 
 
 def tick_note(board: str) -> str:
