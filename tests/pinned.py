@@ -143,3 +143,9 @@ SCENES = {
 # the ambiguity band's share of the scenes that sit on a boundary by design (elsewhere the
 # stability set's 0.5%): the rim of a sphere centred on the plane, a viewer on a surface
 BAND = {"ray_ends": 0.02, "viewer_on_surface": 1.01}
+
+
+def cases() -> list:
+    """(name, Scene) of every pinned scene, for matrix.run (the accuracy atlas)."""
+    from fixray.scene import parse_scene
+    return [(n, parse_scene(make(), n)) for n, make in SCENES.items()]

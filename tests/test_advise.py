@@ -70,16 +70,17 @@ def test_text_table_and_a_stricter_ask(capsys):
 
 
 def test_a_scene_some_profiles_refuse(tmp_path, capsys):
-    """A far viewer: every fx32 width and f32 are refused with the host's reason; fx64, the
-    one that holds it, is the choice."""
-    path = tmp_path / "far.json"
-    path.write_text(json.dumps(hardcases.far_viewer(1)))
+    """A 4096-pixel-wide view: every fx32 width (its frame format's silhouette) and f32 (its
+    significand at 2000 units) are refused with the host's reason; fx64, the one that holds
+    it, is the choice."""
+    path = tmp_path / "wide.json"
+    path.write_text(json.dumps(hardcases.wide_image(1)))
     rc, a, _ = run_json(capsys, str(path), "--target", "cortex-m3", "--cost", "bench")
     assert rc == 0 and a["choice"] == "fx64", a
     for r in a["rows"]:
         if r["profile"] != "fx64":
             assert not r["accepted"] and "holds it" in r["refused"], r
-    assert "pooled rows" in a["cost_source"]   # far is not a bench scene
+    assert "pooled rows" in a["cost_source"]   # wide is not a bench scene
 
 
 def test_none_meets_is_status_1(capsys):

@@ -6,18 +6,22 @@ the profiles that would hold it. Never silently wrong.
 """
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+import pinned
 from conftest import session_on
 from fixray import atlas, hardcases, matrix, reference
+from fixray.ambiguity import band
 from fixray.cli import main
+from fixray.compare import metrics
 from fixray.errors import SceneError
-from fixray.profiles import PROFILES, holders, refusals, stated_bound
+from fixray.profiles import PROFILES, holders, refusals, stated_bound, tolerance
 from fixray.scene import bundled_scenes, check_limits, load_scene, parse_scene
 from test_properties import EXAMPLES
 
@@ -25,8 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # What each profile refuses of the suite (every seed of each generator), by derived limit
 # (docs/numerics.md, "Bounds and limits per profile"); every other case it must hold.
-FX32_REFUSES = {"huge_spheres": "spheres[0].radius", "far_viewer": "viewer",
-                "wide_image": "viewer", "inside": "lights[0].position"}
+FX32_REFUSES = {"huge_spheres": "spheres[0].radius", "wide_image": "viewer",
+                "inside": "lights[0].position"}
 REFUSES = {"fx64": {}, "f32": {"far_viewer": "spheres[", "wide_image": "spheres["},
            **{f"fx32-{f}": FX32_REFUSES for f in (8, 10, 12, 14)}}
 
@@ -115,7 +119,8 @@ def test_atlas_is_current(suite):
     from fixray.compare import load_rgb
 
     got, refs = suite
-    assert (ROOT / "docs" / "accuracy-atlas.md").read_text() == atlas.markdown(got), \
+    pins = matrix.run(pinned.cases())
+    assert (ROOT / "docs" / "accuracy-atlas.md").read_text() == atlas.markdown(got, pins), \
         "docs/accuracy-atlas.md is stale: run `make atlas`"
     want = atlas.grid(got, refs)
     have = load_rgb(ROOT / "docs" / "accuracy-atlas.png")
@@ -139,7 +144,8 @@ def test_bench_advice_names_the_hard_cases_of_its_profiles():
             assert "On the hard cases" in line
     cm0 = next(l for l in (ROOT / "README.md").read_text().splitlines()
                if l.startswith("- **cortex-m0**"))
-    assert "fx32-12 refuses 4 of 9 (far_viewer, huge_spheres, wide_image, inside)" in cm0, cm0
+    assert re.search(r"use (fx32-1[24]):.* \1 refuses 3 of 9 \(huge_spheres, wide_image, "
+                     r"inside\); on the rest it holds fx64's bound", cm0), cm0
 
 
 def test_advice_sentences_come_with_the_note():
@@ -189,8 +195,62 @@ def within_or_refused(profile, scene, label):
         assert refusals(scene, profile) and "holds it" in str(exc), exc
         return
     img = sess.render(scene).image
-    c = matrix.score(scene.name, profile, scene, img, reference.render(scene))
+    ref = reference.render(scene)
+    c = matrix.score(scene.name, profile, scene, img, ref)
     assert c.within_bound, (profile, label, c.floor_db, c.over2_checked_pct, c.outside)
+    if profile in BAR_PROFILES:
+        # the bar's PSNR on the whole image; its 0.1% off by > 2 is within_bound's, counted
+        # where the profile's per-pixel bound is 2 levels (a far viewer's n = 200 highlights
+        # exceed it at F = 12: docs/numerics.md, "The limits, derived")
+        m = bar_metrics(scene, img, ref)
+        assert m["psnr_db"] >= 45.0, (profile, label, m)
+
+
+# Issue 15's bar: fx32-12 and fx32-14 on every hard case they accept, PSNR >= 45 dB with at
+# most 0.1% of the pixels off by more than 2, on the whole image, the bar fx64 meets.
+BAR_PROFILES = ("fx32-12", "fx32-14")
+
+
+def bar_metrics(scene, img, ref) -> dict:
+    """compare.metrics of the whole image, with the pixels of fx64's band counted as right:
+    the scene's own rounding to Q.12 leaves them open for every profile, fx64 included (a
+    fresh `contacts` seed, 59, has fx64 at 44.3 dB from one such pixel). Every other pixel
+    counts, those of the profile's own wider band too."""
+    amb = band(scene, tolerance(scene, "fx64"))
+    return metrics(np.where(amb[..., None], ref, img), ref)
+
+
+def _tangent_27(profile):
+    scene = parse_scene(hardcases.tangent(27), "tangent-27")
+    sess = _session(profile)
+    sess.load_scene(scene)   # accepted: no limit of fx32-12 is near it
+    return scene, sess.render(scene).image, reference.render(scene)
+
+
+def test_tangent_27_visibility_on_fx32_12():
+    """A fresh seed the hypothesis test drew: fx32-12 showed the background where a ray
+    passes 3e-5 units inside a sphere (D = 6.25 exactly, column 33 of row 24), because w.x
+    alone was compared with a R^2 before the near-tangent decision (fr_num_fx32.h,
+    fk_pixel). Now every pixel off by more than 2, outside fx64's band, is a shadow edge
+    within fx32's shadow tolerance: no visibility decision is wrong."""
+    scene, img, ref = _tangent_27("fx32-12")
+    err = np.abs(img.astype(np.int16) - ref.astype(np.int16)).max(axis=-1)
+    fx64 = tolerance(scene, "fx64")
+    shadow_only = dict(fx64, shadow=tolerance(scene, "fx32-12")["shadow"],
+                       shadow_end=tolerance(scene, "fx32-12")["shadow_end"])
+    off = (err > 2) & ~band(scene, fx64)
+    assert not (off & ~band(scene, shadow_only)).any(), np.argwhere(off).tolist()
+    assert err[24, 33] <= 2, "the tangent ray of column 33, row 24"
+
+
+@pytest.mark.xfail(strict=True, reason="issue 15, open: one shadow-edge pixel (31, 53) whose "
+                   "segment passes 0.00066 units from spheres[2]; fx32-12 places its hit "
+                   "point (N in Q.12) and segment direction (Q.12) only to about 0.005 "
+                   "units there (docs/numerics.md, 'Widened or refused, per hard case')")
+def test_tangent_27_meets_the_bar_on_fx32_12():
+    scene, img, ref = _tangent_27("fx32-12")
+    m = bar_metrics(scene, img, ref)
+    assert m["psnr_db"] >= 45.0 and m["over2_pct"] <= 0.1, m
 
 
 @settings(max_examples=max(12, EXAMPLES // 2), deadline=None,
@@ -252,6 +312,9 @@ def test_board_tier_subset(cells, profile):
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(PROFILES), st.sampled_from(sorted(hardcases.KINDS)),
        st.integers(1000, 10 ** 6), st.floats(0.5, 40.0))
+# drawn here once: from z = 29000 fx32-12 showed the plane on a sphere's rim (43.2 dB), the
+# row's drift moving a near-tangent ray until fk_pixel formed it afresh
+@example("fx32-12", "far_viewer", 1571, 2.0)
 def test_hard_cases_seen_from_other_heights(profile, kind, seed, k):
     """The same, with the viewer raised or lowered (z times k, within the range): across
     the limits' edges (frame shift, f32's distance), not only where the generators sit."""

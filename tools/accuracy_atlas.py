@@ -13,7 +13,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "host"))
+sys.path.insert(0, str(ROOT / "tests"))
 
+import pinned  # noqa: E402
 from fixray import atlas, matrix, reference  # noqa: E402
 from fixray.compare import save_rgb  # noqa: E402
 
@@ -23,7 +25,9 @@ def main(argv=None) -> int:
     refs = {n: reference.render(s) for n, s in cases}
     cells = matrix.run(cases, keep_images=True, refs=refs,
                        progress=lambda c: print(f"  {c.profile:8} {c.case}", file=sys.stderr))
-    (ROOT / "docs" / "accuracy-atlas.md").write_text(atlas.markdown(cells))
+    pins = matrix.run(pinned.cases(),
+                      progress=lambda c: print(f"  {c.profile:8} {c.case}", file=sys.stderr))
+    (ROOT / "docs" / "accuracy-atlas.md").write_text(atlas.markdown(cells, pins))
     save_rgb(atlas.grid(cells, refs), ROOT / "docs" / "accuracy-atlas.png")
     for doc in ("README.md", "docs/accuracy-vs-time.md"):
         p = ROOT / doc

@@ -46,7 +46,8 @@ typedef struct {
     int32_t mw[3];            /* VP - C, coordinate format */
     int32_t mq[3];            /* the same in frame units: w and b' steps per pixel */
     int32_t c;                /* |m|^2 - R^2, frame units */
-    int32_t wb;               /* |w_k| <= wb on any hit */
+    int32_t wb;               /* |w_k| <= wb on any hit, the row's drift included */
+    uint32_t dw;              /* how far the row's drift can move the reduced lhs - rhs */
     int32_t r2g;              /* R^2 in frame units times 2^(2 g), below 2^28 */
     int32_t r2s;              /* R^2 shifted for the discriminant, from R exactly */
     uint8_t qs, s2, xa, g;    /* frame shift, w and a reductions, r2g's extra bits */
@@ -180,10 +181,12 @@ FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f)
     }
     bd = (int)fr_bits32((uint32_t)fr_max32(fr_max32(dx, dy), dz));
     bm = (int)fr_bits32((uint32_t)mb);
-    /* products of two of m, d (Q.24, < 2^(bm+bd)) then sit below 2^26 in Q.(12-qs) */
-    q = bm + bd - 38;
-    if (2 * bd - 38 > q) q = 2 * bd - 38;
-    if (2 * bm - 38 > q) q = 2 * bm - 38;
+    /* products of two of m, d (Q.24, < 2^(bm+bd)) then sit below 2^28 in
+     * Q.(12-qs): sums of three (a, b', c, |m|^2) below 3 2^28, and the hit
+     * tests' a + b', b' + c below 1.5 2^30 (fk_pixel) */
+    q = bm + bd - 40;
+    if (2 * bd - 40 > q) q = 2 * bd - 40;
+    if (2 * bm - 40 > q) q = 2 * bm - 40;
     if (q < 0) q = 0;
     f->qs = (uint8_t)q;
     amax = fr_mul32_rsr_away(dx, dx, 12 + (unsigned)q) + fr_mul32_rsr_away(dy, dy, 12 + (unsigned)q) +
@@ -243,7 +246,16 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     p->g = (uint8_t)t;
     p->r2g = fr_mul32_rsr_away(r, r, sq - 2u * (unsigned)t);
     rmax = FR_MUL16U((((uint32_t)1 << ba) - 1u) >> p->xa, p->r2s);
-    p->wb = fr_shl32s((int32_t)fr_sqrt_p15(rmax) + 2, p->s2);
+    {
+        /* w.y, w.z and a are stepped by rounded steps (qs > 0): after up to
+         * width steps each is off by at most dr frame units, so the reduced
+         * |w|^2 moves by at most 4 (sqrt(rmax) + 2) dr' + 2 dr'^2 and a R^2 by
+         * (dr >> xa + 1) r2s; the tangent window takes that in (fk_pixel) */
+        uint32_t sr = fr_sqrt_p15(rmax) + 2u;
+        uint32_t dr = q ? ((uint32_t)s->width + 1u) / 2u + 1u : 0u, d2 = fr_shr32(dr, p->s2) + 1u;
+        p->wb = fr_shl32s((int32_t)sr, p->s2) + (int32_t)dr;
+        p->dw = q ? 4u * sr * d2 + 2u * d2 * d2 + (fr_shr32(dr, p->xa) + 1u) * (uint32_t)p->r2s : 0u;
+    }
     p->simple = (uint8_t)(p->c > 0 && sp->center[2] - r > 0 &&
                           sp->center[2] + r < s->viewer[2]);
     p->twin = (uint8_t)idx;
@@ -278,15 +290,23 @@ FR_INLINE void fk_ray_next(fk_ray *r)
     r->da = fr_rsr32_away(2 * r->d[0] + FK_CONE, r->qs);
 }
 
+/* w.y, w.z and a = |d|^2 at ray d, from two-word products (no drift) */
+FR_INLINE void fk_w_at(const fk_prep *p, const int32_t *d, int32_t *wy, int32_t *wz, int32_t *a)
+{
+    unsigned sq = 12u + p->qs;
+    const int32_t *m = p->mw;
+    *wy = fr_mul32_rsr_away(m[2], d[0], sq) - fr_mul32_rsr_away(m[0], d[2], sq);
+    *wz = fr_mul32_rsr_away(m[0], d[1], sq) - fr_mul32_rsr_away(m[1], d[0], sq);
+    *a = fr_mul32_rsr_away(d[0], d[0], sq) + fr_mul32_rsr_away(d[1], d[1], sq) + fr_mul32_rsr_away(d[2], d[2], sq);
+}
+
 FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 {
     unsigned sq = 12u + p->qs;
     const int32_t *m = p->mw, *d = r->d;
     st->wx = fr_mul32_rsr_away(m[1], d[2], sq) - fr_mul32_rsr_away(m[2], d[1], sq);
-    st->wy = fr_mul32_rsr_away(m[2], d[0], sq) - fr_mul32_rsr_away(m[0], d[2], sq);
-    st->wz = fr_mul32_rsr_away(m[0], d[1], sq) - fr_mul32_rsr_away(m[1], d[0], sq);
+    fk_w_at(p, d, &st->wy, &st->wz, &st->a);
     st->b = fr_mul32_rsr_away(m[0], d[0], sq) + fr_mul32_rsr_away(m[1], d[1], sq) + fr_mul32_rsr_away(m[2], d[2], sq);
-    st->a = fr_mul32_rsr_away(d[0], d[0], sq) + fr_mul32_rsr_away(d[1], d[1], sq) + fr_mul32_rsr_away(d[2], d[2], sq);
     if (fr_abs32(st->wx) > p->wb) st->lx = UINT32_MAX;
     else {
         int32_t ws = fr_abs32(fr_rsr32_away(st->wx, p->s2));
@@ -322,33 +342,42 @@ FR_INLINE bool fk_tangent_hit(const fk_prep *p, int32_t wx, int32_t wy, int32_t 
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
 {
     int32_t wy = st->wy, wz = st->wz, b = st->b, a = st->a, sq, num, ws;
-    uint32_t lhs, rhs;
+    uint32_t lhs, rhs, tol;
     int hit;
     st->wy = wy + p->mq[2];
     st->wz = wz - p->mq[1];
     st->b = b + p->mq[0];
     st->a = a + r->da;                   /* p->qs is the frame's: the ray's step */
     rhs = FR_MUL16U(fr_shr32((uint32_t)a, p->xa), p->r2s);
+    /* the reduction's rounding and the row's drift (rhs < 2^31, dw < 2^30:
+     * rhs + tol does not wrap) */
+    tol = fr_shr32(rhs, FK_RW - 3) + ((uint32_t)4 << FK_RW) + p->dw;
     lhs = st->lx;
-    if (lhs > rhs || fr_abs32(wy) > p->wb || fr_abs32(wz) > p->wb) return 0;
+    /* w.x alone past rhs is a miss only beyond the rounding: a ray within it
+     * of tangency is decided below, whichever component carries |w| */
+    if (lhs > rhs + tol || fr_abs32(wy) > p->wb || fr_abs32(wz) > p->wb) return 0;
     ws = fr_abs32(fr_rsr32_away(wy, p->s2));
     lhs += FR_MUL16U(ws, ws);
     ws = fr_abs32(fr_rsr32_away(wz, p->s2));
     lhs += FR_MUL16U(ws, ws);
-    /* within the reduction's rounding of tangency, decide on the unreduced
-     * a R^2 - |w|^2 in two words (a few pixels along each silhouette) */
-    if ((lhs > rhs ? lhs - rhs : rhs - lhs) <=
-        fr_shr32(rhs, FK_RW - 3) + ((uint32_t)4 << FK_RW)) {
-        if (!fk_tangent_hit(p, st->wx, wy, wz, a)) return 0;
+    /* within the reduction's rounding and the drift of tangency, decide on the
+     * unreduced a R^2 - |w|^2 in two words, w and a formed afresh at this ray
+     * (a few pixels along each silhouette) */
+    if ((lhs > rhs ? lhs - rhs : rhs - lhs) <= tol) {
+        int32_t ey, ez, ea;
+        fk_w_at(p, r->d, &ey, &ez, &ea);
+        if (!fk_tangent_hit(p, st->wx, ey, ez, ea)) return 0;
         if (lhs > rhs) lhs = rhs;
     } else if (lhs > rhs) return 0;
     sq = fr_shl32s((int32_t)fr_sqrt_p15(rhs - lhs), p->s2);     /* sqrt(D), frame units */
     if (p->simple) hit = 1;
     else {
-        int32_t c = p->c, g1 = a + 2 * b + c;
+        /* g(1) = a + 2 b' + c = (a + b') + (b' + c) may not fit a word: its sign
+         * is that of comparing the two halves (each below 1.5 2^30) */
+        int32_t c = p->c, ab = a + b, nbc = -(b + c);
         hit = 0;
-        if (c > 0 && b < 0 && (g1 <= 0 || a + b >= 0)) hit = 1;
-        else if ((c < 0 || b < 0) && g1 >= 0 && a + b >= 0) hit = 2;
+        if (c > 0 && b < 0 && (ab <= nbc || ab >= 0)) hit = 1;
+        else if ((c < 0 || b < 0) && ab >= nbc && ab >= 0) hit = 2;
         if (!hit) return 0;
     }
     num = hit == 1 ? -b - sq : -b + sq;
@@ -445,7 +474,9 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
     S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |L + V|^2, Q.2F, < 2^30 */
     e = (32u - fr_bits32(S)) >> 1;
     y = fr_rsqrt_p15(fr_shl32(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
-    return (fk_frac)fr_shr32(FR_MUL16U(num, y), 31u - FK_F - e);
+    /* rounded to nearest: a floor here biases every highlight low, by n times
+     * its half level (n = 200 at F = 12: 3-8 levels on a far viewer's) */
+    return (fk_frac)fr_shr32(FR_MUL16U(num, y) + fr_shl32(1u, 30u - FK_F - e), 31u - FK_F - e);
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)

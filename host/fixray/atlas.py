@@ -74,7 +74,31 @@ def treatment(kind: str, cells) -> dict[str, str]:
     return out
 
 
-def markdown(cells) -> str:
+def _pinned_section(pinned) -> list[str]:
+    """The pinned scenes (tests/pinned.py: each decides one rule of the semantics at a
+    boundary) per profile, and where the float baseline or fx64 falls below the suite's
+    45 dB on one it accepts: a finding about that arithmetic, not a refusal."""
+    by = {(c.case, c.profile): c for c in pinned}
+    names = list(dict.fromkeys(c.case for c in pinned))
+    out = ["", "## Pinned scenes", "",
+           "The scenes of tests/pinned.py, each built to decide one rule of the semantics "
+           "exactly at its boundary (a tangent segment, the eps window's ends, a tie), on "
+           "every profile as above.", "",
+           "| scene | " + " | ".join(PROFILES) + " |", "|---|" + "---|" * len(PROFILES)]
+    for n in names:
+        out.append(f"| {n} | " + " | ".join(_cell_text(by[(n, p)]) for p in PROFILES) + " |")
+    found = [c for c in pinned if c.profile in ("fx64", "f32") and c.refused is None
+             and c.metrics["psnr_db"] < 45.0]
+    out += ["", "Findings (a profile that refuses nothing of these renders one below 45 dB):", ""]
+    out += [f"- {c.profile} on {c.case}: {c.metrics['psnr_db']:.1f} dB, "
+            f"{c.metrics['over2_pct']:.2f}% off by > 2 ("
+            f"{'within' if c.within_bound else 'outside'} its stated bound outside its band)"
+            + (": single precision's own limit, the float baseline measured as it is"
+               if c.profile == "f32" else "") for c in found] or ["- none"]
+    return out
+
+
+def markdown(cells, pinned=()) -> str:
     by = {(c.case, c.profile): c for c in cells}
     cases = list(dict.fromkeys(c.case for c in cells))
     out = ["# Accuracy atlas: every profile on every hard case", "",
@@ -104,6 +128,9 @@ def markdown(cells) -> str:
     for case in cases:
         out.append(f"| {case} | " + " | ".join(_cell_text(by[(case, p)]) for p in PROFILES) + " |")
     out += ["", "## Per hard case: what each profile does", "",
+            "Which of these fx32 holds because its numerics were widened for it (the far "
+            "viewer, primary tangents) and which it refuses, with the derivation of each "
+            "limit: [numerics.md](numerics.md), \"Widened or refused, per hard case\".", "",
             "| generator | " + " | ".join(PROFILES) + " |", "|---|" + "---|" * len(PROFILES)]
     for kind in hardcases.KINDS:
         t = treatment(kind, cells)
@@ -116,6 +143,8 @@ def markdown(cells) -> str:
                 seen.setdefault(c.case.rsplit("-", 1)[0], (c.case, c.refused))
         for kind, (case, why) in seen.items():
             out.append(f"- {p} on {case}: {why}")
+    if pinned:
+        out += _pinned_section(pinned)
     out.append("")
     return "\n".join(out)
 

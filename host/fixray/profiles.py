@@ -14,10 +14,11 @@ every figure here from the profile's formats:
   world units squared (firmware/core/fr_num_fx32.h, fk_frame_init). A ray's a = |d|^2 is
   rounded to one unit of it (a huge sphere seen from close by is misplaced), and w = m x d
   is rounded and drifts along a row, so a silhouette is placed only to
-  ((sqrt 3 + width) u/2)/|d| + R u/(4 |d|^2) world units, u = 2^(qs - 12): a far viewer or
-  a wide image raises qs until that exceeds 1/64 pixel. Its shadow directions are Q.F, so a
-  light just outside a sphere's surface, whose shadow cone opens to a half-plane, moves that
-  cone's edge by (R + h)/sqrt(2Rh + h^2) times the ordinary shadow-edge error. Its keys
+  ((sqrt 3 + width) u/2)/|d| + R u/(4 |d|^2) world units, u = 2^(qs - 12): a wide image
+  raises qs until that exceeds 1/64 pixel. Its shadow directions are Q.F, so a light just
+  outside a sphere's surface, whose shadow cone opens to a half-plane, moves that cone's
+  edge by (R + h)/sqrt(2Rh + h^2) times the ordinary shadow-edge error, and a light just
+  inside one is on the eps window's far end, which it places only to fx32_root_error. Its keys
   order two hits only to R 2^-F of depth, so near-coincident spheres are refused.
 - f32 forms D = b'^2 - a c in single precision: the silhouette moves by 7 2^-25 |m|^2 / R
   world units at worst, sqrt(7/3) 2^-25 |m|^2 / R typically (|m| the viewer's distance
@@ -100,7 +101,7 @@ def fx32_frame_shift(scene) -> int:
     for s in scene.spheres:
         mb = max([mb, _q(s.radius)] + [abs(v - _q(c)) for v, c in zip((vx, vy, vz), s.center)])
     bm = _bits(mb)
-    return max(0, bm + bd - 38, 2 * bd - 38, 2 * bm - 38)
+    return max(0, bm + bd - 40, 2 * bd - 40, 2 * bm - 40)
 
 
 def _to_pixels(scene, s) -> float:
@@ -145,10 +146,7 @@ def tolerance(scene, profile: str) -> dict:
                     default=0.0)
         # the segment test reduces m = a - C and R to 14 bits: a root to max(|m|, R) 2^-14,
         # |m| at most a sphere's reach to the farthest other sphere or image corner
-        corners = [(x, y, 0.0) for x in (0, scene.width - 1) for y in (0, scene.height - 1)]
-        reach = max((max([math.dist(s.center, o.center) + o.radius for o in scene.spheres] +
-                         [math.dist(s.center, c) for c in corners]) for s in scene.spheres),
-                    default=0.0)
+        reach = max((_reach(scene, s) for s in scene.spheres), default=0.0)
         for k in ("shadow", "shadow_end"):
             tol[k] += reach * 2.0 ** -14
     elif profile == "f32":
@@ -160,12 +158,29 @@ def tolerance(scene, profile: str) -> dict:
         extent = max(abs(c) for p in [scene.viewer, *scene.lights,
                                        *(s.center for s in scene.spheres)] for c in p)
         arith = 4 * 2.0 ** -24 * (extent + max((s.radius for s in scene.spheres), default=0))
-        for k in ("shadow", "twin"):
+        for k in ("shadow", "shadow_end", "twin"):
             tol[k] = tol.get(k, tol["shadow"]) + arith
     else:
         extra = 0.0
     tol["primary"] += extra
     return tol
+
+
+def _reach(scene, s) -> float:
+    """The farthest a shadow segment's origin lies from sphere s's centre: another sphere's
+    far side or an image corner on the plane."""
+    corners = [(x, y, 0.0) for x in (0, scene.width - 1) for y in (0, scene.height - 1)]
+    return max([math.dist(s.center, o.center) + o.radius for o in scene.spheres] +
+               [math.dist(s.center, c) for c in corners])
+
+
+def fx32_root_error(frac: int, scene, s) -> float:
+    """How far fx32-F can move a shadow segment's root on sphere s along the segment, in
+    world units: b = u.m with u in Q.F (each component to 2^-(F+1)) over |m| up to the
+    sphere's reach, m and R reduced to 14 bits, and the segment's length to 2^-15."""
+    reach = _reach(scene, s)
+    return reach * (math.sqrt(3) * 2.0 ** -(frac + 1) + 2.0 ** -14) + \
+        (reach + s.radius) * 2.0 ** -15
 
 
 def _light_magnification(r: float, h: float) -> float:
@@ -246,6 +261,16 @@ def refusals(scene, profile: str) -> list[tuple[str, str]]:
                             f"sphere's shadow edge, which opens to a half-plane there (it "
                             f"holds a light inside a sphere, or at least "
                             f"{0.155 * s.radius:.3g} units outside it)"))
+                return out
+            e = fx32_root_error(frac, scene, s)
+            if h < 0 and -h < EPS + e:
+                out.append((f"lights[{j}].position",
+                            f"lies {-h:.3g} units inside spheres[{i}]'s surface: {profile} "
+                            f"places a shadow segment's root there only to {e:.3g} units "
+                            f"(Q.{frac} directions over {_reach(scene, s):.3g} units), so it "
+                            f"cannot tell whether the segment leaves the sphere within the "
+                            f"1/256 window before the light (it holds a light at least "
+                            f"{EPS + e:.3g} units inside it, or {0.155 * s.radius:.3g} outside)"))
                 return out
             if h > 0 and _light_magnification(s.radius, h) > MAGNIFY_MAX:
                 out.append((f"lights[{j}].position",
