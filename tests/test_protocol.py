@@ -140,3 +140,14 @@ def test_rgb565_expands_by_bit_replication():
     got = P.rgb565_to_rgb888(v).tolist()
     assert got == [[255, 255, 255], [0, 0, 0], [255, 0, 0], [0, 255, 0], [0, 0, 255],
                    [132, 130, 132]]
+
+
+def test_error_codes_by_name_match_the_firmware():
+    """protocol.Err names the device's codes as firmware/core/fr_err.h does: a code added
+    or renumbered on one side only would be reported under the wrong name."""
+    import re
+
+    header = (Path(__file__).parents[1] / "firmware" / "core" / "fr_err.h").read_text()
+    c = {name: int(v) for name, v in re.findall(r"FR_ERR_(\w+)\s*=\s*(-\d+)", header)}
+    assert c == {e.name: e.value for e in P.Err}
+    assert set(P.ERROR_NAMES) == set(P.Err)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import struct
 import zlib
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 from cobs import cobs
@@ -48,11 +49,26 @@ HEADER_FIXED = 33
 LIGHT_BYTES = 12
 SPHERE_BYTES = 33
 
+class Err(IntEnum):
+    """The device's error codes by name: firmware/core/fr_err.h's enum, FR_ERR_ dropped."""
+
+    IO = -5         # port read or write failed
+    NOMEM = -12     # scene exceeds a compiled limit
+    BUSY = -16      # request not valid in this state (spheres before their header)
+    INVAL = -22     # malformed message or field
+    RANGE = -34     # value outside the profile's range
+    NOSCENE = -61   # render requested without a complete scene
+    PROTO = -71     # unknown message type or bad framing
+    CRC = -74       # frame failed its CRC
+    TOOBIG = -90    # frame longer than the receive buffer
+    NOTSUP = -95    # scene needs a feature not compiled in
+
+
 ERROR_NAMES = {
-    -5: "I/O error", -12: "exceeds the device's limits", -16: "not valid now",
-    -22: "malformed", -34: "out of range", -61: "no scene loaded",
-    -71: "unknown request", -74: "CRC mismatch", -90: "frame too long",
-    -95: "feature not compiled into the device",
+    Err.IO: "I/O error", Err.NOMEM: "exceeds the device's limits", Err.BUSY: "not valid now",
+    Err.INVAL: "malformed", Err.RANGE: "out of range", Err.NOSCENE: "no scene loaded",
+    Err.PROTO: "unknown request", Err.CRC: "CRC mismatch", Err.TOOBIG: "frame too long",
+    Err.NOTSUP: "feature not compiled into the device",
 }
 
 

@@ -67,6 +67,31 @@ class RenderResult:
     missing: list[int] = field(default_factory=list)
 
 
+@dataclass
+class _Render:
+    """Everything one render() keeps while it runs: the image so far, which rows are in
+    and how often each was asked for, its deadline, and the device's ticks. A Session
+    holds only the link's state (sequence numbers, buffers, statistics, the device's HELLO
+    and the scene it holds), so nothing of one render leaks into the next."""
+
+    scene: Scene
+    img: np.ndarray
+    have: np.ndarray
+    asked: np.ndarray
+    budget: object          # deadline.Budget: the render's overall deadline, and why
+    overall: Deadline
+    progress: object = None
+    ticks: int = 0
+    unit: str = "?"
+
+    @classmethod
+    def start(cls, scene: Scene, budget, progress, unit: str) -> "_Render":
+        h, w = scene.height, scene.width
+        return cls(scene, np.zeros((h, w, 3), dtype=np.uint8), np.zeros(h, dtype=bool),
+                   np.zeros(h, dtype=np.int32), budget, Deadline(budget.seconds), progress,
+                   unit=unit)
+
+
 class _DeviceReset(Exception):
     """The device booted (it said HELLO unasked, or lost its scene)."""
 
@@ -237,7 +262,8 @@ class Session:
                     if frame.type == want and accept(frame):
                         return frame
                     if frame.type == P.ERROR:
-                        if P.parse_error(frame.body)[0] == -16 and msg_type == P.SCENE_SPHERES:
+                        if (P.parse_error(frame.body)[0] == P.Err.BUSY
+                                and msg_type == P.SCENE_SPHERES):
                             raise _DeviceReset()  # it lost the header: it booted unseen
                         self._raise_error(frame)
                     if frame.type == P.HELLO and want != P.HELLO and _is_boot(frame):
@@ -287,6 +313,9 @@ class Session:
         self.max_frame = P.max_frame_bytes(info.max_width)
 
     def load_scene(self, scene: Scene) -> None:
+        """Checks `scene` against the device's HELLO and uploads it; render() of the same
+        Scene object then renders it without sending it again."""
+        self._scene = None   # whatever the device held is being replaced
         info = self.hello_info or self.hello()
         check_for_device(scene, info)
         if not info.pixel_formats & self.pixel_format:
@@ -344,16 +373,19 @@ class Session:
         return max(2, min(self.window_limit, HOST_BUFFER_BYTES // line))
 
     def render(self, scene: Scene, progress=None) -> RenderResult:
-        """Renders every row; re-requests lost or corrupt rows; raises when it cannot.
+        """Renders every row of `scene` (uploading it first unless it is the scene
+        load_scene() sent); re-requests lost or corrupt rows; raises when it cannot.
         Whatever ends it (a LinkError, a DeviceError, Ctrl-C), the exception carries the
         rows received so far as `partial = (image, have)`."""
-        img = np.zeros((scene.height, scene.width, 3), dtype=np.uint8)
-        have = np.zeros(scene.height, dtype=bool)
+        if self._scene is not scene:
+            self.load_scene(scene)
+        unit = self.hello_info.tick_unit if self.hello_info else "?"
+        st = _Render.start(scene, self.render_budget(scene), progress, unit)
         try:
-            return self._render(scene, progress, img, have)
+            return self._render(st)
         except BaseException as exc:
             if getattr(exc, "partial", None) is None:
-                exc.partial = (img, have)
+                exc.partial = (st.img, st.have)
             raise
 
     def render_budget(self, scene: Scene):
@@ -361,24 +393,22 @@ class Session:
         line = scene.width * P.BYTES_PER_PIXEL[self.pixel_format] + 4 + P.FRAME_OVERHEAD
         return render_budget(scene.height, line, self.timeout, self.retries, self.baud)
 
-    def _render(self, scene, progress, img, have) -> RenderResult:
+    def _render(self, st: _Render) -> RenderResult:
         t0 = time.monotonic()
         in0 = self.stats.bytes_in
-        asked = np.zeros(scene.height, dtype=np.int32)
-        self.ticks, self.unit = 0, self.hello_info.tick_unit if self.hello_info else "?"
-        budget = self.render_budget(scene)
-        overall = Deadline(budget.seconds)
+        scene, have, asked = st.scene, st.have, st.asked
         # a row asked for this often and never intact means the link is unusable (a line
         # that gets through 1 time in 4 still fails 64 times in a row only 1e-8 of the time)
         row_budget = max(64, 4 * self.retries + 4)
         idle = 0
         first_pass = True
         while not have.all():
-            if overall.expired():
+            if st.overall.expired():
                 line = int(np.flatnonzero(~have)[0])
-                err = LinkError(f"the render did not finish within its deadline of {budget}: "
-                                f"{int(have.sum())}/{scene.height} lines in, at line {line}")
-                err.deadline = budget
+                err = LinkError(f"the render did not finish within its deadline of "
+                                f"{st.budget}: {int(have.sum())}/{scene.height} lines in, "
+                                f"at line {line}")
+                err.deadline = st.budget
                 raise err
             missing = np.flatnonzero(~have)
             row0 = int(missing[0])
@@ -396,8 +426,7 @@ class Session:
             wanted = list(range(row0, row0 + count)) if rows is None else rows
             asked[wanted] += 1
             try:
-                progressed = self._stream(scene, row0, count, rows, wanted, img, have,
-                                          progress, overall)
+                progressed = self._stream(st, row0, count, rows, wanted)
             except _DeviceReset:
                 try:
                     self._recover(scene)
@@ -414,34 +443,34 @@ class Session:
                                     f"line {line}")
                 raise LinkError(f"device kept sending {self._kept_sending()} but no missing "
                                 f"line in {idle} passes at line {line}")
-        return RenderResult(img, self.ticks, self.unit, time.monotonic() - t0, self.stats,
+        return RenderResult(st.img, st.ticks, st.unit, time.monotonic() - t0, self.stats,
                             self.stats.bytes_in - in0)
 
-    def _done(self, frame: P.Frame, row0: int, count: int) -> bool:
+    def _done(self, st: _Render, frame: P.Frame, row0: int, count: int) -> bool:
         """Takes this render's DONE (its ticks); False for another render's."""
         done = P.parse_done(frame.body)
         if (done.row0, done.count) != (row0, count):
             return False
-        self.ticks += done.render_ticks
-        self.unit = done.tick_unit
+        st.ticks += done.render_ticks
+        st.unit = done.tick_unit
         return True
 
-    def _await_done(self, row0: int, count: int) -> None:
+    def _await_done(self, st: _Render, row0: int, count: int) -> None:
         frame = self.read_frame(timeout=min(self.timeout, 0.1))
         if frame is not None and frame.type == P.DONE:
             try:
-                self._done(frame, row0, count)
+                self._done(st, frame, row0, count)
             except P.MessageError as exc:
                 self._malformed(exc)
         elif frame is not None:
             self._backlog.append(frame)  # not ours: the next read_frame returns it
 
-    def _stream(self, scene, row0, count, rows, wanted, img, have, progress,
-                overall) -> bool:
+    def _stream(self, st: _Render, row0: int, count: int, rows, wanted) -> bool:
         """One RENDER: takes its lines, returns credit, and returns whether the pass got
         anywhere (a missing line came in, or the device's DONE for it). Ends at DONE, when
         every wanted row is in, or when `timeout` passes without a missing line (frames
         that bring none do not extend it)."""
+        scene, img, have, overall = st.scene, st.img, st.have, st.overall
         window = self.window(scene.width)
         index = {r: k for k, r in enumerate(wanted)}
         seq = self.send(P.RENDER, P.render_request(row0, count, self.pixel_format,
@@ -461,7 +490,7 @@ class Session:
                 if frame.type == P.LINE:
                     line = P.parse_line(frame.body)
                 elif frame.type == P.DONE:
-                    if self._done(frame, row0, count):
+                    if self._done(st, frame, row0, count):
                         # it did what was asked: the lines were lost or corrupt on the way,
                         # which the row budget bounds (a noisy link is not a stuck device)
                         return True
@@ -472,7 +501,7 @@ class Session:
                     raise _DeviceReset()
                 elif frame.type == P.ERROR:
                     code = P.parse_error(frame.body)[0]
-                    if code == -61:  # no scene: it booted and we missed its HELLO
+                    if code == P.Err.NOSCENE:  # it booted and we missed its HELLO
                         raise _DeviceReset()
                     self._raise_error(frame)
                 else:
@@ -499,8 +528,8 @@ class Session:
                 have[r] = True
                 progressed = True
                 quiet = Deadline(min(self.timeout, overall.left()))
-                if progress:
-                    progress(1)
+                if st.progress:
+                    st.progress(1)
             else:
                 self.noise["LINE frames of rows already received"] += 1
             outstanding.discard(r)
@@ -515,5 +544,5 @@ class Session:
                     credited = consumed
                 outstanding.difference_update(wanted[:consumed])
             if not outstanding:  # all in; DONE (the device's ticks) follows at once
-                self._await_done(row0, count)
+                self._await_done(st, row0, count)
         return progressed
