@@ -20,7 +20,11 @@ class SceneError(FixrayError):
 
     def __init__(self, field, message):
         super().__init__(f"{field}: {message}" if field else message)
-        self.field = field
+        self.field, self.reason = field, message
+
+    def within(self, where: str) -> "SceneError":
+        """The same error for the field inside `where` (radius -> spheres[2].radius)."""
+        return SceneError(f"{where}.{self.field}" if self.field else where, self.reason)
 
 
 class LinkError(FixrayError):

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import re
 import struct
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 
@@ -29,37 +30,6 @@ MAX_DEPTH = 16
 MAX_SPHERES = 65535
 MAX_DIGITS = 20        # an integer longer than this is out of every range here
 QUOTE_CHARS = 40       # how much of a bad value a message repeats
-
-
-@dataclass
-class Sphere:
-    center: tuple[float, float, float]
-    radius: float
-    color: tuple[int, int, int]
-    ks: float = 0.0
-    n: int = 1
-    ka: float = 0.2
-    kd: float = 0.8
-
-
-@dataclass
-class Scene:
-    width: int
-    height: int
-    viewer: tuple[float, float, float]
-    lights: list[tuple[float, float, float]]
-    background: tuple[int, int, int] = (0, 0, 0)
-    ambient: float = 0.2
-    diffuse: float = 0.8
-    effects: tuple[str, ...] = EFFECTS
-    shadow_background: float = 0.5
-    shadow_sphere_diffuse: float = 0.0
-    spheres: list[Sphere] = field(default_factory=list)
-    name: str = "scene"
-
-    @property
-    def effect_bits(self) -> int:
-        return sum(EFFECT_BITS[e] for e in self.effects)
 
 
 # --- validation -------------------------------------------------------------------------
@@ -86,7 +56,7 @@ def _fmt(v) -> str:
 
 
 def _is_num(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
 
 def _number(v, where, lo=None, hi=None, lo_open=False):
@@ -106,7 +76,8 @@ def _number(v, where, lo=None, hi=None, lo_open=False):
 def _integer(v, where, lo, hi):
     if isinstance(v, _Huge):
         raise SceneError(where, f"{_quote(v)} is out of range")
-    if isinstance(v, bool) or not (isinstance(v, int) or (isinstance(v, float) and v.is_integer())):
+    if isinstance(v, bool) or not (isinstance(v, numbers.Integral)
+                                   or (isinstance(v, float) and v.is_integer())):
         raise SceneError(where, f"must be an integer, not {_quote(v)}")
     v = int(v)
     if not lo <= v <= hi:
@@ -114,14 +85,21 @@ def _integer(v, where, lo, hi):
     return v
 
 
+def _seq(v):
+    """A list, tuple or numpy array as a list (Python callers); anything else as it is."""
+    return v.tolist() if hasattr(v, "tolist") and hasattr(v, "shape") else v
+
+
 def _vec3(v, where):
-    if not isinstance(v, list) or len(v) != 3:
+    v = _seq(v)
+    if not isinstance(v, (list, tuple)) or len(v) != 3:
         raise SceneError(where, f"must be a list [x, y, z], not {_quote(v)}")
     return tuple(_number(c, f"{where}[{i}]") for i, c in enumerate(v))
 
 
 def _color(v, where):
-    if not isinstance(v, list) or len(v) != 3:
+    v = _seq(v)
+    if not isinstance(v, (list, tuple)) or len(v) != 3:
         raise SceneError(where, f"must be a list [r, g, b], not {_quote(v)}")
     return tuple(_integer(c, f"{where}[{i}]", 0, 255) for i, c in enumerate(v))
 
@@ -137,6 +115,125 @@ def _keys(obj, where, allowed, required=()):
     for k in required:
         if k not in obj:
             raise SceneError(f"{where}.{k}" if where else k, "is required")
+
+
+# --- the scene types: validated on construction, with the JSON path's messages -------------
+
+@dataclass
+class Sphere:
+    """One sphere. Building one checks every field as a scene file's sphere is checked
+    (an invalid field raises SceneError naming it) and normalises the values (tuples,
+    floats)."""
+
+    center: tuple[float, float, float]
+    radius: float
+    color: tuple[int, int, int]
+    ks: float = 0.0
+    n: int = 1
+    ka: float = 0.2
+    kd: float = 0.8
+
+    def __post_init__(self):
+        self.center = _vec3(self.center, "center")
+        self.radius = _number(self.radius, "radius", 0, lo_open=True)
+        self.color = _color(self.color, "color")
+        self.ks = _number(self.ks, "ks", 0, 2)
+        self.n = _integer(self.n, "n", 1, 4096)
+        self.ka = _number(self.ka, "ka", 0, 2)
+        self.kd = _number(self.kd, "kd", 0, 2)
+
+
+@dataclass
+class Scene:
+    """A scene. Building one checks every field as parse_scene checks a file (an invalid
+    one raises SceneError naming it: `lights[0][2]`, `spheres[1].radius`); spheres may be
+    given as Sphere objects or as dicts of Sphere's fields."""
+
+    width: int
+    height: int
+    viewer: tuple[float, float, float]
+    lights: list[tuple[float, float, float]]
+    background: tuple[int, int, int] = (0, 0, 0)
+    ambient: float = 0.2
+    diffuse: float = 0.8
+    effects: tuple[str, ...] = EFFECTS
+    shadow_background: float = 0.5
+    shadow_sphere_diffuse: float = 0.0
+    spheres: list[Sphere] = field(default_factory=list)
+    name: str = "scene"
+
+    def __post_init__(self):
+        self.width = _integer(self.width, "width", 1, 4096)
+        self.height = _integer(self.height, "height", 1, 4096)
+        self.viewer = _vec3(self.viewer, "viewer")
+        _in_front(self.viewer, "viewer", "the viewer is in front of the plane")
+        self.background = _color(self.background, "background")
+        self.ambient = _number(self.ambient, "ambient", 0, 2)
+        self.diffuse = _number(self.diffuse, "diffuse", 0, 2)
+        if not isinstance(self.lights, (list, tuple)) or not 1 <= len(self.lights) <= 4:
+            raise SceneError("lights", "must be a list of 1 to 4 lights")
+        self.lights = [_vec3(v, f"lights[{i}]") for i, v in enumerate(self.lights)]
+        for i, pos in enumerate(self.lights):
+            _in_front(pos, f"lights[{i}]", "lights are in front of the plane")
+        self.effects = _effects(self.effects)
+        self.shadow_background = _number(self.shadow_background, "shadow_background", 0, 1)
+        self.shadow_sphere_diffuse = _number(self.shadow_sphere_diffuse,
+                                             "shadow_sphere_diffuse", 0, 1)
+        self.spheres = _spheres(self.spheres, _sphere_from_dict)
+        if not isinstance(self.name, str):
+            raise SceneError("name", f"must be a string, not {_quote(self.name)}")
+
+    @property
+    def effect_bits(self) -> int:
+        return sum(EFFECT_BITS[e] for e in self.effects)
+
+
+def _in_front(pos, where, why):
+    if pos[2] <= 0:
+        raise SceneError(f"{where}[2]", f"must be > 0 ({why}), not {pos[2]:g}")
+
+
+def _effects(effects) -> tuple[str, ...]:
+    """The effects in their canonical order, or SceneError."""
+    if not isinstance(effects, (list, tuple)):
+        raise SceneError("effects", "must be a list drawn from diffuse, shadows, highlights")
+    for i, e in enumerate(effects):
+        if e not in EFFECTS:
+            raise SceneError(f"effects[{i}]", f"unknown effect {_quote(e)} (allowed: {', '.join(EFFECTS)})")
+    if len(set(effects)) != len(effects):
+        raise SceneError("effects", "lists an effect twice")
+    for e in ("shadows", "highlights"):
+        if e in effects and "diffuse" not in effects:
+            raise SceneError("effects", f"'{e}' requires 'diffuse'")
+    return tuple(e for e in EFFECTS if e in effects)
+
+
+def _spheres(spheres, make) -> list[Sphere]:
+    """Sphere objects (kept) or what `make` turns into one, each error prefixed spheres[i]."""
+    if not isinstance(spheres, (list, tuple)):
+        raise SceneError("spheres", "must be a list of spheres")
+    if len(spheres) > MAX_SPHERES:
+        raise SceneError("spheres", f"{len(spheres)} spheres exceed the format's limit "
+                                    f"of {MAX_SPHERES}")
+    out = []
+    for i, so in enumerate(spheres):
+        if isinstance(so, Sphere):
+            out.append(so)
+            continue
+        try:
+            out.append(make(so))
+        except SceneError as exc:
+            raise exc.within(f"spheres[{i}]") from None
+    return out
+
+
+def _sphere_from_dict(so) -> Sphere:
+    """A Python caller's sphere given as a dict of Sphere's fields."""
+    if not isinstance(so, dict):
+        raise SceneError("", f"must be a Sphere or a dict of its fields, not "
+                             f"{type(so).__name__}")
+    _keys(so, "", {f.name for f in fields(Sphere)}, ("center", "radius", "color"))
+    return Sphere(**so)
 
 
 def parse_scene(data, name="scene") -> Scene:
@@ -173,45 +270,21 @@ def parse_scene(data, name="scene") -> Scene:
         if pos[2] <= 0:
             raise SceneError(f"{w}[2]", f"must be > 0 (lights are in front of the plane), not {pos[2]:g}")
 
-    effects = data.get("effects", list(EFFECTS))
-    if not isinstance(effects, list):
-        raise SceneError("effects", "must be a list drawn from diffuse, shadows, highlights")
-    for i, e in enumerate(effects):
-        if e not in EFFECTS:
-            raise SceneError(f"effects[{i}]", f"unknown effect {_quote(e)} (allowed: {', '.join(EFFECTS)})")
-    if len(set(effects)) != len(effects):
-        raise SceneError("effects", "lists an effect twice")
-    for e in ("shadows", "highlights"):
-        if e in effects and "diffuse" not in effects:
-            raise SceneError("effects", f"'{e}' requires 'diffuse'")
+    effects = _effects(data.get("effects", list(EFFECTS)))
 
     shadow = data.get("shadow", {})
     _keys(shadow, "shadow", {"background", "sphere_diffuse"})
     f = _number(shadow.get("background", 0.5), "shadow.background", 0, 1)
     sd = _number(shadow.get("sphere_diffuse", 0.0), "shadow.sphere_diffuse", 0, 1)
 
-    spheres_in = data.get("spheres", [])
-    if not isinstance(spheres_in, list):
-        raise SceneError("spheres", "must be a list of spheres")
-    if len(spheres_in) > MAX_SPHERES:
-        raise SceneError("spheres", f"{len(spheres_in)} spheres exceed the format's limit "
-                                    f"of {MAX_SPHERES}")
-    spheres = []
-    for i, so in enumerate(spheres_in):
-        w = f"spheres[{i}]"
-        _keys(so, w, {"center", "radius", "color", "ks", "n", "ka", "kd"},
+    def sphere(so):
+        _keys(so, "", {"center", "radius", "color", "ks", "n", "ka", "kd"},
               ("center", "radius", "color"))
-        spheres.append(Sphere(
-            center=_vec3(so["center"], f"{w}.center"),
-            radius=_number(so["radius"], f"{w}.radius", 0, lo_open=True),
-            color=_color(so["color"], f"{w}.color"),
-            ks=_number(so.get("ks", 0.0), f"{w}.ks", 0, 2),
-            n=_integer(so.get("n", 1), f"{w}.n", 1, 4096),
-            ka=_number(so.get("ka", ka), f"{w}.ka", 0, 2),
-            kd=_number(so.get("kd", kd), f"{w}.kd", 0, 2),
-        ))
-    order = [e for e in EFFECTS if e in effects]
-    return Scene(width, height, viewer, lights, background, ka, kd, tuple(order), f, sd,
+        return Sphere(so["center"], so["radius"], so["color"], so.get("ks", 0.0),
+                      so.get("n", 1), so.get("ka", ka), so.get("kd", kd))
+
+    spheres = _spheres(data.get("spheres", []), sphere)
+    return Scene(width, height, viewer, lights, background, ka, kd, effects, f, sd,
                  spheres, name)
 
 
