@@ -33,6 +33,10 @@ DEVICE_HELP = ("device to use: 'sim' (the firmware built for this machine, defau
                "pyserial URL, 'usb' / 'usb:VID:PID[:SERIAL]' (libusb), or 'usb-sim'")
 
 
+OUTPUT_HELP = ("output image; the extension picks the format (.png, .ppm, .bmp, .tif; none "
+               "is PNG), '-' writes PNG to stdout")
+
+
 def _progress(total: int, desc: str):
     """A tqdm bar on a terminal; silent when stderr is a pipe or a log."""
     from tqdm import tqdm
@@ -42,7 +46,7 @@ def _progress(total: int, desc: str):
 
 
 def _write_image(arr, path) -> None:
-    outputs.write_png(path, arr)
+    outputs.write_image(path, arr)
 
 
 def _save_partial(exc: BaseException, out: Path) -> str:
@@ -54,6 +58,8 @@ def _save_partial(exc: BaseException, out: Path) -> str:
     img, have = partial
     if not have.any():
         return f"; no lines received, {out} not written"
+    if str(out) == outputs.STDOUT:
+        return f"; {int(have.sum())}/{len(have)} lines received, nothing written to stdout"
     img = img.copy()
     img[~have] = (255, 0, 255)
     where = outputs.partial_path(out)
@@ -66,37 +72,74 @@ def _save_partial(exc: BaseException, out: Path) -> str:
             f"magenta), {out} not written")
 
 
+def _check_outputs(args, out: Path) -> None:
+    """Every output's format and path, before the device is asked for anything."""
+    outputs.check_image(out)
+    if str(out) != outputs.STDOUT:
+        outputs.check(outputs.partial_path(out))
+    if args.diff:
+        outputs.check_image(args.diff)
+    if args.stats_json:
+        outputs.check(args.stats_json)
+
+
+def _scene_facts(spec: str, scene) -> dict:
+    """What --stats-json says of the scene: its name, its file and size when it has one."""
+    path = Path(spec)
+    on_disk = path.is_file()
+    return {"name": scene.name, "path": str(path.resolve()) if on_disk else None,
+            "bytes": path.stat().st_size if on_disk else None,
+            "width": scene.width, "height": scene.height, "spheres": len(scene.spheres),
+            "lights": len(scene.lights), "effects": list(scene.effects)}
+
+
 def cmd_render(args) -> int:
-    from . import reference
-    from .compare import format_metrics, heatmap, metrics
-    from .devices import open_link
-    from .scene import load_scene
-    from .session import Session
+    from . import api
+    from .compare import format_metrics
+    from .devices.inject import FaultSpec
 
-    from . import protocol as P
-    from .devices.inject import FaultSpec, FaultyPort
-
-    scene = load_scene(args.scene)
+    scene = api.as_scene(args.scene)
     out = Path(args.output or f"{scene.name}.png")
     spec = FaultSpec.parse(args.inject) if args.inject else None
-    # every output is checked before the device is asked for anything
-    outputs.check(out)
-    for path in filter(None, (outputs.partial_path(out), args.stats_json, args.diff)):
-        outputs.check(path)
-    with open_link(args.device, baudrate=args.baud) as link:
-        port = link.port
-        if spec:
-            port = FaultyPort(port, spec, link.reset, lines=scene.height)
-        sess = Session(port, timeout=args.timeout, retries=args.retries,
-                       pixel_format={v: k for k, v in P.PIXEL_FORMATS.items()}[args.format],
-                       compress={v: k for k, v in P.COMPRESSIONS.items()}[args.compress],
-                       baud=args.baud)
-        hello = sess.hello()
-        sess.load_scene(scene)
+    _check_outputs(args, out)   # every output is checked before the device is asked
+    check = args.check or args.diff or args.min_psnr is not None
+    report = {"version": __version__, "device": args.device,
+              "scene": _scene_facts(args.scene, scene), "output": str(out)}
+    # the summary goes to stderr when the image itself goes to stdout
+    say = sys.stderr if str(out) == outputs.STDOUT else sys.stdout
+    try:
+        rc = _render(args, scene, out, spec, check, report, say, api, format_metrics)
+    except FixrayError as exc:
+        _failed_stats(args, report, str(exc), exc.exit_code)
+        raise
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        _failed_stats(args, report, "terminated" if signum == signal.SIGTERM else
+                      "interrupted", 128 + signum)
+        raise
+    return rc
+
+
+def _failed_stats(args, report: dict, message: str, status: int) -> None:
+    """--stats-json of a failed render: what is known, the one-line error and the exit
+    status. A stats file that cannot be written then is not a second error."""
+    if not args.stats_json:
+        return
+    report.update(error=message, exit_status=status)
+    try:
+        outputs.write_text(args.stats_json, json.dumps(report, indent=2) + "\n")
+    except outputs.OutputError:
+        pass
+
+
+def _render(args, scene, out, spec, check, report, say, api, format_metrics) -> int:
+    dev = api.Device(args.device, timeout=args.timeout, retries=args.retries, baud=args.baud,
+                     format=args.format, compress=args.compress, inject=spec)
+    with dev.open():
+        report.update(profile=dev.hello.profile, board=dev.hello.board)
         bar = _progress(scene.height, f"{scene.name} on {args.device}")
         try:
-            res = sess.render(scene, progress=bar.update)
-            tick_note = link.note
+            res = dev.render(scene, check=check, progress=bar.update)
         except FixrayError as exc:
             exc.args = (f"{exc}{_save_partial(exc, out)}",)
             raise
@@ -105,68 +148,55 @@ def cmd_render(args) -> int:
             raise
         finally:
             bar.close()
-    _write_image(res.image, out)
-    pixels = scene.width * scene.height
-    tpp = res.render_ticks / pixels
-    print(f"{out}: {scene.width}x{scene.height} from {args.device} ({hello.profile} on "
-          f"{hello.board}) in {res.wall_s:.2f} s, {res.stats.link_bytes} link bytes, "
-          f"{scene.height / max(res.wall_s, 1e-9):.0f} lines/s, device {res.render_ticks} "
-          f"{res.tick_unit} ({tpp:.1f} per pixel), {res.stats.retransmits} retransmits")
-    if tick_note:
-        print(f"device ticks are {tick_note}")
+    res.save(out)
+    st = res.stats
+    print(f"{out}: {scene.width}x{scene.height} from {args.device} ({st.profile} on "
+          f"{st.board}) in {st.wall_s:.2f} s, {st.link_bytes} link bytes, "
+          f"{scene.height / max(st.wall_s, 1e-9):.0f} lines/s, device {st.device_ticks} "
+          f"{st.tick_unit} ({st.ticks_per_pixel:.1f} per pixel), {st.retransmits} retransmits",
+          file=say)
+    if st.tick_note:
+        print(f"device ticks are {st.tick_note}", file=say)
     rc = EXIT_OK
-    if args.check or args.diff:
-        ref = reference.render(scene)
-        m = metrics(res.image, ref)
-        print(f"accuracy vs float64 reference: {format_metrics(m)}")
+    if check:
+        print(f"accuracy vs float64 reference: {format_metrics(res.accuracy)}", file=say)
         if args.diff:
-            _write_image(heatmap(res.image, ref), Path(args.diff))
-        if args.min_psnr is not None and m["psnr_db"] < args.min_psnr:
-            print(f"fixray: PSNR {m['psnr_db']:.2f} dB is below --min-psnr {args.min_psnr}",
-                  file=sys.stderr)
+            _write_image(res.error_map(), Path(args.diff))
+        if args.min_psnr is not None and res.accuracy["psnr_db"] < args.min_psnr:
+            print(f"fixray: PSNR {res.accuracy['psnr_db']:.2f} dB is below --min-psnr "
+                  f"{args.min_psnr}", file=sys.stderr)
             rc = EXIT_USAGE
     if args.stats_json:
-        stats = {
-            "device": args.device, "profile": hello.profile, "board": hello.board,
-            "width": scene.width, "height": scene.height, "lines": scene.height,
-            "link_bytes": res.stats.link_bytes, "retransmits": res.stats.retransmits,
-            "crc_errors": res.stats.crc_errors, "timeouts": res.stats.timeouts,
-            "device_ticks": res.render_ticks, "tick_unit": res.tick_unit,
-            "ticks_per_pixel": tpp, "wall_s": res.wall_s,
-            "format": args.format, "compress": args.compress, "baud": args.baud,
-            "resyncs": res.stats.resyncs, "resets": res.stats.resets,
-            "render_bytes_in": res.render_bytes_in, "link": res.stats.as_dict(),
-            "injected": vars(port.counts) if spec else None,
-        }
-        if tick_note:
-            stats["tick_note"] = tick_note
-        if args.baud:  # what a UART at this rate needs for the render's bytes (8N1)
-            stats["link_s"] = res.render_bytes_in * 10 / args.baud
-            stats["wall_over_link"] = res.wall_s / stats["link_s"]
+        stats = st.as_dict()
+        stats["injected"] = vars(dev.faults.counts) if spec else None
+        stats.update(report, accuracy=api.json_safe(res.accuracy) if check else None,
+                     exit_status=rc, error=None)
         outputs.write_text(args.stats_json, json.dumps(stats, indent=2) + "\n")
     return rc
 
 
 def cmd_reference(args) -> int:
-    from . import reference
-    from .scene import load_scene
+    from . import api
 
-    scene = load_scene(args.scene)
+    scene = api.as_scene(args.scene)
     out = Path(args.output or f"{scene.name}.ref.png")
-    outputs.check(out)
+    outputs.check_image(out)
     bar = _progress(scene.height, f"reference {scene.name}")
     try:
-        img = reference.render(scene, progress=bar.update)
+        ref = api.reference(scene, progress=bar.update)
     finally:
         bar.close()
-    _write_image(img, out)
-    print(f"{out}: {scene.width}x{scene.height} float64 reference")
+    ref.save(out)
+    print(f"{out}: {scene.width}x{scene.height} float64 reference",
+          file=sys.stderr if str(out) == outputs.STDOUT else sys.stdout)
     return EXIT_OK
 
 
 def cmd_compare(args) -> int:
     from .compare import format_metrics, heatmap, load_rgb, metrics
 
+    if args.diff:
+        outputs.check_image(args.diff)
     try:
         img, ref = load_rgb(args.image), load_rgb(args.reference)
     except OSError as exc:
@@ -180,21 +210,20 @@ def cmd_compare(args) -> int:
     if args.diff:
         _write_image(heatmap(img, ref), args.diff)
     if args.json:
-        print(json.dumps({k: (None if isinstance(v, float) and math.isinf(v) else v)
-                          for k, v in m.items()}))
+        from .api import json_safe
+
+        print(json.dumps(json_safe(m)))
     else:
         print(format_metrics(m))
     return EXIT_OK
 
 
 def cmd_info(args) -> int:
-    from .devices import open_link
-    from .session import Session
+    from .api import open_device
 
-    with open_link(args.device, baudrate=args.baud) as link:
-        info = Session(link.port, timeout=args.timeout, retries=args.retries,
-                       baud=args.baud).hello()
-    d = info.as_dict()
+    with open_device(args.device, timeout=args.timeout, retries=args.retries,
+                     baud=args.baud) as dev:
+        d = dev.hello.as_dict()
     if args.json:
         print(json.dumps(d, indent=2))
     else:
@@ -227,6 +256,7 @@ def cmd_ports(args) -> int:
         print("no serial ports or USB devices found (the simulated device needs none: "
               "--device sim)")
     else:
+        print(f"{'DEVICE':20} {'VID:PID':10} {'SERIAL':16} DESCRIPTION")
         for r in rows:
             kind = f" ({r['interface']})" if r["kind"] == "usb" else ""
             print(f"{r['device']:20} {r['vid_pid'] or '-':10} {r['serial_number'] or '-':16} "
@@ -294,13 +324,18 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Render SCENE (a .json path or a bundled name such as "
                                    "'demo') on a device and save the image.")
     r.add_argument("scene", help="scene file or bundled scene name (see 'fixray scenes')")
-    r.add_argument("-o", "--output", help="output PNG (default: SCENE.png)")
+    r.add_argument("-o", "--output", help=OUTPUT_HELP + " (default: SCENE.png)")
     device_opts(r)
     r.add_argument("--check", action="store_true",
                    help="also render the float64 reference and print the accuracy")
     r.add_argument("--diff", metavar="DIFF.png", help="write an error heatmap (implies --check)")
-    r.add_argument("--min-psnr", type=float, help="with --check: exit 1 below this PSNR")
-    r.add_argument("--stats-json", metavar="PATH", help="write link and device statistics as JSON")
+    r.add_argument("--min-psnr", type=float,
+                   help="exit 1 when the PSNR against the reference is below this (implies "
+                        "--check)")
+    r.add_argument("--stats-json", metavar="PATH",
+                   help="write link and device statistics, the accuracy (with --check), the "
+                        "scene, the output and the version as JSON; on failure, what is "
+                        "known with the error and the exit status")
     r.add_argument("--format", choices=["rgb888", "rgb565"], default="rgb888",
                    help="pixel format on the link (default rgb888; rgb565 is lossy)")
     r.add_argument("--compress", choices=["none", "rle"], default="rle",
@@ -310,14 +345,20 @@ def build_parser() -> argparse.ArgumentParser:
                         "(bit errors, dropped and garbage bytes, one device reset)")
     r.set_defaults(fn=cmd_render)
 
-    ref = sub.add_parser("reference", help="render a scene with the float64 reference")
-    ref.add_argument("scene")
-    ref.add_argument("-o", "--output", help="output PNG (default: SCENE.ref.png)")
+    ref = sub.add_parser("reference", help="render a scene with the float64 reference",
+                         description="Render SCENE with the float64 reference (numpy, on "
+                                     "this machine: no device), the image every device is "
+                                     "scored against, and save it.")
+    ref.add_argument("scene", help="scene file or bundled scene name (see 'fixray scenes')")
+    ref.add_argument("-o", "--output", help=OUTPUT_HELP + " (default: SCENE.ref.png)")
     ref.set_defaults(fn=cmd_reference)
 
-    c = sub.add_parser("compare", help="compare an image against a reference image")
-    c.add_argument("image")
-    c.add_argument("reference")
+    c = sub.add_parser("compare", help="compare an image against a reference image",
+                       description="Compare IMAGE against REFERENCE (any two images of one "
+                                   "size): PSNR, the largest channel error, and the share of "
+                                   "pixels exact, within 1 and off by more than 2.")
+    c.add_argument("image", help="the image to score (a device's render)")
+    c.add_argument("reference", help="the image to score it against ('fixray reference')")
     c.add_argument("--json", action="store_true", help="print the figures as JSON")
     c.add_argument("--diff", metavar="DIFF.png", help="write an error heatmap")
     c.set_defaults(fn=cmd_compare)

@@ -18,7 +18,7 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
 
-from .errors import FixrayError
+from .errors import FixrayError, UsageError
 
 
 class OutputError(FixrayError):
@@ -134,6 +134,57 @@ def write(path, save: Callable[[BinaryIO], None]) -> None:
         if isinstance(exc, OSError):
             raise OutputError(path, _reason(exc)) from None
         raise
+
+
+# image formats by extension (Pillow's names); no extension is PNG, so /dev/stdout works
+IMAGE_FORMATS = {".png": "PNG", ".ppm": "PPM", ".bmp": "BMP", ".tif": "TIFF", ".tiff": "TIFF"}
+STDOUT = "-"   # an output path that means standard output (PNG)
+
+
+def image_format(path) -> str:
+    """The Pillow format an image written to `path` gets, from its extension; UsageError
+    (exit 1) for one that is not an image format this tool writes."""
+    if str(path) == STDOUT:
+        return "PNG"
+    ext = Path(path).suffix.lower()
+    if not ext:
+        return "PNG"
+    if ext not in IMAGE_FORMATS:
+        raise UsageError(f"{_short(str(path))}: unknown image format '{ext}' (known: "
+                         f"{', '.join(IMAGE_FORMATS)}, or '-' for PNG on stdout)")
+    return IMAGE_FORMATS[ext]
+
+
+def check_image(path) -> None:
+    """check() for an image: its format first (a usage error), then the path."""
+    image_format(path)
+    if str(path) != STDOUT:
+        check(path)
+
+
+def write_image(path, arr) -> None:
+    """Writes an (H, W, 3) uint8 array in the format of `path`'s extension, whole or not
+    at all; '-' writes PNG to standard output."""
+    from PIL import Image
+
+    fmt = image_format(path)
+
+    def save(f):
+        Image.fromarray(arr, "RGB").save(f, format=fmt)
+
+    if str(path) != STDOUT:
+        write(path, save)
+        return
+    import io
+    import sys
+
+    buf = io.BytesIO()   # encoded whole first: a failed encode writes nothing
+    save(buf)
+    try:
+        sys.stdout.buffer.write(buf.getvalue())
+        sys.stdout.buffer.flush()
+    except OSError as exc:
+        raise OutputError("standard output", _reason(exc)) from None
 
 
 def write_png(path, arr) -> None:

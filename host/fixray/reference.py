@@ -152,6 +152,17 @@ def _shade_background(scene: Scene, pts, details=None):
 
 
 def render_rows(scene: Scene, row0: int, rows: int) -> np.ndarray:
+    """Rows row0.. of the image, (rows, width, 3) uint8: the float64 values rounded."""
+    return quantize(render_rows_float(scene, row0, rows))
+
+
+def quantize(img: np.ndarray) -> np.ndarray:
+    """A float64 image (0..255 scale) to uint8, rounded half up as the devices round."""
+    return np.clip(np.floor(img + 0.5), 0, 255).astype(np.uint8)
+
+
+def render_rows_float(scene: Scene, row0: int, rows: int) -> np.ndarray:
+    """Rows row0.. of the image, (rows, width, 3) float64 on the 0..255 scale, unrounded."""
     jj, ii = np.mgrid[row0:row0 + rows, 0:scene.width].astype(float)
     vp = np.asarray(scene.viewer)
     d = np.stack([ii - vp[0], jj - vp[1], np.full_like(ii, -vp[2])], axis=-1).reshape(-1, 3)
@@ -163,16 +174,17 @@ def render_rows(scene: Scene, row0: int, rows: int) -> np.ndarray:
     if (~hit).any():
         pts = np.stack([ii.reshape(-1), jj.reshape(-1), np.zeros(ii.size)], axis=-1)[~hit]
         out[~hit] = _shade_background(scene, pts)
-    img = np.clip(np.floor(out + 0.5), 0, 255).astype(np.uint8)
-    return img.reshape(rows, scene.width, 3)
+    return out.reshape(rows, scene.width, 3)
 
 
-def render(scene: Scene, progress=None) -> np.ndarray:
-    """The whole image, (height, width, 3) uint8, in row chunks to bound memory."""
-    img = np.empty((scene.height, scene.width, 3), dtype=np.uint8)
+def render(scene: Scene, progress=None, exact: bool = False) -> np.ndarray:
+    """The whole image, (height, width, 3) uint8 (float64, unrounded, when `exact`), in
+    row chunks to bound memory."""
+    img = np.empty((scene.height, scene.width, 3), dtype=np.float64 if exact else np.uint8)
+    rows = render_rows_float if exact else render_rows
     for r0 in range(0, scene.height, ROWS_PER_CHUNK):
         n = min(ROWS_PER_CHUNK, scene.height - r0)
-        img[r0:r0 + n] = render_rows(scene, r0, n)
+        img[r0:r0 + n] = rows(scene, r0, n)
         if progress:
             progress(n)
     return img
@@ -197,3 +209,19 @@ def classify_rows(scene: Scene, row0: int, rows: int) -> dict:
         _shade_background(scene, pts, det)
         out["bg_lit"] = det["bg_lit"]
     return out
+
+
+class _CallableModule(type(np)):
+    """`fixray.reference(scene)` is the API's reference image (api.reference), while
+    `fixray.reference.render(...)` stays this module's: the name is both, since a
+    submodule's import would otherwise replace a function of that name on the package."""
+
+    def __call__(self, scene, progress=None):
+        from .api import reference
+
+        return reference(scene, progress=progress)
+
+
+import sys as _sys  # noqa: E402
+
+_sys.modules[__name__].__class__ = _CallableModule

@@ -78,6 +78,11 @@ class FaultyPort:
         self._lines_seen = 0
         self._tail = b""   # the clean stream's unfinished frame, for counting LINEs
 
+    def expect_lines(self, lines: int) -> None:
+        """The image about to be rendered has `lines` lines: reset=F counts from them."""
+        if self.spec.reset is not None:
+            self._reset_after = max(1, round(self.spec.reset * lines))
+
     # --- the faults ----------------------------------------------------------------
     def _corrupt(self, data: bytes) -> bytes:
         if not data:
