@@ -109,9 +109,10 @@ def test_bad_output_paths_are_refused_before_the_render(capsys, tmp_path, monkey
 
 @pytest.mark.parametrize("opt", ["--stats-json", "--diff"])
 def test_unwritable_stats_and_diff_paths_are_refused_before_the_render(capsys, tmp_path, opt):
-    rc, err = run(capsys, "render", "flat", "-o", tmp_path / "x.png", opt, "/proc/s.out",
+    path = "/proc/s.png" if opt == "--diff" else "/proc/s.out"   # --diff's is an image
+    rc, err = run(capsys, "render", "flat", "-o", tmp_path / "x.png", opt, path,
                   "--device", "/nonexistent/tty")
-    assert rc == 2 and err.startswith("fixray: cannot write /proc/s.out: ")
+    assert rc == 2 and err.startswith(f"fixray: cannot write {path}: ")
     assert os.listdir(tmp_path) == []
 
 

@@ -135,7 +135,8 @@ class Result(_Image):
 @dataclass
 class Reference(_Image):
     """The float64 reference of a scene: `exact` (H, W, 3) float64 on the 0..255 scale,
-    unrounded; `image` the same rounded to uint8 as the devices round."""
+    unrounded and unclipped (a highlight may pass 255); `image` the same rounded to
+    uint8 and saturated, as the devices do."""
 
     exact: np.ndarray
     scene: Scene
@@ -223,7 +224,7 @@ class Device:
 
     def close(self) -> None:
         if self.link is not None:
-            link, self.link = self.link, None
+            link, self.link, self.session = self.link, None, None
             link.close()
 
     def __enter__(self) -> "Device":
