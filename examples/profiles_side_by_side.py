@@ -13,12 +13,7 @@ import argparse
 import sys
 
 import fixray
-
-PROFILES = ["fx64", "fx32-8", "fx32-10", "fx32-12", "fx32-14", "f32"]
-
-
-def device(profile: str) -> str:
-    return "sim" if profile == "fx64" else f"sim:{profile}"
+from fixray.profiles import PROFILES, sim_device   # every profile, and its host build
 
 
 def render_all(scene) -> dict:
@@ -27,7 +22,7 @@ def render_all(scene) -> dict:
     out = {}
     for profile in PROFILES:
         try:
-            out[profile] = fixray.render(scene, device=device(profile), check=True)
+            out[profile] = fixray.render(scene, device=sim_device(profile), check=True)
         except fixray.SceneError as exc:
             out[profile] = exc
     return out

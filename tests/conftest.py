@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import pytest_timeout  # noqa: F401  (pyproject's per-test `timeout` needs it: fail if absent)
 
-from fixray.devices import open_link
+from fixray.api import open_device
 from fixray.session import Session
 
 
@@ -17,16 +17,12 @@ def device_name() -> str:
     return os.environ.get("FIXRAY_TEST_DEVICE", "sim")
 
 
-def session_on(device: str, **kw):
-    """A Session on a fresh link to `device`, HELLO done, for a fixture to `yield from`: the
-    link closes when the fixture ends. Keyword arguments go to Session (timeout 10 s)."""
-    link = open_link(device)
-    try:
-        sess = Session(link.port, **{"timeout": 10.0, **kw})
-        sess.hello()
-        yield sess
-    finally:
-        link.close()
+def session_on(device: str, timeout: float = 10.0, retries: int = 3,
+               window_limit: int | None = None):
+    """The Session of a freshly opened `device` (fixray.open_device, HELLO done), for a
+    fixture to `yield from`: the device closes when the fixture ends."""
+    with open_device(device, timeout=timeout, retries=retries, window=window_limit) as dev:
+        yield dev.session
 
 
 @pytest.fixture(scope="session")

@@ -18,23 +18,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "host"))
 
-from fixray import protocol as P  # noqa: E402
-from fixray.devices import open_link  # noqa: E402
+from fixray.api import open_device  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
-from fixray.session import Session  # noqa: E402
 
 CONFIGS = [("rgb888", "none"), ("rgb888", "rle"), ("rgb565", "none"), ("rgb565", "rle")]
 
 
 def run(scene, baud, fmt, comp):
-    fmt_id = {v: k for k, v in P.PIXEL_FORMATS.items()}[fmt]
-    comp_id = {v: k for k, v in P.COMPRESSIONS.items()}[comp]
-    with open_link("sim", baudrate=baud) as link:
-        sess = Session(link.port, timeout=5.0, pixel_format=fmt_id, compress=comp_id)
-        sess.load_scene(scene)
-        out0 = sess.stats.link_bytes
-        res = sess.render(scene)
-    row = {"format": fmt, "compress": comp, "link_bytes": res.stats.link_bytes - out0,
+    with open_device("sim", baud=baud, timeout=5.0, format=fmt, compress=comp) as dev:
+        dev.session.load_scene(scene)   # the upload's bytes are not the render's
+        out0 = dev.session.stats.link_bytes
+        res = dev.render(scene).stats
+    row = {"format": fmt, "compress": comp, "link_bytes": res.link_bytes - out0,
            "render_bytes_in": res.render_bytes_in, "wall_s": res.wall_s}
     if baud:
         row["link_s"] = res.render_bytes_in * 10 / baud

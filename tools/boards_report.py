@@ -21,9 +21,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "host"))
 
 from fixray.devices import qemu  # noqa: E402
-from fixray.devices import open_link  # noqa: E402
+from fixray.api import render  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
-from fixray.session import Session  # noqa: E402
 
 REPORTED = ("microbit", "mps2-an385", "hifive1", "pico")
 
@@ -53,12 +52,9 @@ def sizes() -> dict[str, tuple[int, int]]:
 
 def demo_ticks(board: str) -> tuple[int, str]:
     scene = load_scene("demo")
-    with open_link(device(board)) as link:
-        sess = Session(link.port, timeout=10.0, window_limit=255)
-        sess.hello()
-        sess.load_scene(scene)
-        res = sess.render(scene)
-    return res.render_ticks, res.tick_unit
+    # the whole render granted up front: no CREDIT lands in a row's timing
+    res = render(scene, device=device(board), timeout=10.0, window=255).stats
+    return res.device_ticks, res.tick_unit
 
 
 def block(board: str, size: tuple[int, int], ticks: tuple[int, str]) -> str:

@@ -23,9 +23,8 @@ import measured  # noqa: E402  (tests/measured.py: the file's path and PSNR cap)
 import numpy as np  # noqa: E402
 from fixray import reference  # noqa: E402
 from fixray.errors import SceneError  # noqa: E402
-from fixray.devices import open_link  # noqa: E402
+from fixray.api import open_device  # noqa: E402
 from fixray.scene import bundled_scenes, load_scene, parse_scene  # noqa: E402
-from fixray.session import Session  # noqa: E402
 
 PROFILES = ["fx64", "f32", "fx32-8", "fx32-10", "fx32-12", "fx32-14"]
 
@@ -33,16 +32,15 @@ PROFILES = ["fx64", "f32", "fx32-8", "fx32-10", "fx32-12", "fx32-14"]
 def _renders(profile, scenes):
     """{name: PSNR or None (refused)} and the pooled PSNR of one profile's sim build."""
     out, sq, n = {}, 0.0, 0
-    with open_link("sim" if profile == "fx64" else f"sim:{profile}") as link:
-        s = Session(link.port, timeout=30.0)
-        assert s.hello().profile == profile
+    with open_device("sim" if profile == "fx64" else f"sim:{profile}", timeout=30.0) as dev:
+        assert dev.hello.profile == profile
         for name, scene in scenes:
             try:
-                s.load_scene(scene)
+                img = dev.render(scene).image
             except SceneError:
                 out[name] = None
                 continue
-            img, ref = s.render(scene).image, reference.render(scene)
+            ref = reference.render(scene)
             out[name] = round(measured.psnr_db(img, ref), 2)
             d = img.astype(float) - ref
             sq, n = sq + float((d ** 2).sum()), n + d.size

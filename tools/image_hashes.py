@@ -29,9 +29,8 @@ sys.path.insert(0, str(ROOT / "host"))
 
 from fixray import hardcases  # noqa: E402
 from fixray.errors import DeviceError, FixrayError, SceneError  # noqa: E402
-from fixray.devices import open_link  # noqa: E402
+from fixray.api import open_device  # noqa: E402
 from fixray.scene import bundled_scenes, load_scene, parse_scene  # noqa: E402
-from fixray.session import Session  # noqa: E402
 
 HASHES = ROOT / "tests" / "image_hashes.json"
 SIM_DEVICES = ("sim", "sim:fx32-8", "sim:fx32-10", "sim:fx32-12", "sim:fx32-14", "sim:f32",
@@ -94,20 +93,18 @@ def image_hash(img) -> str:
 def render_all(device: str, wanted: dict, progress=None) -> dict:
     """scene name -> hash (or `refused: FIELD`) on `device`."""
     out = {}
-    with open_link(device) as link:
-        sess = Session(link.port, timeout=120.0, window_limit=255)
-        hello = sess.hello()
+    with open_device(device, timeout=120.0, window=255) as dev:
         for name, scene in wanted.items():
-            scene = fit(scene, hello)
+            scene = fit(scene, dev.hello)
             try:
-                sess.load_scene(scene)
+                img = dev.render(scene).image
             except SceneError as exc:
                 out[name] = f"refused: {exc.field}"
                 continue
             except DeviceError as exc:
                 out[name] = f"device refused: {exc.what} ({exc.code})"
                 continue
-            out[name] = image_hash(sess.render(scene).image)
+            out[name] = image_hash(img)
             if progress:
                 progress(device, name)
     return out

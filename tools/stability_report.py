@@ -19,9 +19,8 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from fixray import hardcases, reference  # noqa: E402
 from fixray.compare import metrics  # noqa: E402
-from fixray.devices import open_link  # noqa: E402
+from fixray.api import open_device  # noqa: E402
 from fixray.scene import parse_scene  # noqa: E402
-from fixray.session import Session  # noqa: E402
 from probe import probe  # noqa: E402
 from test_stability import decisions_agree  # noqa: E402
 
@@ -32,14 +31,11 @@ def main(argv=None) -> int:
     p.add_argument("-o", "--output", default=str(ROOT / "docs" / "stability.md"))
     args = p.parse_args(argv)
     rows = []
-    with open_link(args.device) as link:
-        sess = Session(link.port, timeout=30.0)
-        sess.hello()
+    with open_device(args.device, timeout=30.0) as dev:
         for kind, gen in hardcases.KINDS.items():
             for seed in hardcases.SUITE_SEEDS:
                 scene = parse_scene(gen(seed))
-                sess.load_scene(scene)
-                img = sess.render(scene).image
+                img = dev.render(scene).image
                 m = metrics(img, reference.render(scene))
                 bad, amb = decisions_agree(scene, probe(scene))
                 rows.append((kind, seed, scene, m, amb.mean() * 100, len(bad)))

@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 
 from fixray.devices import simavr  # noqa: E402
 from fixray.compare import metrics  # noqa: E402
-from fixray.devices import open_link  # noqa: E402
+from fixray.api import render  # noqa: E402
 from fixray.reference import render as render_reference  # noqa: E402
 from fixray.scene import load_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
@@ -123,11 +123,7 @@ def measure() -> Measurement:
     sec = sections(simavr.image())
     (first, again), stats = render_on_uno(SCENE, renders=2)
     scene = load_scene(SCENE)
-    with open_link("sim:uno") as link:
-        sess = Session(link.port, timeout=10.0)
-        sess.hello()
-        sess.load_scene(scene)
-        sim_image = sess.render(scene).image
+    sim_image = render(scene, device="sim:uno", timeout=10.0).image
     m = metrics(first.image, render_reference(scene))
     return Measurement(profile=profile(), flash=sec.get(".text", 0) + sec.get(".data", 0),
                        data=sec.get(".data", 0), bss=sec.get(".bss", 0), stats=stats,

@@ -20,10 +20,9 @@ from . import reference
 from .bench import run as bench
 from .compare import metrics
 from .devices import build as project
-from .devices import open_link
 from .errors import FixrayError, SceneError
+from .api import open_device
 from .profiles import PROFILES, sim_device
-from .session import Session
 
 DEFAULT_MIN_PSNR = 50.0    # the bench's "within 50 dB of the reference"
 
@@ -108,15 +107,12 @@ def bench_costs(target: str, scene_name: str) -> tuple[dict[str, tuple[float, st
 
 
 def _accuracy(scene, ref, profile, row: Row, on_tick):
-    with open_link(sim_device(profile)) as link:
-        sess = Session(link.port, timeout=30.0)
-        sess.hello()
+    with open_device(sim_device(profile), timeout=30.0) as dev:
         try:
-            sess.load_scene(scene)
-        except SceneError as exc:
+            res = dev.render(scene, progress=on_tick)
+        except SceneError as exc:   # the profile refuses the scene, naming why
             row.accepted, row.refused = False, str(exc)
             return None
-        res = sess.render(scene, progress=on_tick)
     m = metrics(res.image, ref)
     row.psnr_db = None if math.isinf(m["psnr_db"]) else m["psnr_db"]
     row.over2_pct, row.max_err = m["over2_pct"], m["max_err"]
@@ -128,18 +124,14 @@ def _render_cost(scene, target, profile, row: Row, on_tick) -> None:
         row.cost_note = bench.CANNOT_RUN[(target, profile)]
         return
     dev = bench.device_for(target, _variant(profile))
-    with open_link(dev) as link:
-        sess = Session(link.port, timeout=60.0,
-                       **({"window_limit": 255} if target == "avr" else {}))
-        sess.hello()
+    with open_device(dev, timeout=60.0, window=255 if target == "avr" else None) as d:
         try:
-            sess.load_scene(scene)
+            res = d.render(scene, progress=on_tick)
         except SceneError as exc:
             row.cost_note = f"{dev} refuses it: {exc}"
             return
-        res = sess.render(scene, progress=on_tick)
-    scale, unit = bench.tick_scale(target, res.tick_unit)
-    row.cost, row.cost_unit = res.render_ticks * scale / (scene.width * scene.height), unit
+    scale, unit = bench.tick_scale(target, res.stats.tick_unit)
+    row.cost, row.cost_unit = res.stats.device_ticks * scale / (scene.width * scene.height), unit
 
 
 def advise(scene, target: str, min_psnr: float = DEFAULT_MIN_PSNR, cost: str = "auto",
@@ -164,7 +156,7 @@ def advise(scene, target: str, min_psnr: float = DEFAULT_MIN_PSNR, cost: str = "
         if res is None:
             tick(scene.height * (2 if cost == "render" and target != "host" else 1))
         elif cost == "render" and target == "host":
-            row.cost, row.cost_unit = res.render_ticks / (scene.width * scene.height), res.tick_unit
+            row.cost, row.cost_unit = res.stats.ticks_per_pixel, res.stats.tick_unit
         elif cost == "render":
             _render_cost(scene, target, p, row, tick)
         rows.append(row)

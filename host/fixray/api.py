@@ -201,6 +201,21 @@ class Device:
         self.faults = None   # the FaultyPort, when faults are injected: its .counts
 
     def open(self) -> "Device":
+        """connect(), then HELLO: the device's limits and profile are in `hello`."""
+        self.connect()
+        try:
+            self.hello = self.session.hello()
+        except BaseException:
+            self.close()
+            raise
+        return self
+
+    def connect(self) -> "Device":
+        """Starts the device (where it is a process) and opens its link, without a word
+        to it yet: a caller that tells "cannot start" from "does not answer" (the bench)
+        calls this, then open()."""
+        if self.link is not None:
+            return self
         from .devices import open_link
         from .session import MAX_WINDOW, Session
 
@@ -215,7 +230,6 @@ class Device:
                                    pixel_format=PIXEL_FORMATS[self.format],
                                    compress=COMPRESSIONS[self.compress],
                                    window_limit=self.window or MAX_WINDOW, baud=self.baud)
-            self.hello = self.session.hello()
         except BaseException:
             link.close()
             raise
@@ -244,6 +258,8 @@ class Device:
         carry the lines received as `partial = (image, have)`."""
         if self.session is None:
             raise UsageError(f"device {self.name} is not open (use it in a with block)")
+        if self.hello is None:
+            self.hello = self.session.hello()
         scene = as_scene(scene)
         if self.faults is not None:
             self.faults.expect_lines(scene.height)

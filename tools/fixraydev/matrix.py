@@ -17,12 +17,11 @@ import numpy as np
 
 from fixray import hardcases, reference
 from fixray.ambiguity import band, shading_bound
+from fixray.api import open_device
 from fixray.compare import metrics
-from fixray.devices import open_link
 from fixray.errors import SceneError
 from fixray.profiles import PROFILES, sim_device, stated_bound, tolerance, unit_vector_error
 from fixray.scene import parse_scene
-from fixray.session import Session
 
 
 @dataclass
@@ -90,19 +89,16 @@ def run(cases, profiles=PROFILES, progress=None, keep_images=False, refs=None) -
     refs = refs if refs is not None else {n: reference.render(s) for n, s in cases}
     cells = []
     for prof in profiles:
-        with open_link(sim_device(prof)) as link:
-            sess = Session(link.port, timeout=30.0)
-            sess.hello()
+        with open_device(sim_device(prof), timeout=30.0) as dev:
             for name, scene in cases:
                 try:
-                    sess.load_scene(scene)
-                except SceneError as exc:
+                    res = dev.render(scene)
+                except SceneError as exc:   # the profile refuses it, naming why
                     cells.append(Cell(name, prof, refused=str(exc)))
                 else:
-                    res = sess.render(scene)
                     cell = score(name, prof, scene, res.image, refs[name])
-                    cell.ticks_per_pixel = res.render_ticks / (scene.width * scene.height)
-                    cell.tick_unit = res.tick_unit
+                    cell.ticks_per_pixel = res.stats.ticks_per_pixel
+                    cell.tick_unit = res.stats.tick_unit
                     if not keep_images:
                         cell.image = None
                     cells.append(cell)

@@ -17,9 +17,8 @@ import sys
 from dataclasses import dataclass
 
 from fixray.bench.effects import BASE, LEVELS, effect_scene, small_spheres  # noqa: F401
-from fixray.devices import open_link
+from fixray.api import open_device
 from fixray.scene import parse_scene
-from fixray.session import Session
 
 @dataclass
 class Row:
@@ -29,19 +28,16 @@ class Row:
     unit: str
 
 
-def measure(device: str, spec: dict, repeats: int, sess_cache: dict) -> tuple[float, str]:
-    if device not in sess_cache:
-        link = open_link(device)
-        sess = Session(link.port, timeout=30.0, window_limit=255)
-        sess.hello()
-        sess_cache[device] = (link, sess)
-    _, sess = sess_cache[device]
-    scene = parse_scene(spec)
-    sess.load_scene(scene)
+def measure(device: str, spec: dict, repeats: int, dev_cache: dict) -> tuple[float, str]:
+    if device not in dev_cache:
+        # the whole request granted up front: no CREDIT lands in a row's timing
+        dev_cache[device] = open_device(device, timeout=30.0, window=255)
+    dev = dev_cache[device]
+    scene = parse_scene(spec)   # one Scene: sent once, rendered `repeats` times
     best = None
     for _ in range(repeats):
-        res = sess.render(scene)
-        best = res.render_ticks if best is None else min(best, res.render_ticks)
+        res = dev.render(scene).stats
+        best = res.device_ticks if best is None else min(best, res.device_ticks)
     return best / (scene.width * scene.height), res.tick_unit
 
 
@@ -64,8 +60,8 @@ def run(device: str, variant_prefix: str | None, repeats: int, sphere_counts, pr
         for n in sphere_counts:
             add(f"{n} small spheres, all effects", device, small_spheres(n))
     finally:
-        for link, _ in cache.values():
-            link.close()
+        for dev in cache.values():
+            dev.close()
     return rows
 
 

@@ -33,9 +33,8 @@ from .. import reference
 from . import effects
 from ..compare import metrics, save_rgb
 from ..errors import FixrayError, LinkError, SceneError
-from ..devices import open_link
+from ..api import Device
 from ..scene import check_limits, load_scene, parse_scene
-from ..session import Session
 
 # (profile, fraction bits, variant suffix); fraction bits: fx64 coordinates are Q.12 and
 # exact, fx32 its F, f32 the 23 stored significand bits
@@ -222,8 +221,11 @@ def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progr
                 continue
             dev = device_for(target, variant)
             todo = scenes + extra[target] + (effects if target == eff_target else [])
+            # the Uno's cycles are exact only without CREDIT frames mid-render (their
+            # receive interrupt would land in a row's timing): one grant for all rows
+            device = Device(dev, timeout=60.0, window=255 if target == "avr" else None)
             try:
-                link = open_link(dev)
+                device.connect()
             except FixrayError as exc:
                 msg = f"{dev}: cannot start ({str(exc).splitlines()[0]})"
                 if required:
@@ -239,39 +241,34 @@ def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progr
             started = True
             flash = flash_bytes(dev)
             try:
-                # the Uno's cycles are exact only without CREDIT frames mid-render (their
-                # receive interrupt would land in a row's timing): one grant for all rows
-                sess = Session(link.port, timeout=60.0,
-                               **({"window_limit": 255} if target == "avr" else {}))
-                sess.hello()
+                hello = device.open().hello
                 reps = 1 if (TARGETS[target][1] or quick) else repeats
                 for name, scene in todo:
                     row = Row(prof, frac, target, name, dev, flash_bytes=flash,
                               pixels=scene.width * scene.height)
                     try:
-                        check_limits(scene, sess.hello_info)
+                        check_limits(scene, hello)
                     except SceneError as exc:
                         row.error = f"exceeds the device's limits: {exc}"
                         row.limited = True
                         rows.append(row)
                         progress(f"  {dev:24} {name:20} {row.error}")
                         continue
+                    best = None
                     try:
-                        sess.load_scene(scene)
+                        for _ in range(reps):   # the scene is sent once, rendered reps times
+                            res = device.render(scene)
+                            if best is None or res.stats.device_ticks < best.stats.device_ticks:
+                                best = res
                     except SceneError as exc:
                         row.error = f"cannot represent: {exc}"
                         rows.append(row)
                         progress(f"  {dev:24} {name:20} {row.error}")
                         continue
-                    best = None
-                    for _ in range(reps):
-                        res = sess.render(scene)
-                        if best is None or res.render_ticks < best.render_ticks:
-                            best = res
                     m = metrics(best.image, refs[name])
                     diff = best.image.astype(float) - refs[name].astype(float)
-                    scale, row.tick_unit = tick_scale(target, best.tick_unit)
-                    row.ticks = int(round(best.render_ticks * scale))
+                    scale, row.tick_unit = tick_scale(target, best.stats.tick_unit)
+                    row.ticks = int(round(best.stats.device_ticks * scale))
                     row.ticks_per_pixel = row.ticks / row.pixels
                     row.psnr_db = None if math.isinf(m["psnr_db"]) else m["psnr_db"]
                     row.max_err = m["max_err"]
@@ -289,7 +286,7 @@ def run(targets, quick: bool, repeats: int, image_dir: Path | None = None, progr
                     progress(f"  {dev:24} {name:20} {row.ticks_per_pixel:10.1f} {row.tick_unit:8} "
                              f"PSNR {row.psnr_db if row.psnr_db is not None else math.inf:6.2f}")
             finally:
-                link.close()
+                device.close()
     return rows, notes
 
 
