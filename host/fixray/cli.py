@@ -95,7 +95,6 @@ def _scene_facts(spec: str, scene) -> dict:
 
 def cmd_render(args) -> int:
     from . import api
-    from .compare import format_metrics
     from .devices.inject import FaultSpec
 
     scene = api.as_scene(args.scene)
@@ -108,7 +107,7 @@ def cmd_render(args) -> int:
     # the summary goes to stderr when the image itself goes to stdout
     say = sys.stderr if str(out) == outputs.STDOUT else sys.stdout
     try:
-        rc = _render(args, scene, out, spec, check, report, say, api, format_metrics)
+        rc = _render(args, scene, out, spec, check, report, say)
     except FixrayError as exc:
         _failed_stats(args, report, str(exc), exc.exit_code)
         raise
@@ -132,7 +131,11 @@ def _failed_stats(args, report: dict, message: str, status: int) -> None:
         pass
 
 
-def _render(args, scene, out, spec, check, report, say, api, format_metrics) -> int:
+def _render(args, scene, out: Path, spec, check: bool, report: dict, say) -> int:
+    """The render itself, its summary on `say`, the image and its figures written."""
+    from . import api
+    from .compare import format_metrics
+
     dev = api.Device(args.device, timeout=args.timeout, retries=args.retries, baud=args.baud,
                      format=args.format, compress=args.compress, inject=spec)
     with dev.open():
