@@ -180,7 +180,8 @@ class Device:
     context manager; `open_device()` makes one. Options: timeout and retries per request,
     baud (a serial port's rate; paces sim), format ('rgb888' or 'rgb565'), compress
     ('rle' or 'none'), window (lines granted at once; 255 grants a whole render up front,
-    as the measuring tools do), inject (a devices.inject.FaultSpec or its text)."""
+    as the measuring tools do, and the default for emulated boards), inject (a
+    devices.inject.FaultSpec or its text)."""
 
     def __init__(self, name: str = "sim", *, timeout: float = 3.0, retries: int = 3,
                  baud: int | None = None, format: str = "rgb888", compress: str = "rle",
@@ -217,7 +218,7 @@ class Device:
         if self.link is not None:
             return self
         from .devices import open_link
-        from .session import MAX_WINDOW, Session
+        from .session import Session
 
         link = open_link(self.name, baudrate=self.baud)
         try:
@@ -229,12 +230,21 @@ class Device:
             self.session = Session(port, timeout=self.timeout, retries=self.retries,
                                    pixel_format=PIXEL_FORMATS[self.format],
                                    compress=COMPRESSIONS[self.compress],
-                                   window_limit=self.window or MAX_WINDOW, baud=self.baud)
+                                   window_limit=self.window or self._window(link),
+                                   baud=self.baud)
         except BaseException:
             link.close()
             raise
         self.link = link
         return self
+
+    @staticmethod
+    def _window(link) -> int:
+        """An emulated board's ticks are exact only if no CREDIT reaches it while it times
+        its rows: it is granted the whole request up front (README "Boards")."""
+        from .session import MAX_WINDOW
+
+        return 255 if getattr(link, "exact_window", False) else MAX_WINDOW
 
     def close(self) -> None:
         if self.link is not None:

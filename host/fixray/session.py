@@ -75,8 +75,9 @@ class _Render:
     and the scene it holds), so nothing of one render leaks into the next."""
 
     scene: Scene
+    span: range             # the rows asked of this device (all of them, or a share)
     img: np.ndarray
-    have: np.ndarray
+    have: np.ndarray        # rows outside `span` count as had: nobody waits for them here
     asked: np.ndarray
     budget: object          # deadline.Budget: the render's overall deadline, and why
     overall: Deadline
@@ -85,9 +86,11 @@ class _Render:
     unit: str = "?"
 
     @classmethod
-    def start(cls, scene: Scene, budget, progress, unit: str) -> "_Render":
+    def start(cls, scene: Scene, span: range, budget, progress, unit: str) -> "_Render":
         h, w = scene.height, scene.width
-        return cls(scene, np.zeros((h, w, 3), dtype=np.uint8), np.zeros(h, dtype=bool),
+        have = np.zeros(h, dtype=bool)
+        have[:span.start] = have[span.stop:] = True
+        return cls(scene, span, np.zeros((h, w, 3), dtype=np.uint8), have,
                    np.zeros(h, dtype=np.int32), budget, Deadline(budget.seconds), progress,
                    unit=unit)
 
@@ -372,31 +375,37 @@ class Session:
             return min(255, self.window_limit)
         return max(2, min(self.window_limit, HOST_BUFFER_BYTES // line))
 
-    def render(self, scene: Scene, progress=None) -> RenderResult:
-        """Renders every row of `scene` (uploading it first unless it is the scene
-        load_scene() sent); re-requests lost or corrupt rows; raises when it cannot.
-        Whatever ends it (a LinkError, a DeviceError, Ctrl-C), the exception carries the
-        rows received so far as `partial = (image, have)`."""
+    def render(self, scene: Scene, progress=None, rows=None) -> RenderResult:
+        """Renders every row of `scene`, or the contiguous range `rows` (a range: the part
+        of a frame dealt to this device, fixray.multi), uploading the scene first unless it
+        is the one load_scene() sent; re-requests lost or corrupt rows; raises when it
+        cannot. Whatever ends it (a LinkError, a DeviceError, Ctrl-C), the exception
+        carries the rows received so far as `partial = (image, have)`."""
+        span = range(scene.height) if rows is None else rows
+        if span.step != 1 or not 0 <= span.start < span.stop <= scene.height:
+            raise ValueError(f"rows {span} are not a range of the image's {scene.height} rows")
         if self._scene is not scene:
             self.load_scene(scene)
         unit = self.hello_info.tick_unit if self.hello_info else "?"
-        st = _Render.start(scene, self.render_budget(scene), progress, unit)
+        st = _Render.start(scene, span, self.render_budget(scene, len(span)), progress, unit)
         try:
             return self._render(st)
         except BaseException as exc:
             if getattr(exc, "partial", None) is None:
+                st.have[:span.start] = st.have[span.stop:] = False
                 exc.partial = (st.img, st.have)
             raise
 
-    def render_budget(self, scene: Scene):
+    def render_budget(self, scene: Scene, lines: int | None = None):
         """The render's overall deadline (fixray.deadline), from its lines and bytes."""
         line = scene.width * P.BYTES_PER_PIXEL[self.pixel_format] + 4 + P.FRAME_OVERHEAD
-        return render_budget(scene.height, line, self.timeout, self.retries, self.baud)
+        return render_budget(scene.height if lines is None else lines, line, self.timeout,
+                             self.retries, self.baud)
 
     def _render(self, st: _Render) -> RenderResult:
         t0 = time.monotonic()
         in0 = self.stats.bytes_in
-        scene, have, asked = st.scene, st.have, st.asked
+        scene, have, asked, span = st.scene, st.have, st.asked, st.span
         # a row asked for this often and never intact means the link is unusable (a line
         # that gets through 1 time in 4 still fails 64 times in a row only 1e-8 of the time)
         row_budget = max(64, 4 * self.retries + 4)
@@ -406,17 +415,17 @@ class Session:
             if st.overall.expired():
                 line = int(np.flatnonzero(~have)[0])
                 err = LinkError(f"the render did not finish within its deadline of "
-                                f"{st.budget}: {int(have.sum())}/{scene.height} lines in, "
-                                f"at line {line}")
+                                f"{st.budget}: {int(have[span].sum())}/{len(span)} lines "
+                                f"in, at line {line}")
                 err.deadline = st.budget
                 raise err
             missing = np.flatnonzero(~have)
             row0 = int(missing[0])
             if first_pass:
-                count, rows = scene.height, None
+                count, rows = len(span), None
             else:
-                span = P.max_mask_rows(self.hello_info.rx_max)
-                rows = [int(r) for r in missing if r < row0 + span]
+                reach = P.max_mask_rows(self.hello_info.rx_max)
+                rows = [int(r) for r in missing if r < row0 + reach]
                 count = rows[-1] - row0 + 1
                 self.stats.retransmits += 1
                 self.stats.lines_rerequested += len(rows)
