@@ -14,11 +14,10 @@ import pytest
 import exact
 import measured
 import pinned
+import fixray
 from fixray import hardcases, reference
 from fixray.errors import SceneError
-from fixray.devices import open_link
 from fixray.scene import parse_scene
-from fixray.session import Session
 from probe import probe
 from test_error_bounds import quantise
 
@@ -139,10 +138,10 @@ def test_pinned_scenes_pin_what_they_say():
 
 @pytest.fixture(scope="module", params=PROFILES)
 def profile_session(request):
-    with open_link("sim" if request.param == "fx64" else f"sim:{request.param}") as link:
-        s = Session(link.port, timeout=30.0)
-        assert s.hello().profile == request.param
-        yield request.param, s
+    with fixray.open_device("sim" if request.param == "fx64" else f"sim:{request.param}",
+                            timeout=30.0) as dev:
+        assert dev.hello.profile == request.param
+        yield request.param, dev.session
 
 
 def test_pinned_scenes_on_every_profile(profile_session):

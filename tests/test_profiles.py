@@ -5,11 +5,10 @@ and held to what the issue requires (f32 >= 50 dB like fx64) or to what was meas
 import numpy as np
 import pytest
 
+import fixray
 from fixray import reference
 from fixray.errors import SceneError
-from fixray.devices import open_link
 from fixray.scene import bundled_scenes, load_scene
-from fixray.session import Session
 from conftest import huge_close_sphere
 import measured
 
@@ -26,17 +25,15 @@ def ref(name):
 def suite(variant):
     """(per-scene PSNR, pooled PSNR, refused scenes) of one profile's build."""
     out, sq, n, refused = {}, 0.0, 0, []
-    with open_link(f"sim:{variant}") as link:
-        s = Session(link.port, timeout=30.0)
-        assert s.hello().profile == variant
+    with fixray.open_device(f"sim:{variant}", timeout=30.0) as dev:
+        assert dev.hello.profile == variant
         for name in SCENES:
-            scene = load_scene(name)
             try:
-                s.load_scene(scene)
+                img = dev.render(name).image
             except SceneError:
                 refused.append(name)
                 continue
-            d = s.render(scene).image.astype(float) - ref(name)
+            d = img.astype(float) - ref(name)
             mse = float((d ** 2).mean())
             out[name] = np.inf if mse == 0 else 10 * np.log10(255 ** 2 / mse)
             sq, n = sq + float((d ** 2).sum()), n + d.size
@@ -92,8 +89,6 @@ def test_fx32_refuses_a_radius_its_frame_format_cannot_hold():
     sphere raises qs while a close viewer keeps the rays short, and that sphere is refused
     by name before anything is sent."""
     scene = huge_close_sphere()
-    with open_link("sim:fx32-14") as link:
-        s = Session(link.port, timeout=10.0)
-        s.hello()
+    with fixray.open_device("sim:fx32-14", timeout=10.0) as dev:
         with pytest.raises(SceneError, match=r"spheres\[1\]\.radius.*too large for fx32-14"):
-            s.load_scene(scene)
+            dev.render(scene)
