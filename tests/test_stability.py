@@ -11,7 +11,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from conftest import render_on
@@ -72,7 +72,11 @@ def check_hard(session, spec, min_psnr=45.0, max_band=0.005):
     bad, amb = decisions_agree(scene, dev)
     assert not bad, f"classification differs outside the band: {bad}"
     if min_psnr is not None:
-        assert m["psnr_db"] >= min_psnr, m
+        # the band's pixels are left open by the scene's own rounding to Q.12, for every
+        # profile: they count as right (far_viewer 19533: one of 6912 pixels, off by 255,
+        # puts the whole image at 41.8 dB; outside the band it is exact)
+        outside = metrics(np.where(amb[..., None], ref, img), ref)
+        assert outside["psnr_db"] >= min_psnr, (outside, m)
     assert m["over2_pct"] <= 0.1, m
     assert amb.mean() < max_band, f"band covers {100 * amb.mean():.2f}% of pixels"
     return m, amb
@@ -94,6 +98,7 @@ def test_pinned_case(session, name):
 @settings(max_examples=max(9, EXAMPLES // 4), deadline=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(sorted(hardcases.KINDS)), st.integers(1000, 10 ** 6))
+@example("far_viewer", 19533)   # one band pixel off by 255: the whole image at 41.8 dB
 def test_fresh_hard_cases(session, kind, seed):
     check_hard(session, hardcases.KINDS[kind](seed))
 

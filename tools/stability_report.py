@@ -46,7 +46,7 @@ def main(argv=None) -> int:
            "is the share of pixels whose deciding quantity lies within the profile's error "
            "bound of its threshold (docs/numerics.md); outside it the core's classification "
            "must equal the reference's. Limits asserted by tests/test_stability.py: band "
-           "< 0.5%, PSNR >= 45 dB, off by > 2 <= 0.1%, no mismatch outside the band. These "
+           "< 0.5%, PSNR >= 45 dB (the band's pixels counted as right), off by > 2 <= 0.1%, no mismatch outside the band. These "
            "rows are the default profile, fx64; every profile on the same cases, with the "
            "bound each states and what each refuses, is [accuracy-atlas.md]"
            "(accuracy-atlas.md) (`make atlas`).", "",
