@@ -140,3 +140,17 @@ def test_reference_and_compare_describe_themselves(capsys, command, words):
     assert rc == 0
     description = out.split("\n\n")[1]   # argparse: usage, then the description
     assert words in " ".join(description.split())
+
+
+def test_a_reader_that_goes_away_ends_it_quietly():
+    """`fixray info | head`: stdout's reader closes first; no traceback, exit 141."""
+    import subprocess
+    import sys
+
+    p = subprocess.Popen([sys.executable, "-m", "fixray", "info", "--device", "sim"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()
+    err = p.stderr.read()
+    p.stderr.close()
+    assert p.wait(timeout=60) == 141, err
+    assert b"Traceback" not in err and b"Exception ignored" not in err, err

@@ -14,6 +14,7 @@ __version__ = "0.1.0"
 # name -> the module that defines it (imported when the name is first used)
 _LAZY = {
     "render": "api", "open_device": "api", "Device": "api", "Result": "api",
+    "SharedResult": "api",
     "RenderStats": "api", "Reference": "api", "metrics": "api", "as_scene": "api",
     "Scene": "scene", "Sphere": "scene", "load_scene": "scene", "parse_scene": "scene",
     "bundled_scenes": "scene",

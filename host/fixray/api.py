@@ -110,8 +110,30 @@ class RenderStats:
         return d
 
 
+class _Checked(_Image):
+    """A device's image of a scene, which can be held against the float64 reference."""
+
+    scene: Scene
+    reference: np.ndarray | None
+
+    def error_map(self) -> np.ndarray:
+        """The error heatmap against the reference (compare.heatmap); rendered if needed."""
+        from .compare import heatmap
+
+        if self.reference is None:
+            self.reference = reference(self.scene).image
+        return heatmap(self.image, self.reference)
+
+    def _check(self) -> None:
+        from . import reference as ref
+        from .compare import metrics as figures
+
+        self.reference = ref.render(self.scene)
+        self.accuracy = figures(self.image, self.reference)
+
+
 @dataclass
-class Result(_Image):
+class Result(_Checked):
     """One render: `image` (H, W, 3) uint8 exactly as the device rendered it, `stats`,
     the device's `hello`, and with check=True the float64 `reference` (rounded to
     uint8) and the `accuracy` figures (compare.metrics)."""
@@ -123,13 +145,24 @@ class Result(_Image):
     reference: np.ndarray | None = None
     accuracy: dict | None = None
 
-    def error_map(self) -> np.ndarray:
-        """The error heatmap against the reference (compare.heatmap); rendered if needed."""
-        from .compare import heatmap
 
-        if self.reference is None:
-            self.reference = reference(self.scene).image
-        return heatmap(self.image, self.reference)
+@dataclass
+class SharedResult(_Checked):
+    """One frame dealt across several devices (render with a list of devices;
+    fixray.multi): `image`, `shares` (a multi.DeviceShare per device: rows rendered, link
+    bytes, ticks, and why it was dropped, if it was), `wall_s`, and with check=True
+    `reference` and `accuracy`."""
+
+    image: np.ndarray
+    scene: Scene
+    shares: list
+    wall_s: float
+    reference: np.ndarray | None = None
+    accuracy: dict | None = None
+
+    @property
+    def dropped(self) -> list:
+        return [s for s in self.shares if s.dropped]
 
 
 @dataclass
@@ -175,6 +208,17 @@ def metrics(image, reference) -> dict:
     return figures(_array(image), _array(reference))
 
 
+def _link_codes(format: str, compress: str) -> tuple[int, int]:
+    """The protocol's codes of a pixel format and a compression named as the CLI names them."""
+    if format not in PIXEL_FORMATS:
+        raise UsageError(f"unknown pixel format {format!r} (known: "
+                         f"{', '.join(PIXEL_FORMATS)})")
+    if compress not in COMPRESSIONS:
+        raise UsageError(f"unknown compression {compress!r} (known: "
+                         f"{', '.join(COMPRESSIONS)})")
+    return PIXEL_FORMATS[format], COMPRESSIONS[compress]
+
+
 class Device:
     """One device, opened once (HELLO done) and rendering any number of scenes. A
     context manager; `open_device()` makes one. Options: timeout and retries per request,
@@ -186,12 +230,7 @@ class Device:
     def __init__(self, name: str = "sim", *, timeout: float = 3.0, retries: int = 3,
                  baud: int | None = None, format: str = "rgb888", compress: str = "rle",
                  window: int | None = None, inject=None):
-        if format not in PIXEL_FORMATS:
-            raise UsageError(f"unknown pixel format {format!r} (known: "
-                             f"{', '.join(PIXEL_FORMATS)})")
-        if compress not in COMPRESSIONS:
-            raise UsageError(f"unknown compression {compress!r} (known: "
-                             f"{', '.join(COMPRESSIONS)})")
+        _link_codes(format, compress)
         if isinstance(inject, str):
             from .devices.inject import FaultSpec
 
@@ -285,11 +324,7 @@ class Device:
             tick_note=self.tick_note)
         out = Result(res.image, scene, stats, self.hello)
         if check:
-            from . import reference as ref
-            from .compare import metrics as figures
-
-            out.reference = ref.render(scene)
-            out.accuracy = figures(out.image, out.reference)
+            out._check()
         return out
 
 
@@ -304,7 +339,12 @@ def render(scene, device="sim", *, check: bool = False, progress=None, **options
     such as 'demo') on `device` (a name as --device takes, or an open Device), and returns
     a Result: .image (H, W, 3) uint8, .stats, .to_pil(), .save(path), and with check=True
     .accuracy and .reference. Options as for Device (timeout, retries, baud, format,
-    compress, window, inject)."""
+    compress, window, inject). A list of device names deals the frame's rows across them
+    (fixray.multi) and returns a SharedResult."""
+    if isinstance(device, (list, tuple)):
+        if len(device) != 1:
+            return _render_shared(as_scene(scene), list(device), check, progress, **options)
+        device = device[0]
     if isinstance(device, Device):
         if options:
             raise UsageError(f"options {', '.join(sorted(options))} belong to open_device() "
@@ -313,6 +353,24 @@ def render(scene, device="sim", *, check: bool = False, progress=None, **options
     scene = as_scene(scene)   # an invalid scene is refused before a device is started
     with open_device(device, **options) as dev:
         return dev.render(scene, check=check, progress=progress)
+
+
+def _render_shared(scene, devices, check, progress, *, timeout: float = 3.0,
+                   retries: int = 3, baud: int | None = None, format: str = "rgb888",
+                   compress: str = "rle", **others) -> SharedResult:
+    from .multi import render_many
+
+    if not devices:
+        raise UsageError("render: an empty list of devices")
+    if others:
+        raise UsageError(f"options {', '.join(sorted(others))} work on one device only")
+    fmt, comp = _link_codes(format, compress)
+    got = render_many(scene, devices, timeout=timeout, retries=retries, baud=baud,
+                      pixel_format=fmt, compress=comp, progress=progress)
+    out = SharedResult(got.image, scene, got.shares, got.wall_s)
+    if check:
+        out._check()
+    return out
 
 
 def json_safe(figures: dict) -> dict:

@@ -7,6 +7,7 @@
     3  the device or link failed: no reply, retries exhausted, device refused a request,
        a device that talks without progress, a malformed message
   130  interrupted (Ctrl-C); 143 terminated (SIGTERM): both save the lines received
+  141  stdout was closed by its reader (a pipe into head)
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import signal
 import sys
 from pathlib import Path
@@ -97,20 +99,19 @@ def cmd_render(args) -> int:
     spec = FaultSpec.parse(args.inject) if args.inject else None
     _check_outputs(args, out)   # every output is checked before the device is asked
     devices = args.device or ["sim"]
-    if len(devices) > 1:
-        from .multi_cli import render_many_cmd
-
-        if spec:
-            raise UsageError("--inject works on one device only")
-        return render_many_cmd(args, scene, out, devices)
-    args.device = devices[0]
+    if len(devices) > 1 and spec:
+        raise UsageError("--inject works on one device only")
+    args.device = devices if len(devices) > 1 else devices[0]
     check = args.check or args.diff or args.min_psnr is not None
     report = {"version": __version__, "device": args.device,
               "scene": _scene_facts(args.scene, scene), "output": str(out)}
     # the summary goes to stderr when the image itself goes to stdout
     say = sys.stderr if str(out) == outputs.STDOUT else sys.stdout
+    run = _render
+    if len(devices) > 1:   # the rows dealt across the devices (multi_cli.py)
+        from .multi_cli import render_shared as run
     try:
-        rc = _render(args, scene, out, spec, check, report, say)
+        rc = run(args, scene, out, spec, check, report, say)
     except FixrayError as exc:
         _failed_stats(args, report, str(exc), exc.exit_code)
         raise
@@ -312,7 +313,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Render sphere scenes on a fixed-point device over a serial link, "
                     "and check them against a float64 reference.",
         epilog="Exit status: 0 ok, 1 usage or threshold, 2 bad input or unwritable output, "
-               "3 device or link failure, 130 Ctrl-C, 143 SIGTERM.")
+               "3 device or link failure, 130 Ctrl-C, 143 SIGTERM, 141 stdout closed by its "
+               "reader.")
     p.add_argument("--version", action="version", version=f"fixray {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
@@ -415,6 +417,14 @@ def main(argv=None) -> int:
         print(f"fixray: {'terminated' if signum == signal.SIGTERM else 'interrupted'}"
               f"{getattr(exc, 'note', '')}", file=sys.stderr)
         return 128 + signum
+    except BrokenPipeError:
+        # the reader of stdout went away (`fixray info | head`): end as a shell tool does,
+        # quietly, and keep the interpreter's last flush from raising again
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 128 + signal.SIGPIPE
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
