@@ -18,6 +18,7 @@ import math
 import os
 import signal
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 from . import __version__
@@ -67,6 +68,23 @@ def _save_partial(exc: BaseException, out: Path) -> str:
                f"{out} not written"
     return (f"; {int(have.sum())}/{len(have)} lines saved to {where} (missing lines "
             f"magenta), {out} not written")
+
+
+@contextmanager
+def _rendering(scene, desc: str, out: Path):
+    """The frame's progress bar; a render that fails or is interrupted inside it saves the
+    lines it received (OUT.partial.png) and says so in its one line."""
+    bar = _progress(scene.height, desc)
+    try:
+        yield bar
+    except FixrayError as exc:
+        exc.args = (f"{exc}{_save_partial(exc, out)}",)
+        raise
+    except KeyboardInterrupt as exc:
+        exc.note = _save_partial(exc, out)
+        raise
+    finally:
+        bar.close()
 
 
 def _check_outputs(args, out: Path) -> None:
@@ -144,17 +162,8 @@ def _render(args, scene, out: Path, spec, check: bool, report: dict, say) -> int
                      format=args.format, compress=args.compress, inject=spec)
     with dev.open():
         report.update(profile=dev.hello.profile, board=dev.hello.board)
-        bar = _progress(scene.height, f"{scene.name} on {args.device}")
-        try:
+        with _rendering(scene, f"{scene.name} on {args.device}", out) as bar:
             res = dev.render(scene, check=check, progress=bar.update)
-        except FixrayError as exc:
-            exc.args = (f"{exc}{_save_partial(exc, out)}",)
-            raise
-        except KeyboardInterrupt as exc:
-            exc.note = _save_partial(exc, out)
-            raise
-        finally:
-            bar.close()
     res.save(out)
     st = res.stats
     print(f"{out}: {scene.width}x{scene.height} from {args.device} ({st.profile} on "

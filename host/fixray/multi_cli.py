@@ -16,25 +16,19 @@ from .errors import FixrayError
 
 def render_shared(args, scene, out: Path, spec, check: bool, report: dict, say) -> int:
     """cli._render's counterpart for several devices: the same report, summary and exits."""
-    from .cli import EXIT_OK, EXIT_USAGE, _progress, _save_partial
+    from .cli import EXIT_OK, EXIT_USAGE, _rendering
     from .compare import format_metrics
 
-    bar = _progress(scene.height, f"{scene.name} on {len(args.device)} devices")
     try:
-        res = api.render(scene, args.device, check=check, progress=bar.update,
-                         timeout=args.timeout, retries=args.retries, baud=args.baud,
-                         format=args.format, compress=args.compress)
+        with _rendering(scene, f"{scene.name} on {len(args.device)} devices", out) as bar:
+            res = api.render(scene, args.device, check=check, progress=bar.update,
+                             timeout=args.timeout, retries=args.retries, baud=args.baud,
+                             format=args.format, compress=args.compress)
     except FixrayError as exc:
         got = getattr(exc, "result", None)
         if got is not None:   # every device failed: what each did goes in the stats
             report["per_device"] = [s.as_dict() for s in got.shares]
-        exc.args = (f"{exc}{_save_partial(exc, out)}",)
         raise
-    except KeyboardInterrupt as exc:
-        exc.note = _save_partial(exc, out)
-        raise
-    finally:
-        bar.close()
     res.save(out)
     link_bytes = sum(s.link_bytes for s in res.shares)
     print(f"{out}: {scene.width}x{scene.height} from {len(res.shares)} devices "
