@@ -196,3 +196,28 @@ def test_cli_multi_to_stdout_keeps_the_summary_off_the_image(tmp_path, single):
     assert got.returncode == 0, got.stderr
     assert np.array_equal(np.asarray(Image.open(io.BytesIO(got.stdout)).convert("RGB")), single)
     assert b"  sim-tcp (posix): " in got.stderr
+
+
+@pytest.mark.parametrize("mode", ["reset-loop", "ack-flood-render"])
+def test_cli_drops_a_device_that_fails_mid_frame_and_keeps_the_image(tmp_path, capsys, mode):
+    """A device that resets on every RENDER without recovering, or talks without sending
+    a line (tests/hostile_device.py), next to a good one: exit 0, the good one's image,
+    the drop named in the summary and the stats."""
+    from test_hostile import hostile
+
+    scene = load_scene("shadows")   # within the hostile device's 256-pixel width
+    on = session_on("sim")
+    try:
+        alone = render_on(next(on), scene)
+    finally:
+        on.close()
+    out, stats = tmp_path / "s.png", tmp_path / "s.json"
+    with hostile(mode) as url:
+        rc, text, err = run(capsys, "render", "shadows", "-d", "sim", "-d", url, "-o", str(out),
+                            "--timeout", "0.5", "--retries", "1", "--stats-json", str(stats))
+    assert rc == 0, err
+    assert np.array_equal(np.asarray(Image.open(out).convert("RGB")), alone)
+    assert f"  {url} (hostile): " in text and "dropped: " in text
+    blocks = json.loads(stats.read_text())["per_device"]
+    assert blocks[0]["dropped"] is None and blocks[1]["dropped"]
+    assert blocks[0]["rows"] + blocks[1]["rows"] == scene.height
