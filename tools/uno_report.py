@@ -226,11 +226,15 @@ def block(m: Measurement) -> str:
         f"PSNR {psnr} against the float64 reference. "
         f"On a real link (harness `--wire` at the image's {baud} baud, {w.cycles_per_byte} "
         f"cycles a byte, default RLE RGB888, the whole render granted up front): from the "
-        f"RENDER request's first bit to DONE's last, {w.total} cycles = "
-        f"{w.total / (mhz * 1e6):.2f} s, against {w.render} render cycles and "
-        f"{w.link} for the link's {w.bytes_out} bytes out (and the request) alone: "
-        f"{w.ratio:.3f} x the larger (target {TARGET_WIRE}: {met(w.ratio <= TARGET_WIRE)}); "
-        f"lines leave from a {m.tx_ring}-byte ring by interrupt while the next row renders.",
+        f"RENDER request's first bit to DONE's last, {w.total / (mhz * 1e6):.2f} s, against "
+        f"{w.render} render cycles and {w.link} for the link's {w.bytes_out} bytes out (and "
+        f"the request) alone: {w.ratio:.3f} x the larger (target {TARGET_WIRE}: "
+        f"{met(w.ratio <= TARGET_WIRE)}); lines leave from a {m.tx_ring}-byte ring by "
+        f"interrupt while the next row renders. The frame's own cycle count moves by a few "
+        f"hundred from one boot to the next (where the request's bits land against the "
+        f"timer's and the UART's phase), so it is given as time and ratio here; "
+        f"tests/test_uno.py holds it to {TARGET_WIRE}x and to the ceiling in "
+        f"tests/measured.json.",
         END])
 
 
