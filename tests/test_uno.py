@@ -233,8 +233,9 @@ def test_uno4_frame_on_a_real_link_overlaps_transmit_with_rendering(measured):
     """What a user on a real 115200-baud link waits, in simulated cycles from the RENDER
     request's first bit to DONE's last (harness --wire, its byte log): within 1.1x the
     larger of the render and the link alone, as when each line leaves by interrupt while
-    the next renders, and no more than was measured. Deterministic but for where Timer1's overflow interrupt falls before the
-    first tick read (39 cycles), far inside the ceiling."""
+    the next renders, and no more than was measured. Deterministic but for where the
+    request's bits land against the timer's and the UART's phase (a few hundred cycles
+    from boot to boot), far inside the ceiling."""
     w = measured.wire
     assert w.cycles_per_byte == simavr.CLOCK_HZ * 10 // 117647   # 8N1 at the Uno's 115200
     assert w.render == measured.render_ticks and w.bytes_out > 64 * 10
