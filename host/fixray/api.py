@@ -164,6 +164,10 @@ class SharedResult(_Checked):
     def dropped(self) -> list:
         return [s for s in self.shares if s.dropped]
 
+    @property
+    def link_bytes(self) -> int:
+        return sum(s.link_bytes for s in self.shares)
+
 
 @dataclass
 class Reference(_Image):

@@ -16,7 +16,7 @@ import threading
 import time
 from collections import deque
 from contextlib import ExitStack
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -60,11 +60,6 @@ class MultiResult:
     image: np.ndarray
     shares: list[DeviceShare]
     wall_s: float
-    have: np.ndarray = field(repr=False, default=None)
-
-    @property
-    def link_bytes(self) -> int:
-        return sum(s.link_bytes for s in self.shares)
 
     @property
     def dropped(self) -> list[DeviceShare]:
@@ -260,7 +255,7 @@ def _deal(scene, sessions, shares, progress, on_line) -> MultiResult:
         share.retransmits = sess.stats.retransmits
     if crashed:
         raise crashed[0]
-    result = MultiResult(img, shares, time.monotonic() - t0, have)
+    result = MultiResult(img, shares, time.monotonic() - t0)
     if not have.all():
         why = "; ".join(f"{s.device}: {s.dropped}" for s in shares if s.dropped)
         err = LinkError(f"every device failed ({why})")

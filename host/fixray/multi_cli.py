@@ -30,9 +30,8 @@ def render_shared(args, scene, out: Path, spec, check: bool, report: dict, say) 
             report["per_device"] = [s.as_dict() for s in got.shares]
         raise
     res.save(out)
-    link_bytes = sum(s.link_bytes for s in res.shares)
     print(f"{out}: {scene.width}x{scene.height} from {len(res.shares)} devices "
-          f"({res.shares[0].profile or '?'}) in {res.wall_s:.2f} s, {link_bytes} link bytes, "
+          f"({res.shares[0].profile or '?'}) in {res.wall_s:.2f} s, {res.link_bytes} link bytes, "
           f"{scene.height / max(res.wall_s, 1e-9):.0f} lines/s", file=say)
     for s in res.shares:
         state = f"dropped: {s.dropped}" if s.dropped else f"{s.retransmits} retransmits"
@@ -51,7 +50,7 @@ def render_shared(args, scene, out: Path, spec, check: bool, report: dict, say) 
     if args.stats_json:
         live = [s for s in res.shares if not s.dropped]
         report.update(profile=live[0].profile, width=scene.width, height=scene.height,
-                      wall_s=res.wall_s, link_bytes=link_bytes,
+                      wall_s=res.wall_s, link_bytes=res.link_bytes,
                       per_device=[s.as_dict() for s in res.shares],
                       format=args.format, compress=args.compress, baud=args.baud,
                       accuracy=api.json_safe(res.accuracy) if check else None,
