@@ -80,10 +80,15 @@ FR_INLINE int32_t fk_hit_floor_z(const fk_hit *h);
  * FK_ONE); lu gets unit(L - p) where the kernel forms it (fx64 keeps its
  * pieces in h instead). fx64 within e_p/R + e_p/|L - p| + 2^-25. */
 FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int l, fk_unit lu);
-/* H.N for the last fk_light's light: the Blinn-Phong half vector's cosine. */
+/* H.N for the last fk_light's light: the Blinn-Phong half vector's cosine
+ * (fx32: its square), in units of FK_HALF_ONE (FK_ONE unless the kernel says). */
+#ifndef FK_HALF_ONE
+#define FK_HALF_ONE FK_ONE
+#endif
 FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu);
-/* x^n for 0 <= x <= FK_ONE, n >= 1, by squaring: each product rounded to
- * nearest (ties up), so the error grows with log2 n, not n. */
+/* x^n for 0 <= x <= FK_HALF_ONE, n >= 1, by squaring: each product rounded to
+ * nearest (ties up), so the error grows with log2 n, not n (fx32: x is the
+ * cosine squared, and the result is in Q.15 too). */
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n);
 /* out = colour * (ka + sum kd N.L (kd * sd where shadowed)) + 255 ks sum hf,
  * rounded to nearest and clamped to 255 (never wraps: the sums have room for

@@ -22,6 +22,7 @@
 #define FK_ONE ((int32_t)1 << FK_F)
 #define FK_CONE ((int32_t)FR_COORD_ONE)
 #define FK_RW (FK_F + 1)                      /* bits of a reduced w component */
+#define FK_HALF_ONE ((int32_t)1 << 15)        /* fk_half, fk_pow: Q.15 whatever F */
 #define FK_EPS ((int32_t)FR_COORD_ONE / 256)  /* the segments' epsilon, coordinates */
 #define FK_NOTWIN 0xFFu
 
@@ -453,40 +454,70 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     return h->nl;
 }
 
-/* H.N with H = unit(L + V), without forming H: |L + V|^2 = 2 + 2 L.V, so
- * H.N = (N.L + N.V) / sqrt(2 + 2 L.V), one reciprocal square root */
+/* The highlight's cosine squared, (H.N)^2 with H along M = L + V, in Q.15
+ * (FK_HALF_ONE). Each of N, L, V is a Q.F unit vector whose length is off by
+ * up to sqrt 3 2^-(F+1), and a cosine formed as a dot product carries that
+ * error in full, n times over on a highlight of exponent n (n = 200 at F = 12:
+ * 3-7 levels). So the sine is formed instead: sin = |N x M| / |M|, the cross
+ * product exact, |M| = sqrt(2 + 2 L.V). Its errors (the lengths, the rsqrt's
+ * 2^-14) are relative to sin, about n^-1/2 where x^n is steep, so they move
+ * x^n by a few 2^-14 of itself; what is left is the rounded vectors'
+ * directions (docs/numerics.md, "fx32"). */
 FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
 {
-    int32_t num, lvd;
-    uint32_t S, y;
+    int32_t lvd, x[3];
+    int16_t m[3], xu[3];
+    uint32_t S, y, sn;
     unsigned e;
+    int c;
     if (!h->have_v) {
         int32_t v[3];
-        int c;
         for (c = 0; c < 3; c++) v[c] = h->pp->mw[c] - h->rel[c];   /* VP - p */
         fk_unit3_dir(v, h->vu);
         h->nv = fk_dotu(h->n, h->vu);
         h->have_v = true;
     }
-    num = h->nl + h->nv;                          /* Q.F, <= 2^(F+1) */
     lvd = FR_MUL16S(lu[0], h->vu[0]) + FR_MUL16S(lu[1], h->vu[1]) + FR_MUL16S(lu[2], h->vu[2]);
-    if (num <= 0 || lvd <= -((int32_t)1 << (2 * FK_F))) return 0;
-    S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |L + V|^2, Q.2F, < 2^30 */
+    if (h->nl + h->nv <= 0 || lvd <= -((int32_t)1 << (2 * FK_F))) return 0;
+    S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |M|^2, Q.2F, < 2^30 */
     e = (32u - fr_bits32(S)) >> 1;
     y = fr_rsqrt_p15(fr_shl32(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
-    /* rounded to nearest: a floor here biases every highlight low, by n times
-     * its half level (n = 200 at F = 12: 3-8 levels on a far viewer's) */
-    return (fk_frac)fr_shr32(FR_MUL16U(num, y) + fr_shl32(1u, 30u - FK_F - e), 31u - FK_F - e);
+    if (y > 65535u) y = 65535u;
+    for (c = 0; c < 3; c++) {                        /* M, Q.F: |M_c| <= 2^(F+1) */
+        int32_t t = (int32_t)lu[c] + h->vu[c];
+#if FK_F > 13
+        if (t > 32767) t = 32767;
+        if (t < -32767) t = -32767;
+#endif
+        m[c] = (int16_t)t;
+    }
+    for (c = 0; c < 3; c++) {                        /* N x M, Q.2F, |x_c| < 2^31 */
+        int c1 = c == 2 ? 0 : c + 1, c2 = c == 0 ? 2 : c - 1;
+        x[c] = FR_MUL16S(h->n[c1], m[c2]) - FR_MUL16S(h->n[c2], m[c1]);
+    }
+    /* |N x M| (2^-15 relative) cut to Q.14 world units (< 2^15.1: |M| <= 2),
+     * times 1/|M|: sin = |N x M| 2^(14 - 2F) y 2^(e - 31) */
+    sn = (fr_shr32((uint32_t)fk_unit3(x, xu), 2 * FK_F - 15) + 1u) >> 1;
+    sn = fr_shr32(FR_MUL16U(sn, y), 29u - FK_F - e);  /* sin, Q.16 */
+    sn = (sn + 1u) >> 1;                              /* Q.15 */
+    if (sn >= 0x8000u) return 0;
+    return FK_HALF_ONE - (fk_frac)((FR_MUL16U(sn, sn) + 0x4000u) >> 15);   /* cos^2 */
 }
 
+/* x^(n/2) for the cosine squared x in Q.15 (0 < x <= 1), by squaring in Q.15
+ * (16x16 products rounded to nearest: 2^-16 each, from a factor that the
+ * exponent has not yet amplified), times sqrt(x) for odd n. Q.15, F-free: the
+ * highlight's arithmetic adds under a level to what N, L, V's directions leave */
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
-    uint32_t r = (uint32_t)FK_ONE, ux = (uint32_t)x, half = (uint32_t)1 << (FK_F - 1);
-    while (n != 0) {
-        if (n & 1u) r = fr_shr32(FR_MUL16U(r, ux) + half, FK_F);
-        n >>= 1;
-        if (n != 0) {
-            ux = fr_shr32(FR_MUL16U(ux, ux) + half, FK_F);
+    uint32_t r = (uint32_t)1 << 15, ux = (uint32_t)x, half = (uint32_t)1 << 14;
+    uint16_t m = n >> 1;
+    if (n & 1u) r = fr_sqrt_p15(ux << 15);
+    while (m != 0) {
+        if (m & 1u) r = fr_shr32(FR_MUL16U(r, ux) + half, 15);
+        m >>= 1;
+        if (m != 0) {
+            ux = fr_shr32(FR_MUL16U(ux, ux) + half, 15);
             if (ux == 0) return 0;
         }
     }
@@ -519,7 +550,8 @@ FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
 {
-    uint32_t add = fr_shr32(a->ks * (uint32_t)hf + ((uint32_t)1 << (FK_F - 1)), FK_F);
+    /* hf in Q.15 (fk_pow): ks (< 2^17) times hf (<= 2^15) fits 32 bits */
+    uint32_t add = fr_shr32(a->ks * (uint32_t)hf + ((uint32_t)1 << 14), 15);
     int c;
     for (c = 0; c < 3; c++) a->acc[c] += add;
 }

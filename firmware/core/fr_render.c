@@ -160,7 +160,7 @@ FR_NOINLINE static fk_frac highlight(fk_hit *h, const fk_unit lu, uint16_t n)
 {
     fk_frac hn = fk_half(h, lu);
     if (hn <= 0) return 0;
-    return fk_pow(hn > FK_ONE ? FK_ONE : hn, n);
+    return fk_pow(hn > FK_HALF_ONE ? FK_HALF_ONE : hn, n);
 }
 #endif
 
