@@ -109,11 +109,23 @@ def band_rows(scene: Scene, row0: int, rows: int, tol) -> np.ndarray:
         hit = k >= 0
         pts = np.stack([ii.reshape(-1), jj.reshape(-1), np.zeros(ii.size)], axis=-1)
         pts[hit] = vp + t[hit, None] * d[hit]
+        # a profile whose segment direction is coarse (fx32's Q.F) moves the line by that
+        # error times the distance to the sphere tested, and its hit points by a share of
+        # their own sphere's radius (profiles.tolerance: shadow_dir, shadow_hit)
+        dir_e, hit_e = tol.get("shadow_dir", 0.0), tol.get("shadow_hit", 0.0)
+        r_hit = np.zeros(len(d))
+        if hit.any():
+            r_hit[hit] = np.array([s.radius for s in scene.spheres])[k[hit]]
         for lpos in scene.lights:
             seg = np.asarray(lpos) - pts
             for q, s in enumerate(scene.spheres):
-                near = _sphere_margins(pts, seg, pts - np.asarray(s.center), s.radius, tol_s,
-                                       eps=R.EPS, tol_end=tol_e)
+                ts, te = tol_s, tol_e
+                if dir_e or hit_e:
+                    mq = pts - np.asarray(s.center)
+                    extra = dir_e * np.sqrt(R._dot(mq, mq)) + hit_e * r_hit
+                    ts, te = tol_s + extra, tol_e + extra
+                near = _sphere_margins(pts, seg, pts - np.asarray(s.center), s.radius, ts,
+                                       eps=R.EPS, tol_end=te)
                 # a point on sphere q's twin is on q too, up to the hit point's own rounding
                 twin_q = twin[q][kk]
                 if twin_q.any():

@@ -137,7 +137,8 @@ def fx32_key_resolution(frac: int, radius: float) -> float:
 def tolerance(scene, profile: str) -> dict:
     """The ambiguity band's tolerances (ambiguity.band) for `profile`: fx64's (the scene's
     rounding to Q.12) plus, on visibility, how far the profile's own formats move a
-    silhouette, in world units at the sphere."""
+    silhouette, in world units at the sphere, and on shadows how far they move a
+    segment's line and roots (fx32: fx32_segment_error's per-distance terms too)."""
     from .ambiguity import fx64_tolerance
 
     tol = dict(fx64_tolerance(scene))
@@ -147,8 +148,12 @@ def tolerance(scene, profile: str) -> dict:
         # the segment test reduces m = a - C and R to 14 bits: a root to max(|m|, R) 2^-14,
         # |m| at most a sphere's reach to the farthest other sphere or image corner
         reach = max((_reach(scene, s) for s in scene.spheres), default=0.0)
+        r_max = max((s.radius for s in scene.spheres), default=0.0)
         for k in ("shadow", "shadow_end"):
-            tol[k] += reach * 2.0 ** -14
+            # plus the segment's length to 2^-15 (over a sphere's radius beyond |m|) and
+            # the hit point's rounding to Q.12 coordinates
+            tol[k] += reach * 2.0 ** -14 + r_max * 2.0 ** -15 + math.sqrt(3) * 2.0 ** -13
+        tol.update(fx32_segment_error(fx32_frac(profile)))
     elif profile == "f32":
         extra = max((f32_silhouette(scene, s, worst=True) / _to_pixels(scene, s)
                      for s in scene.spheres), default=0.0)
@@ -172,6 +177,17 @@ def _reach(scene, s) -> float:
     corners = [(x, y, 0.0) for x in (0, scene.width - 1) for y in (0, scene.height - 1)]
     return max([math.dist(s.center, o.center) + o.radius for o in scene.spheres] +
                [math.dist(s.center, c) for c in corners])
+
+
+def fx32_segment_error(frac: int) -> dict:
+    """How far fx32-F can move a shadow segment's line at a sphere, per unit of the
+    distance |m| from the segment's origin to the sphere's centre (shadow_dir: the
+    direction u in Q.F, each component to 2^-(F+1), rsqrt to 2^-14, the length to 2^-15),
+    and per unit of the radius of the sphere the origin lies on (shadow_hit: the hit
+    point p = C + R N with N in Q.F, to R 2^-F, fr_num.h). The tangency and the roots are
+    placed no better than that; ambiguity.band widens the segment's tolerance by it."""
+    return {"shadow_dir": math.sqrt(3) * 2.0 ** -(frac + 1) + 2.0 ** -14 + 2.0 ** -15,
+            "shadow_hit": 2.0 ** -frac}
 
 
 def fx32_root_error(frac: int, scene, s) -> float:
