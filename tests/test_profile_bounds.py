@@ -79,7 +79,7 @@ def test_the_45_db_bar_on_the_whole_image(cells, profile):
 
 @pytest.fixture(scope="module")
 def bundled():
-    return matrix.run([(n, load_scene(n)) for n in bundled_scenes()])
+    return matrix.run([(n, load_scene(n)) for n in bundled_scenes()], keep_images=True)
 
 
 @pytest.mark.parametrize("profile", PROFILES)
@@ -92,6 +92,32 @@ def test_every_bundled_scene_is_held_within_the_bound(bundled, profile):
             assert c.within_bound, (c.case, stated_bound(profile), c.outside)
             if profile in ("fx64", "fx32-12", "fx32-14", "f32"):
                 assert c.metrics["psnr_db"] >= 45.0, (c.case, c.metrics)
+
+
+@pytest.mark.parametrize("profile", ["fx32-10", "fx32-12", "fx32-14"])
+def test_no_decision_flips_outside_the_band(suite, bundled, profile):
+    """Outside the profile's band no pixel is off by more than 40 levels and its per-pixel
+    bound 1 + B: that far off is a decision (which sphere, lit or blocked) taken the other
+    way, and the band is where the profile's formats cannot take it (fx32: a shadow
+    segment's line placed to |m| times its Q.F direction's error plus R 2^-F,
+    profiles.fx32_segment_error). Without those terms fx32-10 flipped 6 shadow-edge pixels
+    outside its band on demo, multilight and overlap."""
+    from fixray.ambiguity import shading_bound
+    from fixray.profiles import unit_vector_error
+
+    scenes = dict(matrix.suite_cases())
+    scenes.update((n, load_scene(n)) for n in bundled_scenes())
+    refs = dict(suite[1])
+    for c in [*suite[0], *bundled]:
+        if c.profile != profile or c.refused is not None:
+            continue
+        scene = scenes[c.case]
+        ref = refs[c.case] if c.case in refs else reference.render(scene)
+        tol = tolerance(scene, profile)
+        allowed = 1.0 + shading_bound(scene, tol["delta"], unit_vector_error(profile))
+        err = np.abs(c.image.astype(np.int16) - ref.astype(np.int16)).max(axis=-1)
+        flips = (err > 40) & (err > allowed) & ~band(scene, tol)
+        assert not flips.any(), (c.case, np.argwhere(flips)[:5].tolist())
 
 
 def test_refused_before_anything_is_sent_with_exit_2(tmp_path, capsys):
