@@ -73,7 +73,7 @@ typedef struct {
     int32_t p[3], rel[3];     /* p and p - C, coordinate format */
     int32_t llen;             /* |L - p| of the last fk_light, coordinates */
     fk_unit n, vu, lu;        /* normal (reversed inside), unit(VP - p), unit(L - p) */
-    fk_frac nl, nv;           /* N.L of the last fk_light, N.V */
+    fk_frac nl;               /* N.L of the last fk_light */
     bool have_v, inner;
     const fk_prep *pp;
 } fk_hit;
@@ -454,64 +454,80 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     return h->nl;
 }
 
+/* (a b - c d) cut from Q.2F to Q.14 and squared: one component of N x M */
+FR_ALWAYS_INLINE uint32_t fk_cross_sq(int16_t a, int16_t b, int16_t c, int16_t d)
+{
+    uint32_t x = (uint32_t)fr_abs32(FR_MUL16S(a, b) - FR_MUL16S(c, d));
+    x = (fr_shr32(x, 2 * FK_F - 15) + 1u) >> 1;
+    return FR_MUL16U(x, x);
+}
+
 /* The highlight's cosine squared, (H.N)^2 with H along M = L + V, in Q.15
  * (FK_HALF_ONE). Each of N, L, V is a Q.F unit vector whose length is off by
  * up to sqrt 3 2^-(F+1), and a cosine formed as a dot product carries that
  * error in full, n times over on a highlight of exponent n (n = 200 at F = 12:
- * 3-7 levels). So the sine is formed instead: sin = |N x M| / |M|, the cross
- * product exact, |M| = sqrt(2 + 2 L.V). Its errors (the lengths, the rsqrt's
- * 2^-14) are relative to sin, about n^-1/2 where x^n is steep, so they move
- * x^n by a few 2^-14 of itself; what is left is the rounded vectors'
- * directions (docs/numerics.md, "fx32"). */
-FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
+ * 3-7 levels). So the sine is formed instead: sin^2 = |N x M|^2 / |M|^2, the
+ * cross product and |M|^2 exact. Its errors (the lengths, the
+ * rsqrt's 2^-14, N x M cut to Q.14) are relative to sin^2, or 2^-15 of sin,
+ * and sin is about n^-1/2 where x^n is steep, so they move x^n by a few 2^-14
+ * of itself; what is left is the rounded vectors' directions
+ * (docs/numerics.md, "fx32"). fk_half and fk_pow have one caller each
+ * (fr_render.c's highlight): inlined there, they cost no call's register saves
+ * on the AVR, which keeps uno4 within its 1.5 s. */
+FR_ALWAYS_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
 {
-    int32_t lvd, x[3];
-    int16_t m[3], xu[3];
-    uint32_t S, y, sn;
+    int16_t m[3];
+    uint32_t S = 0, y, sx = 0, P;
     unsigned e;
-    int c;
+    int c, k;
     if (!h->have_v) {
         int32_t v[3];
         for (c = 0; c < 3; c++) v[c] = h->pp->mw[c] - h->rel[c];   /* VP - p */
         fk_unit3_dir(v, h->vu);
-        h->nv = fk_dotu(h->n, h->vu);
         h->have_v = true;
     }
-    lvd = FR_MUL16S(lu[0], h->vu[0]) + FR_MUL16S(lu[1], h->vu[1]) + FR_MUL16S(lu[2], h->vu[2]);
-    if (h->nl + h->nv <= 0 || lvd <= -((int32_t)1 << (2 * FK_F))) return 0;
-    S = (uint32_t)(((int32_t)1 << (2 * FK_F)) + lvd) << 1;    /* |M|^2, Q.2F, < 2^30 */
-    e = (32u - fr_bits32(S)) >> 1;
-    y = fr_rsqrt_p15(fr_shl32(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
-    if (y > 65535u) y = 65535u;
-    for (c = 0; c < 3; c++) {                        /* M, Q.F: |M_c| <= 2^(F+1) */
-        int32_t t = (int32_t)lu[c] + h->vu[c];
+    for (c = 0; c < 3; c++) {                        /* M and |M|^2, Q.F and Q.2F, exact */
 #if FK_F > 13
+        int32_t t = (int32_t)lu[c] + h->vu[c];       /* |M_c| <= 2^(F+1) */
         if (t > 32767) t = 32767;
         if (t < -32767) t = -32767;
+#else
+        int16_t t = (int16_t)(lu[c] + h->vu[c]);     /* 16 bits on the AVR */
 #endif
         m[c] = (int16_t)t;
+        S += (uint32_t)FR_MUL16S(t, t);              /* < 2^(2F+2) (1 + 2^-F) */
     }
-    for (c = 0; c < 3; c++) {                        /* N x M, Q.2F, |x_c| < 2^31 */
-        int c1 = c == 2 ? 0 : c + 1, c2 = c == 0 ? 2 : c - 1;
-        x[c] = FR_MUL16S(h->n[c1], m[c2]) - FR_MUL16S(h->n[c2], m[c1]);
-    }
-    /* |N x M| (2^-15 relative) cut to Q.14 world units (< 2^15.1: |M| <= 2),
-     * times 1/|M|: sin = |N x M| 2^(14 - 2F) y 2^(e - 31) */
-    sn = (fr_shr32((uint32_t)fk_unit3(x, xu), 2 * FK_F - 15) + 1u) >> 1;
-    sn = fr_shr32(FR_MUL16U(sn, y), 29u - FK_F - e);  /* sin, Q.16 */
-    sn = (sn + 1u) >> 1;                              /* Q.15 */
-    if (sn >= 0x8000u) return 0;
-    return FK_HALF_ONE - (fk_frac)((FR_MUL16U(sn, sn) + 0x4000u) >> 15);   /* cos^2 */
+    e = (32u - fr_bits32(S)) >> 1;
+    /* sin^2 2^15 = P 2^-k below; k < 1 only where |M|^2 < 2^-11 (L and V
+     * within a degree of opposite: no half vector to speak of) */
+    k = 43 - 2 * FK_F - 2 * (int)e;
+    if (k < 1) return 0;
+    y = fr_rsqrt_p15(fr_shl32(S, 2 * e));            /* 1/sqrt(S) = y 2^e / 2^31 */
+    if (y > 65535u) y = 65535u;
+    /* N x M in Q.2F, cut to Q.14: |N x M|^2 2^28 < 2^30.1 */
+    sx = fk_cross_sq(h->n[1], m[2], h->n[2], m[1]) + fk_cross_sq(h->n[2], m[0], h->n[0], m[2]) +
+         fk_cross_sq(h->n[0], m[1], h->n[1], m[0]);
+    /* P = sx y^2 / 2^32 (a 32 x 16 product from two 16 x 16), and
+     * sin^2 = sx 2^-28 / |M|^2 = sx 2^(2F - 90) y^2 2^(2e) = P 2^(2F + 2e - 58).
+     * The sign of H.N is not kept: N.L > 0 here, and N.V >= 0 on any visible
+     * hit, so H.N < 0 only by the rounding of N at a silhouette's terminator,
+     * where |H.N| is a few 2^-F and its power nothing. */
+    y = (FR_MUL16U(y, y) + 32768u) >> 16;
+    P = FR_MUL16U(sx >> 16, y) + (FR_MUL16U(sx & 0xFFFFu, y) >> 16);
+    P = (fr_shr32(P, (unsigned)k - 1u) + 1u) >> 1;            /* sin^2, Q.15 */
+    return P >= 0x8000u ? 0 : FK_HALF_ONE - (fk_frac)P;       /* cos^2 */
 }
 
 /* x^(n/2) for the cosine squared x in Q.15 (0 < x <= 1), by squaring in Q.15
  * (16x16 products rounded to nearest: 2^-16 each, from a factor that the
  * exponent has not yet amplified), times sqrt(x) for odd n. Q.15, F-free: the
  * highlight's arithmetic adds under a level to what N, L, V's directions leave */
-FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
+FR_ALWAYS_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
     uint32_t r = (uint32_t)1 << 15, ux = (uint32_t)x, half = (uint32_t)1 << 14;
     uint16_t m = n >> 1;
+    /* x^(n/2) <= e^(-(n/2)(1 - x)) < 2^-16 where (n/2)(1 - x) > 11.1: nothing */
+    if (FR_MUL16U(n, FK_HALF_ONE - x) > 727449u) return 0;       /* 22.2 2^15 */
     if (n & 1u) r = fr_sqrt_p15(ux << 15);
     while (m != 0) {
         if (m & 1u) r = fr_shr32(FR_MUL16U(r, ux) + half, 15);
@@ -539,18 +555,26 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
     }
 }
 
+/* k f for k < 2^17 (a coefficient times a colour, Q.8) and f < 2^16: one 16 x 16
+ * product and k's top bit, not a 32 x 32 call on the AVR */
+FR_ALWAYS_INLINE uint32_t fk_mul17(uint32_t k, uint32_t f)
+{
+    uint32_t r = FR_MUL16U(k & 0xFFFFu, f);
+    return k >> 16 ? r + (f << 16) : r;
+}
+
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 {
     int c;
     for (c = 0; c < 3; c++) {
         uint32_t k = lit ? a->lit[c] : (a->lit[c] * a->sd8 + 128u) >> 8;
-        a->acc[c] += fr_shr32(k * (uint32_t)fctr + ((uint32_t)1 << (FK_F - 1)), FK_F);
+        a->acc[c] += fr_shr32(fk_mul17(k, (uint32_t)fctr) + ((uint32_t)1 << (FK_F - 1)), FK_F);
     }
 }
 
+/* hf in Q.15 (fk_pow): ks (< 2^17) times hf (<= 2^15) fits 32 bits */
 FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
 {
-    /* hf in Q.15 (fk_pow): ks (< 2^17) times hf (<= 2^15) fits 32 bits */
     uint32_t add = fr_shr32(a->ks * (uint32_t)hf + ((uint32_t)1 << 14), 15);
     int c;
     for (c = 0; c < 3; c++) a->acc[c] += add;
