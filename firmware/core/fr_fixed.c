@@ -178,8 +178,21 @@ uint64_t fr_isqrt128(fr_i128 x)
      * by k: the discarded low bits cost < 2^-30 relative. */
     bits = x.hi ? 128u - fr_clz64(x.hi) : (x.lo ? 64u - fr_clz64(x.lo) : 0u);
     if (bits > 62) {
+        /* x >> 2k by 32-bit words: a 64-bit shift by a variable count is a
+         * call on the M0 */
+        uint32_t w0 = (uint32_t)x.lo, w1 = (uint32_t)(x.lo >> 32), w2 = (uint32_t)x.hi,
+                 w3 = (uint32_t)(x.hi >> 32);
+        unsigned q, r;
         k = (bits - 61) / 2;                     /* 2k in [2, 64] */
-        x.lo = 2 * k < 64 ? (x.lo >> (2 * k)) | (x.hi << (64 - 2 * k)) : x.hi >> (2 * k - 64);
+        q = (2 * k) / 32;                        /* whole words */
+        r = (2 * k) % 32;
+        if (q == 1) { w0 = w1; w1 = w2; w2 = w3; }
+        else if (q == 2) { w0 = w2; w1 = w3; w2 = 0; }
+        if (r) {
+            w0 = (w0 >> r) | (w1 << (32 - r));
+            w1 = (w1 >> r) | (w2 << (32 - r));
+        }
+        x.lo = ((uint64_t)w1 << 32) | w0;        /* < 2^62 */
     }
     {
         /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
@@ -255,6 +268,9 @@ int32_t fr_pow_q30(int32_t x, uint32_t n)
         if (n & 1u) result = (int32_t)fr_umul_q30((uint32_t)result, (uint32_t)x);
         n >>= 1;
         if (n != 0) x = (int32_t)fr_umul_q30((uint32_t)x, (uint32_t)x);
+        /* a power that rounded to 0 stays 0: the same result, without the
+         * remaining steps (most of a high exponent's pixels) */
+        if (x == 0) return 0;
     }
     return result;
 }

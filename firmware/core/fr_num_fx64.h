@@ -162,8 +162,11 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 }
 
 /* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
- * root numerator in *key) and steps the row state to the next pixel. */
-FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+ * root numerator in *key) and steps the row state to the next pixel. Out of
+ * line: in the row loop's body the row state's address is rematerialised for
+ * every word of the 128-bit updates (Thumb-1 has 8 low registers); here it
+ * stays in one. */
+FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
 {
     int hit = 0;
     if (!fr_i128_neg_p(st->disc)) {
@@ -184,6 +187,11 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
     st->ddisc = fr_i128_add(st->ddisc, p->d2);
     st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
     return hit;
+}
+
+FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+{
+    return fk_pixel_step(p, st, r, key);
 }
 
 /* The normal (p - C) / R in Q.30: a product by 1/R, since |p - C| is R to

@@ -65,8 +65,10 @@ CANNOT_RUN = {("avr", "fx64"): "fx64 on avr: the image fits the flash (31.8 KB) 
                                "under simavr it stops answering at uno4's line 17, so no row"}
 AVR_HZ = 16_000_000
 
-SCENES_FULL = ["demo", "diffuse", "flat", "highlights", "inside", "many", "multilight",
-               "overlap", "shadows"]
+# closeup: two spheres filling 94% of the frame with every effect (issue 21: where fx64
+# was slowest against f32, sphere pixels)
+SCENES_FULL = ["closeup", "demo", "diffuse", "flat", "highlights", "inside", "many",
+               "multilight", "overlap", "shadows"]
 SCENES_QUICK = ["diffuse", "shadows"]
 
 
