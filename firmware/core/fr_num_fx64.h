@@ -15,6 +15,16 @@
 #define FK_ONE ((int64_t)FR_UNIT_ONE)      /* 1.0 in fk_frac */
 
 #define FK_ONE_Q16 ((int64_t)1 << 16)
+
+/* fk_half skips the highlight where a 16-bit estimate of H.N proves its power
+ * rounds to 0 (below); not on the AVR, where the 4 bytes a sphere cost RAM */
+#ifndef FK_HL_SKIP
+#if defined(__AVR__)
+#define FK_HL_SKIP 0
+#else
+#define FK_HL_SKIP 1
+#endif
+#endif
 /* one world unit squared, in the units of products of two coordinates */
 #define FK_ONE_SQ ((int64_t)FR_COORD_ONE * FR_COORD_ONE)
 /* coordinate -> Q.16 (hit points) */
@@ -29,8 +39,12 @@ typedef struct { int unused; } fk_frame;
 typedef struct {
     int32_t m[3];        /* viewer - centre, coordinate format */
     uint32_t inv_r;      /* fr_recip_q30 of the Q.16 radius shifted to [2^31, 2^32), 0 if R = 0 */
+    uint8_t inv_sh;      /* 32 - clz of the Q.16 radius: fk_normal's shift */
     int64_t c;           /* |m|^2 - R^2: its sign says viewer outside */
     fr_i128 d2;          /* constant second difference of the discriminant */
+#if FK_HL_SKIP
+    uint32_t hl_zero;    /* largest H.N (Q.30) whose n-th power rounds to 0; 0: no skip */
+#endif
 } fk_prep;
 
 typedef struct {
@@ -83,6 +97,12 @@ typedef struct {
 
 FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
 
+/* |x| >> s, with x's sign: truncation toward zero, error < 1 */
+FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
+{
+    return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
+}
+
 /* a.b for vectors whose components are known to fit 31 bits: 32x32
  * products (fr_smul32), which a Cortex-M0 does in a third of the time */
 FR_INLINE int64_t fk_dot3s(const int64_t a[3], const int64_t b[3])
@@ -120,10 +140,27 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     {
         uint32_t r16 = (uint32_t)sp->radius << FK_TO_Q16;
         p->inv_r = r16 ? fr_recip_q30(r16 << FR_CLZ32(r16)) : 0u;
+        p->inv_sh = (uint8_t)(r16 ? 32u - FR_CLZ32(r16) : 0u);
     }
     /* second difference of the discriminant along x: 2*one^2*(mx^2 - c) */
     mx2 = (int64_t)p->m[0] * p->m[0];
     p->d2 = fr_mul128(mx2 - p->c, 2 * FK_ONE_SQ);
+#if FK_HL_SKIP
+    /* fr_pow_q30 is monotone in x (each step a rounded product of
+     * non-negative factors), so its zeros are an interval [0, hl_zero]: found
+     * by bisection, once a frame. Below n = 16 it is under 0.27, where the
+     * estimate would cost more than it saves. */
+    p->hl_zero = 0;
+    if (FR_FEATURE_HIGHLIGHTS && (s->effects & FR_FX_HIGHLIGHTS) && sp->ks != 0 && sp->n >= 16) {
+        uint32_t lo = 0, hi = FR_UNIT_ONE;   /* pow(lo) = 0, pow(hi) = 1 */
+        while (hi - lo > 1) {
+            uint32_t mid = lo + (hi - lo) / 2;
+            if (fr_pow_q30((int32_t)mid, sp->n) == 0) lo = mid;
+            else hi = mid;
+        }
+        p->hl_zero = lo;
+    }
+#endif
 }
 
 /* the ray of column 0 of row j */
@@ -201,16 +238,18 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t rel[3],
                          int32_t n[3])
 {
-    const int64_t lim = (int64_t)1 << 31;
+    const uint64_t lim = (uint64_t)1 << 31;
     unsigned sh;
     int c;
-    if (pp->inv_r == 0 || !(fk_abs_below(rel[0], lim) && fk_abs_below(rel[1], lim) &&
-                            fk_abs_below(rel[2], lim))) {
+    (void)sp;
+    /* |rel| < 2^31, each by one unsigned compare */
+    if (pp->inv_r == 0 || (uint64_t)rel[0] + lim >= 2 * lim || (uint64_t)rel[1] + lim >= 2 * lim ||
+        (uint64_t)rel[2] + lim >= 2 * lim) {
         fr_unit3(rel, n);
         return;
     }
     /* rel / R16 = rel 2^e inv_r / 2^62, e = clz(R16) >= 1: Q.30 is >> (32 - e) */
-    sh = 32u - FR_CLZ32((uint32_t)sp->radius << FK_TO_Q16);
+    sh = pp->inv_sh;
     for (c = 0; c < 3; c++) {
         uint32_t m = rel[c] < 0 ? (uint32_t)-rel[c] : (uint32_t)rel[c];
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
@@ -232,8 +271,15 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
     for (c = 0; c < 3; c++) {
-        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + fr_rsr_up(fr_smul32((int32_t)h->t30, (int32_t)r->d[c]),
-                                                       14 + FR_COORD_FRAC);   /* |d| < 2^28 */
+        /* t d in Q.16, (t30 d + 2^25) >> 26 rounded as fr_rsr_up would, from the
+         * unsigned product of |d| < 2^28: for d < 0 that is
+         * -((t30 |d| + 2^25 - 1) >> 26), and below 2^32 either way */
+        int32_t dc = (int32_t)r->d[c];
+        uint32_t dm = dc < 0 ? 0u - (uint32_t)dc : (uint32_t)dc;
+        uint64_t pr = fr_umul32((uint32_t)h->t30, dm);
+        uint32_t lo = (uint32_t)pr, add = ((uint32_t)1 << 25) - (dc < 0 ? 1u : 0u), lo2 = lo + add;
+        uint32_t q = (((uint32_t)(pr >> 32) + (lo2 < lo ? 1u : 0u)) << 6) | (lo2 >> 26);
+        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + (dc < 0 ? -(int64_t)q : (int64_t)q);
         h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + rel[c];
     }
     fk_normal(pp, sp, rel, h->n);
@@ -285,12 +331,59 @@ FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
  * products and a reciprocal square root, no half vector. Where L.V < -1/2
  * (L and V more than 120 degrees apart) |L + V| loses bits to cancellation,
  * so the half vector is normalised as before. */
+#if FK_HL_SKIP
+/* Is H.N, as fk_half would form it, at most the sphere's hl_zero (so its
+ * power is 0)? H.N = (N.L + N.V) / (2 sqrt((1 + L.V) / 2)) from 16-bit cuts
+ * of N, L and V (V from fr_rsqrt_p15 of |d|^2) and 16x16 products: each cut
+ * vector is off by < 2^-11.7, each dot by < 2^-10.5, and the root, where
+ * 1 + L.V >= 1/2 + 2^-6 (the only place this decides), moves H.N by < 2^-9.5:
+ * in all < 2^-8.9, against a margin of 2^-7 (docs/numerics.md). */
+FR_INLINE bool fk_half_is_zero(const fk_hit *h)
+{
+    const int32_t margin = 1 << 8;                    /* 2^-7 in Q.15 */
+    const fk_ray *r = h->ray;
+    int32_t n15[3], l15[3], v15[3], nv = 0, lv = 0, x, sum;
+    uint32_t rv, rx, ys = h->ld.y >> 16, hn;
+    unsigned ea, s;
+    int c;
+    if (h->pp->hl_zero == 0 || r->a <= 0) return false;
+    ea = fr_clz64((uint64_t)r->a) & ~1u;              /* a << ea in [2^62, 2^64) */
+    if (ea > 34) return false;                        /* |d| < 2^15: not worth it */
+    s = 17u - ea / 2;                                 /* |d_i| >> s < 2^15 */
+    rv = fr_rsqrt_p15(fr_top32((uint64_t)r->a, ea));  /* 2^15 / sqrt(a 2^ea / 2^64) */
+    for (c = 0; c < 3; c++) {
+        int32_t dc = fk_cut((int32_t)r->d[c], s);     /* |d| < 2^28; |dc| <= 2^15 */
+        n15[c] = fk_cut(h->n[c], 15);
+        /* L = w y / 2^sh (Q.30): (w >> 15)(y >> 16) >> (sh - 16) is Q.15 */
+        l15[c] = fk_cut(fk_cut(h->ld.w[c], 15) * (int32_t)ys, h->ld.sh - 16u);
+        /* V = -d / |d|: d_i r 2^(ea/2 - 47), i.e. (d_i >> s) rv >> 15 in Q.15 */
+        v15[c] = -fk_cut(dc * (int32_t)rv, 15);
+    }
+    for (c = 0; c < 3; c++) {
+        nv += n15[c] * v15[c];                        /* |partial sums| < 2^30.1 */
+        lv += l15[c] * v15[c];
+    }
+    x = (1 << 15) + fk_cut(lv, 15);                   /* 1 + L.V, Q.15 */
+    if (x < (1 << 14) + (1 << 9)) return false;       /* the half-vector case, or near it */
+    sum = fk_cut((int32_t)h->nl, 15) + fk_cut(nv, 15);
+    if (sum <= 0) return true;
+    if (sum >= (1 << 16)) return false;               /* H.N near 1 */
+    /* (1 + L.V) / 2 in Q.32 is x 2^16, clamped below 2^32 */
+    rx = fr_rsqrt_p15(x >= (1 << 16) ? 0xffffffffu : (uint32_t)x << 16);
+    hn = FR_MUL16U(sum, rx) >> 16;                    /* 16x16 */
+    return (hn + (uint32_t)margin) << 15 <= h->pp->hl_zero;
+}
+#endif
+
 FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
 {
     int64_t x, sum;
     uint32_t ry;
     int c;
     (void)lu;
+#if FK_HL_SKIP
+    if (fk_half_is_zero(h)) return 0;
+#endif
     if (!h->have_v) {
         fk_view_unit(h->ray, h->vu);
         h->nv = (int32_t)fk_dot_q30(h->n, h->vu);
@@ -356,11 +449,6 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
 /* --- shadow segments (docs/numerics.md, "Shadow segments and the ε window") ---
  * The direction keeps Q.16 (its far end is the light: a light on a surface
  * needs it) unless the segment is longer than 4096 units. */
-/* |x| >> s, with x's sign: truncation toward zero, error < 1 */
-FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
-{
-    return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
-}
 
 /* light: the segment's far end, which d16 = light - a reaches (Q.12). Only
  * copies: a segment whose candidates are all culled by their boxes needs
