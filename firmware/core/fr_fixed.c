@@ -224,6 +224,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
         bits = 64u - fr_clz64(top);
         for (i = 0; i < 3; i++) w[i] = (uint32_t)(m[i] >> (bits - 30));
     }
+    d->bits = (uint8_t)bits;
     s = fr_umul32(w[0], w[0]) + fr_umul32(w[1], w[1]) + fr_umul32(w[2], w[2]);
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */

@@ -459,6 +459,7 @@ typedef struct {
     int32_t w[3];
     uint32_t y;
     unsigned sh;
+    uint8_t bits;     /* bits of v's largest magnitude (fx64's segments scale by it) */
 } fr_dir;
 
 /* v's direction; false (and no direction) when v is zero. |v_i| < 2^62. */

@@ -64,6 +64,8 @@ typedef struct {
     int32_t n[3];           /* normal, Q.30 */
     int32_t vu[3];          /* unit(VP - p) = -d / |d|, once a highlight needs it */
     int32_t nv;             /* N.V, with vu */
+    uint32_t ya;            /* fr_rsqrt32 of a's top word at the even shift ea (fk_hit_at) */
+    uint8_t ea;
     bool have_v;
     int64_t t30;            /* t in Q.30 (for the probe) */
     int64_t lv[3];          /* light - p, Q.16, of the last fk_light */
@@ -81,6 +83,7 @@ typedef struct {
      * and the part of the error margin that depends on the segment alone */
     const int32_t *light;
     const int32_t *w30;     /* d cut to 30 bits by fr_dir3 (a hit's L - p), or NULL */
+    unsigned dbits;         /* with w30: the bits of d's largest magnitude (fr_dir.bits) */
     int32_t v[3];
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
@@ -233,25 +236,23 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 
 /* The normal (p - C) / R in Q.30: a product by 1/R, since |p - C| is R to
  * within the hit point's error (the bound of docs/numerics.md is the same as
- * normalising's); components clamped to 1.0. Normalised instead in the
- * never-seen case of an offset beyond 32 bits. */
-FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int64_t rel[3],
+ * normalising's); components clamped to 1.0. Normalised instead for R = 0. */
+FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int32_t rel[3],
                          int32_t n[3])
 {
-    const uint64_t lim = (uint64_t)1 << 31;
     unsigned sh;
     int c;
     (void)sp;
-    /* |rel| < 2^31, each by one unsigned compare */
-    if (pp->inv_r == 0 || (uint64_t)rel[0] + lim >= 2 * lim || (uint64_t)rel[1] + lim >= 2 * lim ||
-        (uint64_t)rel[2] + lim >= 2 * lim) {
-        fr_unit3(rel, n);
+    if (pp->inv_r == 0) {   /* R = 0: the offset is the hit point's error alone */
+        int64_t r64[3];
+        for (c = 0; c < 3; c++) r64[c] = rel[c];
+        fr_unit3(r64, n);
         return;
     }
     /* rel / R16 = rel 2^e inv_r / 2^62, e = clz(R16) >= 1: Q.30 is >> (32 - e) */
     sh = pp->inv_sh;
     for (c = 0; c < 3; c++) {
-        uint32_t m = rel[c] < 0 ? (uint32_t)-rel[c] : (uint32_t)rel[c];
+        uint32_t m = rel[c] < 0 ? 0u - (uint32_t)rel[c] : (uint32_t)rel[c];
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
@@ -263,11 +264,30 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
                          const fr_sphere *sp, const fk_row *st, bool inner, fk_key num,
                          const fk_ray *r, fk_hit *h)
 {
-    int64_t rel[3];         /* p - C, Q.16 */
+    int32_t rel[3];         /* p - C, Q.16 */
     int c;
     (void)s; (void)f; (void)st;
-    /* t = num / a in Q.30 (0 <= num <= a), by reciprocal: no 64-bit division */
-    h->t30 = (int64_t)fr_ratio_q30((uint64_t)num, (uint64_t)r->a);
+    /* t = num / a in Q.30 (0 <= num <= a), by reciprocal, as fr_ratio_q30: no
+     * 64-bit division. Its reciprocal's seed is the rsqrt of a's top word at
+     * an even shift, kept for V = -d / |d| (fk_view_unit), so a highlight's
+     * pixel takes one square root fewer; the Newton step squares the seed's
+     * error either way (docs/numerics.md). */
+    {
+        unsigned e1 = fr_clz64((uint64_t)r->a), odd = e1 & 1u;   /* a > 0 on a hit */
+        uint32_t d = fr_top32((uint64_t)r->a, e1);               /* [2^31, 2^32) */
+        uint32_t n32 = fr_top32((uint64_t)num, e1);              /* <= d */
+        uint32_t y = fr_rsqrt32(odd ? d >> 1 : d), z, w, t;      /* a's top word at e1 - odd */
+        {
+            uint64_t yy = fr_umul32(y, y);   /* constant shifts: a variable one is a call on the M0 */
+            z = odd ? (uint32_t)(yy >> 31) : (uint32_t)(yy >> 30);   /* ~ 2^62 / d, (2^30, 2^31] */
+        }
+        w = (uint32_t)(fr_umul32(d, z) >> 32);
+        z = (uint32_t)(fr_umul32(z, ((uint32_t)1 << 31) - w) >> 30);   /* fr_recip_q30's step */
+        t = (uint32_t)(fr_umul32(n32, z) >> 32);
+        h->t30 = t > (uint32_t)FR_UNIT_ONE ? FR_UNIT_ONE : (int64_t)t;
+        h->ya = y;
+        h->ea = (uint8_t)(e1 - odd);
+    }
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
     for (c = 0; c < 3; c++) {
@@ -279,7 +299,11 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         uint64_t pr = fr_umul32((uint32_t)h->t30, dm);
         uint32_t lo = (uint32_t)pr, add = ((uint32_t)1 << 25) - (dc < 0 ? 1u : 0u), lo2 = lo + add;
         uint32_t q = (((uint32_t)(pr >> 32) + (lo2 < lo ? 1u : 0u)) << 6) | (lo2 >> 26);
-        rel[c] = fr_shl(pp->m[c], FK_TO_Q16) + (dc < 0 ? -(int64_t)q : (int64_t)q);
+        /* p - C = m + t d is within e_p of the sphere, |p - C| <= R + 2^-12 < 2^15
+         * world units: it fits 31 bits in Q.16, so it is formed modulo 2^32,
+         * whatever m and t d are on their own (docs/numerics.md) */
+        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) + (dc < 0 ? 0u - q : q);
+        rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
         h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + rel[c];
     }
     fk_normal(pp, sp, rel, h->n);
@@ -304,19 +328,14 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     return h->nl;
 }
 
-/* V = -d / |d| from the ray (VP - p = -t d): a = |d|^2 exactly, so one
- * reciprocal square root and no sum of squares */
-FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
+/* V = -d / |d| from the ray (VP - p = -t d): a = |d|^2 exactly, and its
+ * reciprocal square root is fk_hit_at's (a << ea in [2^62, 2^64)) */
+FR_INLINE void fk_view_unit(const fk_hit *h, int32_t vu[3])
 {
-    unsigned ea, sh;
-    uint32_t y;
+    const fk_ray *r = h->ray;
+    unsigned ea = h->ea, sh;
+    uint32_t y = h->ya;
     int c;
-    if (r->a <= 0) {
-        vu[0] = vu[1] = vu[2] = 0;
-        return;
-    }
-    ea = fr_clz64((uint64_t)r->a) & ~1u;     /* a << ea in [2^62, 2^64) */
-    y = fr_rsqrt32(fr_top32((uint64_t)r->a, ea));
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
     for (c = 0; c < 3; c++) {
         uint32_t m = r->d[c] < 0 ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
@@ -334,7 +353,7 @@ FR_INLINE void fk_view_unit(const fk_ray *r, int32_t vu[3])
 #if FK_HL_SKIP
 /* Is H.N, as fk_half would form it, at most the sphere's hl_zero (so its
  * power is 0)? H.N = (N.L + N.V) / (2 sqrt((1 + L.V) / 2)) from 16-bit cuts
- * of N, L and V (V from fr_rsqrt_p15 of |d|^2) and 16x16 products: each cut
+ * of N, L and V (V from fk_hit_at's rsqrt of |d|^2) and 16x16 products: each cut
  * vector is off by < 2^-11.7, each dot by < 2^-10.5, and the root, where
  * 1 + L.V >= 1/2 + 2^-6 (the only place this decides), moves H.N by < 2^-9.5:
  * in all < 2^-8.9, against a margin of 2^-7 (docs/numerics.md). */
@@ -346,11 +365,12 @@ FR_INLINE bool fk_half_is_zero(const fk_hit *h)
     uint32_t rv, rx, ys = h->ld.y >> 16, hn;
     unsigned ea, s;
     int c;
-    if (h->pp->hl_zero == 0 || r->a <= 0) return false;
-    ea = fr_clz64((uint64_t)r->a) & ~1u;              /* a << ea in [2^62, 2^64) */
+    if (h->pp->hl_zero == 0) return false;
+    ea = h->ea;                                       /* a << ea in [2^62, 2^64) */
     if (ea > 34) return false;                        /* |d| < 2^15: not worth it */
     s = 17u - ea / 2;                                 /* |d_i| >> s < 2^15 */
-    rv = fr_rsqrt_p15(fr_top32((uint64_t)r->a, ea));  /* 2^15 / sqrt(a 2^ea / 2^64) */
+    rv = h->ya >> 15;                                 /* 2^15 / sqrt(a 2^ea / 2^64) */
+    if (rv > 0xffffu) rv = 0xffffu;                   /* (ya = 2^31): dc rv < 2^31 */
     for (c = 0; c < 3; c++) {
         int32_t dc = fk_cut((int32_t)r->d[c], s);     /* |d| < 2^28; |dc| <= 2^15 */
         n15[c] = fk_cut(h->n[c], 15);
@@ -385,7 +405,7 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
     if (fk_half_is_zero(h)) return 0;
 #endif
     if (!h->have_v) {
-        fk_view_unit(h->ray, h->vu);
+        fk_view_unit(h, h->vu);
         h->nv = (int32_t)fk_dot_q30(h->n, h->vu);
         h->have_v = true;
     }
@@ -436,6 +456,21 @@ FR_INLINE void fk_acc_spec(fk_acc *a, fk_frac hf)
 FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
 {
     int c;
+    /* Where diff < 2 (per unit of colour; most scenes) and spec < 256 levels
+     * (else it saturates): both rounded to Q.23, so colour * diff + spec is one
+     * 32-bit product and sum per channel, and a sum that wraps is >= 512
+     * levels (saturated). Off by <= 256 2^-24 = 2^-16 of a level from the
+     * Q.46 sum (docs/numerics.md). */
+    if ((uint64_t)a->diff < ((uint64_t)1 << 47) && (uint64_t)a->spec < ((uint64_t)1 << 54)) {
+        uint32_t d23 = (uint32_t)(((uint64_t)a->diff + ((uint64_t)1 << 22)) >> 23);   /* <= 2^24 */
+        uint32_t s23 = (uint32_t)(((uint64_t)a->spec + ((uint64_t)1 << 22)) >> 23);   /* <= 2^31 */
+        for (c = 0; c < 3; c++) {
+            uint32_t cd = a->color[c] * d23, v = cd + s23;                 /* cd < 2^32 */
+            /* wrapped, or at least 255.5 levels: saturated */
+            out[c] = (uint8_t)(v < cd || v >= 0x7fc00000u ? 255u : (v + ((uint32_t)1 << 22)) >> 23);
+        }
+        return;
+    }
     for (c = 0; c < 3; c++) {
         /* colour * diff < 2^58, spec < 2^57: both >= 0; the product by words
          * (a 64-bit multiply is a libgcc call on the M0) */
@@ -454,7 +489,7 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
  * copies: a segment whose candidates are all culled by their boxes needs
  * nothing else (fk_seg_ready makes the rest on the first test). */
 FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
-                           const int32_t *light, const int32_t *w30)
+                           const int32_t *light, const fr_dir *dir)
 {
     int k;
     for (k = 0; k < 3; k++) {
@@ -462,26 +497,34 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
         g->d[k] = d16[k];
     }
     g->light = light;
-    g->w30 = w30;
+    g->w30 = dir ? dir->w : NULL;
+    g->dbits = dir ? dir->bits : 0u;
     g->ready = false;
 }
 
 FR_INLINE void fk_seg_ready(fk_seg *g)
 {
     int64_t big = 0;
-    uint32_t top = 0;
+    uint32_t top = 0, big22;
     unsigned bits;
     int k;
     g->ready = true;
     g->sd = 0;
-    for (k = 0; k < 3; k++) {
-        if (g->d[k] > big) big = g->d[k];
-        if (-g->d[k] > big) big = -g->d[k];
+    if (g->w30) {
+        /* fr_dir3 measured d: big < 2^dbits, the same sd as from big itself,
+         * and 2^(dbits - 22) >= big >> 22 for the margin (a wider one) */
+        bits = g->dbits;
+        if (bits > 28) g->sd = bits - 28u;
+        big22 = bits >= 22 ? (uint32_t)1 << (bits - 22) : 0u;
+    } else {
+        for (k = 0; k < 3; k++) {
+            if (g->d[k] > big) big = g->d[k];
+            if (-g->d[k] > big) big = -g->d[k];
+        }
+        if (big >= ((int64_t)1 << 28)) g->sd = 36u - fr_clz64((uint64_t)big);   /* big >> sd < 2^28 */
+        big22 = (uint32_t)((uint64_t)big >> 22);
     }
-    if (big >= ((int64_t)1 << 28)) {
-        g->sd = 36u - fr_clz64((uint64_t)big);   /* big >> sd < 2^28 */
-        for (k = 0; k < 3; k++) g->d[k] = fr_asr(g->d[k], g->sd);
-    }
+    if (g->sd) for (k = 0; k < 3; k++) g->d[k] = fr_asr(g->d[k], g->sd);
     g->dd = -1;     /* most segments miss every candidate: neither |d|^2 ... */
     g->len8 = -1;   /* ... nor its root is needed (fk_seg_dd) */
     /* the direction in 14 bits for fk_seg_misses (top component in [2^13, 2^14)),
@@ -507,7 +550,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
     /* what the margin owes the segment: its far end misses the light by
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
      * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
-    g->slack = 16u + (g->sd ? 1u << g->sd : 0u) + (uint32_t)((uint64_t)big >> 22);
+    g->slack = 16u + (g->sd ? 1u << g->sd : 0u) + big22;
 }
 
 /* |d|^2, made on the first exact test (|d| < 2^28) */
@@ -521,7 +564,7 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
     (void)f;
-    fk_seg_init(g, h->p, h->lv, s->lights[l], h->ld.w);
+    fk_seg_init(g, h->p, h->lv, s->lights[l], &h->ld);
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,

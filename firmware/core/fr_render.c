@@ -351,6 +351,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     fk_ray ray;
     int i;
     int next = 0, nact = 0;
+    int next_x0;   /* the left edge of sphere by_x0[next], kept: read at every pixel */
     fr_bg_sweep sweep;
     /* the pipeline of this frame, decided once: not per pixel inside the loop */
     const bool lighting = (r->fx & FR_FX_DIFFUSE) != 0;
@@ -366,14 +367,18 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     }
 #endif
 
+    next_x0 = s->nspheres > 0 ? r->view_box[r->by_x0[0]].x0 : FR_BOX_MAX;
     for (i = 0; i < s->width; i++) {
         int best = -1, q;
         bool best_inner = false;
         fk_key best_key = 0;
+        uint8_t *px = rgb + 3 * i;
+        const uint8_t *col;
         /* spheres whose box starts by this pixel join the active set */
-        while (next < s->nspheres && r->view_box[r->by_x0[next]].x0 <= i) {
+        while (next_x0 <= i) {
             int k = r->by_x0[next++];
             const fr_box *b = &r->view_box[k];
+            next_x0 = next < s->nspheres ? r->view_box[r->by_x0[next]].x0 : FR_BOX_MAX;
             if (b->y0 <= (int)j && (int)j <= b->y1 && b->x1 >= i) {
                 row_start(r, k, &ray);
                 r->active[nact++] = (fr_sidx)k;
@@ -394,14 +399,22 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
                 best_inner = hit == 2;
             }
         }
-        /* flat spheres and an unshadowed plane need no call at all */
-        if (best >= 0) {
-            if (lighting) shade_hit(r, i, best, best_inner, best_key, &ray, rgb + 3 * i);
-            else memcpy(rgb + 3 * i, s->spheres[best].color, 3), FR_PROBE_FLAT(i, best, best_inner);
-        } else if (shadows) {
-            shade_background(r, (uint16_t)i, j, &sweep, rgb + 3 * i);
+        /* flat spheres and an unshadowed plane need no call at all (three
+         * bytes by hand: memcpy is a call on the small boards) */
+        if (best >= 0 && lighting) {
+            shade_hit(r, i, best, best_inner, best_key, &ray, px);
+        } else if (best < 0 && shadows) {
+            shade_background(r, (uint16_t)i, j, &sweep, px);
         } else {
-            memcpy(rgb + 3 * i, r->bg[s->nlights], 3);
+            if (best >= 0) {
+                col = s->spheres[best].color;
+                FR_PROBE_FLAT(i, best, best_inner);
+            } else {
+                col = r->bg[s->nlights];
+            }
+            px[0] = col[0];
+            px[1] = col[1];
+            px[2] = col[2];
         }
         fk_ray_next(&ray);
     }
