@@ -29,7 +29,7 @@ FR_INLINE bool fr_box_has_row(const fr_box *b, int j)
     return b->x0 <= b->x1 && b->y0 <= j && j <= b->y1;
 }
 
-FR_INLINE bool fr_box_overlap(const fr_box *a, const fr_box *b)
+FR_FAST_INLINE bool fr_box_overlap(const fr_box *a, const fr_box *b)   /* per shadow candidate */
 {
     return a->x0 <= b->x1 && b->x0 <= a->x1 && a->y0 <= b->y1 && b->y0 <= a->y1 &&
            a->x0 <= a->x1 && b->x0 <= b->x1;

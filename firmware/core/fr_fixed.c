@@ -29,7 +29,7 @@ __asm__(".pushsection .text.fr_avr_mulhisi3,\"ax\",@progbits\n"
 #endif
 
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */
-static const uint8_t clz8[256] = {
+const uint8_t fr_clz8[256] = {
     8, 7, 6, 6, 5, 5, 5, 5, 4, 4, 4, 4, 4, 4, 4, 4,
     3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3,
     2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
@@ -51,10 +51,7 @@ static const uint8_t clz8[256] = {
 /* FR_CLZ32 on ARMv6-M (fr_util.h); built everywhere, so the host tests check it */
 unsigned fr_clz32_table(uint32_t x)
 {
-    unsigned n = 0;
-    if ((x >> 16) == 0) { n = 16; x <<= 16; }
-    if ((x >> 24) == 0) { n += 8; x <<= 8; }
-    return n + clz8[x >> 24];
+    return fr_clz32_by_table(x);
 }
 
 static uint64_t mag64(int64_t x)
@@ -105,7 +102,11 @@ uint32_t fr_rsqrt32(uint32_t x)
      * rho = 1 - x y^2 (|rho| < 2^-10.2, the omitted 5 rho^3/16 < 2^-32): y^2 is
      * exact in 32 bits, so one wide product gives rho to 2^-30, and the rest
      * are 32-bit products. No Newton step, no division. */
-    rs = (int32_t)fr_asr(((int64_t)1 << 62) - (int64_t)fr_umul32(x, y * y), 32);   /* rho 2^30 */
+    /* rho 2^30 = floor((2^62 - x y^2) / 2^32) = 2^30 - hi - [lo != 0], in words */
+    {
+        uint64_t p = fr_umul32(x, y * y);
+        rs = (int32_t)(((uint32_t)1 << 30) - (uint32_t)(p >> 32) - ((uint32_t)p != 0u ? 1u : 0u));
+    }
     u = rs < 0 ? (uint32_t)0 - (uint32_t)rs : (uint32_t)rs;                      /* < 2^20 */
     c1 = ((y >> 8) * u + (((y & 0xffu) * u) >> 8)) >> 8;    /* y rho/2, Q.30 of the result */
     w = (u >> 4) * (u >> 4);                                /* rho^2 2^52, < 2^32 */

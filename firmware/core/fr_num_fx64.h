@@ -39,12 +39,15 @@ typedef struct { int unused; } fk_frame;
 typedef struct {
     int32_t m[3];        /* viewer - centre, coordinate format */
     uint32_t inv_r;      /* fr_recip_q30 of the Q.16 radius shifted to [2^31, 2^32), 0 if R = 0 */
-    uint8_t inv_sh;      /* 32 - clz of the Q.16 radius: fk_normal's shift */
     int64_t c;           /* |m|^2 - R^2: its sign says viewer outside */
-    fr_i128 d2;          /* constant second difference of the discriminant */
+    /* the constant second difference of the discriminant over 2^25 (it is a
+     * multiple): 8 bytes where the 128-bit value took 16, which pay for the two
+     * below (the micro:bit's RAM is budgeted to the word) */
+    int64_t d2e;
 #if FK_HL_SKIP
     uint32_t hl_zero;    /* largest H.N (Q.30) whose n-th power rounds to 0; 0: no skip */
 #endif
+    uint8_t inv_sh;      /* 32 - clz of the Q.16 radius: fk_normal's shift */
 } fk_prep;
 
 typedef struct {
@@ -147,7 +150,7 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
     }
     /* second difference of the discriminant along x: 2*one^2*(mx^2 - c) */
     mx2 = (int64_t)p->m[0] * p->m[0];
-    p->d2 = fr_mul128(mx2 - p->c, 2 * FK_ONE_SQ);
+    p->d2e = mx2 - p->c;   /* R^2 - my^2 - mz^2, |.| < 2^56: d2 = d2e 2^25 (2 one^2) */
 #if FK_HL_SKIP
     /* fr_pow_q30 is monotone in x (each step a rounded product of
      * non-negative factors), so its zeros are an interval [0, hl_zero]: found
@@ -224,7 +227,12 @@ FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray 
         }
     }
     st->disc = fr_i128_add(st->disc, st->ddisc);
-    st->ddisc = fr_i128_add(st->ddisc, p->d2);
+    {
+        fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
+        d2.lo = (uint64_t)p->d2e << (2 * FR_COORD_FRAC + 1);
+        d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
+        st->ddisc = fr_i128_add(st->ddisc, d2);
+    }
     st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
     return hit;
 }

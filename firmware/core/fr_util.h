@@ -85,9 +85,19 @@ void FR_ASSERT_HOOK(const char *file, int line);
  * cheaper (docs/performance.md measures it); elsewhere 32 - fr_bits32
  * (fr_fixed.h), by halving. */
 unsigned fr_clz32_table(uint32_t x);   /* 32 for 0 */
+extern const uint8_t fr_clz8[256];     /* leading zeros of a byte */
+/* fr_clz32_table's body, in line where it is FR_CLZ32: a call would cost as
+ * much again (the shading takes several a pixel) */
+FR_ALWAYS_INLINE unsigned fr_clz32_by_table(uint32_t x)
+{
+    unsigned n = 0;
+    if ((x >> 16) == 0) { n = 16; x <<= 16; }
+    if ((x >> 24) == 0) { n += 8; x <<= 8; }
+    return n + fr_clz8[x >> 24];
+}
 #ifndef FR_CLZ32
 #if FR_THUMB1
-#define FR_CLZ32(x) fr_clz32_table(x)
+#define FR_CLZ32(x) fr_clz32_by_table(x)
 #elif defined(__GNUC__) || defined(__clang__)
 #define FR_CLZ32(x) ((unsigned)__builtin_clz(x))
 #else
