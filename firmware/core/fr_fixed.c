@@ -204,6 +204,20 @@ uint64_t fr_isqrt128(fr_i128 x)
     }
 }
 
+/* w^2 for w < 2^30, exactly: where the widening product is built from
+ * halves, the two cross products are one (2 h l < 2^31), three 16x16
+ * products instead of four */
+static uint64_t fr_usq30(uint32_t w)
+{
+#if FR_SLOW_WIDE_MUL && !defined(__AVR__)
+    uint32_t h = w >> 16, l = w & 0xffffu, hl2 = 2u * h * l, ll = l * l, lo = ll + (hl2 << 16);
+    uint32_t hi = h * h + (hl2 >> 16) + (lo < ll ? 1u : 0u);
+    return ((uint64_t)hi << 32) | lo;
+#else
+    return fr_umul32(w, w);
+#endif
+}
+
 bool fr_dir3(const int64_t v[3], fr_dir *d)
 {
     uint64_t m[3], top, s;
@@ -226,7 +240,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
         for (i = 0; i < 3; i++) w[i] = (uint32_t)(m[i] >> (bits - 30));
     }
     d->bits = (uint8_t)bits;
-    s = fr_umul32(w[0], w[0]) + fr_umul32(w[1], w[1]) + fr_umul32(w[2], w[2]);
+    s = fr_usq30(w[0]) + fr_usq30(w[1]) + fr_usq30(w[2]);
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
     e = (s >> 60) == 0 ? 4u : 2u;
