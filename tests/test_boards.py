@@ -163,6 +163,25 @@ def test_scene_is_bit_identical_to_sim(board, sim, sim_images, scene_name):
     assert len(diff) == 0, f"{len(diff)} pixels differ from sim, first at row/col {diff[0]}"
 
 
+def test_microbit_suite_within_measured_ticks():
+    """fx64 on the Cortex-M0 costs no more on any suite scene than was measured (`make
+    floors`; -icount makes the count exact): a change that slows sphere pixels or the row
+    loop there fails here, not in a bench run nobody reads."""
+    need("microbit")
+    import measured as measured_file
+    from fixray.bench.run import SCENES_FULL
+    want = measured_file.get("microbit_render_ticks")
+    assert sorted(want) == sorted(SCENES_FULL), "re-measure with `make floors`"
+    with open_link("qemu-microbit") as link:
+        sess = Session(link.port, timeout=60.0, window_limit=255)
+        over = {}
+        for name in SCENES_FULL:
+            ticks = render(sess, load_scene(name)).render_ticks
+            if ticks > measured_file.ceiling(want[name]):
+                over[name] = (ticks, want[name])
+    assert not over, f"render ticks above the measured ceiling (ticks, measured): {over}"
+
+
 def test_ticks_repeat_exactly_across_boots(board):
     """-icount shift=0 makes the count a function of the instructions executed; the port
     re-phases its counter at each request, so a fresh boot counts the same."""

@@ -7,6 +7,8 @@
     uno              uno4 under simavr (UNO_PROFILE): render cycles, PSNR, flash, the frame's
                      cycles on the --wire link (tests/test_uno.py)
     link_bytes       link bytes of `fixray render demo` on sim (tests/test_end_to_end.py)
+    microbit_render_ticks  fx64's render ticks on qemu-microbit per suite scene
+                     (fixray.bench.run.SCENES_FULL; tests/test_boards.py)
 
 Run it after a change that moves a figure on purpose; the diff shows by how much.
 """
@@ -85,8 +87,17 @@ def link_bytes(old):
         return {"demo_sim_rle": json.loads(stats.read_text())["link_bytes"]}
 
 
+def microbit_render_ticks(old):
+    """fx64's render ticks per suite scene on qemu-microbit: -icount shift=0 makes them a
+    count of instructions (62.5 a tick), the same on every boot."""
+    from fixray.bench.run import SCENES_FULL
+    with open_device("qemu-microbit", timeout=120.0) as dev:
+        assert dev.hello.profile == "fx64"
+        return {n: dev.render(load_scene(n)).stats.device_ticks for n in SCENES_FULL}
+
+
 SECTIONS = {"pinned_psnr_db": pinned_psnr_db, "profile_psnr_db": profile_psnr_db, "uno": uno,
-            "link_bytes": link_bytes}
+            "link_bytes": link_bytes, "microbit_render_ticks": microbit_render_ticks}
 
 
 def main(argv=None) -> int:

@@ -442,7 +442,12 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
                            const fk_prep *pp)
 {
     /* coefficients <= 2^17 (Q.16): diff < 2^17 * 2^30 * (1 + lights) < 2^50 */
-    a->kd_dark = (int32_t)((fr_smul32(sp->kd, s->shadow_sd) + (FK_ONE_Q16 >> 1)) >> 16);
+    /* kd sd / 2^16 rounded, both in [0, 2^17]: kd's top bits times sd, and its
+     * low 16 bits' product (< 2^32 - 2^16) rounded, in 32-bit words */
+    {
+        uint32_t kd = (uint32_t)sp->kd, sd = (uint32_t)s->shadow_sd;
+        a->kd_dark = (int32_t)((kd >> 16) * sd + (((kd & 0xffffu) * sd + 0x8000u) >> 16));
+    }
     (void)pp;
     a->kd = sp->kd;
     a->ks = sp->ks;

@@ -87,7 +87,7 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, 
 {
     int ci = 0;
 #if FR_MAX_SPHERES > 8   /* a handful of candidates: the scan below is enough */
-    if (at) {
+    if (at && n > 8) {   /* (and at run time: those it skips fail the overlap test) */
         /* cand (sp_cand) is sorted by x0 and no footprint is wider than
          * sp_w: those that can reach the pixel start in [at.x0 - sp_w, at.x1] */
         int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
@@ -412,9 +412,13 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
             } else {
                 col = r->bg[s->nlights];
             }
+#if defined(__AVR__)
+            memcpy(px, col, 3);   /* flash first */
+#else
             px[0] = col[0];
             px[1] = col[1];
             px[2] = col[2];
+#endif
         }
         fk_ray_next(&ray);
     }
