@@ -364,8 +364,9 @@ FR_INLINE void fk_view_unit(const fk_hit *h, int32_t vu[3])
  * of N, L and V (V from fk_hit_at's rsqrt of |d|^2) and 16x16 products: each cut
  * vector is off by < 2^-11.7, each dot by < 2^-10.5, and the root, where
  * 1 + L.V >= 1/2 + 2^-6 (the only place this decides), moves H.N by < 2^-9.5:
- * in all < 2^-8.9, against a margin of 2^-7 (docs/numerics.md). */
-FR_INLINE bool fk_half_is_zero(const fk_hit *h)
+ * in all < 2^-8.9, against a margin of 2^-7 (docs/numerics.md). Out of line:
+ * in fk_half its temporaries crowd the registers of the path that follows. */
+FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
 {
     const int32_t margin = 1 << 8;                    /* 2^-7 in Q.15 */
     const fk_ray *r = h->ray;
