@@ -29,7 +29,7 @@ __asm__(".pushsection .text.fr_avr_mulhisi3,\"ax\",@progbits\n"
 #endif
 
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */
-static const uint8_t clz8[256] = {
+const uint8_t fr_clz8[256] = {
     8, 7, 6, 6, 5, 5, 5, 5, 4, 4, 4, 4, 4, 4, 4, 4,
     3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3,
     2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2,
@@ -51,10 +51,7 @@ static const uint8_t clz8[256] = {
 /* FR_CLZ32 on ARMv6-M (fr_util.h); built everywhere, so the host tests check it */
 unsigned fr_clz32_table(uint32_t x)
 {
-    unsigned n = 0;
-    if ((x >> 16) == 0) { n = 16; x <<= 16; }
-    if ((x >> 24) == 0) { n += 8; x <<= 8; }
-    return n + clz8[x >> 24];
+    return fr_clz32_by_table(x);
 }
 
 static uint64_t mag64(int64_t x)
@@ -105,7 +102,11 @@ uint32_t fr_rsqrt32(uint32_t x)
      * rho = 1 - x y^2 (|rho| < 2^-10.2, the omitted 5 rho^3/16 < 2^-32): y^2 is
      * exact in 32 bits, so one wide product gives rho to 2^-30, and the rest
      * are 32-bit products. No Newton step, no division. */
-    rs = (int32_t)fr_asr(((int64_t)1 << 62) - (int64_t)fr_umul32(x, y * y), 32);   /* rho 2^30 */
+    /* rho 2^30 = floor((2^62 - x y^2) / 2^32) = 2^30 - hi - [lo != 0], in words */
+    {
+        uint64_t p = fr_umul32(x, y * y);
+        rs = (int32_t)(((uint32_t)1 << 30) - (uint32_t)(p >> 32) - ((uint32_t)p != 0u ? 1u : 0u));
+    }
     u = rs < 0 ? (uint32_t)0 - (uint32_t)rs : (uint32_t)rs;                      /* < 2^20 */
     c1 = ((y >> 8) * u + (((y & 0xffu) * u) >> 8)) >> 8;    /* y rho/2, Q.30 of the result */
     w = (u >> 4) * (u >> 4);                                /* rho^2 2^52, < 2^32 */
@@ -178,8 +179,21 @@ uint64_t fr_isqrt128(fr_i128 x)
      * by k: the discarded low bits cost < 2^-30 relative. */
     bits = x.hi ? 128u - fr_clz64(x.hi) : (x.lo ? 64u - fr_clz64(x.lo) : 0u);
     if (bits > 62) {
+        /* x >> 2k by 32-bit words: a 64-bit shift by a variable count is a
+         * call on the M0 */
+        uint32_t w0 = (uint32_t)x.lo, w1 = (uint32_t)(x.lo >> 32), w2 = (uint32_t)x.hi,
+                 w3 = (uint32_t)(x.hi >> 32);
+        unsigned q, r;
         k = (bits - 61) / 2;                     /* 2k in [2, 64] */
-        x.lo = 2 * k < 64 ? (x.lo >> (2 * k)) | (x.hi << (64 - 2 * k)) : x.hi >> (2 * k - 64);
+        q = (2 * k) / 32;                        /* whole words */
+        r = (2 * k) % 32;
+        if (q == 1) { w0 = w1; w1 = w2; w2 = w3; }
+        else if (q == 2) { w0 = w2; w1 = w3; w2 = 0; }
+        if (r) {
+            w0 = (w0 >> r) | (w1 << (32 - r));
+            w1 = (w1 >> r) | (w2 << (32 - r));
+        }
+        x.lo = ((uint64_t)w1 << 32) | w0;        /* < 2^62 */
     }
     {
         /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
@@ -188,6 +202,20 @@ uint64_t fr_isqrt128(fr_i128 x)
         return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
                        : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
     }
+}
+
+/* w^2 for w < 2^30, exactly: where the widening product is built from
+ * halves, the two cross products are one (2 h l < 2^31), three 16x16
+ * products instead of four */
+static uint64_t fr_usq30(uint32_t w)
+{
+#if FR_SLOW_WIDE_MUL && !defined(__AVR__)
+    uint32_t h = w >> 16, l = w & 0xffffu, hl2 = 2u * h * l, ll = l * l, lo = ll + (hl2 << 16);
+    uint32_t hi = h * h + (hl2 >> 16) + (lo < ll ? 1u : 0u);
+    return ((uint64_t)hi << 32) | lo;
+#else
+    return fr_umul32(w, w);
+#endif
 }
 
 bool fr_dir3(const int64_t v[3], fr_dir *d)
@@ -211,7 +239,8 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
         bits = 64u - fr_clz64(top);
         for (i = 0; i < 3; i++) w[i] = (uint32_t)(m[i] >> (bits - 30));
     }
-    s = fr_umul32(w[0], w[0]) + fr_umul32(w[1], w[1]) + fr_umul32(w[2], w[2]);
+    d->bits = (uint8_t)bits;
+    s = fr_usq30(w[0]) + fr_usq30(w[1]) + fr_usq30(w[2]);
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
     e = (s >> 60) == 0 ? 4u : 2u;
@@ -255,6 +284,9 @@ int32_t fr_pow_q30(int32_t x, uint32_t n)
         if (n & 1u) result = (int32_t)fr_umul_q30((uint32_t)result, (uint32_t)x);
         n >>= 1;
         if (n != 0) x = (int32_t)fr_umul_q30((uint32_t)x, (uint32_t)x);
+        /* a power that rounded to 0 stays 0: the same result, without the
+         * remaining steps (most of a high exponent's pixels) */
+        if (x == 0) return 0;
     }
     return result;
 }
