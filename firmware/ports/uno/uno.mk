@@ -29,7 +29,7 @@ UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DF
 # --- precision profile ---------------------------------------------------------------
 # UNO_PROFILE picks the core's number formats for both the image and sim:uno, so the two
 # stay bit-identical: fx64, f32 or fx32-F (docs/numerics.md, "Profiles"). fx64 does not
-# fit 2 KB (its render stack overruns .bss), so the Uno defaults to fx32.
+# fit the flash beside Optiboot (the link says by how much), so the Uno defaults to fx32.
 UNO_PROFILE ?= fx32-12
 UNO_PROFILE_FLAGS = $(if $(filter fx32-%,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(patsubst fx32-%,%,$(UNO_PROFILE)),$(if $(filter f32,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_F32,))
 
@@ -39,8 +39,8 @@ UNO_PROFILE_FLAGS = $(if $(filter fx32-%,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_FX3
 UNO_WAIVERS := -Wno-sign-compare
 # Optimisation: flash comes first (32 KB less the 512-byte Optiboot bootloader). Every
 # profile builds small: -Os with shared prologues, no inlining beyond what the code forces
-# (FR_ALWAYS_INLINE) and no loop rewriting. That is what brings fx64's 64- and 128-bit
-# arithmetic under the limit; fx32's row state (more code, fewer cycles) is over it even
+# (FR_ALWAYS_INLINE) and no loop rewriting. fx64's 64- and 128-bit arithmetic is
+# over the limit even so; fx32's row state (more code, fewer cycles) is over it even
 # at plain -Os. UNO_OPT_HOT compiles UNO_HOT_SRC with other flags, to try a faster hot
 # path within the budget: `make uno-report` measures flash and cycles (README), and
 # tools/uno_profile.py says where the cycles go (their history is in the commit log).
