@@ -26,6 +26,104 @@ __asm__(".pushsection .text.fr_avr_mulhisi3,\"ax\",@progbits\n"
         "\tclr r1\n"
         "\tret\n"
         ".popsection\n");
+
+/* fr_umul32 and fr_smul32 (fr_fixed.h) in avr-gcc's calling convention: a in
+ * r25:r22, b in r21:r18, the product in r25:r18. The operands move to
+ * r27:r26, r31:r30 (a) and r29:r28, r17:r16 (b); then column k of the
+ * product (the MULs a_i b_j with i + j = k) is summed into bytes k, k+1
+ * and k+2 of the result, byte k+2 cleared first: every carry has its byte,
+ * and nothing overflows. The signed entry sets T and subtracts b (a) from
+ * the high word where a (b) is negative: two's complement's correction. */
+__asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
+        ".global fr_avr_smul32\n"
+        ".global fr_avr_umul32\n"
+        "fr_avr_smul32:\n"
+        "\tset\n"
+        "\trjmp 1f\n"
+        "fr_avr_umul32:\n"
+        "\tclt\n"
+        "1:\tpush r15\n"
+        "\tpush r16\n"
+        "\tpush r17\n"
+        "\tpush r28\n"
+        "\tpush r29\n"
+        "\tmovw r26, r22\n"
+        "\tmovw r30, r24\n"
+        "\tmovw r16, r18\n"
+        "\tmovw r28, r20\n"
+        "\tclr r15\n"
+        /* column 0: a0 b0 */
+        "\tmul r26, r16\n"
+        "\tmovw r18, r0\n"
+        "\tclr r20\n"
+        /* column 1: a0 b1, a1 b0 */
+        "\tclr r21\n"
+        "\tmul r26, r17\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
+        "\tmul r27, r16\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
+        /* column 2: a0 b2, a1 b1, a2 b0 */
+        "\tclr r22\n"
+        "\tmul r26, r28\n"
+        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
+        "\tmul r27, r17\n"
+        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
+        "\tmul r30, r16\n"
+        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
+        /* column 3: a0 b3, a1 b2, a2 b1, a3 b0 */
+        "\tclr r23\n"
+        "\tmul r26, r29\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        "\tmul r27, r28\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        "\tmul r30, r17\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        "\tmul r31, r16\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        /* column 4: a1 b3, a2 b2, a3 b1 */
+        "\tclr r24\n"
+        "\tmul r27, r29\n"
+        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
+        "\tmul r30, r28\n"
+        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
+        "\tmul r31, r17\n"
+        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
+        /* column 5: a2 b3, a3 b2 */
+        "\tclr r25\n"
+        "\tmul r30, r29\n"
+        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
+        "\tmul r31, r28\n"
+        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
+        /* column 6: a3 b3 (no carry leaves byte 7) */
+        "\tmul r31, r29\n"
+        "\tadd r24, r0\n\tadc r25, r1\n"
+        "\tbrtc 3f\n"
+        "\tsbrs r31, 7\n"
+        "\trjmp 2f\n"
+        "\tsub r22, r16\n\tsbc r23, r17\n\tsbc r24, r28\n\tsbc r25, r29\n"
+        "2:\tsbrs r29, 7\n"
+        "\trjmp 3f\n"
+        "\tsub r22, r26\n\tsbc r23, r27\n\tsbc r24, r30\n\tsbc r25, r31\n"
+        "3:\tclr r1\n"
+        "\tpop r29\n"
+        "\tpop r28\n"
+        "\tpop r17\n"
+        "\tpop r16\n"
+        "\tpop r15\n"
+        "\tret\n"
+        ".popsection\n");
+#endif
+
+#if defined(__AVR__)
+/* the one copy of each FR_AVR_ONCE helper (fr_fixed.h) */
+extern inline int64_t fr_asr(int64_t x, unsigned s);
+extern inline int64_t fr_rsr_up(int64_t x, unsigned s);
+extern inline fr_i128 fr_i128_add(fr_i128 a, fr_i128 b);
+extern inline fr_i128 fr_i128_neg(fr_i128 a);
+extern inline fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b);
+extern inline uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
+extern inline uint32_t fr_top32(uint64_t x, unsigned e);
+extern inline unsigned fr_clz64(uint64_t x);
 #endif
 
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */
@@ -62,6 +160,69 @@ static uint64_t mag64(int64_t x)
     return x < 0 ? (uint64_t)0 - (uint64_t)x : (uint64_t)x;
 }
 
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* r[0..15] = a[0..7] * b[0..7], unsigned, little-endian bytes, by rows: for
+ * each non-zero byte a_i, r[i + j] += a_i b_j + carry for j = 0..7 (at most
+ * 255 * 255 + 2 * 255: a carry byte), then r[i + 8] = the carry, a byte no
+ * earlier row reached. r is cleared first, so a zero byte of a (most
+ * operands are far below 2^63) skips its row. ~140 bytes of flash where
+ * the C below costs 840 on avr-gcc (a library call per 64-bit add and shift),
+ * and no slower. Y and r15/r16 are the caller's: saved. */
+__asm__(".pushsection .text.fr_avr_umul64,\"ax\",@progbits\n"
+        ".global fr_avr_umul64\n"
+        "fr_avr_umul64:\n"          /* r24:r25 = r, r22:r23 = a, r20:r21 = b */
+        "\tpush r15\n"
+        "\tpush r16\n"
+        "\tpush r28\n"
+        "\tpush r29\n"
+        "\tclr r15\n"
+        "\tmovw r30, r24\n"
+        "\tldi r19, 16\n"
+        "1:\tst Z+, r15\n"
+        "\tdec r19\n"
+        "\tbrne 1b\n"
+        "\tmovw r26, r22\n"          /* X = a */
+        "\tldi r19, 8\n"             /* rows left */
+        "2:\tld r18, X+\n"           /* a_i */
+        "\ttst r18\n"
+        "\tbreq 4f\n"
+        "\tmovw r28, r20\n"          /* Y = b */
+        "\tmovw r30, r24\n"          /* Z = r + i */
+        "\tldi r23, 8\n"
+        "\tclr r22\n"                /* the carry */
+        "3:\tld r16, Y+\n"
+        "\tmul r18, r16\n"
+        "\tld r16, Z\n"
+        "\tadd r0, r16\n"
+        "\tadc r1, r15\n"
+        "\tadd r0, r22\n"
+        "\tadc r1, r15\n"
+        "\tst Z+, r0\n"
+        "\tmov r22, r1\n"
+        "\tdec r23\n"
+        "\tbrne 3b\n"
+        "\tst Z, r22\n"
+        "4:\tadiw r24, 1\n"
+        "\tdec r19\n"
+        "\tbrne 2b\n"
+        "\tclr r1\n"
+        "\tpop r29\n"
+        "\tpop r28\n"
+        "\tpop r16\n"
+        "\tpop r15\n"
+        "\tret\n"
+        ".popsection\n");
+void fr_avr_umul64(fr_i128 *r, const uint64_t *a, const uint64_t *b);
+
+fr_i128 fr_mul128(int64_t a, int64_t b)
+{
+    uint64_t ua = mag64(a), ub = mag64(b);
+    fr_i128 r;
+    fr_avr_umul64(&r, &ua, &ub);   /* fr_i128 is lo then hi: 16 bytes little-endian */
+    if ((a < 0) != (b < 0)) r = fr_i128_neg(r);
+    return r;
+}
+#else
 fr_i128 fr_mul128(int64_t a, int64_t b)
 {
     uint64_t ua = mag64(a), ub = mag64(b);
@@ -77,6 +238,7 @@ fr_i128 fr_mul128(int64_t a, int64_t b)
     if ((a < 0) != (b < 0)) r = fr_i128_neg(r);
     return r;
 }
+#endif
 
 /* 2^15 / sqrt((i + 16) / 64) - 2^15, rounded, i = 0..48: the knots of
  * fr_rsqrt32's seed on [1/4, 1] in steps of 1/64. Between two knots the seed

@@ -36,16 +36,26 @@
 /* Largest |coordinate| and radius the profile accepts, in coordinate units (Q.FR_COORD_FRAC). */
 #define FR_COORD_MAX  (30000L * FR_COORD_ONE)
 
+/* The wide helpers marked FR_AVR_ONCE(spec) are spec (in line) everywhere
+ * but on the AVR, where each is a C99 inline definition with its one
+ * external definition in fr_fixed.c: avr-gcc -fno-inline would otherwise
+ * put a static copy in every file that calls it, flash the Uno lacks. */
+#if defined(__AVR__)
+#define FR_AVR_ONCE(spec) inline
+#else
+#define FR_AVR_ONCE(spec) spec
+#endif
+
 /* Floor division by 2^s for any sign: arithmetic shift without relying on
  * implementation-defined behaviour. */
-FR_INLINE int64_t fr_asr(int64_t x, unsigned s)
+FR_AVR_ONCE(FR_INLINE) int64_t fr_asr(int64_t x, unsigned s)
 {
     if (x >= 0) return (int64_t)((uint64_t)x >> s);
     return -(int64_t)(((uint64_t)(-(x + 1)) >> s)) - 1;
 }
 
 /* Round-to-nearest division by 2^s (ties toward +inf), s >= 1. */
-FR_INLINE int64_t fr_rsr_up(int64_t x, unsigned s)
+FR_AVR_ONCE(FR_INLINE) int64_t fr_rsr_up(int64_t x, unsigned s)
 {
     return fr_asr(x + ((int64_t)1 << (s - 1)), s);
 }
@@ -315,14 +325,14 @@ typedef struct {
     uint64_t hi;
 } fr_i128;
 
-FR_INLINE fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
+FR_AVR_ONCE(FR_INLINE) fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
 {
     fr_i128 r;
     FR_ADD_WORDS(r, a, b);
     return r;
 }
 
-FR_INLINE fr_i128 fr_i128_neg(fr_i128 a)
+FR_AVR_ONCE(FR_INLINE) fr_i128 fr_i128_neg(fr_i128 a)
 {
     fr_i128 r;
     r.lo = ~a.lo + 1u;
@@ -330,7 +340,7 @@ FR_INLINE fr_i128 fr_i128_neg(fr_i128 a)
     return r;
 }
 
-FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
+FR_AVR_ONCE(FR_INLINE) fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
 {
     return fr_i128_add(a, fr_i128_neg(b));
 }
@@ -370,7 +380,17 @@ FR_ALWAYS_INLINE bool fr_w2_ge(fr_w2 a, fr_w2 b) { return a.hi > b.hi || (a.hi =
 
 /* Exact 32x32 -> 64 products (FR_SLOW_WIDE_MUL in fr_util.h says why they
  * are not always a plain cast). */
-#if FR_SLOW_WIDE_MUL
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* The AVR's: sixteen MULs by columns in fr_avr_umul32 (fr_fixed.c), ~120
+ * cycles and one copy in flash, where the C below costs four 32-bit
+ * library products and 64-bit shifts per call (~600 cycles) and a copy in
+ * every file. The signed one corrects the high word as the C does. Exact:
+ * the images do not change. */
+uint64_t fr_avr_umul32(uint32_t a, uint32_t b);
+int64_t fr_avr_smul32(int32_t a, int32_t b);
+#define fr_umul32(a, b) fr_avr_umul32((a), (b))
+#define fr_smul32(a, b) fr_avr_smul32((a), (b))
+#elif FR_SLOW_WIDE_MUL
 FR_FAST_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
 {
     uint32_t a0 = a & 0xffffu, a1 = a >> 16, b0 = b & 0xffffu, b1 = b >> 16;
@@ -401,7 +421,7 @@ FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 
 /* (x + 2^(s-1)) >> s for 1 <= s <= 32 and a result below 2^32, in 32-bit
  * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
-FR_FAST_INLINE uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
+FR_AVR_ONCE(FR_FAST_INLINE) uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2 = lo + ((uint32_t)1 << (s - 1));
     hi += lo2 < lo ? 1u : 0u;
@@ -410,7 +430,7 @@ FR_FAST_INLINE uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
 
 /* (uint32_t)((x << e) >> 32) for e < 64: the top word of x shifted left,
  * in 32-bit shifts */
-FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
+FR_AVR_ONCE(FR_FAST_INLINE) uint32_t fr_top32(uint64_t x, unsigned e)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32);
     if (e >= 32) return lo << (e - 32);
@@ -418,7 +438,7 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 }
 
 /* leading zero bits of a non-zero 64-bit value */
-FR_INLINE unsigned fr_clz64(uint64_t x)
+FR_AVR_ONCE(FR_INLINE) unsigned fr_clz64(uint64_t x)
 {
     uint32_t hi = (uint32_t)(x >> 32);
     return hi ? FR_CLZ32(hi) : 32u + FR_CLZ32((uint32_t)x);

@@ -1,6 +1,8 @@
 /* The AVR-only arithmetic of fr_fixed.h, run on the ATmega328P itself (under
  * simavr: tests/test_uno.py): the libgcc calls and MULS routine behind
- * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, and the unrolled shifts,
+ * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
+ * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32) and its exact
+ * 64x64 -> 128 one (fr_mul128 by fr_avr_umul64),
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
  * (arith_tests.c) never reach these paths. Prints one line on USART0:
@@ -66,6 +68,39 @@ static void products(uint16_t a, uint16_t b)
     check(FR_MUL16S(x, y) == (int32_t)(int16_t)x * (int32_t)(int16_t)y);
 }
 
+/* fr_umul32 and fr_smul32 (the assembly routines) against avr-gcc's own
+ * 64-bit multiply of the widened operands */
+static void wide_products(uint32_t a, uint32_t b)
+{
+    uint32_t x, y;
+    vx = a;
+    x = vx;
+    vx = b;
+    y = vx;
+    check(fr_umul32(x, y) == (uint64_t)x * (uint64_t)y);
+    check(fr_smul32((int32_t)x, (int32_t)y) == (int64_t)(int32_t)x * (int64_t)(int32_t)y);
+}
+
+/* fr_mul128 against the product by 32-bit halves in avr-gcc's 64-bit C */
+static void wide128(uint64_t a, uint64_t b, int neg_a, int neg_b)
+{
+    uint64_t a0, a1, b0, b1, p00, p01, p10, p11, mid, lo, hi;
+    fr_i128 r;
+    a &= ~((uint64_t)1 << 63);   /* magnitudes below 2^63, as the contract says */
+    b &= ~((uint64_t)1 << 63);
+    a0 = (uint32_t)a; a1 = a >> 32; b0 = (uint32_t)b; b1 = b >> 32;
+    p00 = a0 * b0; p01 = a0 * b1; p10 = a1 * b0; p11 = a1 * b1;
+    mid = (p00 >> 32) + (uint32_t)p01 + (uint32_t)p10;
+    lo = (uint32_t)p00 | (mid << 32);
+    hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+    if (neg_a != neg_b) {   /* two's complement of (hi, lo) */
+        lo = ~lo + 1u;
+        hi = ~hi + (lo == 0 ? 1u : 0u);
+    }
+    r = fr_mul128(neg_a ? -(int64_t)a : (int64_t)a, neg_b ? -(int64_t)b : (int64_t)b);
+    check(r.lo == lo && r.hi == hi);
+}
+
 #define SHR_C(s) check(fr_shr32(x, s) == x >> (s))
 
 static void shifts(uint32_t v)
@@ -118,6 +153,26 @@ int main(void)
         uint32_t r = rnd32();
         products((uint16_t)r, (uint16_t)(r >> 16));
     }
+    for (i = 0; i < sizeof edge / sizeof edge[0]; i++)
+        for (j = 0; j < sizeof edge / sizeof edge[0]; j++) {
+            uint32_t a = edge[i], b = edge[j];
+            wide_products(a << 16 | b, b << 16 | a);
+            wide_products(a, b << 16 | b);
+            wide_products(a << 16 | 0xFFFFu, b << 16);
+        }
+    for (k = 0; k < 5000; k++) {
+        uint32_t a = rnd32(), b = rnd32();
+        wide_products(a, b);
+        wide_products(a >> (k % 32), b);
+    }
+    for (k = 0; k < 3000; k++) {
+        uint64_t a = (uint64_t)rnd32() << 32 | rnd32(), b = (uint64_t)rnd32() << 32 | rnd32();
+        unsigned sa = (unsigned)(rnd32() % 64u), sb = (unsigned)(rnd32() % 64u);
+        wide128(a >> sa, b >> sb, (int)(k & 1), (int)((k >> 1) & 1));
+    }
+    wide128(0, 0, 0, 1);
+    wide128(~(uint64_t)0, ~(uint64_t)0, 1, 1);
+    wide128(~(uint64_t)0, 1, 1, 0);
     for (k = 0; k < 600; k++) {
         uint32_t r = rnd32();
         shifts(r >> (k % 32));

@@ -50,7 +50,8 @@ UNO_WAIVERS := -Wno-sign-compare
 UNO_OPT_SMALL := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
                  -fno-tree-loop-optimize -mstrict-X
 UNO_OPT ?= $(UNO_OPT_SMALL) -ffunction-sections -fdata-sections
-UNO_OPT_HOT ?= -ftree-loop-optimize -fmove-loop-invariants
+# fx64 has no room for them: its hot files stay at UNO_OPT_SMALL.
+UNO_OPT_HOT ?= $(if $(filter fx64,$(UNO_PROFILE)),,-ftree-loop-optimize -fmove-loop-invariants)
 UNO_HOT_SRC := firmware/core/fr_render.c firmware/core/fr_cull.c
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
