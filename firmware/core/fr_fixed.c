@@ -118,9 +118,6 @@ __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
 /* the one copy of each FR_AVR_ONCE helper (fr_fixed.h) */
 extern inline int64_t fr_asr(int64_t x, unsigned s);
 extern inline int64_t fr_rsr_up(int64_t x, unsigned s);
-extern inline fr_i128 fr_i128_add(fr_i128 a, fr_i128 b);
-extern inline fr_i128 fr_i128_neg(fr_i128 a);
-extern inline fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b);
 extern inline uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
 extern inline uint32_t fr_top32(uint64_t x, unsigned e);
 extern inline unsigned fr_clz64(uint64_t x);
@@ -214,6 +211,67 @@ __asm__(".pushsection .text.fr_avr_umul64,\"ax\",@progbits\n"
         ".popsection\n");
 void fr_avr_umul64(fr_i128 *r, const uint64_t *a, const uint64_t *b);
 
+/* fr_i128's sums as 16-byte loops on memory, x in r25:r24 and y in r23:r22:
+ * DEC leaves the carry alone, so one ADC (SBC) chain runs through them */
+__asm__(".pushsection .text.fr_avr_i128,\"ax\",@progbits\n"
+        "fr_avr_add128:\n"          /* x += y */
+        "\tmovw r26, r24\n"
+        "\tmovw r30, r22\n"
+        "\tldi r18, 16\n"
+        "\tclc\n"
+        "1:\tld r19, X\n"
+        "\tld r20, Z+\n"
+        "\tadc r19, r20\n"
+        "\tst X+, r19\n"
+        "\tdec r18\n"
+        "\tbrne 1b\n"
+        "\tret\n"
+        "fr_avr_sub128:\n"          /* x -= y */
+        "\tmovw r26, r24\n"
+        "\tmovw r30, r22\n"
+        "\tldi r18, 16\n"
+        "\tclc\n"
+        "1:\tld r19, X\n"
+        "\tld r20, Z+\n"
+        "\tsbc r19, r20\n"
+        "\tst X+, r19\n"
+        "\tdec r18\n"
+        "\tbrne 1b\n"
+        "\tret\n"
+        "fr_avr_neg128:\n"          /* x = -x */
+        "\tmovw r26, r24\n"
+        "\tldi r18, 16\n"
+        "\tclc\n"
+        "1:\tld r19, X\n"
+        "\tldi r20, 0\n"
+        "\tsbc r20, r19\n"
+        "\tst X+, r20\n"
+        "\tdec r18\n"
+        "\tbrne 1b\n"
+        "\tret\n"
+        ".popsection\n");
+void fr_avr_add128(fr_i128 *x, const fr_i128 *y);
+void fr_avr_sub128(fr_i128 *x, const fr_i128 *y);
+void fr_avr_neg128(fr_i128 *x);
+
+fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
+{
+    fr_avr_add128(&a, &b);
+    return a;
+}
+
+fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
+{
+    fr_avr_sub128(&a, &b);
+    return a;
+}
+
+fr_i128 fr_i128_neg(fr_i128 a)
+{
+    fr_avr_neg128(&a);
+    return a;
+}
+
 fr_i128 fr_mul128(int64_t a, int64_t b)
 {
     uint64_t ua = mag64(a), ub = mag64(b);
@@ -244,7 +302,7 @@ fr_i128 fr_mul128(int64_t a, int64_t b)
  * fr_rsqrt32's seed on [1/4, 1] in steps of 1/64. Between two knots the seed
  * is their chord, which lies above the convex 1/sqrt by less than
  * (1/64)^2 / 8 * f''/f = 2^-14.4 / x^2 relative: 2^-11.4 at x = 1/4. */
-static const uint16_t rsqrt_knot[49] = {
+static const uint16_t FR_ROM rsqrt_knot[49] = {
     32768, 30811, 29020, 27372, 25849, 24437, 23121, 21893, 20742, 19661,
     18643, 17682, 16773, 15911, 15093, 14314, 13573, 12865, 12189, 11542,
     10923, 10328, 9757, 9209, 8681, 8172, 7682, 7209, 6752, 6310,
@@ -256,7 +314,7 @@ uint32_t fr_rsqrt32(uint32_t x)
 {
     unsigned i = (x >> 26) - 16u;
     uint32_t f = (x >> 10) & 0xffffu;                   /* x's place between knots i and i+1, Q.16 */
-    uint32_t k0 = rsqrt_knot[i], k1 = rsqrt_knot[i + 1];
+    uint32_t k0 = FR_ROM_READ_U16(&rsqrt_knot[i]), k1 = FR_ROM_READ_U16(&rsqrt_knot[i + 1]);
     uint32_t y = 32768u + k0 - (((k0 - k1) * f) >> 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
     int32_t rs;
     /* the chord's 2^-11.4, the knots' and the step's roundings (2^-16, 2^-15):

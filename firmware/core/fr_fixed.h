@@ -325,14 +325,22 @@ typedef struct {
     uint64_t hi;
 } fr_i128;
 
-FR_AVR_ONCE(FR_INLINE) fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
+#if defined(__AVR__)
+/* On the AVR these are byte loops in assembly on the values in memory
+ * (fr_fixed.c): avr-gcc's 64-bit adds are library calls whose register
+ * saves made fk_disc's chain 190 bytes of a stack the Uno does not have. */
+fr_i128 fr_i128_add(fr_i128 a, fr_i128 b);
+fr_i128 fr_i128_neg(fr_i128 a);
+fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b);
+#else
+FR_INLINE fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
 {
     fr_i128 r;
     FR_ADD_WORDS(r, a, b);
     return r;
 }
 
-FR_AVR_ONCE(FR_INLINE) fr_i128 fr_i128_neg(fr_i128 a)
+FR_INLINE fr_i128 fr_i128_neg(fr_i128 a)
 {
     fr_i128 r;
     r.lo = ~a.lo + 1u;
@@ -340,10 +348,12 @@ FR_AVR_ONCE(FR_INLINE) fr_i128 fr_i128_neg(fr_i128 a)
     return r;
 }
 
-FR_AVR_ONCE(FR_INLINE) fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
+FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
 {
     return fr_i128_add(a, fr_i128_neg(b));
 }
+
+#endif
 
 FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (a.hi >> 63) != 0; }
 

@@ -3,8 +3,8 @@
  * On a Harvard machine (AVR) a plain `const`
  * object still takes RAM, since the C start-up code copies .data there; a
  * port keeps them in flash instead by defining, before inclusion (e.g. with
- * -include), FR_ROM (avr-libc: PROGMEM), the readers FR_ROM_READ_U8 and
- * FR_ROM_READ_U32 (pgm_read_byte, pgm_read_dword) and FR_STR (PSTR: a string
+ * -include), FR_ROM (avr-libc: PROGMEM), the readers FR_ROM_READ_U8,
+ * FR_ROM_READ_U16 and FR_ROM_READ_U32 (pgm_read_byte, _word, _dword) and FR_STR (PSTR: a string
  * literal placed in FR_ROM, usable inside functions only). Everywhere else
  * they are plain const data and plain loads. Whatever holds an FR_STR pointer
  * (an error's field name, the port's board and tick unit names) reads its
@@ -20,6 +20,9 @@
 #endif
 #ifndef FR_ROM_READ_U8
 #define FR_ROM_READ_U8(p) (*(const uint8_t *)(p))
+#endif
+#ifndef FR_ROM_READ_U16
+#define FR_ROM_READ_U16(p) (*(const uint16_t *)(p))
 #endif
 #ifndef FR_ROM_READ_U32
 #define FR_ROM_READ_U32(p) (*(const uint32_t *)(p))

@@ -88,6 +88,9 @@ unsigned fr_clz32_table(uint32_t x);   /* 32 for 0 */
 #ifndef FR_CLZ32
 #if FR_THUMB1
 #define FR_CLZ32(x) fr_clz32_table(x)
+#elif (defined(__GNUC__) || defined(__clang__)) && defined(__SIZEOF_INT__) && __SIZEOF_INT__ < 4
+/* a 16-bit int (AVR): __builtin_clz would take the low half only */
+#define FR_CLZ32(x) ((unsigned)__builtin_clzl(x))
 #elif defined(__GNUC__) || defined(__clang__)
 #define FR_CLZ32(x) ((unsigned)__builtin_clz(x))
 #else
