@@ -118,9 +118,29 @@ __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
 /* the one copy of each FR_AVR_ONCE helper (fr_fixed.h) */
 extern inline int64_t fr_asr(int64_t x, unsigned s);
 extern inline int64_t fr_rsr_up(int64_t x, unsigned s);
-extern inline uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
-extern inline uint32_t fr_top32(uint64_t x, unsigned e);
 extern inline unsigned fr_clz64(uint64_t x);
+#endif
+
+#if defined(__AVR__)
+uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
+{
+    fr_avr_u64 v;
+    uint32_t lo, hi, lo2;
+    v.u = x;
+    lo = v.w[0];
+    hi = v.w[1];
+    lo2 = lo + fr_shl32(1u, s - 1);
+    hi += lo2 < lo ? 1u : 0u;
+    return s == 32 ? hi : fr_shl32(hi, 32 - s) | fr_shr32(lo2, s);
+}
+
+uint32_t fr_top32(uint64_t x, unsigned e)
+{
+    fr_avr_u64 v;
+    v.u = x;
+    if (e >= 32) return fr_shl32(v.w[0], e - 32);
+    return e == 0 ? v.w[1] : fr_shl32(v.w[1], e) | fr_shr32(v.w[0], 32 - e);
+}
 #endif
 
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */

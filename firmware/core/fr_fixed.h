@@ -429,9 +429,18 @@ FR_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 #endif
 
+#if defined(__AVR__)
+/* The words of a uint64 by a union (little-endian, as C99 allows): on the
+ * AVR a 64-bit shift is a library loop, a word is two register moves. */
+typedef union { uint64_t u; uint32_t w[2]; } fr_avr_u64;
+/* fr_u64_rsr_up and fr_top32 below in those words and fr_shr32/fr_shl32
+ * (fr_fixed.c): the same integers */
+uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
+uint32_t fr_top32(uint64_t x, unsigned e);
+#else
 /* (x + 2^(s-1)) >> s for 1 <= s <= 32 and a result below 2^32, in 32-bit
  * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
-FR_AVR_ONCE(FR_FAST_INLINE) uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
+FR_FAST_INLINE uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2 = lo + ((uint32_t)1 << (s - 1));
     hi += lo2 < lo ? 1u : 0u;
@@ -440,12 +449,14 @@ FR_AVR_ONCE(FR_FAST_INLINE) uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
 
 /* (uint32_t)((x << e) >> 32) for e < 64: the top word of x shifted left,
  * in 32-bit shifts */
-FR_AVR_ONCE(FR_FAST_INLINE) uint32_t fr_top32(uint64_t x, unsigned e)
+FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32);
     if (e >= 32) return lo << (e - 32);
     return e == 0 ? hi : (hi << e) | (lo >> (32 - e));
 }
+
+#endif
 
 /* leading zero bits of a non-zero 64-bit value */
 FR_AVR_ONCE(FR_INLINE) unsigned fr_clz64(uint64_t x)
