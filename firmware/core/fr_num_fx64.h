@@ -351,7 +351,7 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
 /* |x| >> s, with x's sign: truncation toward zero, error < 1 */
 FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 {
-    return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
+    return x < 0 ? -(int32_t)fr_shr32(0u - (uint32_t)x, s) : (int32_t)fr_shr32((uint32_t)x, s);
 }
 
 /* light: the segment's far end, which d16 = light - a reaches (Q.12). Only
@@ -407,7 +407,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
                                 : (int32_t)((uint32_t)dk << (14 - bits));   /* exact */
         }
     }
-    for (k = 0; k < 3; k++) g->vv += (uint32_t)(g->v[k] * g->v[k]);   /* < 3 * 2^28 */
+    for (k = 0; k < 3; k++) g->vv += (uint32_t)FR_MUL16S(g->v[k], g->v[k]);   /* < 3 * 2^28 */
     /* what the margin owes the segment: its far end misses the light by
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
      * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
@@ -472,16 +472,20 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
         k = bits - 14;
         for (c = 0; c < 3; c++) u[c] = fk_cut(u[c], k);
     }
-    /* products < 2^28, differences < 2^29; then |x >> 14|^2 < 9 * 2^28 */
-    x[0] = fk_cut(u[1] * g->v[2] - u[2] * g->v[1], 14);
-    x[1] = fk_cut(u[2] * g->v[0] - u[0] * g->v[2], 14);
-    x[2] = fk_cut(u[0] * g->v[1] - u[1] * g->v[0], 14);
-    for (c = 0; c < 3; c++) xx += (uint32_t)(x[c] * x[c]);
+    /* products < 2^28 (|u|, |v| < 2^14: 16-bit factors), differences < 2^29;
+     * then |x >> 14|^2 < 9 * 2^28 */
+    x[0] = fk_cut(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1]), 14);
+    x[1] = fk_cut(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2]), 14);
+    x[2] = fk_cut(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0]), 14);
+    for (c = 0; c < 3; c++) {   /* |x| < 2^15 */
+        uint32_t m = (uint32_t)fr_abs32(x[c]);
+        xx += FR_MUL16U(m, m);
+    }
     mar = (top >> 8) + g->slack;
     rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
     /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
-    return (uint64_t)xx > (fr_umul32(rho * rho, g->vv) >> 28);
+    return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */
 #else
     (void)g; (void)sp;
     return false;
