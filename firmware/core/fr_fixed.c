@@ -292,14 +292,29 @@ fr_i128 fr_i128_neg(fr_i128 a)
     return a;
 }
 
-fr_i128 fr_mul128(int64_t a, int64_t b)
+static void mul128_to(fr_i128 *r, int64_t a, int64_t b)
 {
     uint64_t ua = mag64(a), ub = mag64(b);
+    fr_avr_umul64(r, &ua, &ub);   /* fr_i128 is lo then hi: 16 bytes little-endian */
+    if ((a < 0) != (b < 0)) fr_avr_neg128(r);
+}
+
+fr_i128 fr_mul128(int64_t a, int64_t b)
+{
     fr_i128 r;
-    fr_avr_umul64(&r, &ua, &ub);   /* fr_i128 is lo then hi: 16 bytes little-endian */
-    if ((a < 0) != (b < 0)) r = fr_i128_neg(r);
+    mul128_to(&r, a, b);
     return r;
 }
+
+fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
+{
+    fr_i128 r, t;
+    mul128_to(&r, b1, b2);
+    mul128_to(&t, a, c);
+    fr_avr_sub128(&r, &t);
+    return r;
+}
+
 #else
 fr_i128 fr_mul128(int64_t a, int64_t b)
 {

@@ -481,6 +481,18 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k);
 /* Exact signed product of two int64 whose magnitudes are below 2^63. */
 fr_i128 fr_mul128(int64_t a, int64_t b);
 
+/* b1 b2 - a c, exactly, for magnitudes below 2^63 and a difference that fits
+ * (the discriminants): on the AVR one function (fr_fixed.c) working in
+ * place, since each 16-byte value passed or returned costs its stack. */
+#if defined(__AVR__)
+fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c);
+#else
+FR_FAST_INLINE fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
+{
+    return fr_i128_sub(fr_mul128(b1, b2), fr_mul128(a, c));
+}
+#endif
+
 /* floor(sqrt(x)) for x < 2^64, exact: an fr_rsqrt32 estimate corrected
  * by its remainder. */
 uint32_t fr_isqrt64(uint64_t x);

@@ -97,10 +97,11 @@ FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
     return fr_rsr_up(s, FR_UNIT_FRAC);
 }
 
-/* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves */
-FR_FAST_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
+/* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves
+ * (in line on the AVR too: its call would add a frame to the deepest path) */
+FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
 {
-    return fr_i128_sub(fr_mul128(b, b), fr_mul128(a, c));
+    return fr_mul128_sub(b, b, a, c);
 }
 
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
