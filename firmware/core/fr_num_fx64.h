@@ -499,16 +499,17 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
  * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
  * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
  * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
-FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+/* fk_seg_hits's first half: the sphere's offset from the origin (scaled by
+ * 2^-sh), d.m and c = |m|^2 - R^2; false where the roots are known to lie
+ * behind the origin. Its own function on the AVR (FR_FAST_INLINE), so its
+ * temporaries leave the stack before the discriminant's are made. */
+FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *bh_out,
+                                int64_t *c_out, unsigned *sh_out)
 {
-    int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
+    int64_t m[3], bh, c, big;
     int64_t rad = fr_shl(sp->radius, FK_TO_Q16);
     unsigned sh = 0;
-    fr_i128 disc;
     int k;
-    (void)pp;
-    if (!g->ready) fk_seg_ready(g);
-    if (fk_seg_misses(g, sp)) return false;
     big = rad;
     for (k = 0; k < 3; k++) {
         m[k] = g->a[k] - fr_shl(sp->center[k], FK_TO_Q16);
@@ -527,6 +528,21 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
                     m[2] > rad || -m[2] > rad)) return false;
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
     if (c > 0 && bh >= 0) return false;
+    *bh_out = bh;
+    *c_out = c;
+    *sh_out = sh;
+    return true;
+}
+
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+{
+    int64_t bh, c, sq, u0, u1, lo, hi;
+    unsigned sh;
+    fr_i128 disc;
+    (void)pp;
+    if (!g->ready) fk_seg_ready(g);
+    if (fk_seg_misses(g, sp)) return false;
+    if (!fk_seg_quad(g, sp, &bh, &c, &sh)) return false;
     disc = fk_disc(bh, fk_seg_dd(g), c);
     if (fr_i128_neg_p(disc)) return false;
     sq = (int64_t)fr_isqrt128(disc);
