@@ -43,6 +43,8 @@ FX32_FRACS             := 8 10 12 14
 $(foreach f,$(FX32_FRACS),$(eval SIM_FLAGS_fx32-$(f) := $(CFLAGS) -DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(f)))
 # the Uno's limits and profile (firmware/ports/uno/uno.mk), so HELLO matches simavr-uno's
 SIM_FLAGS_uno           = $(CFLAGS) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS)
+# and at fx64 whatever UNO_PROFILE is, beside it: simavr-uno:fx64's twin (tools/uno_report.py)
+SIM_FLAGS_uno-fx64      = $(CFLAGS) $(UNO_LIMITS)
 SIM_VARIANTS := $(patsubst SIM_FLAGS_%,%,$(filter SIM_FLAGS_%,$(.VARIABLES)))
 
 $(OUT)/sim/fixray-sim-%: $(CORE) $(PROTO) $(POSIX) $(HEADERS)

@@ -118,26 +118,26 @@ def _avr_missing():
 
 
 def test_quick_avr_rows_are_the_uno_on_uno4():
-    """The avr target: fx32-12 on simavr-uno, measured on uno4 in cycles (exact: simavr is
-    cycle-accurate), the suite's scenes refused by the Uno's limits and fx64 (which does not
-    run in 2 KB), each said in the report rather than dropped."""
+    """The avr target: fx64 and fx32-12 on simavr-uno, measured on uno4 in cycles (exact:
+    simavr is cycle-accurate), the suite's scenes refused by the Uno's limits, said in the
+    report rather than dropped."""
     from fixray.bench.report import markdown
 
     _avr_missing()
     rows, notes = bench.run(["avr"], quick=True, repeats=1, effects_target="host")
-    assert notes == [bench.CANNOT_RUN[("avr", "fx64")]], notes
+    assert notes == [], notes
     got = {(r.profile, r.frac_bits, r.scene): r for r in rows}
-    assert not any(r.profile == "fx64" for r in rows)
-    for prof, frac in (("fx32", 12),):
+    for prof, frac in (("fx64", 12), ("fx32", 12)):
         r = got[(prof, frac, "uno4")]
         assert r.error is None and r.target == "avr" and r.tick_unit == "cycles", r
         assert r.device == ("simavr-uno:fx64" if prof == "fx64" else "simavr-uno:fx32-12")
         assert r.ticks_per_pixel > 1000 and r.pixels == 64 * 64
         assert r.frame_ms == pytest.approx(r.ticks / 16e3)
         assert r.psnr_db is None or r.psnr_db >= 35.0, r
-        uno = measured.get("uno").get(f"{prof}-{frac}")   # at what was measured (make floors)
+        uno = measured.get("uno").get(prof if prof == "fx64" else f"{prof}-{frac}")   # make floors
         if uno:
-            assert r.psnr_db >= measured.floor_db(uno["psnr_db"]), (r.psnr_db, uno)
+            assert r.psnr_db is None or r.psnr_db >= measured.floor_db(uno["psnr_db"]), \
+                (r.psnr_db, uno)   # None: identical to the reference
             assert r.ticks <= measured.ceiling(uno["render_cycles"]), (r.ticks, uno)
         assert 0 < r.flash_bytes <= 32 * 1024 - 512
         for sc in bench.SCENES_QUICK:
@@ -145,11 +145,11 @@ def test_quick_avr_rows_are_the_uno_on_uno4():
             assert lim.limited and "exceeds the device's limits" in lim.error, lim
     agg = bench.suite_rows(rows)
     pooled = [a for a in agg if a.target == "avr"]
-    assert len(pooled) == 1 and all(a.error is None and a.pixels == 64 * 64 for a in pooled)
+    assert len(pooled) == 2 and all(a.error is None and a.pixels == 64 * 64 for a in pooled)
     md = markdown(rows, agg, notes, "fixray bench --quick --targets avr", "host")
-    assert "fx64 on avr: " in md
+    assert "fx64 on avr: " not in md
     assert "every profile on avr: 2 scene(s) exceed the device's limits" in md, md
-    assert "| fx32-12 | 12 | avr |" in md
+    assert "| fx32-12 | 12 | avr |" in md and "| fx64 | 12 | avr |" in md, md
 
 
 def test_target_gap_is_formed_from_the_rows():

@@ -8,7 +8,8 @@ The figures come from tools/uno_report.py's measurement, the one README.md shows
 (`make uno-report`): flash and static RAM from avr-size, the peak stack from the harness's
 lowest stack pointer while uno4 renders, DONE's cycles (simavr is cycle-accurate, so they
 are asserted exactly equal across boots). UNO_PROFILE picks the image's number
-profile (default fx32-12); with fx64 the RAM test fails, as it should: fx64 leaves 17% free.
+profile (default fx32-12); fx64, the default profile elsewhere, is measured beside it
+(simavr-uno:fx64 against sim:uno-fx64) by the test_fx64_* tests.
 """
 
 from __future__ import annotations
@@ -63,6 +64,15 @@ def measured():
     """uno4 on a fresh simavr Uno (twice on that boot), the harness's record of its
     stack, the image's sizes, and sim:uno's image of the same scene."""
     return uno_report.measure()
+
+
+@pytest.fixture(scope="module")
+def measured_fx64(measured):
+    """fx64's image (simavr-uno:fx64) on uno4 against sim:uno-fx64, the host build with the
+    Uno's limits at fx64, as README's block shows it beside the build's (the same
+    measurement, without the --wire frame); the build's own when UNO_PROFILE is fx64."""
+    m = uno_report.measure_fx64()
+    return measured if m is None else m
 
 
 @pytest.fixture(scope="module")
@@ -262,7 +272,55 @@ def test_a_quarter_of_the_ram_stays_free(measured):
         f"{measured.free_pct:.1f}% free"
 
 
-def test_readme_uno_figures_are_current(measured):
+def test_fx64_image_fits_flash_beside_the_bootloader(measured_fx64):
+    m = measured_fx64
+    assert m.profile == uno_report.FX64
+    assert 0 < m.flash <= simavr.FLASH_BYTES - simavr.BOOTLOADER_BYTES, m.flash
+
+
+def test_fx64_uno4_is_bit_identical_to_sim_uno_fx64(measured_fx64):
+    """Every effect, four spheres: the 64- and 128-bit arithmetic the AVR does its own way
+    (fr_fixed.h's AVR sections) gives the host build's integers."""
+    m = measured_fx64
+    assert not m.stats["crashed"]
+    diff = np.argwhere((m.image != m.sim_image).any(axis=-1))
+    assert len(diff) == 0, f"{len(diff)} pixels differ from sim:uno-fx64, first at {diff[0]}"
+    assert abs(m.again_ticks - m.render_ticks) <= 1e-4 * m.render_ticks
+
+
+@pytest.mark.skipif(uno_report.FX64 not in UNO_MEASURED, reason="nothing measured for fx64 (make floors)")
+def test_fx64_uno4_cycles_and_ram_do_not_grow(measured_fx64):
+    """At most what was measured (tests/measured.json): render cycles and RAM (static and
+    the harness's deepest stack), each within measured.CEILING_PCT."""
+    m, was = measured_fx64, UNO_MEASURED[uno_report.FX64]
+    assert m.render_ticks <= measured_file.ceiling(was["render_cycles"]), (m.render_ticks, was)
+    assert m.used <= measured_file.ceiling(was["ram_bytes"]), (m.static, m.stack, was)
+    assert m.flash <= measured_file.ceiling(was["flash_bytes"]), (m.flash, was)
+
+
+def _fx32_12_cycles(measured) -> int:
+    return measured.render_ticks if PROFILE == "fx32-12" else UNO_MEASURED["fx32-12"]["render_cycles"]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 21 part 1, not met yet: README's Uno block gives "
+                   "the measured ratio")
+def test_fx64_uno4_within_one_and_a_half_times_fx32_12(measured, measured_fx64):
+    """The performance issue's target: fx64 on uno4 within 1.5x fx32-12's render cycles."""
+    ratio = measured_fx64.render_ticks / _fx32_12_cycles(measured)
+    assert ratio <= uno_report.TARGET_FX64_RATIO, f"{ratio:.2f} x fx32-12"
+
+
+@pytest.mark.xfail(strict=True, reason="issue 21 part 1, not met yet: README's Uno block gives "
+                   "the RAM fx64 leaves free")
+def test_fx64_leaves_a_fifth_of_the_ram_free(measured_fx64):
+    """The issue's target: static plus the deepest stack (interrupts included) leaves 20%."""
+    m = measured_fx64
+    assert m.used <= (1 - uno_report.TARGET_FX64_FREE) * simavr.RAM_BYTES, \
+        f"{m.static} static + {m.stack} stack = {m.used} bytes, {m.free_pct:.1f}% free"
+
+
+def test_readme_uno_figures_are_current(measured, measured_fx64):
     text = (ROOT / "README.md").read_text()
-    assert uno_report.current_block(text) == uno_report.block(measured), \
+    fx64 = None if measured_fx64 is measured else measured_fx64
+    assert uno_report.current_block(text) == uno_report.block(measured, fx64), \
         "README.md's Uno figures are stale: run `make uno-report`"

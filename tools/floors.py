@@ -65,12 +65,18 @@ def profile_psnr_db(old):
 
 
 def uno(old):
-    """Per Uno profile (UNO_PROFILE, default fx32-12): the others measured before stay."""
+    """Per Uno profile (UNO_PROFILE, default fx32-12) and fx64 (measured beside it): the
+    others measured before stay."""
     import uno_report
-    m = uno_report.measure()
-    return {**(old or {}), m.profile: {"render_cycles": m.render_ticks,
-                                       "psnr_db": round(m.psnr_db, 2), "flash_bytes": m.flash,
-                                       "wire_cycles": m.wire.total}}
+    out = dict(old or {})
+    for m in (uno_report.measure(), uno_report.measure_fx64()):
+        if m is None:
+            continue
+        out[m.profile] = {"render_cycles": m.render_ticks, "psnr_db": round(min(m.psnr_db, measured.EXACT_DB), 2),
+                          "flash_bytes": m.flash, "ram_bytes": m.used}
+        if m.wire is not None:
+            out[m.profile]["wire_cycles"] = m.wire.total
+    return out
 
 
 def link_bytes(old):

@@ -60,9 +60,7 @@ TIER_SWITCH = {"rv32imac": "FIXRAY_REQUIRE_RISCV", "cortex-m0plus": "FIXRAY_REQU
 TARGET_SCENES = {"avr": ["uno4"]}
 QUICK_PROFILES = {"avr": ["fx64", "fx32-12"]}
 # profiles a target cannot run, and why (said in the report's notes, never dropped silently)
-CANNOT_RUN = {("avr", "fx64"): "fx64 on avr: the image fits the flash (31.8 KB) but its render "
-                               "overruns the 2 KB RAM (64- and 128-bit frames on an 8-bit core): "
-                               "under simavr it stops answering at uno4's line 17, so no row"}
+CANNOT_RUN: dict[tuple[str, str], str] = {}
 AVR_HZ = 16_000_000
 
 SCENES_FULL = ["demo", "diffuse", "flat", "highlights", "inside", "many", "multilight",
