@@ -347,10 +347,10 @@ static const uint16_t FR_ROM rsqrt_knot[49] = {
 
 uint32_t fr_rsqrt32(uint32_t x)
 {
-    unsigned i = (x >> 26) - 16u;
-    uint32_t f = (x >> 10) & 0xffffu;                   /* x's place between knots i and i+1, Q.16 */
+    unsigned i = (unsigned)fr_shr32(x, 26) - 16u;
+    uint32_t f = fr_shr32(x, 10) & 0xffffu;             /* x's place between knots i and i+1, Q.16 */
     uint32_t k0 = FR_ROM_READ_U16(&rsqrt_knot[i]), k1 = FR_ROM_READ_U16(&rsqrt_knot[i + 1]);
-    uint32_t y = 32768u + k0 - (FR_MUL16U(k0 - k1, f) >> 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
+    uint32_t hw, y = 32768u + k0 - fr_shr32(FR_MUL16U(k0 - k1, f), 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
     int32_t rs;
     /* the chord's 2^-11.4, the knots' and the step's roundings (2^-16, 2^-15):
      * y = (1 + e) / sqrt(x) with |e| < 2^-11.2; 1/sqrt(1/4) = 2^16 itself is cut
@@ -361,11 +361,13 @@ uint32_t fr_rsqrt32(uint32_t x)
      * exact in 32 bits, so one wide product gives rho to 2^-30, and the rest
      * are 32-bit products (16x16 where the operands fit: the AVR's MULs). No
      * Newton step, no division. */
-    rs = (int32_t)fr_asr(((int64_t)1 << 62) - (int64_t)fr_umul32(x, FR_MUL16U(y, y)), 32);   /* rho 2^30 */
+    /* rho 2^30 = floor((2^62 - x y^2) / 2^32): the difference's high word, signed */
+    hw = fr_top32(((uint64_t)1 << 62) - fr_umul32(x, FR_MUL16U(y, y)), 0);
+    rs = hw >> 31 ? -(int32_t)~hw - 1 : (int32_t)hw;
     u = rs < 0 ? (uint32_t)0 - (uint32_t)rs : (uint32_t)rs;                      /* < 2^20 */
-    c1 = ((y >> 8) * u + (((y & 0xffu) * u) >> 8)) >> 8;    /* y rho/2, Q.30 of the result */
-    w = FR_MUL16U(u >> 4, u >> 4);                              /* rho^2 2^52, < 2^32 */
-    c2 = (FR_MUL16U(w >> 16, y >> 2) * 3u) >> 22;             /* y 3 rho^2 / 8; the product < 2^31.6 */
+    c1 = fr_shr32(fr_shr32(y, 8) * u + fr_shr32((y & 0xffu) * u, 8), 8);   /* y rho/2, Q.30 of the result */
+    w = FR_MUL16U(fr_shr32(u, 4), fr_shr32(u, 4));              /* rho^2 2^52, < 2^32 */
+    c2 = fr_shr32(FR_MUL16U(fr_shr32(w, 16), fr_shr32(y, 2)) * 3u, 22);   /* y 3 rho^2 / 8; the product < 2^31.6 */
     out = (y << 15) + c2;
     out = rs < 0 ? out - c1 : out + c1;
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
