@@ -118,7 +118,6 @@ __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
 /* the one copy of each FR_AVR_ONCE helper (fr_fixed.h) */
 extern inline int64_t fr_asr(int64_t x, unsigned s);
 extern inline int64_t fr_rsr_up(int64_t x, unsigned s);
-extern inline unsigned fr_clz64(uint64_t x);
 #endif
 
 #if defined(__AVR__)
@@ -132,6 +131,13 @@ uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
     lo2 = lo + fr_shl32(1u, s - 1);
     hi += lo2 < lo ? 1u : 0u;
     return s == 32 ? hi : fr_shl32(hi, 32 - s) | fr_shr32(lo2, s);
+}
+
+unsigned fr_clz64(uint64_t x)
+{
+    fr_avr_u64 v;
+    v.u = x;
+    return v.w[1] ? FR_CLZ32(v.w[1]) : 32u + FR_CLZ32(v.w[0]);
 }
 
 uint32_t fr_top32(uint64_t x, unsigned e)

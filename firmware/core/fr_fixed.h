@@ -355,7 +355,12 @@ FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
 
 #endif
 
+#if defined(__AVR__)
+/* the top byte's sign (little-endian): a shift by 63 is a library loop there */
+FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (((const unsigned char *)&a.hi)[7] & 0x80u) != 0; }
+#else
 FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (a.hi >> 63) != 0; }
+#endif
 
 FR_INLINE fr_i128 fr_i128_from(int64_t x)
 {
@@ -459,11 +464,15 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 #endif
 
 /* leading zero bits of a non-zero 64-bit value */
-FR_AVR_ONCE(FR_INLINE) unsigned fr_clz64(uint64_t x)
+#if defined(__AVR__)
+unsigned fr_clz64(uint64_t x);   /* in words (fr_fixed.c) */
+#else
+FR_INLINE unsigned fr_clz64(uint64_t x)
 {
     uint32_t hi = (uint32_t)(x >> 32);
     return hi ? FR_CLZ32(hi) : 32u + FR_CLZ32((uint32_t)x);
 }
+#endif
 
 /* 1/sqrt(X / 2^32) in Q.30 for 2^30 <= X < 2^32, i.e. in (2^30, 2^31];
  * relative error < 2^-28 (tests/c/core_tests.c samples it; over every input
