@@ -184,28 +184,24 @@ static uint64_t mag64(int64_t x)
 }
 
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
-/* r[0..15] = a[0..7] * b[0..7], unsigned, little-endian bytes, by rows: for
- * each non-zero byte a_i, r[i + j] += a_i b_j + carry for j = 0..7 (at most
- * 255 * 255 + 2 * 255: a carry byte), then r[i + 8] = the carry, a byte no
- * earlier row reached. r is cleared first, so a zero byte of a (most
- * operands are far below 2^63) skips its row. ~140 bytes of flash where
- * the C below costs 840 on avr-gcc (a library call per 64-bit add and shift),
- * and no slower. Y and r15/r16 are the caller's: saved. */
-__asm__(".pushsection .text.fr_avr_umul64,\"ax\",@progbits\n"
-        ".global fr_avr_umul64\n"
-        "fr_avr_umul64:\n"          /* r24:r25 = r, r22:r23 = a, r20:r21 = b */
+/* r[0..15] += a[0..7] * b[0..7] modulo 2^128, unsigned, little-endian bytes,
+ * by rows: for each non-zero byte a_i, r[i + j] += a_i b_j + carry for
+ * j = 0..7 (at most 255 * 255 + 2 * 255: a carry byte), then the carry runs
+ * up through r[i + 8..15]. A zero byte of a (most operands are far below
+ * 2^63) skips its row. ~150 bytes of flash where the C below costs 840 on
+ * avr-gcc (a library call per 64-bit add and shift), and no slower; adding
+ * in place needs no product on the stack. Y and r15/r16 are the caller's:
+ * saved. */
+__asm__(".pushsection .text.fr_avr_mac64,\"ax\",@progbits\n"
+        ".global fr_avr_mac64\n"
+        "fr_avr_mac64:\n"           /* r24:r25 = r, r22:r23 = a, r20:r21 = b */
         "\tpush r15\n"
         "\tpush r16\n"
         "\tpush r28\n"
         "\tpush r29\n"
         "\tclr r15\n"
-        "\tmovw r30, r24\n"
-        "\tldi r19, 16\n"
-        "1:\tst Z+, r15\n"
-        "\tdec r19\n"
-        "\tbrne 1b\n"
         "\tmovw r26, r22\n"          /* X = a */
-        "\tldi r19, 8\n"             /* rows left */
+        "\tldi r19, 8\n"             /* rows left: 8 - i */
         "2:\tld r18, X+\n"           /* a_i */
         "\ttst r18\n"
         "\tbreq 4f\n"
@@ -224,7 +220,16 @@ __asm__(".pushsection .text.fr_avr_umul64,\"ax\",@progbits\n"
         "\tmov r22, r1\n"
         "\tdec r23\n"
         "\tbrne 3b\n"
-        "\tst Z, r22\n"
+        "\tmov r23, r19\n"           /* r[i + 8..15]: 8 - i bytes */
+        "\tld r16, Z\n"
+        "\tadd r16, r22\n"
+        "\tst Z+, r16\n"
+        "\trjmp 6f\n"
+        "5:\tld r16, Z\n"            /* LD, ST, DEC, RJMP leave the carry alone */
+        "\tadc r16, r15\n"
+        "\tst Z+, r16\n"
+        "6:\tdec r23\n"
+        "\tbrne 5b\n"
         "4:\tadiw r24, 1\n"
         "\tdec r19\n"
         "\tbrne 2b\n"
@@ -235,7 +240,7 @@ __asm__(".pushsection .text.fr_avr_umul64,\"ax\",@progbits\n"
         "\tpop r15\n"
         "\tret\n"
         ".popsection\n");
-void fr_avr_umul64(fr_i128 *r, const uint64_t *a, const uint64_t *b);
+void fr_avr_mac64(fr_i128 *r, const uint64_t *a, const uint64_t *b);
 
 /* fr_i128's sums as 16-byte loops on memory, x in r25:r24 and y in r23:r22:
  * DEC leaves the carry alone, so one ADC (SBC) chain runs through them */
@@ -298,26 +303,33 @@ fr_i128 fr_i128_neg(fr_i128 a)
     return a;
 }
 
-static void mul128_to(fr_i128 *r, int64_t a, int64_t b)
+/* r -= a b modulo 2^128 for |a|, |b| < 2^63: the magnitudes' product is
+ * added where a b < 0, and else r - |a b| = -(-r + |a b|) */
+static void msub128(fr_i128 *r, int64_t a, int64_t b)
 {
-    uint64_t ua = mag64(a), ub = mag64(b);
-    fr_avr_umul64(r, &ua, &ub);   /* fr_i128 is lo then hi: 16 bytes little-endian */
-    if ((a < 0) != (b < 0)) fr_avr_neg128(r);
+    uint64_t u[2];
+    bool pos = (a < 0) == (b < 0);
+    u[0] = mag64(a);
+    u[1] = mag64(b);
+    if (pos) fr_avr_neg128(r);
+    fr_avr_mac64(r, &u[0], &u[1]);
+    if (pos) fr_avr_neg128(r);
 }
 
 fr_i128 fr_mul128(int64_t a, int64_t b)
 {
     fr_i128 r;
-    mul128_to(&r, a, b);
+    memset(&r, 0, sizeof r);
+    msub128(&r, -a, b);
     return r;
 }
 
 fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
 {
-    fr_i128 r, t;
-    mul128_to(&r, b1, b2);
-    mul128_to(&t, a, c);
-    fr_avr_sub128(&r, &t);
+    fr_i128 r;
+    memset(&r, 0, sizeof r);
+    msub128(&r, a, c);
+    msub128(&r, -b1, b2);
     return r;
 }
 
