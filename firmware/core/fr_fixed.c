@@ -421,16 +421,23 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k)
     return r;
 }
 
-uint32_t fr_isqrt64(uint64_t x)
+/* The AVR's deepest stack runs through the square roots (a shadow segment's
+ * fr_isqrt128 -> fr_isqrt64 -> fr_rsqrt32): there each step is a function of
+ * its own, called last where it can be, so no frame waits on fr_rsqrt32 but
+ * the small one that holds x. In line elsewhere: the same integers. */
+#if defined(__AVR__)
+#define FR_AVR_STEP FR_NOINLINE static
+#else
+#define FR_AVR_STEP static
+#endif
+
+/* fr_isqrt64 from the estimate y = fr_rsqrt32(hi), hi = x << e in [2^30, 2^32) */
+FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned e)
 {
-    unsigned e, s;
-    uint32_t hi;
+    unsigned s;
     uint64_t p, r, rr;
-    if (x == 0) return 0;
-    e = fr_clz64(x) & ~1u;                    /* even: x << e has its root << e/2 */
-    hi = fr_top32(x, e);                       /* [2^30, 2^32) */
     /* within a few units: hi rsqrt(hi) >> (30 + e/2), by word when it can */
-    p = fr_umul32(hi, fr_rsqrt32(hi));
+    p = fr_umul32(hi, y);
     s = 30u + e / 2;
     r = s >= 32 ? (uint64_t)((uint32_t)(p >> 32) >> (s - 32)) : (s == 30 ? p >> 30 : p >> 31);
     if (r > 0xffffffffu) r = 0xffffffffu;
@@ -447,23 +454,38 @@ uint32_t fr_isqrt64(uint64_t x)
     return (uint32_t)r;
 }
 
-uint64_t fr_isqrt128(fr_i128 x)
+uint32_t fr_isqrt64(uint64_t x)
+{
+    unsigned e;
+    uint32_t hi;
+    if (x == 0) return 0;
+    e = fr_clz64(x) & ~1u;                    /* even: x << e has its root << e/2 */
+    hi = fr_top32(x, e);                       /* [2^30, 2^32) */
+    return isqrt64_walk(x, hi, fr_rsqrt32(hi), e);
+}
+
+/* x / 4^k below 2^62, k in *kp: the discarded low bits cost < 2^-30 relative */
+FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)
 {
     unsigned bits, k = 0;
-    /* shift right by 2k so the value fits 62 bits, then sqrt and scale back
-     * by k: the discarded low bits cost < 2^-30 relative. */
     bits = x.hi ? 128u - fr_clz64(x.hi) : (x.lo ? 64u - fr_clz64(x.lo) : 0u);
     if (bits > 62) {
         k = (bits - 61) / 2;                     /* 2k in [2, 64] */
         x.lo = 2 * k < 64 ? (x.lo >> (2 * k)) | (x.hi << (64 - 2 * k)) : x.hi >> (2 * k - 64);
     }
-    {
-        /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
-        uint32_t r = fr_isqrt64(x.lo);
-        if (k == 0) return r;
-        return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
-                       : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
-    }
+    *kp = k;
+    return x.lo;
+}
+
+uint64_t fr_isqrt128(fr_i128 x)
+{
+    /* sqrt of the cut, scaled back by 2^k */
+    unsigned k;
+    uint32_t r = fr_isqrt64(isqrt128_cut(x, &k));
+    /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
+    if (k == 0) return r;
+    return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
+                   : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
 }
 
 bool fr_dir3(const int64_t v[3], fr_dir *d)

@@ -53,9 +53,10 @@ UNO_OPT ?= $(UNO_OPT_SMALL) -ffunction-sections -fdata-sections
 # fx64 has no room for them: its hot files stay at UNO_OPT_SMALL.
 UNO_OPT_HOT ?= $(if $(filter fx64,$(UNO_PROFILE)),,-ftree-loop-optimize -fmove-loop-invariants)
 UNO_HOT_SRC := firmware/core/fr_render.c firmware/core/fr_cull.c
-# fx64's row state and wide frames need the RAM more than a line needs the ring: it renders
-# a line in more time than the link takes to send one, so 64 bytes still keep the link busy
-UNO_TX_RING ?= $(if $(filter fx64,$(UNO_PROFILE)),64,128)
+# fx64's row state and wide frames need the RAM more than a line needs the ring: a 32-byte
+# ring holds less than a line, so uno_uart_write waits for the rest (outside DONE's render
+# ticks), where 128 bytes let fx32 render the next row meanwhile
+UNO_TX_RING ?= $(if $(filter fx64,$(UNO_PROFILE)),32,128)
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
              -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL -DUNO_TX_RING=$(UNO_TX_RING)u \
              $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
