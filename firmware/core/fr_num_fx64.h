@@ -59,15 +59,18 @@ typedef struct {
     const fk_prep *pp;
 } fk_hit;
 
+/* Kept small: on the Uno a hit's segment is on the deepest stack path. */
 typedef struct {
-    int64_t a[3];           /* origin, Q.16 */
-    int64_t d[3], dd, len8; /* direction (Q.16; Q.(16-sd) once ready), |d|^2, |d| (-1 until a test needs it) */
+    const int64_t *a;       /* origin, Q.16: a hit's point (fk_hit's p, not copied), or ... */
+    uint16_t ai, aj;        /* ... NULL for plane pixel (ai, aj): fk_seg_a */
+    int64_t d[3], dd;       /* direction (Q.16; Q.(16-sd) once ready), |d|^2 */
+    int32_t len8;           /* |d| < 2^29 (-1 until a test needs it) */
     unsigned sd;
     /* for fk_seg_misses: the light, d cut to 14 bits, |v|^2 (0: no filter),
      * and the part of the error margin that depends on the segment alone */
     const int32_t *light;
     const int32_t *w30;     /* d cut to 30 bits by fr_dir3 (a hit's L - p), or NULL */
-    int32_t v[3];
+    int16_t v[3];           /* |v| < 2^14 */
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
 } fk_seg;
@@ -355,17 +358,18 @@ FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
     return x < 0 ? -(int32_t)fr_shr32(0u - (uint32_t)x, s) : (int32_t)fr_shr32((uint32_t)x, s);
 }
 
-/* light: the segment's far end, which d16 = light - a reaches (Q.12). Only
- * copies: a segment whose candidates are all culled by their boxes needs
- * nothing else (fk_seg_ready makes the rest on the first test). */
-FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
-                           const int32_t *light, const int32_t *w30)
+/* light: the segment's far end, which d16 = light - a reaches (Q.12); a the
+ * origin, or NULL for plane pixel (i, j). Only copies: a segment whose
+ * candidates are all culled by their boxes needs nothing else (fk_seg_ready
+ * makes the rest on the first test). */
+FR_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
+                           const int64_t d16[3], const int32_t *light, const int32_t *w30)
 {
     int k;
-    for (k = 0; k < 3; k++) {
-        g->a[k] = a[k];
-        g->d[k] = d16[k];
-    }
+    g->a = a;
+    g->ai = i;
+    g->aj = j;
+    for (k = 0; k < 3; k++) g->d[k] = d16[k];
     g->light = light;
     g->w30 = w30;
     g->ready = false;
@@ -394,7 +398,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
      * same d where the hit made one (its top is in [2^29, 2^30)) */
     g->vv = 0;
     if (g->w30) {
-        for (k = 0; k < 3; k++) g->v[k] = fk_cut(g->w30[k], 16);
+        for (k = 0; k < 3; k++) g->v[k] = (int16_t)fk_cut(g->w30[k], 16);
     } else {
         for (k = 0; k < 3; k++) {
             uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
@@ -404,8 +408,8 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         bits = 32u - FR_CLZ32(top);
         for (k = 0; k < 3; k++) {
             int32_t dk = (int32_t)g->d[k];
-            g->v[k] = bits > 14 ? fk_cut(dk, bits - 14)
-                                : (int32_t)((uint32_t)dk << (14 - bits));   /* exact */
+            g->v[k] = (int16_t)(bits > 14 ? fk_cut(dk, bits - 14)
+                                          : (int32_t)((uint32_t)dk << (14 - bits)));   /* exact */
         }
     }
     for (k = 0; k < 3; k++) g->vv += (uint32_t)FR_MUL16S(g->v[k], g->v[k]);   /* < 3 * 2^28 */
@@ -426,21 +430,25 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
     (void)f;
-    fk_seg_init(g, h->p, h->lv, s->lights[l], h->ld.w);
+    fk_seg_init(g, h->p, 0, 0, h->lv, s->lights[l], h->ld.w);
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
 {
-    int64_t a[3], d[3];
+    int64_t d[3];
     (void)f;
-    a[0] = (int64_t)i << 16;   /* Q.16 */
-    a[1] = (int64_t)j << 16;
-    a[2] = 0;
     d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, FK_TO_Q16);
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
-    fk_seg_init(g, a, d, s->lights[l], NULL);
+    fk_seg_init(g, NULL, i, j, d, s->lights[l], NULL);
+}
+
+/* component k of the segment's origin, Q.16 */
+FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
+{
+    if (g->a) return g->a[k];
+    return k == 2 ? 0 : (int64_t)(k ? g->aj : g->ai) << 16;
 }
 
 /* A conservative reject in 32-bit products, before the exact test: the
@@ -512,7 +520,7 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     int k;
     big = rad;
     for (k = 0; k < 3; k++) {
-        m[k] = g->a[k] - fr_shl(sp->center[k], FK_TO_Q16);
+        m[k] = fk_seg_a(g, k) - fr_shl(sp->center[k], FK_TO_Q16);
         if (m[k] > big) big = m[k];
         if (-m[k] > big) big = -m[k];
     }
@@ -546,7 +554,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     disc = fk_disc(bh, fk_seg_dd(g), c);
     if (fr_i128_neg_p(disc)) return false;
     sq = (int64_t)fr_isqrt128(disc);
-    if (g->len8 < 0) g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
+    if (g->len8 < 0) g->len8 = (int32_t)fr_isqrt64((uint64_t)g->dd);
     /* len8, dd >= 0: plain shifts (fr_shl's product would be a call on the M0) */
     lo = (int64_t)((uint64_t)g->len8 << (8 - sh));
     hi = (int64_t)(g->sd >= sh ? (uint64_t)g->dd << (g->sd - sh) : (uint64_t)g->dd >> (sh - g->sd)) - lo;

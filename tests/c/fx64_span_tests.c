@@ -24,7 +24,7 @@ static fr_i128 fk_bg_disc(const fr_scene *s, int l, const fr_sphere *sp, int32_t
     int k;
     fk_seg_from_bg(&g, s, NULL, l, (uint16_t)i, (uint16_t)j);   /* fx64 needs no frame */
     fk_seg_ready(&g);
-    for (k = 0; k < 3; k++) m[k] = g.a[k] - fr_shl(sp->center[k], FK_TO_Q16);
+    for (k = 0; k < 3; k++) m[k] = fk_seg_a(&g, k) - fr_shl(sp->center[k], FK_TO_Q16);
     bh = fk_dot3s(g.d, m);
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
     return fk_disc(bh, fk_seg_dd(&g), c);
