@@ -310,8 +310,6 @@ def test_fx64_uno4_within_one_and_a_half_times_fx32_12(measured, measured_fx64):
     assert ratio <= uno_report.TARGET_FX64_RATIO, f"{ratio:.2f} x fx32-12"
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21 part 1, not met yet: README's Uno block gives "
-                   "the RAM fx64 leaves free")
 def test_fx64_leaves_a_fifth_of_the_ram_free(measured_fx64):
     """The issue's target: static plus the deepest stack (interrupts included) leaves 20%."""
     m = measured_fx64
