@@ -244,31 +244,22 @@ void fr_avr_mac64(fr_i128 *r, const uint64_t *a, const uint64_t *b);
 
 /* fr_i128's sums as 16-byte loops on memory, x in r25:r24 and y in r23:r22:
  * DEC leaves the carry alone, so one ADC (SBC) chain runs through them */
+#define FR_AVR_SUM128(name, op)   /* x op= y, op an ADC or SBC */            \
+        name ":\n"                                                           \
+        "\tmovw r26, r24\n"                                                  \
+        "\tmovw r30, r22\n"                                                  \
+        "\tldi r18, 16\n"                                                    \
+        "\tclc\n"                                                            \
+        "1:\tld r19, X\n"                                                    \
+        "\tld r20, Z+\n"                                                     \
+        "\t" op " r19, r20\n"                                                \
+        "\tst X+, r19\n"                                                     \
+        "\tdec r18\n"                                                        \
+        "\tbrne 1b\n"                                                        \
+        "\tret\n"
 __asm__(".pushsection .text.fr_avr_i128,\"ax\",@progbits\n"
-        "fr_avr_add128:\n"          /* x += y */
-        "\tmovw r26, r24\n"
-        "\tmovw r30, r22\n"
-        "\tldi r18, 16\n"
-        "\tclc\n"
-        "1:\tld r19, X\n"
-        "\tld r20, Z+\n"
-        "\tadc r19, r20\n"
-        "\tst X+, r19\n"
-        "\tdec r18\n"
-        "\tbrne 1b\n"
-        "\tret\n"
-        "fr_avr_sub128:\n"          /* x -= y */
-        "\tmovw r26, r24\n"
-        "\tmovw r30, r22\n"
-        "\tldi r18, 16\n"
-        "\tclc\n"
-        "1:\tld r19, X\n"
-        "\tld r20, Z+\n"
-        "\tsbc r19, r20\n"
-        "\tst X+, r19\n"
-        "\tdec r18\n"
-        "\tbrne 1b\n"
-        "\tret\n"
+        FR_AVR_SUM128("fr_avr_add128", "adc")
+        FR_AVR_SUM128("fr_avr_sub128", "sbc")
         "fr_avr_neg128:\n"          /* x = -x */
         "\tmovw r26, r24\n"
         "\tldi r18, 16\n"

@@ -2,7 +2,7 @@
  * simavr: tests/test_uno.py): the libgcc calls and MULS routine behind
  * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
  * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32) and its exact
- * 64x64 -> 128 one (fr_mul128 by fr_avr_umul64),
+ * 64x64 -> 128 one (fr_mul128 by fr_avr_mac64) and 128-bit sums,
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
  * (arith_tests.c) never reach these paths. Prints one line on USART0:
@@ -101,6 +101,20 @@ static void wide128(uint64_t a, uint64_t b, int neg_a, int neg_b)
     check(r.lo == lo && r.hi == hi);
 }
 
+/* fr_i128_add/sub/neg (the byte loops) against two-word C with its carries */
+static void sums128(fr_i128 x, fr_i128 y)
+{
+    fr_i128 s = fr_i128_add(x, y), d = fr_i128_sub(x, y), n = fr_i128_neg(y);
+    uint64_t lo = x.lo + y.lo, hi = x.hi + y.hi + (lo < x.lo ? 1u : 0u);
+    check(s.lo == lo && s.hi == hi);
+    lo = x.lo - y.lo;
+    hi = x.hi - y.hi - (x.lo < y.lo ? 1u : 0u);
+    check(d.lo == lo && d.hi == hi);
+    lo = 0u - y.lo;
+    hi = 0u - y.hi - (y.lo != 0 ? 1u : 0u);
+    check(n.lo == lo && n.hi == hi);
+}
+
 #define SHR_C(s) check(fr_shr32(x, s) == x >> (s))
 
 static void shifts(uint32_t v)
@@ -169,6 +183,14 @@ int main(void)
         uint64_t a = (uint64_t)rnd32() << 32 | rnd32(), b = (uint64_t)rnd32() << 32 | rnd32();
         unsigned sa = (unsigned)(rnd32() % 64u), sb = (unsigned)(rnd32() % 64u);
         wide128(a >> sa, b >> sb, (int)(k & 1), (int)((k >> 1) & 1));
+    }
+    for (k = 0; k < 2000; k++) {
+        fr_i128 x, y;
+        x.lo = (uint64_t)rnd32() << 32 | rnd32();
+        x.hi = (uint64_t)rnd32() << 32 | rnd32();
+        y.lo = k & 1 ? 0u - x.lo : (uint64_t)rnd32() << 32 | rnd32();   /* a carry out of lo */
+        y.hi = (uint64_t)rnd32() << 32 | rnd32();
+        sums128(x, y);
     }
     wide128(0, 0, 0, 1);
     wide128(~(uint64_t)0, ~(uint64_t)0, 1, 1);
