@@ -28,8 +28,9 @@ UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DF
 
 # --- precision profile ---------------------------------------------------------------
 # UNO_PROFILE picks the core's number formats for both the image and sim:uno, so the two
-# stay bit-identical: fx64, f32 or fx32-F (docs/numerics.md, "Profiles"). fx64 does not
-# fit 2 KB (its render stack overruns .bss), so the Uno defaults to fx32.
+# stay bit-identical: fx64, f32 or fx32-F (docs/numerics.md, "Profiles"). fx64 fits the
+# flash and 2 KB with little to spare and renders more slowly (README's Uno block,
+# simavr-uno:fx64), so the Uno defaults to fx32.
 UNO_PROFILE ?= fx32-12
 UNO_PROFILE_FLAGS = $(if $(filter fx32-%,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(patsubst fx32-%,%,$(UNO_PROFILE)),$(if $(filter f32,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_F32,))
 
