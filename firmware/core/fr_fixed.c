@@ -26,6 +26,127 @@ __asm__(".pushsection .text.fr_avr_mulhisi3,\"ax\",@progbits\n"
         "\tclr r1\n"
         "\tret\n"
         ".popsection\n");
+
+/* fr_umul32 and fr_smul32 (fr_fixed.h) in avr-gcc's calling convention: a in
+ * r25:r22, b in r21:r18, the product in r25:r18. The operands move to
+ * r27:r26, r31:r30 (a) and r29:r28, r17:r16 (b); then column k of the
+ * product (the MULs a_i b_j with i + j = k) is summed into bytes k, k+1
+ * and k+2 of the result, byte k+2 cleared first: every carry has its byte,
+ * and nothing overflows. The signed entry sets T and subtracts b (a) from
+ * the high word where a (b) is negative: two's complement's correction. */
+__asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
+        ".global fr_avr_smul32\n"
+        ".global fr_avr_umul32\n"
+        "fr_avr_smul32:\n"
+        "\tset\n"
+        "\trjmp 1f\n"
+        "fr_avr_umul32:\n"
+        "\tclt\n"
+        "1:\tpush r15\n"
+        "\tpush r16\n"
+        "\tpush r17\n"
+        "\tpush r28\n"
+        "\tpush r29\n"
+        "\tmovw r26, r22\n"
+        "\tmovw r30, r24\n"
+        "\tmovw r16, r18\n"
+        "\tmovw r28, r20\n"
+        "\tclr r15\n"
+        /* column 0: a0 b0 */
+        "\tmul r26, r16\n"
+        "\tmovw r18, r0\n"
+        "\tclr r20\n"
+        /* column 1: a0 b1, a1 b0 */
+        "\tclr r21\n"
+        "\tmul r26, r17\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
+        "\tmul r27, r16\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
+        /* column 2: a0 b2, a1 b1, a2 b0 */
+        "\tclr r22\n"
+        "\tmul r26, r28\n"
+        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
+        "\tmul r27, r17\n"
+        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
+        "\tmul r30, r16\n"
+        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
+        /* column 3: a0 b3, a1 b2, a2 b1, a3 b0 */
+        "\tclr r23\n"
+        "\tmul r26, r29\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        "\tmul r27, r28\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        "\tmul r30, r17\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        "\tmul r31, r16\n"
+        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
+        /* column 4: a1 b3, a2 b2, a3 b1 */
+        "\tclr r24\n"
+        "\tmul r27, r29\n"
+        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
+        "\tmul r30, r28\n"
+        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
+        "\tmul r31, r17\n"
+        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
+        /* column 5: a2 b3, a3 b2 */
+        "\tclr r25\n"
+        "\tmul r30, r29\n"
+        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
+        "\tmul r31, r28\n"
+        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
+        /* column 6: a3 b3 (no carry leaves byte 7) */
+        "\tmul r31, r29\n"
+        "\tadd r24, r0\n\tadc r25, r1\n"
+        "\tbrtc 3f\n"
+        "\tsbrs r31, 7\n"
+        "\trjmp 2f\n"
+        "\tsub r22, r16\n\tsbc r23, r17\n\tsbc r24, r28\n\tsbc r25, r29\n"
+        "2:\tsbrs r29, 7\n"
+        "\trjmp 3f\n"
+        "\tsub r22, r26\n\tsbc r23, r27\n\tsbc r24, r30\n\tsbc r25, r31\n"
+        "3:\tclr r1\n"
+        "\tpop r29\n"
+        "\tpop r28\n"
+        "\tpop r17\n"
+        "\tpop r16\n"
+        "\tpop r15\n"
+        "\tret\n"
+        ".popsection\n");
+#endif
+
+#if defined(__AVR__)
+/* the one copy of each FR_AVR_ONCE helper (fr_fixed.h) */
+extern inline int64_t fr_asr(int64_t x, unsigned s);
+extern inline int64_t fr_rsr_up(int64_t x, unsigned s);
+#endif
+
+#if defined(__AVR__)
+uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
+{
+    fr_avr_u64 v;
+    uint32_t lo, hi, lo2;
+    v.u = x;
+    lo = v.w[0];
+    hi = v.w[1];
+    lo2 = lo + fr_shl32(1u, s - 1);
+    hi += lo2 < lo ? 1u : 0u;
+    return s == 32 ? hi : fr_shl32(hi, 32 - s) | fr_shr32(lo2, s);
+}
+
+unsigned fr_clz64(uint64_t x)
+{
+    fr_avr_u64 v;
+    v.u = x;
+    return v.w[1] ? FR_CLZ32(v.w[1]) : 32u + FR_CLZ32(v.w[0]);
+}
+
+uint32_t fr_top32(uint64_t x, unsigned e)
+{
+    fr_avr_u64 v;
+    v.u = x;
+    if (e >= 32) return fr_shl32(v.w[0], e - 32);
+    return e == 0 ? v.w[1] : fr_shl32(v.w[1], e) | fr_shr32(v.w[0], 32 - e);
+}
 #endif
 
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */
@@ -59,6 +180,154 @@ static uint64_t mag64(int64_t x)
     return x < 0 ? (uint64_t)0 - (uint64_t)x : (uint64_t)x;
 }
 
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* r[0..15] += a[0..7] * b[0..7] modulo 2^128, unsigned, little-endian bytes,
+ * by rows: for each non-zero byte a_i, r[i + j] += a_i b_j + carry for
+ * j = 0..7 (at most 255 * 255 + 2 * 255: a carry byte), then the carry runs
+ * up through r[i + 8..15]. A zero byte of a (most operands are far below
+ * 2^63) skips its row. ~150 bytes of flash where the C below costs 840 on
+ * avr-gcc (a library call per 64-bit add and shift), and no slower; adding
+ * in place needs no product on the stack. Y and r15/r16 are the caller's:
+ * saved. */
+__asm__(".pushsection .text.fr_avr_mac64,\"ax\",@progbits\n"
+        ".global fr_avr_mac64\n"
+        "fr_avr_mac64:\n"           /* r24:r25 = r, r22:r23 = a, r20:r21 = b */
+        "\tpush r15\n"
+        "\tpush r16\n"
+        "\tpush r28\n"
+        "\tpush r29\n"
+        "\tclr r15\n"
+        "\tmovw r26, r22\n"          /* X = a */
+        "\tldi r19, 8\n"             /* rows left: 8 - i */
+        "2:\tld r18, X+\n"           /* a_i */
+        "\ttst r18\n"
+        "\tbreq 4f\n"
+        "\tmovw r28, r20\n"          /* Y = b */
+        "\tmovw r30, r24\n"          /* Z = r + i */
+        "\tldi r23, 8\n"
+        "\tclr r22\n"                /* the carry */
+        "3:\tld r16, Y+\n"
+        "\tmul r18, r16\n"
+        "\tld r16, Z\n"
+        "\tadd r0, r16\n"
+        "\tadc r1, r15\n"
+        "\tadd r0, r22\n"
+        "\tadc r1, r15\n"
+        "\tst Z+, r0\n"
+        "\tmov r22, r1\n"
+        "\tdec r23\n"
+        "\tbrne 3b\n"
+        "\tmov r23, r19\n"           /* r[i + 8..15]: 8 - i bytes */
+        "\tld r16, Z\n"
+        "\tadd r16, r22\n"
+        "\tst Z+, r16\n"
+        "\trjmp 6f\n"
+        "5:\tld r16, Z\n"            /* LD, ST, DEC, RJMP leave the carry alone */
+        "\tadc r16, r15\n"
+        "\tst Z+, r16\n"
+        "6:\tdec r23\n"
+        "\tbrne 5b\n"
+        "4:\tadiw r24, 1\n"
+        "\tdec r19\n"
+        "\tbrne 2b\n"
+        "\tclr r1\n"
+        "\tpop r29\n"
+        "\tpop r28\n"
+        "\tpop r16\n"
+        "\tpop r15\n"
+        "\tret\n"
+        ".popsection\n");
+void fr_avr_mac64(fr_i128 *r, const uint64_t *a, const uint64_t *b);
+
+/* fr_i128's sums as 16-byte loops on memory, x in r25:r24 and y in r23:r22:
+ * DEC leaves the carry alone, so one ADC (SBC) chain runs through them */
+#define FR_AVR_SUM128(name, op)   /* x op= y, op an ADC or SBC */            \
+        name ":\n"                                                           \
+        "\tmovw r26, r24\n"                                                  \
+        "\tmovw r30, r22\n"                                                  \
+        "\tldi r18, 16\n"                                                    \
+        "\tclc\n"                                                            \
+        "1:\tld r19, X\n"                                                    \
+        "\tld r20, Z+\n"                                                     \
+        "\t" op " r19, r20\n"                                                \
+        "\tst X+, r19\n"                                                     \
+        "\tdec r18\n"                                                        \
+        "\tbrne 1b\n"                                                        \
+        "\tret\n"
+__asm__(".pushsection .text.fr_avr_i128,\"ax\",@progbits\n"
+        ".global fr_avr_add128\n"   /* fr_i128_add_to (fr_fixed.h) */
+        FR_AVR_SUM128("fr_avr_add128", "adc")
+        FR_AVR_SUM128("fr_avr_sub128", "sbc")
+        "fr_avr_neg128:\n"          /* x = -x */
+        "\tmovw r26, r24\n"
+        "\tldi r18, 16\n"
+        "\tclc\n"
+        "1:\tld r19, X\n"
+        "\tldi r20, 0\n"
+        "\tsbc r20, r19\n"
+        "\tst X+, r20\n"
+        "\tdec r18\n"
+        "\tbrne 1b\n"
+        "\tret\n"
+        ".popsection\n");
+void fr_avr_add128(fr_i128 *x, const fr_i128 *y);
+void fr_avr_sub128(fr_i128 *x, const fr_i128 *y);
+void fr_avr_neg128(fr_i128 *x);
+
+fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
+{
+    fr_avr_add128(&a, &b);
+    return a;
+}
+
+fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
+{
+    fr_avr_sub128(&a, &b);
+    return a;
+}
+
+fr_i128 fr_i128_neg(fr_i128 a)
+{
+    fr_avr_neg128(&a);
+    return a;
+}
+
+/* r -= a b modulo 2^128 for |a|, |b| < 2^63: the magnitudes' product is
+ * added where a b < 0, and else r - |a b| = -(-r + |a b|) */
+static void msub128(fr_i128 *r, int64_t a, int64_t b)
+{
+    uint64_t u[2];
+    bool pos = (a < 0) == (b < 0);
+    u[0] = mag64(a);
+    u[1] = mag64(b);
+    if (pos) fr_avr_neg128(r);
+    fr_avr_mac64(r, &u[0], &u[1]);
+    if (pos) fr_avr_neg128(r);
+}
+
+void fr_i128_mac(fr_i128 *r, int64_t a, int64_t b)
+{
+    msub128(r, -a, b);
+}
+
+fr_i128 fr_mul128(int64_t a, int64_t b)
+{
+    fr_i128 r;
+    memset(&r, 0, sizeof r);
+    msub128(&r, -a, b);
+    return r;
+}
+
+fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
+{
+    fr_i128 r;
+    memset(&r, 0, sizeof r);
+    msub128(&r, a, c);
+    msub128(&r, -b1, b2);
+    return r;
+}
+
+#else
 fr_i128 fr_mul128(int64_t a, int64_t b)
 {
     uint64_t ua = mag64(a), ub = mag64(b);
@@ -74,12 +343,13 @@ fr_i128 fr_mul128(int64_t a, int64_t b)
     if ((a < 0) != (b < 0)) r = fr_i128_neg(r);
     return r;
 }
+#endif
 
 /* 2^15 / sqrt((i + 16) / 64) - 2^15, rounded, i = 0..48: the knots of
  * fr_rsqrt32's seed on [1/4, 1] in steps of 1/64. Between two knots the seed
  * is their chord, which lies above the convex 1/sqrt by less than
  * (1/64)^2 / 8 * f''/f = 2^-14.4 / x^2 relative: 2^-11.4 at x = 1/4. */
-static const uint16_t rsqrt_knot[49] = {
+static const uint16_t FR_ROM rsqrt_knot[49] = {
     32768, 30811, 29020, 27372, 25849, 24437, 23121, 21893, 20742, 19661,
     18643, 17682, 16773, 15911, 15093, 14314, 13573, 12865, 12189, 11542,
     10923, 10328, 9757, 9209, 8681, 8172, 7682, 7209, 6752, 6310,
@@ -89,10 +359,10 @@ static const uint16_t rsqrt_knot[49] = {
 
 uint32_t fr_rsqrt32(uint32_t x)
 {
-    unsigned i = (x >> 26) - 16u;
-    uint32_t f = (x >> 10) & 0xffffu;                   /* x's place between knots i and i+1, Q.16 */
-    uint32_t k0 = rsqrt_knot[i], k1 = rsqrt_knot[i + 1];
-    uint32_t y = 32768u + k0 - (((k0 - k1) * f) >> 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
+    unsigned i = (unsigned)fr_shr32(x, 26) - 16u;
+    uint32_t f = fr_shr32(x, 10) & 0xffffu;             /* x's place between knots i and i+1, Q.16 */
+    uint32_t k0 = FR_ROM_READ_U16(&rsqrt_knot[i]), k1 = FR_ROM_READ_U16(&rsqrt_knot[i + 1]);
+    uint32_t y = 32768u + k0 - fr_shr32(FR_MUL16U(k0 - k1, f), 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
     int32_t rs;
     /* the chord's 2^-11.4, the knots' and the step's roundings (2^-16, 2^-15):
      * y = (1 + e) / sqrt(x) with |e| < 2^-11.2; 1/sqrt(1/4) = 2^16 itself is cut
@@ -101,16 +371,22 @@ uint32_t fr_rsqrt32(uint32_t x)
     /* The step from 1/sqrt(1 - rho) = 1 + rho/2 + 3 rho^2/8 + ..., with
      * rho = 1 - x y^2 (|rho| < 2^-10.2, the omitted 5 rho^3/16 < 2^-32): y^2 is
      * exact in 32 bits, so one wide product gives rho to 2^-30, and the rest
-     * are 32-bit products. No Newton step, no division. */
+     * are 32-bit products (16x16 where the operands fit: the AVR's MULs). No
+     * Newton step, no division. */
     /* rho 2^30 = floor((2^62 - x y^2) / 2^32) = 2^30 - hi - [lo != 0], in words */
     {
-        uint64_t p = fr_umul32(x, y * y);
-        rs = (int32_t)(((uint32_t)1 << 30) - (uint32_t)(p >> 32) - ((uint32_t)p != 0u ? 1u : 0u));
+        uint64_t p = fr_umul32(x, FR_MUL16U(y, y));
+#if defined(__AVR__)   /* the same: the 64-bit difference's high word, signed, in fewer bytes */
+        uint32_t hw = fr_hi32(((uint64_t)1 << 62) - p);
+        rs = hw >> 31 ? -(int32_t)~hw - 1 : (int32_t)hw;
+#else
+        rs = (int32_t)(((uint32_t)1 << 30) - fr_top32(p, 0) - ((uint32_t)p != 0u ? 1u : 0u));
+#endif
     }
     u = rs < 0 ? (uint32_t)0 - (uint32_t)rs : (uint32_t)rs;                      /* < 2^20 */
-    c1 = ((y >> 8) * u + (((y & 0xffu) * u) >> 8)) >> 8;    /* y rho/2, Q.30 of the result */
-    w = (u >> 4) * (u >> 4);                                /* rho^2 2^52, < 2^32 */
-    c2 = (((w >> 16) * (y >> 2)) * 3u) >> 22;               /* y 3 rho^2 / 8; the product < 2^31.6 */
+    c1 = fr_shr32(fr_shr32(y, 8) * u + fr_shr32((y & 0xffu) * u, 8), 8);   /* y rho/2, Q.30 of the result */
+    w = FR_MUL16U(fr_shr32(u, 4), fr_shr32(u, 4));              /* rho^2 2^52, < 2^32 */
+    c2 = fr_shr32(FR_MUL16U(fr_shr32(w, 16), fr_shr32(y, 2)) * 3u, 22);   /* y 3 rho^2 / 8; the product < 2^31.6 */
     out = (y << 15) + c2;
     out = rs < 0 ? out - c1 : out + c1;
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
@@ -119,9 +395,9 @@ uint32_t fr_rsqrt32(uint32_t x)
 uint32_t fr_recip_q30(uint32_t d)
 {
     uint32_t y = fr_rsqrt32(d), z, w;
-    z = (uint32_t)(fr_umul32(y, y) >> 30);
-    w = (uint32_t)(fr_umul32(d, z) >> 32);              /* Q.30 of d z (~1) */
-    return (uint32_t)(fr_umul32(z, ((uint32_t)1 << 31) - w) >> 30);
+    z = fr_u64_bits(fr_umul32(y, y), 30);
+    w = fr_hi32(fr_umul32(d, z));                       /* Q.30 of d z (~1) */
+    return fr_u64_bits(fr_umul32(z, ((uint32_t)1 << 31) - w), 30);
 }
 
 uint32_t fr_ratio_q30(uint64_t num, uint64_t den)
@@ -146,16 +422,23 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k)
     return r;
 }
 
-uint32_t fr_isqrt64(uint64_t x)
+/* The AVR's deepest stack runs through the square roots (a shadow segment's
+ * fr_isqrt128 -> fr_isqrt64 -> fr_rsqrt32): there each step is a function of
+ * its own, called last where it can be, so no frame waits on fr_rsqrt32 but
+ * the small one that holds x. In line elsewhere: the same integers. */
+#if defined(__AVR__)
+#define FR_AVR_STEP FR_NOINLINE static
+#else
+#define FR_AVR_STEP static
+#endif
+
+/* fr_isqrt64 from the estimate y = fr_rsqrt32(hi), hi = x << e in [2^30, 2^32) */
+FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned e)
 {
-    unsigned e, s;
-    uint32_t hi;
+    unsigned s;
     uint64_t p, r, rr;
-    if (x == 0) return 0;
-    e = fr_clz64(x) & ~1u;                    /* even: x << e has its root << e/2 */
-    hi = fr_top32(x, e);                       /* [2^30, 2^32) */
     /* within a few units: hi rsqrt(hi) >> (30 + e/2), by word when it can */
-    p = fr_umul32(hi, fr_rsqrt32(hi));
+    p = fr_umul32(hi, y);
     s = 30u + e / 2;
     r = s >= 32 ? (uint64_t)((uint32_t)(p >> 32) >> (s - 32)) : (s == 30 ? p >> 30 : p >> 31);
     if (r > 0xffffffffu) r = 0xffffffffu;
@@ -172,13 +455,27 @@ uint32_t fr_isqrt64(uint64_t x)
     return (uint32_t)r;
 }
 
-uint64_t fr_isqrt128(fr_i128 x)
+uint32_t fr_isqrt64(uint64_t x)
+{
+    unsigned e;
+    uint32_t hi;
+    if (x == 0) return 0;
+    e = fr_clz64(x) & ~1u;                    /* even: x << e has its root << e/2 */
+    hi = fr_top32(x, e);                       /* [2^30, 2^32) */
+    return isqrt64_walk(x, hi, fr_rsqrt32(hi), e);
+}
+
+/* x / 4^k below 2^62, k in *kp: the discarded low bits cost < 2^-30 relative */
+FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)
 {
     unsigned bits, k = 0;
-    /* shift right by 2k so the value fits 62 bits, then sqrt and scale back
-     * by k: the discarded low bits cost < 2^-30 relative. */
     bits = x.hi ? 128u - fr_clz64(x.hi) : (x.lo ? 64u - fr_clz64(x.lo) : 0u);
     if (bits > 62) {
+#if defined(__AVR__)
+        /* there the words cost more flash than the library's shifts */
+        k = (bits - 61) / 2;                     /* 2k in [2, 64] */
+        x.lo = 2 * k < 64 ? (x.lo >> (2 * k)) | (x.hi << (64 - 2 * k)) : x.hi >> (2 * k - 64);
+#else
         /* x >> 2k by 32-bit words: a 64-bit shift by a variable count is a
          * call on the M0 */
         uint32_t w0 = (uint32_t)x.lo, w1 = (uint32_t)(x.lo >> 32), w2 = (uint32_t)x.hi,
@@ -194,14 +491,21 @@ uint64_t fr_isqrt128(fr_i128 x)
             w1 = (w1 >> r) | (w2 << (32 - r));
         }
         x.lo = ((uint64_t)w1 << 32) | w0;        /* < 2^62 */
+#endif
     }
-    {
-        /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
-        uint32_t r = fr_isqrt64(x.lo);
-        if (k == 0) return r;
-        return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
-                       : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
-    }
+    *kp = k;
+    return x.lo;
+}
+
+uint64_t fr_isqrt128(fr_i128 x)
+{
+    /* sqrt of the cut, scaled back by 2^k */
+    unsigned k;
+    uint32_t r = fr_isqrt64(isqrt128_cut(x, &k));
+    /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
+    if (k == 0) return r;
+    return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
+                   : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
 }
 
 /* w^2 for w < 2^30, exactly: where the widening product is built from
@@ -244,7 +548,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
     e = (s >> 60) == 0 ? 4u : 2u;
-    d->y = fr_rsqrt32(e == 4 ? (uint32_t)(s >> 28) : (uint32_t)(s >> 30));
+    d->y = fr_rsqrt32(e == 4 ? fr_u64_bits(s, 28) : fr_u64_bits(s, 30));
     d->sh = e == 4 ? 30u : 31u;
     for (i = 0; i < 3; i++) d->w[i] = v[i] < 0 ? -(int32_t)w[i] : (int32_t)w[i];
     return true;

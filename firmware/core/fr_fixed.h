@@ -36,16 +36,26 @@
 /* Largest |coordinate| and radius the profile accepts, in coordinate units (Q.FR_COORD_FRAC). */
 #define FR_COORD_MAX  (30000L * FR_COORD_ONE)
 
+/* The wide helpers marked FR_AVR_ONCE(spec) are spec (in line) everywhere
+ * but on the AVR, where each is a C99 inline definition with its one
+ * external definition in fr_fixed.c: avr-gcc -fno-inline would otherwise
+ * put a static copy in every file that calls it, flash the Uno lacks. */
+#if defined(__AVR__)
+#define FR_AVR_ONCE(spec) inline
+#else
+#define FR_AVR_ONCE(spec) spec
+#endif
+
 /* Floor division by 2^s for any sign: arithmetic shift without relying on
  * implementation-defined behaviour. */
-FR_INLINE int64_t fr_asr(int64_t x, unsigned s)
+FR_AVR_ONCE(FR_INLINE) int64_t fr_asr(int64_t x, unsigned s)
 {
     if (x >= 0) return (int64_t)((uint64_t)x >> s);
     return -(int64_t)(((uint64_t)(-(x + 1)) >> s)) - 1;
 }
 
 /* Round-to-nearest division by 2^s (ties toward +inf), s >= 1. */
-FR_INLINE int64_t fr_rsr_up(int64_t x, unsigned s)
+FR_AVR_ONCE(FR_INLINE) int64_t fr_rsr_up(int64_t x, unsigned s)
 {
     return fr_asr(x + ((int64_t)1 << (s - 1)), s);
 }
@@ -315,6 +325,14 @@ typedef struct {
     uint64_t hi;
 } fr_i128;
 
+#if defined(__AVR__)
+/* On the AVR these are byte loops in assembly on the values in memory
+ * (fr_fixed.c): avr-gcc's 64-bit adds are library calls whose register
+ * saves made fk_disc's chain 190 bytes of a stack the Uno does not have. */
+fr_i128 fr_i128_add(fr_i128 a, fr_i128 b);
+fr_i128 fr_i128_neg(fr_i128 a);
+fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b);
+#else
 FR_INLINE fr_i128 fr_i128_add(fr_i128 a, fr_i128 b)
 {
     fr_i128 r;
@@ -335,7 +353,14 @@ FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
     return fr_i128_add(a, fr_i128_neg(b));
 }
 
+#endif
+
+#if defined(__AVR__)
+/* the top byte's sign (little-endian): a shift by 63 is a library loop there */
+FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (((const unsigned char *)&a.hi)[7] & 0x80u) != 0; }
+#else
 FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (a.hi >> 63) != 0; }
+#endif
 
 FR_INLINE fr_i128 fr_i128_from(int64_t x)
 {
@@ -370,7 +395,17 @@ FR_ALWAYS_INLINE bool fr_w2_ge(fr_w2 a, fr_w2 b) { return a.hi > b.hi || (a.hi =
 
 /* Exact 32x32 -> 64 products (FR_SLOW_WIDE_MUL in fr_util.h says why they
  * are not always a plain cast). */
-#if FR_SLOW_WIDE_MUL
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* The AVR's: sixteen MULs by columns in fr_avr_umul32 (fr_fixed.c), ~120
+ * cycles and one copy in flash, where the C below costs four 32-bit
+ * library products and 64-bit shifts per call (~600 cycles) and a copy in
+ * every file. The signed one corrects the high word as the C does. Exact:
+ * the images do not change. */
+uint64_t fr_avr_umul32(uint32_t a, uint32_t b);
+int64_t fr_avr_smul32(int32_t a, int32_t b);
+#define fr_umul32(a, b) fr_avr_umul32((a), (b))
+#define fr_smul32(a, b) fr_avr_smul32((a), (b))
+#elif FR_SLOW_WIDE_MUL
 FR_FAST_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
 {
     uint32_t a0 = a & 0xffffu, a1 = a >> 16, b0 = b & 0xffffu, b1 = b >> 16;
@@ -399,6 +434,20 @@ FR_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 #endif
 
+#if defined(__AVR__)
+/* The words of a uint64 by a union (little-endian, as C99 allows): on the
+ * AVR a 64-bit shift is a library loop, a word is two register moves. */
+typedef union { uint64_t u; uint32_t w[2]; } fr_avr_u64;
+/* fr_u64_rsr_up and fr_top32 below in those words and fr_shr32/fr_shl32
+ * (fr_fixed.c): the same integers */
+uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
+uint32_t fr_top32(uint64_t x, unsigned e);
+/* (uint32_t)(x >> s) for s <= 32 by fr_top32's one copy, where avr-gcc -Os
+ * calls its 64-bit shift (and a union in line spills the value to the stack) */
+#define fr_u64_bits(x, s) fr_top32((x), 32u - (s))
+#else
+FR_ALWAYS_INLINE uint32_t fr_u64_bits(uint64_t x, unsigned s) { return (uint32_t)(x >> s); }
+
 /* (x + 2^(s-1)) >> s for 1 <= s <= 32 and a result below 2^32, in 32-bit
  * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
 FR_FAST_INLINE uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
@@ -417,12 +466,19 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
     return e == 0 ? hi : (hi << e) | (lo >> (32 - e));
 }
 
+#endif
+#define fr_hi32(x) fr_u64_bits((x), 32)
+
 /* leading zero bits of a non-zero 64-bit value */
+#if defined(__AVR__)
+unsigned fr_clz64(uint64_t x);   /* in words (fr_fixed.c) */
+#else
 FR_INLINE unsigned fr_clz64(uint64_t x)
 {
     uint32_t hi = (uint32_t)(x >> 32);
     return hi ? FR_CLZ32(hi) : 32u + FR_CLZ32((uint32_t)x);
 }
+#endif
 
 /* 1/sqrt(X / 2^32) in Q.30 for 2^30 <= X < 2^32, i.e. in (2^30, 2^31];
  * relative error < 2^-28 (tests/c/core_tests.c samples it; over every input
@@ -439,6 +495,26 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k);
 
 /* Exact signed product of two int64 whose magnitudes are below 2^63. */
 fr_i128 fr_mul128(int64_t a, int64_t b);
+
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* *x += *y and *r += a b (magnitudes below 2^63) in place, by the byte loops
+ * of fr_fixed.c: a 16-byte value passed or returned costs its copies there */
+void fr_avr_add128(fr_i128 *x, const fr_i128 *y);
+#define fr_i128_add_to(x, y) fr_avr_add128((x), (y))
+void fr_i128_mac(fr_i128 *r, int64_t a, int64_t b);
+#endif
+
+/* b1 b2 - a c, exactly, for magnitudes below 2^63 and a difference that fits
+ * (the discriminants): on the AVR one function (fr_fixed.c) working in
+ * place, since each 16-byte value passed or returned costs its stack. */
+#if defined(__AVR__)
+fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c);
+#else
+FR_FAST_INLINE fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
+{
+    return fr_i128_sub(fr_mul128(b1, b2), fr_mul128(a, c));
+}
+#endif
 
 /* floor(sqrt(x)) for x < 2^64, exact: an fr_rsqrt32 estimate corrected
  * by its remainder. */

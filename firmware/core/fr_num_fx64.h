@@ -78,16 +78,19 @@ typedef struct {
     const fk_prep *pp;
 } fk_hit;
 
+/* Kept small: on the Uno a hit's segment is on the deepest stack path. */
 typedef struct {
-    int64_t a[3];           /* origin, Q.16 */
-    int64_t d[3], dd, len8; /* direction (Q.16; Q.(16-sd) once ready), |d|^2, |d| (-1 until a test needs it) */
+    const int64_t *a;       /* origin, Q.16: a hit's point (fk_hit's p, not copied), or ... */
+    uint16_t ai, aj;        /* ... NULL for plane pixel (ai, aj): fk_seg_a */
+    int64_t d[3], dd;       /* direction (Q.16; Q.(16-sd) once ready), |d|^2 */
+    int32_t len8;           /* |d| < 2^29 (-1 until a test needs it) */
     unsigned sd;
     /* for fk_seg_misses: the light, d cut to 14 bits, |v|^2 (0: no filter),
      * and the part of the error margin that depends on the segment alone */
     const int32_t *light;
     const int32_t *w30;     /* d cut to 30 bits by fr_dir3 (a hit's L - p), or NULL */
     unsigned dbits;         /* with w30: the bits of d's largest magnitude (fr_dir.bits) */
-    int32_t v[3];
+    int16_t v[3];           /* |v| < 2^14 */
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
 } fk_seg;
@@ -106,7 +109,7 @@ FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim
 /* |x| >> s, with x's sign: truncation toward zero, error < 1 */
 FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 {
-    return x < 0 ? -(int32_t)((0u - (uint32_t)x) >> s) : (int32_t)((uint32_t)x >> s);
+    return x < 0 ? -(int32_t)fr_shr32(0u - (uint32_t)x, s) : (int32_t)fr_shr32((uint32_t)x, s);
 }
 
 /* a.b for vectors whose components are known to fit 31 bits: 32x32
@@ -123,10 +126,11 @@ FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
     return fr_rsr_up(s, FR_UNIT_FRAC);
 }
 
-/* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves */
-FR_FAST_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
+/* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves
+ * (in line on the AVR too: its call would add a frame to the deepest path) */
+FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
 {
-    return fr_i128_sub(fr_mul128(b, b), fr_mul128(a, c));
+    return fr_mul128_sub(b, b, a, c);
 }
 
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
@@ -226,6 +230,12 @@ FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray 
             *key = num;
         }
     }
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+    /* in place; d2 = 2^25 d2e as a product, whose 2^25 is one row of bytes
+     * (64-bit shifts are library loops there) */
+    fr_i128_add_to(&st->disc, &st->ddisc);
+    fr_i128_mac(&st->ddisc, 2 * FK_ONE_SQ, p->d2e);
+#else
     st->disc = fr_i128_add(st->disc, st->ddisc);
     {
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
@@ -233,6 +243,7 @@ FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray 
         d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
         st->ddisc = fr_i128_add(st->ddisc, d2);
     }
+#endif
     st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
     return hit;
 }
@@ -286,12 +297,16 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         uint32_t n32 = fr_top32((uint64_t)num, e1);              /* <= d */
         uint32_t y = fr_rsqrt32(odd ? d >> 1 : d), z, w, t;      /* a's top word at e1 - odd */
         {
-            uint64_t yy = fr_umul32(y, y);   /* constant shifts: a variable one is a call on the M0 */
+            uint64_t yy = fr_umul32(y, y);
+#if defined(__AVR__)   /* a 64-bit shift by a constant is a library loop there */
+            z = fr_top32(yy, 2u - odd);
+#else                  /* constant shifts: a variable one is a call on the M0 */
             z = odd ? (uint32_t)(yy >> 31) : (uint32_t)(yy >> 30);   /* ~ 2^62 / d, (2^30, 2^31] */
+#endif
         }
-        w = (uint32_t)(fr_umul32(d, z) >> 32);
-        z = (uint32_t)(fr_umul32(z, ((uint32_t)1 << 31) - w) >> 30);   /* fr_recip_q30's step */
-        t = (uint32_t)(fr_umul32(n32, z) >> 32);
+        w = fr_hi32(fr_umul32(d, z));
+        z = fr_u64_bits(fr_umul32(z, ((uint32_t)1 << 31) - w), 30);   /* fr_recip_q30's step */
+        t = fr_hi32(fr_umul32(n32, z));
         h->t30 = t > (uint32_t)FR_UNIT_ONE ? FR_UNIT_ONE : (int64_t)t;
         h->ya = y;
         h->ea = (uint8_t)(e1 - odd);
@@ -303,6 +318,11 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
          * unsigned product of |d| < 2^28: for d < 0 that is
          * -((t30 |d| + 2^25 - 1) >> 26), and below 2^32 either way */
         int32_t dc = (int32_t)r->d[c];
+#if defined(__AVR__)
+        /* fr_rsr_up itself, one copy in flash: fewer bytes than the words */
+        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) +
+                       (uint32_t)fr_rsr_up(fr_smul32((int32_t)h->t30, dc), 14 + FR_COORD_FRAC);
+#else
         uint32_t dm = dc < 0 ? 0u - (uint32_t)dc : (uint32_t)dc;
         uint64_t pr = fr_umul32((uint32_t)h->t30, dm);
         uint32_t lo = (uint32_t)pr, add = ((uint32_t)1 << 25) - (dc < 0 ? 1u : 0u), lo2 = lo + add;
@@ -311,6 +331,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
          * world units: it fits 31 bits in Q.16, so it is formed modulo 2^32,
          * whatever m and t d are on their own (docs/numerics.md) */
         uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) + (dc < 0 ? 0u - q : q);
+#endif
         rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
         h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + rel[c];
     }
@@ -447,7 +468,11 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
      * low 16 bits' product (< 2^32 - 2^16) rounded, in 32-bit words */
     {
         uint32_t kd = (uint32_t)sp->kd, sd = (uint32_t)s->shadow_sd;
+#if defined(__AVR__)   /* the same, from fr_umul32 and fr_u64_rsr_up's one copy each */
+        a->kd_dark = (int32_t)fr_u64_rsr_up(fr_umul32(kd, sd), 16);
+#else
         a->kd_dark = (int32_t)((kd >> 16) * sd + (((kd & 0xffffu) * sd + 0x8000u) >> 16));
+#endif
     }
     (void)pp;
     a->kd = sp->kd;
@@ -476,8 +501,12 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
      * levels (saturated). Off by <= 256 2^-24 = 2^-16 of a level from the
      * Q.46 sum (docs/numerics.md). */
     if ((uint64_t)a->diff < ((uint64_t)1 << 47) && (uint64_t)a->spec < ((uint64_t)1 << 54)) {
+#if defined(__AVR__)   /* the same, fr_u64_rsr_up's one copy for 64-bit library adds and shifts */
+        uint32_t d23 = fr_u64_rsr_up((uint64_t)a->diff, 23), s23 = fr_u64_rsr_up((uint64_t)a->spec, 23);
+#else
         uint32_t d23 = (uint32_t)(((uint64_t)a->diff + ((uint64_t)1 << 22)) >> 23);   /* <= 2^24 */
         uint32_t s23 = (uint32_t)(((uint64_t)a->spec + ((uint64_t)1 << 22)) >> 23);   /* <= 2^31 */
+#endif
         for (c = 0; c < 3; c++) {
             uint32_t cd = a->color[c] * d23, v = cd + s23;                 /* cd < 2^32 */
             /* wrapped, or at least 255.5 levels: saturated */
@@ -499,17 +528,18 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
  * The direction keeps Q.16 (its far end is the light: a light on a surface
  * needs it) unless the segment is longer than 4096 units. */
 
-/* light: the segment's far end, which d16 = light - a reaches (Q.12). Only
- * copies: a segment whose candidates are all culled by their boxes needs
- * nothing else (fk_seg_ready makes the rest on the first test). */
-FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
-                           const int32_t *light, const fr_dir *dir)
+/* light: the segment's far end, which d16 = light - a reaches (Q.12); a the
+ * origin, or NULL for plane pixel (i, j). Only copies: a segment whose
+ * candidates are all culled by their boxes needs nothing else (fk_seg_ready
+ * makes the rest on the first test). */
+FR_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
+                           const int64_t d16[3], const int32_t *light, const fr_dir *dir)
 {
     int k;
-    for (k = 0; k < 3; k++) {
-        g->a[k] = a[k];
-        g->d[k] = d16[k];
-    }
+    g->a = a;
+    g->ai = i;
+    g->aj = j;
+    for (k = 0; k < 3; k++) g->d[k] = d16[k];
     g->light = light;
     g->w30 = dir ? dir->w : NULL;
     g->dbits = dir ? dir->bits : 0u;
@@ -518,7 +548,7 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t a[3], const int64_t d16[3],
 
 FR_INLINE void fk_seg_ready(fk_seg *g)
 {
-    int64_t big = 0;
+    uint64_t big = 0;
     uint32_t top = 0, big22;
     unsigned bits;
     int k;
@@ -532,11 +562,11 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         big22 = bits >= 22 ? (uint32_t)1 << (bits - 22) : 0u;
     } else {
         for (k = 0; k < 3; k++) {
-            if (g->d[k] > big) big = g->d[k];
-            if (-g->d[k] > big) big = -g->d[k];
+            uint64_t m = g->d[k] < 0 ? (uint64_t)0 - (uint64_t)g->d[k] : (uint64_t)g->d[k];
+            if (m > big) big = m;
         }
-        if (big >= ((int64_t)1 << 28)) g->sd = 36u - fr_clz64((uint64_t)big);   /* big >> sd < 2^28 */
-        big22 = (uint32_t)((uint64_t)big >> 22);
+        if (big >= ((uint64_t)1 << 28)) g->sd = 36u - fr_clz64(big);   /* big >> sd < 2^28 */
+        big22 = fr_top32(big, 10);                 /* (uint32_t)(big >> 22) */
     }
     if (g->sd) for (k = 0; k < 3; k++) g->d[k] = fr_asr(g->d[k], g->sd);
     g->dd = -1;     /* most segments miss every candidate: neither |d|^2 ... */
@@ -546,7 +576,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
      * same d where the hit made one (its top is in [2^29, 2^30)) */
     g->vv = 0;
     if (g->w30) {
-        for (k = 0; k < 3; k++) g->v[k] = fk_cut(g->w30[k], 16);
+        for (k = 0; k < 3; k++) g->v[k] = (int16_t)fk_cut(g->w30[k], 16);
     } else {
         for (k = 0; k < 3; k++) {
             uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
@@ -556,11 +586,11 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         bits = 32u - FR_CLZ32(top);
         for (k = 0; k < 3; k++) {
             int32_t dk = (int32_t)g->d[k];
-            g->v[k] = bits > 14 ? fk_cut(dk, bits - 14)
-                                : (int32_t)((uint32_t)dk << (14 - bits));   /* exact */
+            g->v[k] = (int16_t)(bits > 14 ? fk_cut(dk, bits - 14)
+                                          : (int32_t)((uint32_t)dk << (14 - bits)));   /* exact */
         }
     }
-    for (k = 0; k < 3; k++) g->vv += (uint32_t)(g->v[k] * g->v[k]);   /* < 3 * 2^28 */
+    for (k = 0; k < 3; k++) g->vv += (uint32_t)FR_MUL16S(g->v[k], g->v[k]);   /* < 3 * 2^28 */
     /* what the margin owes the segment: its far end misses the light by
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
      * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
@@ -578,21 +608,25 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
                                const fk_hit *h, int l)
 {
     (void)f;
-    fk_seg_init(g, h->p, h->lv, s->lights[l], &h->ld);
+    fk_seg_init(g, h->p, 0, 0, h->lv, s->lights[l], &h->ld);
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
 {
-    int64_t a[3], d[3];
+    int64_t d[3];
     (void)f;
-    a[0] = (int64_t)i << 16;   /* Q.16 */
-    a[1] = (int64_t)j << 16;
-    a[2] = 0;
     d[0] = fr_shl(s->lights[l][0] - (int64_t)i * FR_COORD_ONE, FK_TO_Q16);
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
-    fk_seg_init(g, a, d, s->lights[l], NULL);
+    fk_seg_init(g, NULL, i, j, d, s->lights[l], NULL);
+}
+
+/* component k of the segment's origin, Q.16 */
+FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
+{
+    if (g->a) return g->a[k];
+    return k == 2 ? 0 : (int64_t)(k ? g->aj : g->ai) << 16;
 }
 
 /* A conservative reject in 32-bit products, before the exact test: the
@@ -625,16 +659,20 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
         k = bits - 14;
         for (c = 0; c < 3; c++) u[c] = fk_cut(u[c], k);
     }
-    /* products < 2^28, differences < 2^29; then |x >> 14|^2 < 9 * 2^28 */
-    x[0] = fk_cut(u[1] * g->v[2] - u[2] * g->v[1], 14);
-    x[1] = fk_cut(u[2] * g->v[0] - u[0] * g->v[2], 14);
-    x[2] = fk_cut(u[0] * g->v[1] - u[1] * g->v[0], 14);
-    for (c = 0; c < 3; c++) xx += (uint32_t)(x[c] * x[c]);
+    /* products < 2^28 (|u|, |v| < 2^14: 16-bit factors), differences < 2^29;
+     * then |x >> 14|^2 < 9 * 2^28 */
+    x[0] = fk_cut(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1]), 14);
+    x[1] = fk_cut(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2]), 14);
+    x[2] = fk_cut(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0]), 14);
+    for (c = 0; c < 3; c++) {   /* |x| < 2^15 */
+        uint32_t m = (uint32_t)fr_abs32(x[c]);
+        xx += FR_MUL16U(m, m);
+    }
     mar = (top >> 8) + g->slack;
     rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
     /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
-    return (uint64_t)xx > (fr_umul32(rho * rho, g->vv) >> 28);
+    return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */
 #else
     (void)g; (void)sp;
     return false;
@@ -647,19 +685,20 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
  * it would not fit 25 bits. With d in Q.D (D = 16 - sd) and m in Q.M
  * (M = 16 - sh), roots are u = -d.m +- sqrt(disc) in Q.(D+M), and the window
  * is (lo, hi) with lo = |d|_QD * 2^(M-8) and hi = |d|^2 * 2^(M-D) - lo. */
-FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+/* fk_seg_hits's first half: the sphere's offset from the origin (scaled by
+ * 2^-sh), d.m and c = |m|^2 - R^2; false where the roots are known to lie
+ * behind the origin. Its own function on the AVR (FR_FAST_INLINE), so its
+ * temporaries leave the stack before the discriminant's are made. */
+FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *bh_out,
+                                int64_t *c_out, unsigned *sh_out)
 {
-    int64_t m[3], bh, c, sq, u0, u1, lo, hi, big;
+    int64_t m[3], bh, c, big;
     int64_t rad = fr_shl(sp->radius, FK_TO_Q16);
     unsigned sh = 0;
-    fr_i128 disc;
     int k;
-    (void)pp;
-    if (!g->ready) fk_seg_ready(g);
-    if (fk_seg_misses(g, sp)) return false;
     big = rad;
     for (k = 0; k < 3; k++) {
-        m[k] = g->a[k] - fr_shl(sp->center[k], FK_TO_Q16);
+        m[k] = fk_seg_a(g, k) - fr_shl(sp->center[k], FK_TO_Q16);
         if (m[k] > big) big = m[k];
         if (-m[k] > big) big = -m[k];
     }
@@ -675,10 +714,25 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
                     m[2] > rad || -m[2] > rad)) return false;
     c = fk_dot3s(m, m) - fr_smul32((int32_t)rad, (int32_t)rad);
     if (c > 0 && bh >= 0) return false;
+    *bh_out = bh;
+    *c_out = c;
+    *sh_out = sh;
+    return true;
+}
+
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+{
+    int64_t bh, c, sq, u0, u1, lo, hi;
+    unsigned sh;
+    fr_i128 disc;
+    (void)pp;
+    if (!g->ready) fk_seg_ready(g);
+    if (fk_seg_misses(g, sp)) return false;
+    if (!fk_seg_quad(g, sp, &bh, &c, &sh)) return false;
     disc = fk_disc(bh, fk_seg_dd(g), c);
     if (fr_i128_neg_p(disc)) return false;
     sq = (int64_t)fr_isqrt128(disc);
-    if (g->len8 < 0) g->len8 = (int64_t)fr_isqrt64((uint64_t)g->dd);
+    if (g->len8 < 0) g->len8 = (int32_t)fr_isqrt64((uint64_t)g->dd);
     /* len8, dd >= 0: plain shifts (fr_shl's product would be a call on the M0) */
     lo = (int64_t)((uint64_t)g->len8 << (8 - sh));
     hi = (int64_t)(g->sd >= sh ? (uint64_t)g->dd << (g->sd - sh) : (uint64_t)g->dd >> (sh - g->sd)) - lo;

@@ -345,6 +345,12 @@ FR_NOINLINE static void row_start(fr_renderer *r, int k, const fk_ray *ray)
     fk_row_start(&r->prep[k], &r->row[k], ray);
 }
 
+/* the left edge of sphere by_x0[next], FR_BOX_MAX past the last */
+FR_INLINE int next_edge(const fr_renderer *r, const fr_scene *s, int next)
+{
+    return next < s->nspheres ? r->view_box[r->by_x0[next]].x0 : FR_BOX_MAX;
+}
+
 int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
 {
     const fr_scene *s = r->scene;
@@ -367,7 +373,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
     }
 #endif
 
-    next_x0 = s->nspheres > 0 ? r->view_box[r->by_x0[0]].x0 : FR_BOX_MAX;
+    next_x0 = next_edge(r, s, 0);
     for (i = 0; i < s->width; i++) {
         int best = -1, q;
         bool best_inner = false;
@@ -378,7 +384,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
         while (next_x0 <= i) {
             int k = r->by_x0[next++];
             const fr_box *b = &r->view_box[k];
-            next_x0 = next < s->nspheres ? r->view_box[r->by_x0[next]].x0 : FR_BOX_MAX;
+            next_x0 = next_edge(r, s, next);
             if (b->y0 <= (int)j && (int)j <= b->y1 && b->x1 >= i) {
                 row_start(r, k, &ray);
                 r->active[nact++] = (fr_sidx)k;

@@ -28,8 +28,9 @@ UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DF
 
 # --- precision profile ---------------------------------------------------------------
 # UNO_PROFILE picks the core's number formats for both the image and sim:uno, so the two
-# stay bit-identical: fx64, f32 or fx32-F (docs/numerics.md, "Profiles"). fx64 does not
-# fit the flash beside Optiboot (the link says by how much), so the Uno defaults to fx32.
+# stay bit-identical: fx64, f32 or fx32-F (docs/numerics.md, "Profiles"). fx64 fits the
+# flash and 2 KB with little to spare and renders more slowly (README's Uno block,
+# simavr-uno:fx64), so the Uno defaults to fx32.
 UNO_PROFILE ?= fx32-12
 UNO_PROFILE_FLAGS = $(if $(filter fx32-%,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_FX32 -DFR_FX32_FRAC=$(patsubst fx32-%,%,$(UNO_PROFILE)),$(if $(filter f32,$(UNO_PROFILE)),-DFR_PROFILE=FR_NUM_F32,))
 
@@ -50,10 +51,15 @@ UNO_WAIVERS := -Wno-sign-compare
 UNO_OPT_SMALL := -Os -mcall-prologues -mrelax -fno-inline -fno-move-loop-invariants \
                  -fno-tree-loop-optimize -mstrict-X
 UNO_OPT ?= $(UNO_OPT_SMALL) -ffunction-sections -fdata-sections
-UNO_OPT_HOT ?= -ftree-loop-optimize -fmove-loop-invariants
+# fx64 has no room for them: its hot files stay at UNO_OPT_SMALL.
+UNO_OPT_HOT ?= $(if $(filter fx64,$(UNO_PROFILE)),,-ftree-loop-optimize -fmove-loop-invariants)
 UNO_HOT_SRC := firmware/core/fr_render.c firmware/core/fr_cull.c
+# fx64's row state and wide frames need the RAM more than a line needs the ring: a 32-byte
+# ring holds less than a line, so uno_uart_write waits for the rest (outside DONE's render
+# ticks), where 128 bytes let fx32 render the next row meanwhile
+UNO_TX_RING ?= $(if $(filter fx64,$(UNO_PROFILE)),32,128)
 UNO_CFLAGS = -std=c99 -Wall -Wextra -pedantic -Werror $(UNO_WAIVERS) -g \
-             -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL \
+             -mmcu=$(UNO_MCU) -DF_CPU=$(UNO_F_CPU) -DUNO_BAUD=$(UNO_BAUD)UL -DUNO_TX_RING=$(UNO_TX_RING)u \
              $(UNO_OPT) $(UNO_LIMITS) $(UNO_PROFILE_FLAGS) -include $(UNO_DIR)/uno_rom.h
 UNO_LDFLAGS := -mmcu=$(UNO_MCU) -Wl,--gc-sections -Wl,--relax
 
