@@ -64,8 +64,11 @@ def advice(agg, target):
             out.append(f"f32 costs {ratio:.1f}x the ticks of fx64 here ({_psnr(f32)} dB vs "
                        f"{_psnr(fx64)} dB).")
         else:
+            why = ("fx64's 64- and 128-bit products cost an 8-bit core more than soft float does"
+                   if "8-bit" in TARGETS.get(target, ("", "", ""))[2]
+                   else "with a fast FPU, float is the cheaper choice")
             out.append(f"f32 is {1 / ratio:.1f}x faster than fx64 here ({_psnr(f32)} dB vs "
-                       f"{_psnr(fx64)} dB): with a fast FPU, float is the cheaper choice.")
+                       f"{_psnr(fx64)} dB): {why}.")
     # what the recommended profiles do on the hard cases (docs/accuracy-atlas.md)
     from .notes import advice_notes
     return out + advice_notes(" ".join(out))
