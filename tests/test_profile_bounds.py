@@ -98,12 +98,11 @@ def test_every_bundled_scene_is_held_within_the_bound(bundled, profile):
 # fx32-10 takes sphere 0 for sphere 1: the two hits are 0.46 units apart along the ray, near
 # sphere 1's silhouette, and the band's depth-tie term (4 tol_p) does not yet carry fx32's
 # key error (fk_pixel's |w| reduced to F + 1 bits, which grows as R^2 / the half chord).
-DEPTH_TIE = pytest.mark.xfail(strict=True, reason="closeup (18, 73): fx32-10's depth tie is "
-                              "outside the band, which has no term for fx32's reduced key")
+# Listed, not skipped: the test fails if the pixel stops flipping, so the list is kept true.
+KNOWN_FLIPS = {("fx32-10", "closeup"): [[18, 73]]}
 
 
-@pytest.mark.parametrize("profile", [pytest.param("fx32-10", marks=DEPTH_TIE), "fx32-12",
-                                     "fx32-14"])
+@pytest.mark.parametrize("profile", ["fx32-10", "fx32-12", "fx32-14"])
 def test_no_decision_flips_outside_the_band(suite, bundled, profile):
     """Outside the profile's band no pixel is off by more than 40 levels and its per-pixel
     bound 1 + B: that far off is a decision (which sphere, lit or blocked) taken the other
@@ -126,7 +125,8 @@ def test_no_decision_flips_outside_the_band(suite, bundled, profile):
         allowed = 1.0 + shading_bound(scene, tol["delta"], unit_vector_error(profile))
         err = np.abs(c.image.astype(np.int16) - ref.astype(np.int16)).max(axis=-1)
         flips = (err > 40) & (err > allowed) & ~band(scene, tol)
-        assert not flips.any(), (c.case, np.argwhere(flips)[:5].tolist())
+        found = np.argwhere(flips)[:5].tolist()
+        assert found == KNOWN_FLIPS.get((profile, c.case), []), (c.case, found)
 
 
 def test_refused_before_anything_is_sent_with_exit_2(tmp_path, capsys):
