@@ -185,9 +185,9 @@ static uint64_t mag64(int64_t x)
  * by rows: for each non-zero byte a_i, r[i + j] += a_i b_j + carry for
  * j = 0..7 (at most 255 * 255 + 2 * 255: a carry byte), then the carry runs
  * up through r[i + 8..15]. A zero byte of a (most operands are far below
- * 2^63) skips its row. ~150 bytes of flash where the C below costs 840 on
- * avr-gcc (a library call per 64-bit add and shift), and no slower; adding
- * in place needs no product on the stack. Y and r15/r16 are the caller's:
+ * 2^63) skips its row. A fraction of the flash the C below costs on avr-gcc
+ * (a library call per 64-bit add and shift; the sizes are in the commit
+ * log), and no slower; adding in place needs no product on the stack. Y and r15/r16 are the caller's:
  * saved. */
 __asm__(".pushsection .text.fr_avr_mac64,\"ax\",@progbits\n"
         ".global fr_avr_mac64\n"

@@ -328,7 +328,8 @@ typedef struct {
 #if defined(__AVR__)
 /* On the AVR these are byte loops in assembly on the values in memory
  * (fr_fixed.c): avr-gcc's 64-bit adds are library calls whose register
- * saves made fk_disc's chain 190 bytes of a stack the Uno does not have. */
+ * saves deepened fk_disc's chain past the stack the Uno has (README's Uno
+ * block measures it). */
 fr_i128 fr_i128_add(fr_i128 a, fr_i128 b);
 fr_i128 fr_i128_neg(fr_i128 a);
 fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b);
@@ -396,10 +397,10 @@ FR_ALWAYS_INLINE bool fr_w2_ge(fr_w2 a, fr_w2 b) { return a.hi > b.hi || (a.hi =
 /* Exact 32x32 -> 64 products (FR_SLOW_WIDE_MUL in fr_util.h says why they
  * are not always a plain cast). */
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
-/* The AVR's: sixteen MULs by columns in fr_avr_umul32 (fr_fixed.c), ~120
- * cycles and one copy in flash, where the C below costs four 32-bit
- * library products and 64-bit shifts per call (~600 cycles) and a copy in
- * every file. The signed one corrects the high word as the C does. Exact:
+/* The AVR's: sixteen MULs by columns in fr_avr_umul32 (fr_fixed.c), one
+ * copy in flash, where the C below costs four 32-bit library products and
+ * 64-bit shifts per call (several times the cycles; tools/uno_profile.py
+ * measures them) and a copy in every file. The signed one corrects the high word as the C does. Exact:
  * the images do not change. */
 uint64_t fr_avr_umul32(uint32_t a, uint32_t b);
 int64_t fr_avr_smul32(int32_t a, int32_t b);
