@@ -25,6 +25,16 @@
 #define FK_HL_SKIP 1
 #endif
 #endif
+/* fk_seg_hits rejects a sphere wholly farther from light 0 than the segment's
+ * origin by one product (fk_prep's near); not on the AVR, where the bytes of
+ * its flash and of the segment on the deepest stack path are spent */
+#ifndef FK_NEAR_CULL
+#if defined(__AVR__)
+#define FK_NEAR_CULL 0
+#else
+#define FK_NEAR_CULL 1
+#endif
+#endif
 /* one world unit squared, in the units of products of two coordinates */
 #define FK_ONE_SQ ((int64_t)FR_COORD_ONE * FR_COORD_ONE)
 /* coordinate -> Q.16 (hit points) */
@@ -44,8 +54,11 @@ typedef struct {
      * multiple): 8 bytes where the 128-bit value took 16, which pay for the two
      * below (the micro:bit's RAM is budgeted to the word) */
     int64_t d2e;
+#if FK_NEAR_CULL
+    uint32_t near;       /* <= |C - light 0| - R - margin, Q.12 (0: none; fk_seg_hits) */
+#endif
 #if FK_HL_SKIP
-    uint32_t hl_zero;    /* largest H.N (Q.30) whose n-th power rounds to 0; 0: no skip */
+    uint16_t hl_zero;    /* largest H.N whose n-th power rounds to 0, >> 15 (Q.15); 0: no skip */
 #endif
     uint8_t inv_sh;      /* 32 - clz of the Q.16 radius: fk_normal's shift */
 } fk_prep;
@@ -93,6 +106,10 @@ typedef struct {
     int16_t v[3];           /* |v| < 2^14 */
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
+#if FK_NEAR_CULL
+    uint32_t y;             /* a hit's fr_dir y: |d| < 2^(E+4) (1 + 2^-26) / y Q.16, ... */
+    uint64_t far_t;         /* ... far_t = 2^E (1 + 2^-26); light 0's hits only, else ~0 */
+#endif
 } fk_seg;
 
 /* Every term but the highlight is the sphere's colour times a scalar, so the
@@ -168,7 +185,25 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
             if (fr_pow_q30((int32_t)mid, sp->n) == 0) lo = mid;
             else hi = mid;
         }
-        p->hl_zero = lo;
+        p->hl_zero = (uint16_t)(lo >> 15);   /* fk_half_is_zero compares Q.15 */
+    }
+#endif
+#if FK_NEAR_CULL
+    /* D = |C - L| of light 0 from its exact square (< 2^58), floored, less R
+     * and a margin of a world unit plus D 2^-18 for fk_seg_hits's scaling
+     * (docs/numerics.md, "The far-sphere cull") */
+    p->near = 0;
+    if (s->nlights > 0) {
+        uint64_t dd = 0;
+        uint32_t dl, cut;
+        for (k = 0; k < 3; k++) {
+            int32_t u = sp->center[k] - s->lights[0][k];
+            uint32_t mu = u < 0 ? 0u - (uint32_t)u : (uint32_t)u;
+            dd += fr_umul32(mu, mu);
+        }
+        dl = fr_isqrt64(dd);
+        cut = (uint32_t)sp->radius + FR_COORD_ONE + (dl >> 18);
+        p->near = dl > cut ? dl - cut : 0u;
     }
 #endif
 }
@@ -421,7 +456,7 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
     /* (1 + L.V) / 2 in Q.32 is x 2^16, clamped below 2^32 */
     rx = fr_rsqrt_p15(x >= (1 << 16) ? 0xffffffffu : (uint32_t)x << 16);
     hn = FR_MUL16U(sum, rx) >> 16;                    /* 16x16 */
-    return (hn + (uint32_t)margin) << 15 <= h->pp->hl_zero;
+    return hn + (uint32_t)margin <= h->pp->hl_zero;   /* both Q.15 */
 }
 #endif
 
@@ -609,6 +644,14 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
 {
     (void)f;
     fk_seg_init(g, h->p, 0, 0, h->lv, s->lights[l], &h->ld);
+#if FK_NEAR_CULL
+    {
+        /* E = bits + sh - 4 >= 27: past 62 the product below cannot exceed it */
+        unsigned e = h->ld.bits + h->ld.sh - 4u;
+        g->y = h->ld.y;
+        g->far_t = l == 0 && e <= 62 ? ((uint64_t)1 << e) + ((uint64_t)1 << (e - 26)) : ~(uint64_t)0;
+    }
+#endif
 }
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
@@ -620,6 +663,10 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
     fk_seg_init(g, NULL, i, j, d, s->lights[l], NULL);
+#if FK_NEAR_CULL
+    g->y = 0;
+    g->far_t = ~(uint64_t)0;
+#endif
 }
 
 /* component k of the segment's origin, Q.16 */
@@ -725,7 +772,12 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     int64_t bh, c, sq, u0, u1, lo, hi;
     unsigned sh;
     fr_i128 disc;
+#if FK_NEAR_CULL
+    /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
+    if (fr_umul32(pp->near, g->y) > g->far_t) return false;
+#else
     (void)pp;
+#endif
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
     if (!fk_seg_quad(g, sp, &bh, &c, &sh)) return false;
