@@ -646,10 +646,17 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
     fk_seg_init(g, h->p, 0, 0, h->lv, s->lights[l], &h->ld);
 #if FK_NEAR_CULL
     {
-        /* E = bits + sh - 4 >= 27: past 62 the product below cannot exceed it */
+        /* 2^E + 2^(E-26), E = bits + sh - 4 >= 27, in 32-bit words (a variable
+         * 64-bit shift is a call on the M0); past 62 no product exceeds it */
         unsigned e = h->ld.bits + h->ld.sh - 4u;
+        uint32_t hi = ~(uint32_t)0, lo = ~(uint32_t)0;
+        if (l == 0 && e <= 62) {
+            if (e >= 58) { hi = ((uint32_t)1 << (e - 32)) + ((uint32_t)1 << (e - 58)); lo = 0; }
+            else if (e >= 32) { hi = (uint32_t)1 << (e - 32); lo = (uint32_t)1 << (e - 26); }
+            else { hi = 0; lo = ((uint32_t)1 << e) + ((uint32_t)1 << (e - 26)); }
+        }
         g->y = h->ld.y;
-        g->far_t = l == 0 && e <= 62 ? ((uint64_t)1 << e) + ((uint64_t)1 << (e - 26)) : ~(uint64_t)0;
+        g->far_t = ((uint64_t)hi << 32) | lo;
     }
 #endif
 }
