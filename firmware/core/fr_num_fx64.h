@@ -59,6 +59,7 @@ typedef struct {
 #endif
 #if FK_HL_SKIP
     uint16_t hl_zero;    /* largest H.N whose n-th power rounds to 0, >> 15 (Q.15); 0: no skip */
+    uint8_t hl_on;       /* this sphere's last highlight was not 0: fk_half skips the zero test */
 #endif
     uint8_t inv_sh;      /* 32 - clz of the Q.16 radius: fk_normal's shift */
 } fk_prep;
@@ -88,7 +89,7 @@ typedef struct {
     fr_dir ld;              /* ... its direction */
     int32_t nl;             /* ... and N.L, unclamped */
     const fk_ray *ray;
-    const fk_prep *pp;
+    fk_prep *pp;            /* writable for its hl_on hint alone */
 } fk_hit;
 
 /* Kept small: on the Uno a hit's segment is on the deepest stack path. */
@@ -178,6 +179,7 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
      * by bisection, once a frame. Below n = 16 it is under 0.27, where the
      * estimate would cost more than it saves. */
     p->hl_zero = 0;
+    p->hl_on = 0;
     if (FR_FEATURE_HIGHLIGHTS && (s->effects & FR_FX_HIGHLIGHTS) && sp->ks != 0 && sp->n >= 16) {
         uint32_t lo = 0, hi = FR_UNIT_ONE;   /* pow(lo) = 0, pow(hi) = 1 */
         while (hi - lo > 1) {
@@ -374,7 +376,8 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
     h->have_v = false;
     h->ray = r;
-    h->pp = pp;
+    /* the renderer's prep is not const: hl_on is the one field a pixel writes */
+    h->pp = (fk_prep *)pp;
 }
 
 /* floor of the hit point's height in coordinates (|p| < 2^28 there) */
@@ -460,15 +463,11 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
 }
 #endif
 
-FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
+FR_INLINE fk_frac fk_half_full(fk_hit *h)
 {
     int64_t x, sum;
     uint32_t ry;
     int c;
-    (void)lu;
-#if FK_HL_SKIP
-    if (fk_half_is_zero(h)) return 0;
-#endif
     if (!h->have_v) {
         fk_view_unit(h, h->vu);
         h->nv = (int32_t)fk_dot_q30(h->n, h->vu);
@@ -488,6 +487,25 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
     sum = (int64_t)h->nl + h->nv;                    /* |sum| < 2^31.1 */
     if (sum <= 0) return 0;
     return (fk_frac)((fr_umul32((uint32_t)sum, ry) + ((uint64_t)1 << 30)) >> 31);
+}
+
+/* The zero test is tried unless the sphere's last highlight was on (then this
+ * pixel's likely is too, and the test would be spent): a hint, since the test
+ * only answers 0 where fk_half_full's power is 0 anyway. */
+FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
+{
+    (void)lu;
+#if FK_HL_SKIP
+    {
+        fk_frac hn;
+        if (!h->pp->hl_on && fk_half_is_zero(h)) return 0;
+        hn = fk_half_full(h);
+        h->pp->hl_on = hn > ((fk_frac)h->pp->hl_zero << 15);
+        return hn;
+    }
+#else
+    return fk_half_full(h);
+#endif
 }
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
