@@ -474,7 +474,7 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 #if defined(__AVR__)
 unsigned fr_clz64(uint64_t x);   /* in words (fr_fixed.c) */
 #else
-FR_INLINE unsigned fr_clz64(uint64_t x)
+FR_ALWAYS_INLINE unsigned fr_clz64(uint64_t x)
 {
     uint32_t hi = (uint32_t)(x >> 32);
     return hi ? FR_CLZ32(hi) : 32u + FR_CLZ32((uint32_t)x);
