@@ -370,7 +370,8 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) + (dc < 0 ? 0u - q : q);
 #endif
         rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
-        h->p[c] = fr_shl(sp->center[c], FK_TO_Q16) + rel[c];
+        /* |C| <= FR_COORD_MAX < 2^27: C in Q.16 is a 32-bit product */
+        h->p[c] = (int64_t)(sp->center[c] * ((int32_t)1 << FK_TO_Q16)) + rel[c];
     }
     fk_normal(pp, sp, rel, h->n);
     if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
@@ -390,7 +391,8 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     int c;
     (void)f;
     (void)lu;   /* the direction is kept as its pieces (h->ld) instead */
-    for (c = 0; c < 3; c++) h->lv[c] = fr_shl(s->lights[l][c], FK_TO_Q16) - h->p[c];
+    for (c = 0; c < 3; c++)   /* (as the hit point: L in Q.16 fits 32 bits) */
+        h->lv[c] = (int64_t)(s->lights[l][c] * ((int32_t)1 << FK_TO_Q16)) - h->p[c];
     h->nl = fr_dir3(h->lv, &h->ld) ? fr_dir_dot(&h->ld, h->n) : 0;
     return h->nl;
 }
