@@ -30,7 +30,7 @@ $(OUT)/sim/fixray-sim: $(CORE) $(PROTO) $(POSIX) $(HEADERS)
 # Variants of the simulated device (--device sim:NAME): sanitizers, culling off, and
 # builds with features compiled out, as a tiny board would be built.
 SIM_FLAGS_asan         := -O1 $(SAN)
-SIM_FLAGS_nocull       := $(CFLAGS) -DFR_NO_CULLING -DFR_BG_RUNS=0   # every shortcut off: segment tests everywhere
+SIM_FLAGS_nocull       := $(CFLAGS) -DFR_NO_CULLING -DFR_BG_RUNS=0 -DFR_FLAT_NO_ROOT=0   # every shortcut off: segment tests and roots everywhere
 SIM_FLAGS_flat         := $(CFLAGS) -DFR_FEATURE_DIFFUSE=0 -DFR_FEATURE_SHADOWS=0 -DFR_FEATURE_HIGHLIGHTS=0
 SIM_FLAGS_noshadows    := $(CFLAGS) -DFR_FEATURE_SHADOWS=0
 SIM_FLAGS_nohighlights := $(CFLAGS) -DFR_FEATURE_HIGHLIGHTS=0

@@ -93,3 +93,21 @@ def test_reduced_builds_render_what_they_have_identically(session, variant, scen
         small = Session(link.port, timeout=10.0)
         small.hello()
         assert np.array_equal(render_on(small, s), render_on(session, s))
+
+
+def flat(spec):
+    return dict(spec, effects=[])
+
+
+@pytest.mark.parametrize("spec", HARD, ids=["light-below-viewer", "above-and-behind",
+                                             "inside-huge", "many-small"])
+def test_flat_pixels_without_roots_are_invisible_on_hard_cases(session, nocull, spec):
+    """A flat pixel under one sphere's box takes no root (FR_FLAT_NO_ROOT; sim:nocull
+    takes every one): the same image, inner hits and overlapping boxes included."""
+    same_with_and_without_culling(session, nocull, parse_scene(flat(spec)))
+
+
+@settings(max_examples=EXAMPLES // 2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(dense_scene())
+def test_flat_pixels_without_roots_are_invisible_on_random_scenes(session, nocull, spec):
+    same_with_and_without_culling(session, nocull, parse_scene(flat(spec)))

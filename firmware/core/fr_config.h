@@ -61,6 +61,15 @@
 #if FR_BG_RUNS != 0 && FR_BG_RUNS != 1
 #error "FR_BG_RUNS must be 0 or 1"
 #endif
+/* Flat pixels without depth: 1 takes no root at a flat pixel under one
+ * sphere's box (fr_render_row); 0 (the Uno: the bytes do not fit its flash
+ * beside fx64) takes one at every hit. The same pixels either way. */
+#ifndef FR_FLAT_NO_ROOT
+#define FR_FLAT_NO_ROOT 1
+#endif
+#if FR_FLAT_NO_ROOT != 0 && FR_FLAT_NO_ROOT != 1
+#error "FR_FLAT_NO_ROOT must be 0 or 1"
+#endif
 /* Maximum image width in pixels (<= 4096): sizes the line buffer. */
 #ifndef FR_MAX_WIDTH
 #define FR_MAX_WIDTH 4096

@@ -30,7 +30,9 @@
  *                    footprint box would: a sphere hit tests the row's shadow
  *                    candidates without the box of its own footprint
  *   FK_PLANE_RUNS       it provides plane shadows by runs (fk_run_*, fr_run.h),
- *                    used where the build keeps them (FR_BG_RUNS) */
+ *                    used where the build keeps them (FR_BG_RUNS)
+ *   FK_FLAT_CLASS    it classifies a hit without its root (fk_pixel_flat),
+ *                    used where the build wants it (FR_FLAT_NO_ROOT) */
 #ifndef FR_NUM_H
 #define FR_NUM_H
 
@@ -46,7 +48,8 @@
 #error "FR_PROFILE must be FR_NUM_FX64, FR_NUM_FX32 or FR_NUM_F32"
 #endif
 
-#if !defined(FK_NO_LIGHT_BOX) || !defined(FK_PLANE_RUNS) || !defined(FR_PROFILE_NAME)
+#if !defined(FK_NO_LIGHT_BOX) || !defined(FK_PLANE_RUNS) || !defined(FK_FLAT_CLASS) || \
+    !defined(FR_PROFILE_NAME)
 #error "a kernel defines FR_PROFILE_NAME and every capability flag (fr_num.h)"
 #endif
 
@@ -65,6 +68,11 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r);
  * discriminant, its key's root to 2^-30 relative; fx32 on the discriminant
  * reduced to F + 1 bits, two words within the rounding of tangency. */
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key);
+#if FR_FLAT_NO_ROOT && FK_FLAT_CLASS
+/* fk_pixel's class without the key, the root skipped (a flat pixel under
+ * one sphere's box: no depth to compare) */
+FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r);
+#endif
 /* The hit at key on ray r: point, normal (reversed for an inner hit), each
  * normal component within 1.0. st is the sphere's row state, already stepped
  * past the pixel (fx32 forms the normal from it; the others do not need it).

@@ -17,6 +17,7 @@
 /* capabilities (fr_num.h): none; plane pixels test their segments */
 #define FK_NO_LIGHT_BOX 0
 #define FK_PLANE_RUNS 0
+#define FK_FLAT_CLASS 0
 #define FK_ONE 1.0f
 
 typedef float fk_key;      /* root numerator: t = key / a */
@@ -166,7 +167,8 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 
 /* Roots of a t^2 + 2 b t + c: t = (-b -+ sqrt(D)) / a, D = b^2 - a c. The hit
  * is the outer root if in (0, 1], else the inner one; compared as numerators
- * in (0, a], since a is the same for every sphere on the ray. */
+ * in (0, a], since a is the same for every sphere on the ray. The roots
+ * classify the hit (FK_FLAT_CLASS 0: a flat pixel takes them too). */
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
 {
     float b = r->d[0] * p->m[0] + st->byz;

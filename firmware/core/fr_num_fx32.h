@@ -31,6 +31,7 @@
  * shadows by runs (below) */
 #define FK_NO_LIGHT_BOX 1
 #define FK_PLANE_RUNS 1
+#define FK_FLAT_CLASS 1
 
 typedef int32_t fk_key;       /* root numerator, frame units (Q.(12 - qs) world^2) */
 typedef int32_t fk_frac;      /* Q.F */
@@ -339,8 +340,10 @@ FR_INLINE bool fk_tangent_hit(const fk_prep *p, int32_t wx, int32_t wy, int32_t 
 }
 
 /* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
- * root numerator in *key) and steps the row state to the next pixel. */
-FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+ * root numerator in *key where want) and steps the row state to the next
+ * pixel. */
+FR_ALWAYS_INLINE int fk_classify(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key,
+                                 bool want)
 {
     int32_t wy = st->wy, wz = st->wz, b = st->b, a = st->a, sq, num, ws;
     uint32_t lhs, rhs, tol;
@@ -370,7 +373,6 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
         if (!fk_tangent_hit(p, st->wx, ey, ez, ea)) return 0;
         if (lhs > rhs) lhs = rhs;
     } else if (lhs > rhs) return 0;
-    sq = fr_shl32s((int32_t)fr_sqrt_p15(rhs - lhs), p->s2);     /* sqrt(D), frame units */
     if (p->simple) hit = 1;
     else {
         /* g(1) = a + 2 b' + c = (a + b') + (b' + c) may not fit a word: its sign
@@ -381,12 +383,27 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
         else if ((c < 0 || b < 0) && ab >= nbc && ab >= 0) hit = 2;
         if (!hit) return 0;
     }
+    if (!want) return hit;   /* the class alone: no root */
+    sq = fr_shl32s((int32_t)fr_sqrt_p15(rhs - lhs), p->s2);     /* sqrt(D), frame units */
     num = hit == 1 ? -b - sq : -b + sq;
     if (num < 0) num = 0;
     if (num > a) num = a;
     *key = num;
     return hit;
 }
+
+FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+{
+    return fk_classify(p, st, r, key, true);
+}
+
+#if FR_FLAT_NO_ROOT
+/* the class is decided before the root: none taken */
+FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r)
+{
+    return fk_classify(p, st, r, NULL, false);
+}
+#endif
 
 /* ---- the hit ------------------------------------------------------------ */
 

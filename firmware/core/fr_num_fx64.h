@@ -12,6 +12,7 @@
  * footprint box; plane shadows by runs (below) */
 #define FK_NO_LIGHT_BOX 0
 #define FK_PLANE_RUNS 1
+#define FK_FLAT_CLASS 1
 #define FK_ONE ((int64_t)FR_UNIT_ONE)      /* 1.0 in fk_frac */
 
 #define FK_ONE_Q16 ((int64_t)1 << 16)
@@ -209,11 +210,12 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 }
 
 /* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
- * root numerator in *key) and steps the row state to the next pixel. Out of
- * line: in the row loop's body the row state's address is rematerialised for
- * every word of the 128-bit updates (Thumb-1 has 8 low registers); here it
- * stays in one. */
-FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+ * root numerator in *key where want) and steps the row state to the next
+ * pixel. Out of line (below): in the row loop's body the row state's address
+ * is rematerialised for every word of the 128-bit updates (Thumb-1 has 8 low
+ * registers); there it stays in one. */
+FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray *r,
+                                      fk_key *key, bool want)
 {
     int hit = 0;
     if (!fr_i128_neg_p(st->disc)) {
@@ -222,7 +224,7 @@ FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray 
         bool before_end = a + bh >= 0;   /* vertex t* <= 1 */
         if (c > 0 && bh < 0 && (g1 <= 0 || before_end)) hit = 1;
         else if ((c < 0 || bh < 0) && g1 >= 0 && before_end) hit = 2;
-        if (hit) {
+        if (hit && want) {
             int64_t sq = (int64_t)fr_isqrt128(st->disc);
             int64_t num = hit == 1 ? -bh - sq : -bh + sq;
             if (num < 0) num = 0;
@@ -248,10 +250,28 @@ FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray 
     return hit;
 }
 
+FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+{
+    return fk_classify_step(p, st, r, key, true);
+}
+
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
 {
     return fk_pixel_step(p, st, r, key);
 }
+
+#if FR_FLAT_NO_ROOT
+/* the class alone: the exact discriminant decides it, no root needed */
+FR_NOINLINE static int fk_pixel_class_step(const fk_prep *p, fk_row *st, const fk_ray *r)
+{
+    return fk_classify_step(p, st, r, NULL, false);
+}
+
+FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r)
+{
+    return fk_pixel_class_step(p, st, r);
+}
+#endif
 
 /* The normal (p - C) / R in Q.30: a product by 1/R, since |p - C| is R to
  * within the hit point's error (the bound of docs/numerics.md is the same as

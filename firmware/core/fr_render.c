@@ -390,6 +390,18 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
                 r->active[nact++] = (fr_sidx)k;
             }
         }
+#if FR_FLAT_NO_ROOT && FK_FLAT_CLASS
+        /* a flat pixel under one sphere's box needs no depth: its class alone
+         * (a root only where boxes overlap; the loop below as before) */
+        if (!lighting && nact == 1) {
+            int k = r->active[0], hit;
+            if (r->view_box[k].x1 < i) nact = 0;   /* its box has ended */
+            else if ((hit = fk_pixel_flat(&r->prep[k], &r->row[k], &ray)) != 0) {
+                best = k;
+                best_inner = hit == 2;
+            }
+        } else
+#endif
         for (q = 0; q < nact; q++) {
             int k = r->active[q], hit;
             fk_key key = 0;
