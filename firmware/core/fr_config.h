@@ -61,9 +61,9 @@
 #if FR_BG_RUNS != 0 && FR_BG_RUNS != 1
 #error "FR_BG_RUNS must be 0 or 1"
 #endif
-/* Flat pixels without depth: 1 takes no root at a flat pixel under one
- * sphere's box (fr_render_row); 0 (the Uno: the bytes do not fit its flash
- * beside fx64) takes one at every hit. The same pixels either way. */
+/* Flat pixels without depth: 1 takes roots at a flat pixel only where a
+ * second sphere hits it (fr_render_row, FK_FLAT_CLASS); 0 (the Uno: the bytes
+ * do not fit its flash) takes one at every hit. The same pixels either way. */
 #ifndef FR_FLAT_NO_ROOT
 #define FR_FLAT_NO_ROOT 1
 #endif

@@ -31,8 +31,9 @@
  *                    candidates without the box of its own footprint
  *   FK_PLANE_RUNS       it provides plane shadows by runs (fk_run_*, fr_run.h),
  *                    used where the build keeps them (FR_BG_RUNS)
- *   FK_FLAT_CLASS    it classifies a hit without its root (fk_pixel_flat),
- *                    used where the build wants it (FR_FLAT_NO_ROOT) */
+ *   FK_FLAT_CLASS    it classifies a hit without its root (fk_pixel_flat,
+ *                    fk_key_back), used where the build wants it
+ *                    (FR_FLAT_NO_ROOT) */
 #ifndef FR_NUM_H
 #define FR_NUM_H
 
@@ -69,9 +70,12 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r);
  * reduced to F + 1 bits, two words within the rounding of tangency. */
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key);
 #if FR_FLAT_NO_ROOT && FK_FLAT_CLASS
-/* fk_pixel's class without the key, the root skipped (a flat pixel under
- * one sphere's box: no depth to compare) */
-FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r);
+/* fk_pixel's class without the key, the root skipped (a flat pixel needs
+ * no depth until a second sphere hits it), keeping in *b (unless NULL) what
+ * fk_key_back needs for the key of that pixel later: the second hit asks for
+ * both. fk_back is the kernel's type. */
+FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r, fk_back *b);
+FR_INLINE fk_key fk_key_back(const fk_back *b, const fk_prep *p, const fk_ray *r, int hit);
 #endif
 /* The hit at key on ray r: point, normal (reversed for an inner hit), each
  * normal component within 1.0. st is the sphere's row state, already stepped

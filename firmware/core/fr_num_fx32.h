@@ -398,10 +398,23 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 }
 
 #if FR_FLAT_NO_ROOT
+typedef struct { fk_row st; } fk_back;   /* the row state before the step */
+
 /* the class is decided before the root: none taken */
-FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r)
+FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r, fk_back *b)
 {
+    if (b) b->st = *st;
     return fk_classify(p, st, r, NULL, false);
+}
+
+/* the key: the pixel classified again from the saved state, with the root */
+FR_INLINE fk_key fk_key_back(const fk_back *b, const fk_prep *p, const fk_ray *r, int hit)
+{
+    fk_row st = b->st;
+    fk_key key = 0;
+    (void)hit;
+    (void)fk_classify(p, &st, r, &key, true);
+    return key;
 }
 #endif
 

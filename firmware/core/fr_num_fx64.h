@@ -57,6 +57,13 @@ typedef struct {
     int64_t bh;          /* d.m at the current pixel, exact */
 } fk_row;
 
+#if FR_FLAT_NO_ROOT
+typedef struct {         /* what a flat pixel's root needs later */
+    fr_i128 disc;
+    int64_t bh;
+} fk_back;
+#endif
+
 typedef struct {
     int64_t d[3];        /* P1 - VP, coordinate format */
     int64_t a;           /* |d|^2 */
@@ -262,14 +269,35 @@ FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *ke
 
 #if FR_FLAT_NO_ROOT
 /* the class alone: the exact discriminant decides it, no root needed */
-FR_NOINLINE static int fk_pixel_class_step(const fk_prep *p, fk_row *st, const fk_ray *r)
+FR_NOINLINE static int fk_pixel_class_step(const fk_prep *p, fk_row *st, const fk_ray *r,
+                                           fk_back *b)
 {
+    if (b) {   /* by words: a struct copy is a memcpy call on the M0 */
+        b->disc.lo = st->disc.lo;
+        b->disc.hi = st->disc.hi;
+        b->bh = st->bh;
+    }
     return fk_classify_step(p, st, r, NULL, false);
 }
 
-FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r)
+FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r, fk_back *b)
 {
-    return fk_pixel_class_step(p, st, r);
+    return fk_pixel_class_step(p, st, r, b);
+}
+
+FR_NOINLINE static fk_key fk_root_back(const fk_back *b, const fk_ray *r, int hit)
+{
+    int64_t sq = (int64_t)fr_isqrt128(b->disc);
+    int64_t num = hit == 1 ? -b->bh - sq : -b->bh + sq;
+    if (num < 0) num = 0;
+    if (num > r->a) num = r->a;
+    return num;
+}
+
+FR_INLINE fk_key fk_key_back(const fk_back *b, const fk_prep *p, const fk_ray *r, int hit)
+{
+    (void)p;
+    return fk_root_back(b, r, hit);
 }
 #endif
 

@@ -345,6 +345,51 @@ FR_NOINLINE static void row_start(fr_renderer *r, int k, const fk_ray *ray)
     fk_row_start(&r->prep[k], &r->row[k], ray);
 }
 
+/* Does sphere k's hit at key win over best's? The nearest wins; ties keep the
+ * lower index. */
+FR_ALWAYS_INLINE bool nearer(fk_key key, int k, fk_key best_key, int best)
+{
+    return key < best_key || (key == best_key && k < best);
+}
+
+#if FR_FLAT_NO_ROOT && FK_FLAT_CLASS
+/* The sphere a flat pixel shows, from the n > 1 active spheres (all with
+ * boxes over it), as 2 k + inner, or -1: a flat colour needs no depth until a second
+ * sphere hits, so keys are taken from there on, the first's from what
+ * fk_pixel_flat kept. Out of line, and the active count by value: the row
+ * loop's locals stay in registers for lit pixels. */
+FR_NOINLINE static int flat_pick(fr_renderer *r, int n, const fk_ray *ray)
+{
+    int q, best = -1, best_hit = 0;
+    bool keyed = false;
+    fk_key best_key = 0;
+    fk_back first, b;
+    for (q = 0; q < n; q++) {
+        int k = r->active[q], hit;
+        fk_key key = 0;
+        if (keyed) hit = fk_pixel(&r->prep[k], &r->row[k], ray, &key);
+        else {
+            hit = fk_pixel_flat(&r->prep[k], &r->row[k], ray, best < 0 ? &first : &b);
+            if (!hit) continue;
+            if (best < 0) {
+                best = k;
+                best_hit = hit;
+                continue;
+            }
+            best_key = fk_key_back(&first, &r->prep[best], ray, best_hit);
+            key = fk_key_back(&b, &r->prep[k], ray, hit);
+            keyed = true;
+        }
+        if (hit && nearer(key, k, best_key, best)) {
+            best = k;
+            best_key = key;
+            best_hit = hit;
+        }
+    }
+    return best < 0 ? -1 : 2 * best + (best_hit == 2);
+}
+#endif
+
 /* the left edge of sphere by_x0[next], FR_BOX_MAX past the last */
 FR_INLINE int next_edge(const fr_renderer *r, const fr_scene *s, int next)
 {
@@ -391,15 +436,22 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
             }
         }
 #if FR_FLAT_NO_ROOT && FK_FLAT_CLASS
-        /* a flat pixel under one sphere's box needs no depth: its class alone
-         * (a root only where boxes overlap; the loop below as before) */
-        if (!lighting && nact == 1) {
-            int k = r->active[0], hit;
-            if (r->view_box[k].x1 < i) nact = 0;   /* its box has ended */
-            else if ((hit = fk_pixel_flat(&r->prep[k], &r->row[k], &ray)) != 0) {
-                best = k;
-                best_inner = hit == 2;
+        /* a flat pixel needs no depth until a second sphere hits: one box, by
+         * its class alone; more, by flat_pick (lit pixels: the loop below) */
+        if (!lighting) {
+            int hit = 0;
+            for (q = 0; q < nact; q++)            /* boxes that ended leave */
+                if (r->view_box[r->active[q]].x1 < i) r->active[q--] = r->active[--nact];
+            if (nact == 1) {                      /* its class alone */
+                hit = fk_pixel_flat(&r->prep[r->active[0]], &r->row[r->active[0]], &ray, NULL);
+                best = r->active[0];
+            } else if (nact > 1) {
+                int pick = flat_pick(r, nact, &ray);
+                hit = pick < 0 ? 0 : 1 + (pick & 1);
+                best = pick >> 1;
             }
+            if (!hit) best = -1;
+            best_inner = hit == 2;
         } else
 #endif
         for (q = 0; q < nact; q++) {
@@ -410,8 +462,7 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
                 continue;
             }
             hit = fk_pixel(&r->prep[k], &r->row[k], &ray, &key);
-            /* nearest wins; ties keep the lower index */
-            if (hit && (best < 0 || key < best_key || (key == best_key && k < best))) {
+            if (hit && (best < 0 || nearer(key, k, best_key, best))) {
                 best = k;
                 best_key = key;
                 best_inner = hit == 2;

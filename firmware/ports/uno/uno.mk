@@ -24,7 +24,7 @@ UNO_DIR     := firmware/ports/uno
 # takes the 51-byte SCENE_HEADER with its one light, one 41-byte SCENE_SPHERES
 # frame at a time (the host chunks to it) and a RENDER with a mask of 39 bytes
 # (312 rows: the whole of any 64-row image). A flat pixel takes its root as a lit
-# one does (FR_FLAT_NO_ROOT=0): the second copy of the classification does not fit.
+# one does (FR_FLAT_NO_ROOT=0): fx32's second copy of the classification does not fit.
 UNO_LIMITS := -DFR_MAX_SPHERES=4 -DFR_MAX_LIGHTS=1 -DFR_FEATURE_MULTILIGHT=0 -DFR_MAX_WIDTH=64 -DFR_RX_MAX=52 -DFR_BG_RUNS=0 -DFR_FLAT_NO_ROOT=0
 
 # --- precision profile ---------------------------------------------------------------
