@@ -12,6 +12,7 @@
  * footprint box; plane shadows by runs (below) */
 #define FK_NO_LIGHT_BOX 0
 #define FK_PLANE_RUNS 1
+#define FK_FLAT_CLASS 1
 #define FK_ONE ((int64_t)FR_UNIT_ONE)      /* 1.0 in fk_frac */
 
 #define FK_ONE_Q16 ((int64_t)1 << 16)
@@ -69,6 +70,13 @@ typedef struct {
     fr_i128 ddisc;       /* its first forward difference */
     int64_t bh;          /* d.m at the current pixel, exact */
 } fk_row;
+
+#if FR_FLAT_NO_ROOT
+typedef struct {         /* what a flat pixel's root needs later */
+    fr_i128 disc;
+    int64_t bh;
+} fk_back;
+#endif
 
 typedef struct {
     int64_t d[3];        /* P1 - VP, coordinate format */
@@ -246,11 +254,12 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 }
 
 /* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
- * root numerator in *key) and steps the row state to the next pixel. Out of
- * line: in the row loop's body the row state's address is rematerialised for
- * every word of the 128-bit updates (Thumb-1 has 8 low registers); here it
- * stays in one. */
-FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+ * root numerator in *key where want) and steps the row state to the next
+ * pixel. Out of line (below): in the row loop's body the row state's address
+ * is rematerialised for every word of the 128-bit updates (Thumb-1 has 8 low
+ * registers); there it stays in one. */
+FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray *r,
+                                      fk_key *key, bool want)
 {
     int hit = 0;
     if (!fr_i128_neg_p(st->disc)) {
@@ -259,7 +268,7 @@ FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray 
         bool before_end = a + bh >= 0;   /* vertex t* <= 1 */
         if (c > 0 && bh < 0 && (g1 <= 0 || before_end)) hit = 1;
         else if ((c < 0 || bh < 0) && g1 >= 0 && before_end) hit = 2;
-        if (hit) {
+        if (hit && want) {
             int64_t sq = (int64_t)fr_isqrt128(st->disc);
             int64_t num = hit == 1 ? -bh - sq : -bh + sq;
             if (num < 0) num = 0;
@@ -285,10 +294,49 @@ FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray 
     return hit;
 }
 
+FR_NOINLINE static int fk_pixel_step(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
+{
+    return fk_classify_step(p, st, r, key, true);
+}
+
 FR_INLINE int fk_pixel(const fk_prep *p, fk_row *st, const fk_ray *r, fk_key *key)
 {
     return fk_pixel_step(p, st, r, key);
 }
+
+#if FR_FLAT_NO_ROOT
+/* the class alone: the exact discriminant decides it, no root needed */
+FR_NOINLINE static int fk_pixel_class_step(const fk_prep *p, fk_row *st, const fk_ray *r,
+                                           fk_back *b)
+{
+    if (b) {   /* by words: a struct copy is a memcpy call on the M0 */
+        b->disc.lo = st->disc.lo;
+        b->disc.hi = st->disc.hi;
+        b->bh = st->bh;
+    }
+    return fk_classify_step(p, st, r, NULL, false);
+}
+
+FR_INLINE int fk_pixel_flat(const fk_prep *p, fk_row *st, const fk_ray *r, fk_back *b)
+{
+    return fk_pixel_class_step(p, st, r, b);
+}
+
+FR_NOINLINE static fk_key fk_root_back(const fk_back *b, const fk_ray *r, int hit)
+{
+    int64_t sq = (int64_t)fr_isqrt128(b->disc);
+    int64_t num = hit == 1 ? -b->bh - sq : -b->bh + sq;
+    if (num < 0) num = 0;
+    if (num > r->a) num = r->a;
+    return num;
+}
+
+FR_INLINE fk_key fk_key_back(const fk_back *b, const fk_prep *p, const fk_ray *r, int hit)
+{
+    (void)p;
+    return fk_root_back(b, r, hit);
+}
+#endif
 
 /* The normal (p - C) / R in Q.30: a product by 1/R, since |p - C| is R to
  * within the hit point's error (the bound of docs/numerics.md is the same as
