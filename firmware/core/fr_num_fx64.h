@@ -282,12 +282,17 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
     fr_i128_add_to(&st->disc, &st->ddisc);
     fr_i128_mac(&st->ddisc, 2 * FK_ONE_SQ, p->d2e);
 #else
-    st->disc = fr_i128_add(st->disc, st->ddisc);
     {
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
         d2.lo = (uint64_t)p->d2e << (2 * FR_COORD_FRAC + 1);
         d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
+#if FR_I128_ADD_TO
+        fr_i128_add_to(&st->disc, &st->ddisc);
+        fr_i128_add_to(&st->ddisc, &d2);
+#else
+        st->disc = fr_i128_add(st->disc, st->ddisc);
         st->ddisc = fr_i128_add(st->ddisc, d2);
+#endif
     }
 #endif
     st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
