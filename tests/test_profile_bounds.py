@@ -387,9 +387,10 @@ def test_board_tier_subset(cells, profile):
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(PROFILES), st.sampled_from(sorted(hardcases.KINDS)),
        st.integers(1000, 10 ** 6), st.floats(0.5, 40.0))
-# a finding of CI's random draws: f32, the float baseline, is below its stated bound on two
-# touching spheres seen from three times as high (44.66 dB, 0.23% off by more than 2)
-@example("f32", "contacts", 1293, 3.0).xfail(reason="f32 finding: contacts seen from 3x higher")
+# a finding of CI's random draws: f32 rendered a coincident twin seen from three times as
+# high below its stated bound (44.66 dB, 0.23% off by more than 2, acne at e = 0.16 eps);
+# its twin limit is now eps/8 (docs/numerics.md), so this scene is refused with the reason
+@example("f32", "contacts", 1293, 3.0)
 # drawn here once: from z = 29000 fx32-12 showed the plane on a sphere's rim (43.2 dB), the
 # row's drift moving a near-tangent ray until fk_pixel formed it afresh
 @example("fx32-12", "far_viewer", 1571, 2.0)

@@ -225,13 +225,15 @@ def refusals(scene, profile: str) -> list[tuple[str, str]]:
                 twin = next((k for k in range(i) if (scene.spheres[k].center, scene.spheres[k].radius)
                              == (s.center, s.radius)), None)
                 e = f32_silhouette(scene, s) / _to_pixels(scene, s)   # the hit's depth error
-                if twin is not None and e > EPS / 4:
+                # (a twin at e = 0.158 eps, acne on N.L < 0.16, measured 44.66 dB: CI's
+                # contacts seed 1293 seen from 376 units; the acne's error goes as e^3)
+                if twin is not None and e > EPS / 8:
                     out.append((f"spheres[{i}]", f"coincides with spheres[{twin}], and seen from "
                                 f"{math.dist(scene.viewer, s.center):g} units f32 places a hit on "
                                 f"it only to {e:.3g} units: the twin's shadow root at the "
                                 f"segment's start then lands in the 1/256 window (acne) wherever "
-                                f"N.L < {min(1.0, e / EPS):.2g} (it holds {EPS / 4:g} units, "
-                                f"N.L < 1/4; fx64 and fx32 exempt identical twins)"))
+                                f"N.L < {min(1.0, e / EPS):.2g} (it holds {EPS / 8:g} units, "
+                                f"N.L < 1/8; fx64 and fx32 exempt identical twins)"))
                     return out
         i, px = _misplaced(scene, f32_silhouette)
         if i is not None:
