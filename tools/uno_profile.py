@@ -42,6 +42,13 @@ def functions(elf: Path) -> list[tuple[int, int, str]]:
         parts = line.split()
         if len(parts) == 4 and parts[2] in "tTwW":
             funcs.append((int(parts[0], 16), int(parts[1], 16), parts[3]))
+        elif len(parts) == 3 and parts[1] in "tTwW" and not parts[2].startswith("."):
+            # a routine written in assembly has no size: it runs to the next symbol
+            funcs.append((int(parts[0], 16), -1, parts[2]))
+    for i, (start, size, name) in enumerate(funcs):
+        if size < 0:
+            end = next((f[0] for f in funcs[i + 1:] if f[0] > start), start + 2)
+            funcs[i] = (start, end - start, name)
     return funcs
 
 
