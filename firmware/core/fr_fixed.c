@@ -121,31 +121,96 @@ extern inline int64_t fr_rsr_up(int64_t x, unsigned s);
 #endif
 
 #if defined(__AVR__)
-uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
-{
-    fr_avr_u64 v;
-    uint32_t lo, hi, lo2;
-    v.u = x;
-    lo = v.w[0];
-    hi = v.w[1];
-    lo2 = lo + fr_shl32(1u, s - 1);
-    hi += lo2 < lo ? 1u : 0u;
-    return s == 32 ? hi : fr_shl32(hi, 32 - s) | fr_shr32(lo2, s);
-}
+/* fr_u64_rsr_up and fr_top32 in registers, x in r25:r18 and s (e) in r16, the
+ * result in r25:r22: whole bytes by moves, then at most 7 single-bit shifts of
+ * the bytes the result needs, where the C took two or three calls of
+ * fr_shr32_v/fr_shl32_v and a prologue (a third of uno4's cycles at fx64). The
+ * same integers: (x + 2^(s-1)) >> s = ((x >> (s-1)) + 1) >> 1, of which only
+ * bits 0..32 of x >> (s-1) matter, and bits 32..63 of x << e. */
+__asm__(".pushsection .text.fr_u64_rsr_up,\"ax\",@progbits\n"
+        ".global fr_u64_rsr_up\n"
+        "fr_u64_rsr_up:\n"
+        "\tmov r26, r16\n"
+        "\tdec r26\n"              /* r = s - 1 in 0..31 */
+        "\tsbrs r26, 4\n"
+        "\trjmp 1f\n"
+        "\tmovw r18, r20\n"        /* >> 16: bytes 0..6 kept */
+        "\tmovw r20, r22\n"
+        "\tmovw r22, r24\n"
+        "\tclr r24\n"
+        "1:\tsbrs r26, 3\n"
+        "\trjmp 2f\n"
+        "\tmov r18, r19\n"         /* >> 8: bytes 0..5 kept */
+        "\tmov r19, r20\n"
+        "\tmov r20, r21\n"
+        "\tmov r21, r22\n"
+        "\tmov r22, r23\n"
+        "\tmov r23, r24\n"
+        "2:\tandi r26, 7\n"
+        "\tbreq 4f\n"
+        "3:\tlsr r23\n"
+        "\tror r22\n"
+        "\tror r21\n"
+        "\tror r20\n"
+        "\tror r19\n"
+        "\tror r18\n"
+        "\tdec r26\n"
+        "\tbrne 3b\n"
+        "4:\tsubi r18, 0xff\n"     /* + 1 (carry clear only if r18 wrapped to 0) */
+        "\tsbci r19, 0xff\n"
+        "\tsbci r20, 0xff\n"
+        "\tsbci r21, 0xff\n"
+        "\tsbci r22, 0xff\n"
+        "\tlsr r22\n"              /* >> 1: bits 1..32 */
+        "\tror r21\n"
+        "\tror r20\n"
+        "\tror r19\n"
+        "\tror r18\n"
+        "\tmovw r24, r20\n"
+        "\tmovw r22, r18\n"
+        "\tret\n"
+        ".popsection\n"
+        ".pushsection .text.fr_top32,\"ax\",@progbits\n"
+        ".global fr_top32\n"
+        "fr_top32:\n"
+        "\tmov r26, r16\n"
+        "\tsbrs r26, 5\n"
+        "\trjmp 1f\n"
+        "\tmovw r22, r18\n"        /* << 32 */
+        "\tmovw r24, r20\n"
+        "\tclr r18\n"
+        "\tclr r19\n"
+        "\tclr r20\n"
+        "\tclr r21\n"
+        "1:\tsbrs r26, 4\n"
+        "\trjmp 2f\n"
+        "\tmovw r24, r22\n"        /* << 16 */
+        "\tmovw r22, r20\n"
+        "\tmovw r20, r18\n"
+        "2:\tsbrs r26, 3\n"
+        "\trjmp 3f\n"
+        "\tmov r25, r24\n"         /* << 8: bytes 3..7 kept */
+        "\tmov r24, r23\n"
+        "\tmov r23, r22\n"
+        "\tmov r22, r21\n"
+        "\tmov r21, r20\n"
+        "3:\tandi r26, 7\n"
+        "\tbreq 5f\n"
+        "4:\tlsl r21\n"
+        "\trol r22\n"
+        "\trol r23\n"
+        "\trol r24\n"
+        "\trol r25\n"
+        "\tdec r26\n"
+        "\tbrne 4b\n"
+        "5:\tret\n"
+        ".popsection\n");
 
 unsigned fr_clz64(uint64_t x)
 {
     fr_avr_u64 v;
     v.u = x;
     return v.w[1] ? FR_CLZ32(v.w[1]) : 32u + FR_CLZ32(v.w[0]);
-}
-
-uint32_t fr_top32(uint64_t x, unsigned e)
-{
-    fr_avr_u64 v;
-    v.u = x;
-    if (e >= 32) return fr_shl32(v.w[0], e - 32);
-    return e == 0 ? v.w[1] : fr_shl32(v.w[1], e) | fr_shr32(v.w[0], 32 - e);
 }
 #endif
 

@@ -439,8 +439,8 @@ FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 /* The words of a uint64 by a union (little-endian, as C99 allows): on the
  * AVR a 64-bit shift is a library loop, a word is two register moves. */
 typedef union { uint64_t u; uint32_t w[2]; } fr_avr_u64;
-/* fr_u64_rsr_up and fr_top32 below in those words and fr_shr32/fr_shl32
- * (fr_fixed.c): the same integers */
+/* fr_u64_rsr_up and fr_top32 below in assembly on the registers (fr_fixed.c):
+ * the same integers */
 uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
 uint32_t fr_top32(uint64_t x, unsigned e);
 /* (uint32_t)(x >> s) for s <= 32 by fr_top32's one copy, where avr-gcc -Os

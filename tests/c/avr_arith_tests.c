@@ -1,7 +1,8 @@
 /* The AVR-only arithmetic of fr_fixed.h, run on the ATmega328P itself (under
  * simavr: tests/test_uno.py): the libgcc calls and MULS routine behind
  * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
- * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32) and its exact
+ * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32), its 64-bit
+ * rounding shift and top word (fr_u64_rsr_up, fr_top32), and its exact
  * 64x64 -> 128 one (fr_mul128 by fr_avr_mac64) and 128-bit sums,
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
@@ -162,6 +163,18 @@ static void rounding(uint32_t hi, uint32_t lo, unsigned s)
     check(fr_w2_rsr_up(hi, lo, vs) == (uint32_t)want);
 }
 
+/* fr_u64_rsr_up (1 <= s <= 32, a result below 2^32) and fr_top32 (e < 64), the
+ * register routines of fr_fixed.c, against the library's 64-bit shifts */
+static void wide_shifts(uint64_t x, unsigned s)
+{
+    unsigned e = s % 64u, r = s % 32u + 1u;
+    uint64_t want = x > UINT64_MAX - ((uint64_t)1 << (r - 1)) ? 0 : (x + ((uint64_t)1 << (r - 1))) >> r;
+    vs = (uint8_t)e;
+    check(fr_top32(x, vs) == (uint32_t)((x << e) >> 32));
+    vs = (uint8_t)r;
+    if (want != 0 && want <= UINT32_MAX) check(fr_u64_rsr_up(x, vs) == (uint32_t)want);
+}
+
 int main(void)
 {
     static const uint16_t edge[] = { 0, 1, 2, 0x7F, 0x80, 0xFF, 0x100, 0x7FFF, 0x8000, 0x8001,
@@ -216,6 +229,14 @@ int main(void)
         unsigned s = (unsigned)(rnd32() % 64u);
         rounding(hi >> (rnd32() % 32u), lo, s);
     }
+    for (k = 0; k < 4000; k++) {
+        uint64_t x = (uint64_t)rnd32() << 32 | rnd32();
+        unsigned s = (unsigned)(rnd32() % 256u);
+        wide_shifts(x >> (s / 4u), s);
+        wide_shifts(x >> (32u + s % 32u), s);   /* within fr_u64_rsr_up's contract at every s */
+    }
+    wide_shifts(0xFFFFFFFFu, 0);                /* the rounding carry through every low byte */
+    wide_shifts((uint64_t)0xFFFFFFFFu << 31, 31);
     put_s("avr-arith: ");
     put_u32(checks);
     put_s(" checks, ");
