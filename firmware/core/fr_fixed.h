@@ -46,16 +46,24 @@
 #define FR_AVR_ONCE(spec) spec
 #endif
 
+#if defined(__AVR__)
+/* fr_asr, fr_rsr_up and fr_shl below, on the AVR in assembly on the registers
+ * (fr_fixed.c: whole bytes by moves, then single bits), where avr-gcc calls
+ * its 64-bit shift loops, comparisons and negations: the same integers, s < 64 */
+int64_t fr_asr(int64_t x, unsigned s);
+int64_t fr_rsr_up(int64_t x, unsigned s);
+int64_t fr_shl(int64_t x, unsigned s);
+#else
 /* Floor division by 2^s for any sign: arithmetic shift without relying on
  * implementation-defined behaviour. */
-FR_AVR_ONCE(FR_INLINE) int64_t fr_asr(int64_t x, unsigned s)
+FR_INLINE int64_t fr_asr(int64_t x, unsigned s)
 {
     if (x >= 0) return (int64_t)((uint64_t)x >> s);
     return -(int64_t)(((uint64_t)(-(x + 1)) >> s)) - 1;
 }
 
 /* Round-to-nearest division by 2^s (ties toward +inf), s >= 1. */
-FR_AVR_ONCE(FR_INLINE) int64_t fr_rsr_up(int64_t x, unsigned s)
+FR_INLINE int64_t fr_rsr_up(int64_t x, unsigned s)
 {
     return fr_asr(x + ((int64_t)1 << (s - 1)), s);
 }
@@ -65,6 +73,7 @@ FR_INLINE int64_t fr_shl(int64_t x, unsigned s)
 {
     return x * ((int64_t)1 << s);
 }
+#endif
 
 /* --- 32-bit words: what fx32 is built from (and any core without 64-bit
  * registers). No int64 below until fr_i128. ----------------------------- */

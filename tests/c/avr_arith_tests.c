@@ -2,7 +2,7 @@
  * simavr: tests/test_uno.py): the libgcc calls and MULS routine behind
  * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
  * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32), its 64-bit
- * rounding shift and top word (fr_u64_rsr_up, fr_top32), and its exact
+ * shifts (fr_asr, fr_rsr_up, fr_shl, fr_u64_rsr_up, fr_top32), and its exact
  * 64x64 -> 128 one (fr_mul128 by fr_avr_mac64) and 128-bit sums,
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
@@ -175,6 +175,22 @@ static void wide_shifts(uint64_t x, unsigned s)
     if (want != 0 && want <= UINT32_MAX) check(fr_u64_rsr_up(x, vs) == (uint32_t)want);
 }
 
+/* fr_asr, fr_rsr_up and fr_shl (the register routines) against the C's
+ * magnitudes and the library's shifts, both signs, 0 <= s < 64 */
+static void signed_shifts(int64_t x, unsigned s)
+{
+    uint64_t m = x < 0 ? 0u - (uint64_t)x : (uint64_t)x;
+    int64_t floor_ = x >= 0 ? (int64_t)(m >> s) : -(int64_t)((m - 1u) >> s) - 1;
+    vs = (uint8_t)s;
+    check(fr_asr(x, vs) == floor_);
+    check((uint64_t)fr_shl(x, vs) == (uint64_t)x << s);   /* the pattern, as the C's wrap-free product */
+    if (s >= 1 && x < INT64_MAX - ((int64_t)1 << (s - 1))) {
+        int64_t y = x + ((int64_t)1 << (s - 1));
+        uint64_t my = y < 0 ? 0u - (uint64_t)y : (uint64_t)y;
+        check(fr_rsr_up(x, vs) == (y >= 0 ? (int64_t)(my >> s) : -(int64_t)((my - 1u) >> s) - 1));
+    }
+}
+
 int main(void)
 {
     static const uint16_t edge[] = { 0, 1, 2, 0x7F, 0x80, 0xFF, 0x100, 0x7FFF, 0x8000, 0x8001,
@@ -235,6 +251,17 @@ int main(void)
         wide_shifts(x >> (s / 4u), s);
         wide_shifts(x >> (32u + s % 32u), s);   /* within fr_u64_rsr_up's contract at every s */
     }
+    for (k = 0; k < 3000; k++) {
+        uint64_t x = (uint64_t)rnd32() << 32 | rnd32();
+        unsigned s = (unsigned)(rnd32() % 64u);
+        int64_t v = (int64_t)((x >> (k % 64)) & (uint64_t)INT64_MAX);
+        signed_shifts(k & 1 ? -v : v, s);
+    }
+    signed_shifts(-1, 0);
+    signed_shifts(-1, 63);
+    signed_shifts(INT64_MIN + 1, 63);
+    signed_shifts(-((int64_t)1 << 40), 40);
+    signed_shifts(-((int64_t)1 << 40) - 1, 40);
     wide_shifts(0xFFFFFFFFu, 0);                /* the rounding carry through every low byte */
     wide_shifts((uint64_t)0xFFFFFFFFu << 31, 31);
     put_s("avr-arith: ");
