@@ -348,10 +348,41 @@ unsigned fr_clz32_table(uint32_t x)
     return fr_clz32_by_table(x);
 }
 
+#if defined(__AVR__)
+/* |x| in registers (x in r25:r18): the sign bit tested, the complement plus
+ * one, where avr-gcc calls a 64-bit comparison and negation */
+__asm__(".pushsection .text.fr_avr_mag64,\"ax\",@progbits\n"
+        "fr_avr_mag64:\n"
+        "\tsbrs r25, 7\n"
+        "\tret\n"
+        "\tcom r18\n"
+        "\tcom r19\n"
+        "\tcom r20\n"
+        "\tcom r21\n"
+        "\tcom r22\n"
+        "\tcom r23\n"
+        "\tcom r24\n"
+        "\tcom r25\n"
+        "\tsubi r18, 0xff\n"
+        "\tsbci r19, 0xff\n"
+        "\tsbci r20, 0xff\n"
+        "\tsbci r21, 0xff\n"
+        "\tsbci r22, 0xff\n"
+        "\tsbci r23, 0xff\n"
+        "\tsbci r24, 0xff\n"
+        "\tsbci r25, 0xff\n"
+        "\tret\n"
+        ".popsection\n");
+uint64_t fr_avr_mag64(int64_t x);
+#define mag64(x) fr_avr_mag64(x)
+/* x < 0 for an int64 in memory, by its top byte (little-endian) */
+#define FR_AVR_NEG64_AT(p) ((((const unsigned char *)(p))[7] & 0x80u) != 0)
+#else
 static uint64_t mag64(int64_t x)
 {
     return x < 0 ? (uint64_t)0 - (uint64_t)x : (uint64_t)x;
 }
+#endif
 
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
 /* r[0..15] += a[0..7] * b[0..7] modulo 2^128, unsigned, little-endian bytes,
@@ -470,7 +501,11 @@ fr_i128 fr_i128_neg(fr_i128 a)
 static void msub128(fr_i128 *r, int64_t a, int64_t b)
 {
     uint64_t u[2];
-    bool pos = (a < 0) == (b < 0);
+    bool pos;
+    u[0] = (uint64_t)a;
+    u[1] = (uint64_t)b;
+    /* the signs from the bytes in memory: avr-gcc shifts by 63 in a library loop */
+    pos = FR_AVR_NEG64_AT(&u[0]) == FR_AVR_NEG64_AT(&u[1]);
     u[0] = mag64(a);
     u[1] = mag64(b);
     if (pos) fr_avr_neg128(r);
