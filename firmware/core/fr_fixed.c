@@ -314,12 +314,44 @@ __asm__(".pushsection .text.fr_u64_rsr_up,\"ax\",@progbits\n"
         "5:\tret\n"
         ".popsection\n");
 
-unsigned fr_clz64(uint64_t x)
-{
-    fr_avr_u64 v;
-    v.u = x;
-    return v.w[1] ? FR_CLZ32(v.w[1]) : 32u + FR_CLZ32(v.w[0]);
-}
+/* fr_clz64 (fr_fixed.h) for x != 0 in r25:r18: 8 for each zero byte from the
+ * top, then a bit at a time in the first non-zero one (the C spilled x and
+ * called __clzsi2 and __clzhi2) */
+__asm__(".pushsection .text.fr_clz64,\"ax\",@progbits\n"
+        ".global fr_clz64\n"
+        "fr_clz64:\n"
+        "\tclr r26\n"
+        "\tmov r27, r25\n"
+        "\ttst r27\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 8\n"
+        "\tor r27, r24\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 16\n"
+        "\tor r27, r23\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 24\n"
+        "\tor r27, r22\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 32\n"
+        "\tor r27, r21\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 40\n"
+        "\tor r27, r20\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 48\n"
+        "\tor r27, r19\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 56\n"
+        "\tor r27, r18\n"
+        "\trjmp 1f\n"
+        "2:\tinc r26\n"
+        "1:\tlsl r27\n"
+        "\tbrcc 2b\n"
+        "\tmov r24, r26\n"
+        "\tclr r25\n"
+        "\tret\n"
+        ".popsection\n");
 #endif
 
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */

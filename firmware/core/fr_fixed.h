@@ -445,11 +445,9 @@ FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 #endif
 
 #if defined(__AVR__)
-/* The words of a uint64 by a union (little-endian, as C99 allows): on the
- * AVR a 64-bit shift is a library loop, a word is two register moves. */
-typedef union { uint64_t u; uint32_t w[2]; } fr_avr_u64;
 /* fr_u64_rsr_up and fr_top32 below in assembly on the registers (fr_fixed.c):
- * the same integers */
+ * on the AVR a 64-bit shift is a library loop, a byte is a register move.
+ * The same integers. */
 uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
 uint32_t fr_top32(uint64_t x, unsigned e);
 /* (uint32_t)(x >> s) for s <= 32 by fr_top32's one copy, where avr-gcc -Os
@@ -481,7 +479,7 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 
 /* leading zero bits of a non-zero 64-bit value */
 #if defined(__AVR__)
-unsigned fr_clz64(uint64_t x);   /* in words (fr_fixed.c) */
+unsigned fr_clz64(uint64_t x);   /* by bytes in assembly (fr_fixed.c) */
 #else
 FR_ALWAYS_INLINE unsigned fr_clz64(uint64_t x)
 {

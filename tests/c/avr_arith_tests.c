@@ -2,7 +2,7 @@
  * simavr: tests/test_uno.py): the libgcc calls and MULS routine behind
  * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
  * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32), its 64-bit
- * shifts (fr_asr, fr_rsr_up, fr_shl, fr_u64_rsr_up, fr_top32), and its exact
+ * shifts (fr_asr, fr_rsr_up, fr_shl, fr_u64_rsr_up, fr_top32) and fr_clz64, and its exact
  * 64x64 -> 128 one (fr_mul128 by fr_avr_mac64) and 128-bit sums,
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
@@ -171,6 +171,10 @@ static void wide_shifts(uint64_t x, unsigned s)
     uint64_t want = x > UINT64_MAX - ((uint64_t)1 << (r - 1)) ? 0 : (x + ((uint64_t)1 << (r - 1))) >> r;
     vs = (uint8_t)e;
     check(fr_top32(x, vs) == (uint32_t)((x << e) >> 32));
+    if (x != 0) {   /* fr_clz64: the first set bit from the top */
+        unsigned n = fr_clz64(x);
+        check(n < 64 && (x << n) >> 63 == 1u);
+    }
     vs = (uint8_t)r;
     if (want != 0 && want <= UINT32_MAX) check(fr_u64_rsr_up(x, vs) == (uint32_t)want);
 }
