@@ -34,6 +34,9 @@ from fixray.scene import load_scene  # noqa: E402
 from fixray.session import Session  # noqa: E402
 
 
+sized: set[str] = set()   # functions avr-nm gives a size (C; the rest are assembly)
+
+
 def functions(elf: Path) -> list[tuple[int, int, str]]:
     out = subprocess.run(["avr-nm", "-S", "-n", "-C", str(elf)], check=True,
                          capture_output=True, text=True).stdout
@@ -42,6 +45,7 @@ def functions(elf: Path) -> list[tuple[int, int, str]]:
         parts = line.split()
         if len(parts) == 4 and parts[2] in "tTwW":
             funcs.append((int(parts[0], 16), int(parts[1], 16), parts[3]))
+            sized.add(parts[3])
         elif len(parts) == 3 and parts[1] in "tTwW" and not parts[2].startswith("."):
             # a routine written in assembly has no size: it runs to the next symbol
             funcs.append((int(parts[0], 16), -1, parts[2]))
@@ -152,6 +156,7 @@ def main(argv: list[str]) -> int:
         for depth, fn in deepest_chain(args.elf, stats):
             print(f"  {depth:5d}  {fn}")
     if args.lines:
+        asm = {name for _, _, name in funcs if name not in sized}
         top = sorted(samples, key=lambda s: -s[1])
         per_line: collections.Counter = collections.Counter()
         addrs = [f"{a:x}" for a, _ in top]
@@ -160,7 +165,7 @@ def main(argv: list[str]) -> int:
         for (a, c), where in zip(top, out):
             i = bisect.bisect_right(starts, a) - 1
             fn = funcs[i][2] if i >= 0 else "?"
-            if fn.startswith("__"):      # libgcc and avr-libc: no line of ours
+            if fn.startswith("__") or fn in asm:   # libgcc, avr-libc, our assembly: no line
                 where = f"({fn})"
             per_line[where.replace(str(ROOT) + "/", "")] += c
         print(f"\n{'cycles':>12} {'%busy':>6}  source line")
