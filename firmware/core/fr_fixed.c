@@ -627,7 +627,11 @@ uint32_t fr_rsqrt32(uint32_t x)
     c1 = fr_shr32(fr_shr32(y, 8) * u + fr_shr32((y & 0xffu) * u, 8), 8);   /* y rho/2, Q.30 of the result */
     w = FR_MUL16U(fr_shr32(u, 4), fr_shr32(u, 4));              /* rho^2 2^52, < 2^32 */
     c2 = fr_shr32(FR_MUL16U(fr_shr32(w, 16), fr_shr32(y, 2)) * 3u, 22);   /* y 3 rho^2 / 8; the product < 2^31.6 */
+#if defined(__AVR__)   /* y < 2^16: byte moves and one shift, where avr-gcc -Os loops 15 times */
+    out = (y << 16 >> 1) + c2;
+#else
     out = (y << 15) + c2;
+#endif
     out = rs < 0 ? out - c1 : out + c1;
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
 }
@@ -775,6 +779,12 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     /* bring the largest magnitude into [2^29, 2^30): the sum of squares then
      * lies in [2^58, 3 * 2^60) */
     /* (32-bit shifts when they suffice: a 64-bit one is a call on the M0) */
+#if defined(__AVR__)
+    /* the same cut, m << (30 - bits) or m >> (bits - 30), as one top word of
+     * m << (62 - bits) (bits <= 62): fr_top32's byte moves for the AVR's loops */
+    bits = 64u - fr_clz64(top);
+    for (i = 0; i < 3; i++) w[i] = fr_top32(m[i], 62u - bits);
+#else
     if ((top >> 32) == 0) {
         bits = 32u - FR_CLZ32((uint32_t)top);
         for (i = 0; i < 3; i++)
@@ -783,14 +793,23 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
         bits = 64u - fr_clz64(top);
         for (i = 0; i < 3; i++) w[i] = (uint32_t)(m[i] >> (bits - 30));
     }
+#endif
     d->bits = (uint8_t)bits;
     s = fr_usq30(w[0]) + fr_usq30(w[1]) + fr_usq30(w[2]);
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
+#if defined(__AVR__)   /* s >> 60 from the top word: a 64-bit shift is a library loop there */
+    e = fr_hi32(s) >> 28 == 0 ? 4u : 2u;
+#else
     e = (s >> 60) == 0 ? 4u : 2u;
+#endif
     d->y = fr_rsqrt32(e == 4 ? fr_u64_bits(s, 28) : fr_u64_bits(s, 30));
     d->sh = e == 4 ? 30u : 31u;
+#if defined(__AVR__)   /* the sign from the top byte, where avr-gcc calls a comparison */
+    for (i = 0; i < 3; i++) d->w[i] = FR_AVR_NEG64_AT(&v[i]) ? -(int32_t)w[i] : (int32_t)w[i];
+#else
     for (i = 0; i < 3; i++) d->w[i] = v[i] < 0 ? -(int32_t)w[i] : (int32_t)w[i];
+#endif
     return true;
 }
 
