@@ -153,25 +153,13 @@ FR_ALWAYS_INLINE unsigned fr_bits32(uint32_t x)
 #define FR_AVR_SHR1(x) __asm__("lsr %D0\n\tror %C0\n\tror %B0\n\tror %A0" : "+r"(x))
 #define FR_AVR_SHL1(x) __asm__("lsl %A0\n\trol %B0\n\trol %C0\n\trol %D0" : "+r"(x))
 
-FR_INLINE uint32_t fr_shr32_v(uint32_t x, unsigned s)
-{
-    if (s & 16u) x >>= 16;
-    if (s & 8u) x >>= 8;
-    if (s & 4u) { FR_AVR_SHR1(x); FR_AVR_SHR1(x); FR_AVR_SHR1(x); FR_AVR_SHR1(x); }
-    if (s & 2u) { FR_AVR_SHR1(x); FR_AVR_SHR1(x); }
-    if (s & 1u) x >>= 1;
-    return x;
-}
-
-FR_INLINE uint32_t fr_shl32_v(uint32_t x, unsigned s)
-{
-    if (s & 16u) x <<= 16;
-    if (s & 8u) x <<= 8;
-    if (s & 4u) { FR_AVR_SHL1(x); FR_AVR_SHL1(x); FR_AVR_SHL1(x); FR_AVR_SHL1(x); }
-    if (s & 2u) { FR_AVR_SHL1(x); FR_AVR_SHL1(x); }
-    if (s & 1u) x <<= 1;
-    return x;
-}
+/* in assembly (fr_fixed.c), one copy in flash: x in r25:r22, s in r20; whole
+ * bytes by moves, then at most 7 single bits */
+uint32_t fr_shr32_v(uint32_t x, unsigned s);
+uint32_t fr_shl32_v(uint32_t x, unsigned s);
+/* |x| >> s with x's sign (truncation toward zero), s < 32: fr_shr32_v between
+ * two negations */
+int32_t fr_avr_cut32(int32_t x, unsigned s);
 
 #define FR_AVR_SHR1_16(x) __asm__("lsr %B0\n\tror %A0" : "+r"(x))
 

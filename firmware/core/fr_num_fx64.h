@@ -133,10 +133,14 @@ typedef struct {
 FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
 
 /* |x| >> s, with x's sign: truncation toward zero, error < 1 */
+#if defined(__AVR__)   /* the same, in assembly (fr_fixed.c): no frame, no static copy */
+#define fk_cut(x, s) fr_avr_cut32((x), (s))
+#else
 FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 {
     return x < 0 ? -(int32_t)fr_shr32(0u - (uint32_t)x, s) : (int32_t)fr_shr32((uint32_t)x, s);
 }
+#endif
 
 /* a.b for vectors whose components are known to fit 31 bits: 32x32
  * products (fr_smul32), which a Cortex-M0 does in a third of the time */

@@ -2,7 +2,8 @@
  * simavr: tests/test_uno.py): the libgcc calls and MULS routine behind
  * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
  * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32), its 64-bit
- * shifts (fr_asr, fr_rsr_up, fr_shl, fr_u64_rsr_up, fr_top32) and fr_clz64, and its exact
+ * shifts (fr_asr, fr_rsr_up, fr_shl, fr_u64_rsr_up, fr_top32) and fr_clz64, fk_cut's
+ * fr_avr_cut32, and its exact
  * 64x64 -> 128 one (fr_mul128 by fr_avr_mac64) and 128-bit sums,
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
@@ -144,6 +145,9 @@ static void shifts(uint32_t v)
         vs = (uint8_t)s;
         check(fr_shr32_v(x, vs) == x >> s);
         check(fr_shl32_v(x, vs) == x << s);
+        /* fr_avr_cut32 (fk_cut): the magnitude's shift with x's sign, as bit patterns */
+        check((uint32_t)fr_avr_cut32((int32_t)x, vs) ==
+              (x >> 31 ? 0u - ((0u - x) >> s) : x >> s));
     }
 }
 
