@@ -659,8 +659,6 @@ __asm__(".pushsection .text.fr_avr_mag64,\"ax\",@progbits\n"
         ".popsection\n");
 uint64_t fr_avr_mag64(int64_t x);
 #define mag64(x) fr_avr_mag64(x)
-/* x < 0 for an int64 in memory, by its top byte (little-endian) */
-#define FR_AVR_NEG64_AT(p) ((((const unsigned char *)(p))[7] & 0x80u) != 0)
 #else
 static uint64_t mag64(int64_t x)
 {
@@ -789,7 +787,7 @@ static void msub128(fr_i128 *r, int64_t a, int64_t b)
     u[0] = (uint64_t)a;
     u[1] = (uint64_t)b;
     /* the signs from the bytes in memory: avr-gcc shifts by 63 in a library loop */
-    pos = FR_AVR_NEG64_AT(&u[0]) == FR_AVR_NEG64_AT(&u[1]);
+    pos = FR_NEG64_AT(&u[0]) == FR_NEG64_AT(&u[1]);
     u[0] = mag64(a);
     u[1] = mag64(b);
     if (pos) fr_avr_neg128(r);
@@ -1058,7 +1056,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     d->y = fr_rsqrt32(e == 4 ? fr_u64_bits(s, 28) : fr_u64_bits(s, 30));
     d->sh = e == 4 ? 30u : 31u;
 #if defined(__AVR__)   /* the sign from the top byte, where avr-gcc calls a comparison */
-    for (i = 0; i < 3; i++) d->w[i] = FR_AVR_NEG64_AT(&v[i]) ? -(int32_t)w[i] : (int32_t)w[i];
+    for (i = 0; i < 3; i++) d->w[i] = FR_NEG64_AT(&v[i]) ? -(int32_t)w[i] : (int32_t)w[i];
 #else
     for (i = 0; i < 3; i++) d->w[i] = v[i] < 0 ? -(int32_t)w[i] : (int32_t)w[i];
 #endif

@@ -354,6 +354,14 @@ FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
 #endif
 
 #if defined(__AVR__)
+/* x < 0 for an int64 in memory, by its top byte (little-endian): avr-gcc
+ * compares by a library call (__cmpdi2_s8) */
+#define FR_NEG64_AT(p) ((((const unsigned char *)(p))[7] & 0x80u) != 0)
+#else
+#define FR_NEG64_AT(p) (*(p) < 0)
+#endif
+
+#if defined(__AVR__)
 /* the top byte's sign (little-endian): a shift by 63 is a library loop there */
 FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (((const unsigned char *)&a.hi)[7] & 0x80u) != 0; }
 #else

@@ -459,10 +459,10 @@ FR_INLINE void fk_view_unit(const fk_hit *h, int32_t vu[3])
     int c;
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
     for (c = 0; c < 3; c++) {
-        uint32_t m = r->d[c] < 0 ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
+        uint32_t m = FR_NEG64_AT(&r->d[c]) ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
-        vu[c] = r->d[c] < 0 ? (int32_t)q : -(int32_t)q;
+        vu[c] = FR_NEG64_AT(&r->d[c]) ? (int32_t)q : -(int32_t)q;
     }
 }
 
@@ -669,7 +669,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         big22 = bits >= 22 ? (uint32_t)1 << (bits - 22) : 0u;
     } else {
         for (k = 0; k < 3; k++) {
-            uint64_t m = g->d[k] < 0 ? (uint64_t)0 - (uint64_t)g->d[k] : (uint64_t)g->d[k];
+            uint64_t m = FR_NEG64_AT(&g->d[k]) ? (uint64_t)0 - (uint64_t)g->d[k] : (uint64_t)g->d[k];
             if (m > big) big = m;
         }
         if (big >= ((uint64_t)1 << 28)) g->sd = 36u - fr_clz64(big);   /* big >> sd < 2^28 */
@@ -686,7 +686,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         for (k = 0; k < 3; k++) g->v[k] = (int16_t)fk_cut(g->w30[k], 16);
     } else {
         for (k = 0; k < 3; k++) {
-            uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
+            uint32_t m = FR_NEG64_AT(&g->d[k]) ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
             if (m > top) top = m;
         }
         if (top == 0) return;                   /* a point: no direction to filter by */
