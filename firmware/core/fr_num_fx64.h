@@ -281,10 +281,15 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
         }
     }
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
-    /* in place; d2 = 2^25 d2e as a product, whose 2^25 is one row of bytes
-     * (64-bit shifts are library loops there) */
+    /* in place, and d2e 2^25 by fr_shl's and fr_asr's byte moves (fr_fixed.c),
+     * where a product by 2^25 (fr_i128_mac) took its negations and byte rows */
     fr_i128_add_to(&st->disc, &st->ddisc);
-    fr_i128_mac(&st->ddisc, 2 * FK_ONE_SQ, p->d2e);
+    {
+        fr_i128 d2;
+        d2.lo = (uint64_t)fr_shl(p->d2e, 2 * FR_COORD_FRAC + 1);   /* the bit pattern */
+        d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
+        fr_i128_add_to(&st->ddisc, &d2);
+    }
 #else
     st->disc = fr_i128_add(st->disc, st->ddisc);
     {
