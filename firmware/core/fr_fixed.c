@@ -115,38 +115,340 @@ __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
 #endif
 
 #if defined(__AVR__)
-/* the one copy of each FR_AVR_ONCE helper (fr_fixed.h) */
-extern inline int64_t fr_asr(int64_t x, unsigned s);
-extern inline int64_t fr_rsr_up(int64_t x, unsigned s);
+/* r25:r18 += 1, as assembler text: SUBI/SBCI of -1 carry the borrow's complement up */
+#define FR_AVR_INC64 "\tsubi r18, 0xff\n\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n" \
+                     "\tsbci r22, 0xff\n\tsbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n"
+/* one bit of an arithmetic shift right of r25:r18 */
+#define FR_AVR_ASR64_1 "\tasr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n\tror r20\n\tror r19\n\tror r18\n"
+/* fr_asr, fr_rsr_up and fr_shl (fr_fixed.h): x in r25:r18 and s in r16, the
+ * result in r25:r18. An arithmetic shift right is the floor of x / 2^s, as
+ * the C's magnitudes give, and fr_rsr_up is ((x >> (s-1)) + 1) >> 1, the
+ * same floor of (x + 2^(s-1)) / 2^s; r27 holds x's sign byte for the fill. */
+__asm__(".pushsection .text.fr_avr_shift64,\"ax\",@progbits\n"
+        ".global fr_rsr_up\n"
+        ".global fr_asr\n"
+        ".global fr_shl\n"
+        "fr_rsr_up:\n"
+        "\tmov r26, r16\n"
+        "\tdec r26\n"
+        "\trcall 10f\n"
+        FR_AVR_INC64
+        FR_AVR_ASR64_1
+        "\tret\n"
+        "fr_asr:\n"
+        "\tmov r26, r16\n"
+        "10:\tmov r27, r25\n"
+        "\tlsl r27\n"
+        "\tsbc r27, r27\n"         /* 0 or 0xff */
+        "\tsbrs r26, 5\n"
+        "\trjmp 1f\n"
+        "\tmovw r18, r22\n"        /* >> 32 */
+        "\tmovw r20, r24\n"
+        "\tmov r22, r27\n"
+        "\tmov r23, r27\n"
+        "\tmovw r24, r22\n"
+        "1:\tsbrs r26, 4\n"
+        "\trjmp 2f\n"
+        "\tmovw r18, r20\n"        /* >> 16 */
+        "\tmovw r20, r22\n"
+        "\tmovw r22, r24\n"
+        "\tmov r24, r27\n"
+        "\tmov r25, r27\n"
+        "2:\tsbrs r26, 3\n"
+        "\trjmp 3f\n"
+        "\tmov r18, r19\n"         /* >> 8 */
+        "\tmov r19, r20\n"
+        "\tmov r20, r21\n"
+        "\tmov r21, r22\n"
+        "\tmov r22, r23\n"
+        "\tmov r23, r24\n"
+        "\tmov r24, r25\n"
+        "\tmov r25, r27\n"
+        "3:\tandi r26, 7\n"
+        "\tbreq 5f\n"
+        "4:" FR_AVR_ASR64_1
+        "\tdec r26\n"
+        "\tbrne 4b\n"
+        "5:\tret\n"
+        "fr_shl:\n"
+        "\tmov r26, r16\n"
+        "\tsbrs r26, 5\n"
+        "\trjmp 1f\n"
+        "\tmovw r22, r18\n"        /* << 32 */
+        "\tmovw r24, r20\n"
+        "\tclr r18\n"
+        "\tclr r19\n"
+        "\tmovw r20, r18\n"
+        "1:\tsbrs r26, 4\n"
+        "\trjmp 2f\n"
+        "\tmovw r24, r22\n"        /* << 16 */
+        "\tmovw r22, r20\n"
+        "\tmovw r20, r18\n"
+        "\tclr r18\n"
+        "\tclr r19\n"
+        "2:\tsbrs r26, 3\n"
+        "\trjmp 3f\n"
+        "\tmov r25, r24\n"         /* << 8 */
+        "\tmov r24, r23\n"
+        "\tmov r23, r22\n"
+        "\tmov r22, r21\n"
+        "\tmov r21, r20\n"
+        "\tmov r20, r19\n"
+        "\tmov r19, r18\n"
+        "\tclr r18\n"
+        "3:\tandi r26, 7\n"
+        "\tbreq 5f\n"
+        "4:\tlsl r18\n"
+        "\trol r19\n"
+        "\trol r20\n"
+        "\trol r21\n"
+        "\trol r22\n"
+        "\trol r23\n"
+        "\trol r24\n"
+        "\trol r25\n"
+        "\tdec r26\n"
+        "\tbrne 4b\n"
+        "5:\tret\n"
+        ".popsection\n");
 #endif
 
 #if defined(__AVR__)
-uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
-{
-    fr_avr_u64 v;
-    uint32_t lo, hi, lo2;
-    v.u = x;
-    lo = v.w[0];
-    hi = v.w[1];
-    lo2 = lo + fr_shl32(1u, s - 1);
-    hi += lo2 < lo ? 1u : 0u;
-    return s == 32 ? hi : fr_shl32(hi, 32 - s) | fr_shr32(lo2, s);
-}
+/* one bit of the shifts below, as assembler text: 32 bits (r25:r22), 40 bits
+ * (r25:r21, r21 the byte that left) and fr_u64_rsr_up's 48 (r23:r18) */
+#define FR_AVR_SHR32_1 "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n"
+#define FR_AVR_SHL32_1 "\tlsl r22\n\trol r23\n\trol r24\n\trol r25\n"
+#define FR_AVR_SHL40_1 "\tlsl r21\n\trol r22\n\trol r23\n\trol r24\n\trol r25\n"
+#define FR_AVR_SHR40_1 "\tlsr r21\n\tror r25\n\tror r24\n\tror r23\n\tror r22\n"
+#define FR_AVR_SHR48_1 "\tlsr r23\n\tror r22\n\tror r21\n\tror r20\n\tror r19\n\tror r18\n"
 
-unsigned fr_clz64(uint64_t x)
-{
-    fr_avr_u64 v;
-    v.u = x;
-    return v.w[1] ? FR_CLZ32(v.w[1]) : 32u + FR_CLZ32(v.w[0]);
-}
+/* fr_u64_rsr_up and fr_top32 in registers, x in r25:r18 and s (e) in r16, the
+ * result in r25:r22: whole bytes by moves, then unrolled groups of 4, 2 and 1
+ * single-bit shifts of the bytes the result needs, where the C took two or three calls of
+ * fr_shr32_v/fr_shl32_v and a prologue (a third of uno4's cycles at fx64). The
+ * same integers: (x + 2^(s-1)) >> s = ((x >> (s-1)) + 1) >> 1, of which only
+ * bits 0..32 of x >> (s-1) matter, and bits 32..63 of x << e. */
+__asm__(".pushsection .text.fr_u64_rsr_up,\"ax\",@progbits\n"
+        ".global fr_u64_rsr_up\n"
+        "fr_u64_rsr_up:\n"
+        "\tmov r26, r16\n"
+        "\tdec r26\n"              /* r = s - 1 in 0..31 */
+        "\tsbrs r26, 4\n"
+        "\trjmp 1f\n"
+        "\tmovw r18, r20\n"        /* >> 16: bytes 0..6 kept */
+        "\tmovw r20, r22\n"
+        "\tmovw r22, r24\n"
+        "\tclr r24\n"
+        "1:\tsbrs r26, 3\n"
+        "\trjmp 2f\n"
+        "\tmov r18, r19\n"         /* >> 8: bytes 0..5 kept */
+        "\tmov r19, r20\n"
+        "\tmov r20, r21\n"
+        "\tmov r21, r22\n"
+        "\tmov r22, r23\n"
+        "\tmov r23, r24\n"
+        "2:\tsbrs r26, 2\n"
+        "\trjmp 7f\n"
+        FR_AVR_SHR48_1 FR_AVR_SHR48_1 FR_AVR_SHR48_1 FR_AVR_SHR48_1
+        "7:\tsbrs r26, 1\n"
+        "\trjmp 8f\n"
+        FR_AVR_SHR48_1 FR_AVR_SHR48_1
+        "8:\tsbrs r26, 0\n"
+        "\trjmp 4f\n"
+        FR_AVR_SHR48_1
+        "4:\tsubi r18, 0xff\n"     /* + 1 (carry clear only if r18 wrapped to 0) */
+        "\tsbci r19, 0xff\n"
+        "\tsbci r20, 0xff\n"
+        "\tsbci r21, 0xff\n"
+        "\tsbci r22, 0xff\n"
+        "\tlsr r22\n"              /* >> 1: bits 1..32 */
+        "\tror r21\n"
+        "\tror r20\n"
+        "\tror r19\n"
+        "\tror r18\n"
+        "\tmovw r24, r20\n"
+        "\tmovw r22, r18\n"
+        "\tret\n"
+        ".popsection\n"
+        ".pushsection .text.fr_top32,\"ax\",@progbits\n"
+        ".global fr_top32\n"
+        "fr_top32:\n"
+        "\tmov r26, r16\n"
+        "\tsbrs r26, 5\n"
+        "\trjmp 1f\n"
+        "\tmovw r22, r18\n"        /* << 32 */
+        "\tmovw r24, r20\n"
+        "\tclr r18\n"
+        "\tclr r19\n"
+        "\tclr r20\n"
+        "\tclr r21\n"
+        "1:\tsbrs r26, 4\n"
+        "\trjmp 2f\n"
+        "\tmovw r24, r22\n"        /* << 16 */
+        "\tmovw r22, r20\n"
+        "\tmovw r20, r18\n"
+        "2:\tsbrs r26, 3\n"
+        "\trjmp 3f\n"
+        "\tmov r25, r24\n"         /* << 8: bytes 3..7 kept */
+        "\tmov r24, r23\n"
+        "\tmov r23, r22\n"
+        "\tmov r22, r21\n"
+        "\tmov r21, r20\n"
+        "3:\tsbrs r26, 2\n"
+        "\trjmp 7f\n"
+        FR_AVR_SHL40_1 FR_AVR_SHL40_1 FR_AVR_SHL40_1 FR_AVR_SHL40_1
+        "7:\tsbrs r26, 1\n"
+        "\trjmp 8f\n"
+        FR_AVR_SHL40_1 FR_AVR_SHL40_1
+        "8:\tsbrs r26, 0\n"
+        "\trjmp 5f\n"
+        FR_AVR_SHL40_1
+        "5:\tret\n"
+        ".popsection\n");
 
-uint32_t fr_top32(uint64_t x, unsigned e)
-{
-    fr_avr_u64 v;
-    v.u = x;
-    if (e >= 32) return fr_shl32(v.w[0], e - 32);
-    return e == 0 ? v.w[1] : fr_shl32(v.w[1], e) | fr_shr32(v.w[0], 32 - e);
-}
+/* fr_shr32_v, fr_shl32_v and fr_avr_cut32 (fr_fixed.h): after the whole
+ * bytes, 1 to 4 bits as unrolled groups of 4, 2, 1, and 5 to 7 as one byte
+ * more and 3 to 1 bits back, through the byte that left (r21) */
+__asm__(".pushsection .text.fr_avr_shift32,\"ax\",@progbits\n"
+        ".global fr_shr32_v\n"
+        ".global fr_shl32_v\n"
+        ".global fr_avr_cut32\n"
+        "fr_avr_cut32:\n"
+        "\tsbrs r25, 7\n"
+        "\trjmp fr_shr32_v\n"
+        "\tcom r25\n"             /* x = -x */
+        "\tcom r24\n"
+        "\tcom r23\n"
+        "\tneg r22\n"
+        "\tsbci r23, 0xff\n"
+        "\tsbci r24, 0xff\n"
+        "\tsbci r25, 0xff\n"
+        "\trcall fr_shr32_v\n"
+        "\tcom r25\n"
+        "\tcom r24\n"
+        "\tcom r23\n"
+        "\tneg r22\n"
+        "\tsbci r23, 0xff\n"
+        "\tsbci r24, 0xff\n"
+        "\tsbci r25, 0xff\n"
+        "\tret\n"
+        "fr_shr32_v:\n"
+        "\tsbrs r20, 4\n"
+        "\trjmp 1f\n"
+        "\tmovw r22, r24\n"
+        "\tclr r24\n"
+        "\tclr r25\n"
+        "1:\tsbrs r20, 3\n"
+        "\trjmp 2f\n"
+        "\tmov r22, r23\n"
+        "\tmov r23, r24\n"
+        "\tmov r24, r25\n"
+        "\tclr r25\n"
+        "2:\tandi r20, 7\n"
+        "\tcpi r20, 5\n"
+        "\tbrsh 5f\n"
+        "\tsbrs r20, 2\n"
+        "\trjmp 3f\n"
+        FR_AVR_SHR32_1 FR_AVR_SHR32_1 FR_AVR_SHR32_1 FR_AVR_SHR32_1
+        "3:\tsbrs r20, 1\n"
+        "\trjmp 4f\n"
+        FR_AVR_SHR32_1 FR_AVR_SHR32_1
+        "4:\tsbrs r20, 0\n"
+        "\tret\n"
+        FR_AVR_SHR32_1
+        "\tret\n"
+        "5:\tmov r21, r22\n"      /* 5 to 7 bits: a byte more, 8 - b back */
+        "\tmov r22, r23\n"
+        "\tmov r23, r24\n"
+        "\tmov r24, r25\n"
+        "\tclr r25\n"
+        "\tsubi r20, 8\n"
+        "\tneg r20\n"
+        "\tsbrs r20, 1\n"
+        "\trjmp 6f\n"
+        FR_AVR_SHL40_1 FR_AVR_SHL40_1
+        "6:\tsbrs r20, 0\n"
+        "\tret\n"
+        FR_AVR_SHL40_1
+        "\tret\n"
+        "fr_shl32_v:\n"
+        "\tsbrs r20, 4\n"
+        "\trjmp 1f\n"
+        "\tmovw r24, r22\n"
+        "\tclr r22\n"
+        "\tclr r23\n"
+        "1:\tsbrs r20, 3\n"
+        "\trjmp 2f\n"
+        "\tmov r25, r24\n"
+        "\tmov r24, r23\n"
+        "\tmov r23, r22\n"
+        "\tclr r22\n"
+        "2:\tandi r20, 7\n"
+        "\tcpi r20, 5\n"
+        "\tbrsh 5f\n"
+        "\tsbrs r20, 2\n"
+        "\trjmp 3f\n"
+        FR_AVR_SHL32_1 FR_AVR_SHL32_1 FR_AVR_SHL32_1 FR_AVR_SHL32_1
+        "3:\tsbrs r20, 1\n"
+        "\trjmp 4f\n"
+        FR_AVR_SHL32_1 FR_AVR_SHL32_1
+        "4:\tsbrs r20, 0\n"
+        "\tret\n"
+        FR_AVR_SHL32_1
+        "\tret\n"
+        "5:\tmov r21, r25\n"      /* the same, the other way */
+        "\tmov r25, r24\n"
+        "\tmov r24, r23\n"
+        "\tmov r23, r22\n"
+        "\tclr r22\n"
+        "\tsubi r20, 8\n"
+        "\tneg r20\n"
+        "\tsbrs r20, 1\n"
+        "\trjmp 6f\n"
+        FR_AVR_SHR40_1 FR_AVR_SHR40_1
+        "6:\tsbrs r20, 0\n"
+        "\tret\n"
+        FR_AVR_SHR40_1
+        "\tret\n"
+        ".popsection\n");
+
+/* fr_clz64 (fr_fixed.h) for x != 0 in r25:r18: 8 for each zero byte from the
+ * top, then a bit at a time in the first non-zero one (the C spilled x and
+ * called __clzsi2 and __clzhi2) */
+__asm__(".pushsection .text.fr_clz64,\"ax\",@progbits\n"
+        ".global fr_clz64\n"
+        "fr_clz64:\n"
+        "\tclr r26\n"
+        "\tmov r27, r25\n"
+        "\ttst r27\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 8\n"
+        "\tor r27, r24\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 16\n"
+        "\tor r27, r23\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 24\n"
+        "\tor r27, r22\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 32\n"
+        "\tor r27, r21\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 40\n"
+        "\tor r27, r20\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 48\n"
+        "\tor r27, r19\n"
+        "\tbrne 1f\n"
+        "\tldi r26, 56\n"
+        "\tor r27, r18\n"
+        "\trjmp 1f\n"
+        "2:\tinc r26\n"
+        "1:\tlsl r27\n"
+        "\tbrcc 2b\n"
+        "\tmov r24, r26\n"
+        "\tclr r25\n"
+        "\tret\n"
+        ".popsection\n");
 #endif
 
 /* leading zeros of an 8-bit value (8 for 0), for fr_clz32_table */
@@ -175,10 +477,32 @@ unsigned fr_clz32_table(uint32_t x)
     return fr_clz32_by_table(x);
 }
 
+#if defined(__AVR__)
+/* |x| in registers (x in r25:r18): the sign bit tested, the complement plus
+ * one, where avr-gcc calls a 64-bit comparison and negation */
+__asm__(".pushsection .text.fr_avr_mag64,\"ax\",@progbits\n"
+        "fr_avr_mag64:\n"
+        "\tsbrs r25, 7\n"
+        "\tret\n"
+        "\tcom r18\n"
+        "\tcom r19\n"
+        "\tcom r20\n"
+        "\tcom r21\n"
+        "\tcom r22\n"
+        "\tcom r23\n"
+        "\tcom r24\n"
+        "\tcom r25\n"
+        FR_AVR_INC64
+        "\tret\n"
+        ".popsection\n");
+uint64_t fr_avr_mag64(int64_t x);
+#define mag64(x) fr_avr_mag64(x)
+#else
 static uint64_t mag64(int64_t x)
 {
     return x < 0 ? (uint64_t)0 - (uint64_t)x : (uint64_t)x;
 }
+#endif
 
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
 /* r[0..15] += a[0..7] * b[0..7] modulo 2^128, unsigned, little-endian bytes,
@@ -297,7 +621,11 @@ fr_i128 fr_i128_neg(fr_i128 a)
 static void msub128(fr_i128 *r, int64_t a, int64_t b)
 {
     uint64_t u[2];
-    bool pos = (a < 0) == (b < 0);
+    bool pos;
+    u[0] = (uint64_t)a;
+    u[1] = (uint64_t)b;
+    /* the signs from the bytes in memory: avr-gcc shifts by 63 in a library loop */
+    pos = FR_NEG64_AT(&u[0]) == FR_NEG64_AT(&u[1]);
     u[0] = mag64(a);
     u[1] = mag64(b);
     if (pos) fr_avr_neg128(r);
@@ -387,7 +715,11 @@ uint32_t fr_rsqrt32(uint32_t x)
     c1 = fr_shr32(fr_shr32(y, 8) * u + fr_shr32((y & 0xffu) * u, 8), 8);   /* y rho/2, Q.30 of the result */
     w = FR_MUL16U(fr_shr32(u, 4), fr_shr32(u, 4));              /* rho^2 2^52, < 2^32 */
     c2 = fr_shr32(FR_MUL16U(fr_shr32(w, 16), fr_shr32(y, 2)) * 3u, 22);   /* y 3 rho^2 / 8; the product < 2^31.6 */
+#if defined(__AVR__)   /* y < 2^16: byte moves and one shift, where avr-gcc -Os loops 15 times */
+    out = (y << 16 >> 1) + c2;
+#else
     out = (y << 15) + c2;
+#endif
     out = rs < 0 ? out - c1 : out + c1;
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
 }
@@ -535,6 +867,12 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     /* bring the largest magnitude into [2^29, 2^30): the sum of squares then
      * lies in [2^58, 3 * 2^60) */
     /* (32-bit shifts when they suffice: a 64-bit one is a call on the M0) */
+#if defined(__AVR__)
+    /* the same cut, m << (30 - bits) or m >> (bits - 30), as one top word of
+     * m << (62 - bits) (bits <= 62): fr_top32's byte moves for the AVR's loops */
+    bits = 64u - fr_clz64(top);
+    for (i = 0; i < 3; i++) w[i] = fr_top32(m[i], 62u - bits);
+#else
     if ((top >> 32) == 0) {
         bits = 32u - FR_CLZ32((uint32_t)top);
         for (i = 0; i < 3; i++)
@@ -543,14 +881,23 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
         bits = 64u - fr_clz64(top);
         for (i = 0; i < 3; i++) w[i] = (uint32_t)(m[i] >> (bits - 30));
     }
+#endif
     d->bits = (uint8_t)bits;
     s = fr_usq30(w[0]) + fr_usq30(w[1]) + fr_usq30(w[2]);
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
+#if defined(__AVR__)   /* s >> 60 from the top word: a 64-bit shift is a library loop there */
+    e = fr_hi32(s) >> 28 == 0 ? 4u : 2u;
+#else
     e = (s >> 60) == 0 ? 4u : 2u;
+#endif
     d->y = fr_rsqrt32(e == 4 ? fr_u64_bits(s, 28) : fr_u64_bits(s, 30));
     d->sh = e == 4 ? 30u : 31u;
+#if defined(__AVR__)   /* the sign from the top byte, where avr-gcc calls a comparison */
+    for (i = 0; i < 3; i++) d->w[i] = FR_NEG64_AT(&v[i]) ? -(int32_t)w[i] : (int32_t)w[i];
+#else
     for (i = 0; i < 3; i++) d->w[i] = v[i] < 0 ? -(int32_t)w[i] : (int32_t)w[i];
+#endif
     return true;
 }
 

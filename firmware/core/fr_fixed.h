@@ -46,16 +46,24 @@
 #define FR_AVR_ONCE(spec) spec
 #endif
 
+#if defined(__AVR__)
+/* fr_asr, fr_rsr_up and fr_shl below, on the AVR in assembly on the registers
+ * (fr_fixed.c: whole bytes by moves, then single bits), where avr-gcc calls
+ * its 64-bit shift loops, comparisons and negations: the same integers, s < 64 */
+int64_t fr_asr(int64_t x, unsigned s);
+int64_t fr_rsr_up(int64_t x, unsigned s);
+int64_t fr_shl(int64_t x, unsigned s);
+#else
 /* Floor division by 2^s for any sign: arithmetic shift without relying on
  * implementation-defined behaviour. */
-FR_AVR_ONCE(FR_INLINE) int64_t fr_asr(int64_t x, unsigned s)
+FR_INLINE int64_t fr_asr(int64_t x, unsigned s)
 {
     if (x >= 0) return (int64_t)((uint64_t)x >> s);
     return -(int64_t)(((uint64_t)(-(x + 1)) >> s)) - 1;
 }
 
 /* Round-to-nearest division by 2^s (ties toward +inf), s >= 1. */
-FR_AVR_ONCE(FR_INLINE) int64_t fr_rsr_up(int64_t x, unsigned s)
+FR_INLINE int64_t fr_rsr_up(int64_t x, unsigned s)
 {
     return fr_asr(x + ((int64_t)1 << (s - 1)), s);
 }
@@ -65,6 +73,7 @@ FR_INLINE int64_t fr_shl(int64_t x, unsigned s)
 {
     return x * ((int64_t)1 << s);
 }
+#endif
 
 /* --- 32-bit words: what fx32 is built from (and any core without 64-bit
  * registers). No int64 below until fr_i128. ----------------------------- */
@@ -144,25 +153,13 @@ FR_ALWAYS_INLINE unsigned fr_bits32(uint32_t x)
 #define FR_AVR_SHR1(x) __asm__("lsr %D0\n\tror %C0\n\tror %B0\n\tror %A0" : "+r"(x))
 #define FR_AVR_SHL1(x) __asm__("lsl %A0\n\trol %B0\n\trol %C0\n\trol %D0" : "+r"(x))
 
-FR_INLINE uint32_t fr_shr32_v(uint32_t x, unsigned s)
-{
-    if (s & 16u) x >>= 16;
-    if (s & 8u) x >>= 8;
-    if (s & 4u) { FR_AVR_SHR1(x); FR_AVR_SHR1(x); FR_AVR_SHR1(x); FR_AVR_SHR1(x); }
-    if (s & 2u) { FR_AVR_SHR1(x); FR_AVR_SHR1(x); }
-    if (s & 1u) x >>= 1;
-    return x;
-}
-
-FR_INLINE uint32_t fr_shl32_v(uint32_t x, unsigned s)
-{
-    if (s & 16u) x <<= 16;
-    if (s & 8u) x <<= 8;
-    if (s & 4u) { FR_AVR_SHL1(x); FR_AVR_SHL1(x); FR_AVR_SHL1(x); FR_AVR_SHL1(x); }
-    if (s & 2u) { FR_AVR_SHL1(x); FR_AVR_SHL1(x); }
-    if (s & 1u) x <<= 1;
-    return x;
-}
+/* in assembly (fr_fixed.c), one copy in flash: x in r25:r22, s in r20; whole
+ * bytes by moves, then at most 7 single bits */
+uint32_t fr_shr32_v(uint32_t x, unsigned s);
+uint32_t fr_shl32_v(uint32_t x, unsigned s);
+/* |x| >> s with x's sign (truncation toward zero), s < 32: fr_shr32_v between
+ * two negations */
+int32_t fr_avr_cut32(int32_t x, unsigned s);
 
 #define FR_AVR_SHR1_16(x) __asm__("lsr %B0\n\tror %A0" : "+r"(x))
 
@@ -381,6 +378,14 @@ FR_ALWAYS_INLINE void fr_i128_add_to(fr_i128 *x, const fr_i128 *y)
 #endif
 
 #if defined(__AVR__)
+/* x < 0 for an int64 in memory, by its top byte (little-endian): avr-gcc
+ * compares by a library call (__cmpdi2_s8) */
+#define FR_NEG64_AT(p) ((((const unsigned char *)(p))[7] & 0x80u) != 0)
+#else
+#define FR_NEG64_AT(p) (*(p) < 0)
+#endif
+
+#if defined(__AVR__)
 /* the top byte's sign (little-endian): a shift by 63 is a library loop there */
 FR_INLINE bool fr_i128_neg_p(fr_i128 a) { return (((const unsigned char *)&a.hi)[7] & 0x80u) != 0; }
 #else
@@ -460,11 +465,9 @@ FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }
 #endif
 
 #if defined(__AVR__)
-/* The words of a uint64 by a union (little-endian, as C99 allows): on the
- * AVR a 64-bit shift is a library loop, a word is two register moves. */
-typedef union { uint64_t u; uint32_t w[2]; } fr_avr_u64;
-/* fr_u64_rsr_up and fr_top32 below in those words and fr_shr32/fr_shl32
- * (fr_fixed.c): the same integers */
+/* fr_u64_rsr_up and fr_top32 below in assembly on the registers (fr_fixed.c):
+ * on the AVR a 64-bit shift is a library loop, a byte is a register move.
+ * The same integers. */
 uint32_t fr_u64_rsr_up(uint64_t x, unsigned s);
 uint32_t fr_top32(uint64_t x, unsigned e);
 /* (uint32_t)(x >> s) for s <= 32 by fr_top32's one copy, where avr-gcc -Os
@@ -496,7 +499,7 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 
 /* leading zero bits of a non-zero 64-bit value */
 #if defined(__AVR__)
-unsigned fr_clz64(uint64_t x);   /* in words (fr_fixed.c) */
+unsigned fr_clz64(uint64_t x);   /* by bytes in assembly (fr_fixed.c) */
 #else
 FR_ALWAYS_INLINE unsigned fr_clz64(uint64_t x)
 {

@@ -133,10 +133,14 @@ typedef struct {
 FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
 
 /* |x| >> s, with x's sign: truncation toward zero, error < 1 */
+#if defined(__AVR__)   /* the same, in assembly (fr_fixed.c): no frame, no static copy */
+#define fk_cut(x, s) fr_avr_cut32((x), (s))
+#else
 FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 {
     return x < 0 ? -(int32_t)fr_shr32(0u - (uint32_t)x, s) : (int32_t)fr_shr32((uint32_t)x, s);
 }
+#endif
 
 /* a.b for vectors whose components are known to fit 31 bits: 32x32
  * products (fr_smul32), which a Cortex-M0 does in a third of the time */
@@ -277,10 +281,15 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
         }
     }
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
-    /* in place; d2 = 2^25 d2e as a product, whose 2^25 is one row of bytes
-     * (64-bit shifts are library loops there) */
+    /* in place, and d2e 2^25 by fr_shl's and fr_asr's byte moves (fr_fixed.c),
+     * where a product by 2^25 (fr_i128_mac) took its negations and byte rows */
     fr_i128_add_to(&st->disc, &st->ddisc);
-    fr_i128_mac(&st->ddisc, 2 * FK_ONE_SQ, p->d2e);
+    {
+        fr_i128 d2;
+        d2.lo = (uint64_t)fr_shl(p->d2e, 2 * FR_COORD_FRAC + 1);   /* the bit pattern */
+        d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
+        fr_i128_add_to(&st->ddisc, &d2);
+    }
 #else
     {
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
@@ -460,10 +469,10 @@ FR_INLINE void fk_view_unit(const fk_hit *h, int32_t vu[3])
     int c;
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
     for (c = 0; c < 3; c++) {
-        uint32_t m = r->d[c] < 0 ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
+        uint32_t m = FR_NEG64_AT(&r->d[c]) ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
-        vu[c] = r->d[c] < 0 ? (int32_t)q : -(int32_t)q;
+        vu[c] = FR_NEG64_AT(&r->d[c]) ? (int32_t)q : -(int32_t)q;
     }
 }
 
@@ -670,7 +679,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         big22 = bits >= 22 ? (uint32_t)1 << (bits - 22) : 0u;
     } else {
         for (k = 0; k < 3; k++) {
-            uint64_t m = g->d[k] < 0 ? (uint64_t)0 - (uint64_t)g->d[k] : (uint64_t)g->d[k];
+            uint64_t m = FR_NEG64_AT(&g->d[k]) ? (uint64_t)0 - (uint64_t)g->d[k] : (uint64_t)g->d[k];
             if (m > big) big = m;
         }
         if (big >= ((uint64_t)1 << 28)) g->sd = 36u - fr_clz64(big);   /* big >> sd < 2^28 */
@@ -687,7 +696,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         for (k = 0; k < 3; k++) g->v[k] = (int16_t)fk_cut(g->w30[k], 16);
     } else {
         for (k = 0; k < 3; k++) {
-            uint32_t m = g->d[k] < 0 ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
+            uint32_t m = FR_NEG64_AT(&g->d[k]) ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
             if (m > top) top = m;
         }
         if (top == 0) return;                   /* a point: no direction to filter by */
