@@ -137,6 +137,14 @@ def target_gap(rows, agg, target="cortex-m0"):
                  for n in names]
         out.append(f"| {scene} | {100 * v['f32'].ticks / total:.1f}% | " + " | ".join(cells) + " |")
     out.append("")
+    for n in names:
+        ratios = {scene: v[n].ticks_per_pixel / v["f32"].ticks_per_pixel
+                  for scene, v in per.items() if n in v and "f32" in v}
+        if ratios:
+            worst = max(ratios, key=ratios.get)
+            gm = math.exp(sum(math.log(x) for x in ratios.values()) / len(ratios))
+            out.append(f"- {n} / f32 per scene: at most {ratios[worst]:.3f} ({worst}), "
+                       f"geometric mean {gm:.3f} over {len(ratios)} scenes.")
     caps = [(n, 0.25 if n == "fx64" else 0.125) for n in names]
     for n, cap in caps:
         r = rs[n]
