@@ -387,9 +387,9 @@ def test_board_tier_subset(cells, profile):
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(PROFILES), st.sampled_from(sorted(hardcases.KINDS)),
        st.integers(1000, 10 ** 6), st.floats(0.5, 40.0))
-# a finding of CI's random draws: f32 rendered a coincident twin seen from three times as
-# high below its stated bound (44.66 dB, 0.23% off by more than 2, acne at e = 0.16 eps);
-# its twin limit is now eps/8 (docs/numerics.md), so this scene is refused with the reason
+# a finding of CI's random draws: f32 rendered this coincident twin seen from three times
+# as high below its stated bound; its twin limit is now eps/8 (docs/numerics.md, "f32, a
+# coincident twin seen from afar"), so the scene is refused with the reason
 @example("f32", "contacts", 1293, 3.0)
 # drawn here once: from z = 29000 fx32-12 showed the plane on a sphere's rim (43.2 dB), the
 # row's drift moving a near-tangent ray until fk_pixel formed it afresh

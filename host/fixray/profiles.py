@@ -225,8 +225,8 @@ def refusals(scene, profile: str) -> list[tuple[str, str]]:
                 twin = next((k for k in range(i) if (scene.spheres[k].center, scene.spheres[k].radius)
                              == (s.center, s.radius)), None)
                 e = f32_silhouette(scene, s) / _to_pixels(scene, s)   # the hit's depth error
-                # (a twin at e = 0.158 eps, acne on N.L < 0.16, measured 44.66 dB: CI's
-                # contacts seed 1293 seen from 376 units; the acne's error goes as e^3)
+                # the acne's squared error grows as (e/eps)^3 (docs/numerics.md, "f32, a
+                # coincident twin seen from afar", says what moved the limit)
                 if twin is not None and e > EPS / 8:
                     out.append((f"spheres[{i}]", f"coincides with spheres[{twin}], and seen from "
                                 f"{math.dist(scene.viewer, s.center):g} units f32 places a hit on "
