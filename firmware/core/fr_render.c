@@ -446,9 +446,9 @@ int fr_render_row(fr_renderer *r, uint16_t j, uint8_t *rgb)
                 hit = fk_pixel_flat(&r->prep[r->active[0]], &r->row[r->active[0]], &ray, NULL);
                 best = r->active[0];
             } else if (nact > 1) {
-                int pick = flat_pick(r, nact, &ray);   /* 2 k + inner, or -1 */
-                hit = pick < 0 ? 0 : 1 + pick % 2;
-                best = pick < 0 ? -1 : pick / 2;
+                int pick = flat_pick(r, nact, &ray);
+                hit = pick < 0 ? 0 : 1 + (pick & 1);
+                best = pick >> 1;
             }
             if (!hit) best = -1;
             best_inner = hit == 2;
