@@ -5,8 +5,9 @@
  *     simavr-uno [--stats FILE] [--profile FILE] [--wire] [--timing FILE] [--mcu atmega328p]
  *                [--freq 16000000] fixray.elf
  *
- * prints "fixray-simavr: pty /dev/pts/N" and runs until SIGTERM/SIGINT or the
- * AVR stops. With --stats it then writes one JSON line: the cycles simulated
+ * prints "fixray-simavr: pty /dev/pts/N", holds the AVR in reset until a host
+ * opens that pty (as a real Uno resets when its port is opened), and runs
+ * until SIGTERM/SIGINT or the AVR stops. With --stats it then writes one JSON line: the cycles simulated
  * and the lowest stack pointer seen, which is how tests/test_uno.py measures
  * the firmware's stack (the firmware itself has no spare RAM to report it):
  * overall (min_sp), outside interrupts (main_min_sp) and the deepest an
@@ -242,8 +243,8 @@ static int open_pty(int *keep_slave)
         perror("simavr-uno: pty");
         exit(1);
     }
-    /* the slave stays open so reads never see EIO between host sessions, and
-     * raw so the line discipline never echoes or rewrites a byte */
+    /* raw, so the line discipline never echoes or rewrites a byte; closed
+     * again so that the master sees a hangup until the host opens it */
     *keep_slave = open(name, O_RDWR | O_NOCTTY);
     if (*keep_slave < 0 || tcgetattr(*keep_slave, &t) < 0) {
         perror("simavr-uno: pty slave");
@@ -251,10 +252,38 @@ static int open_pty(int *keep_slave)
     }
     cfmakeraw(&t);
     tcsetattr(*keep_slave, TCSANOW, &t);
+    close(*keep_slave);
     fcntl(m, F_SETFL, fcntl(m, F_GETFL) | O_NONBLOCK);
     printf("fixray-simavr: pty %s\n", name);
     fflush(stdout);
     return m;
+}
+
+/* A real Uno resets when the host opens its port (the bridge's DTR pulses
+ * RESET) and Optiboot waits before the sketch starts, so the boot HELLO comes
+ * after the host's open has flushed its input. Here the AVR is held until the
+ * host has the pty open, plus a grace for pyserial to finish opening (it
+ * flushes the input last): otherwise that flush can cut the boot HELLO and
+ * the host counts a CRC error no board would cause. Then the slave is kept
+ * open, so reads never see EIO between host sessions. */
+static int wait_for_host(int m)
+{
+    struct pollfd p;
+    int fd;
+    for (;;) {
+        p.fd = m;
+        p.events = POLLIN;
+        p.revents = 0;
+        if (poll(&p, 1, 5) < 0 && errno != EINTR) break;
+        if (stop_requested || !(p.revents & POLLHUP)) break;
+    }
+    if (!stop_requested) poll(NULL, 0, 50);
+    fd = open(ptsname(m), O_RDWR | O_NOCTTY);
+    if (fd < 0) {
+        perror("simavr-uno: pty slave");
+        exit(1);
+    }
+    return fd;
 }
 
 static void usage(void)
@@ -355,6 +384,7 @@ int main(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
 
     b.fd = open_pty(&slave);
+    slave = wait_for_host(b.fd);
     the_bridge = &b;
     clock_hz = (uint32_t)freq;
     avr->sleep = sleep_until_input;
