@@ -103,8 +103,55 @@ def test_small_window_streams_without_a_stall():
         gen.close()
     st = res.stats
     assert (st.timeouts, st.retransmits, st.lines_rerequested) == (0, 0, 0), st
-    assert st.credits_sent >= scene.height - 5, st   # one a line (every window // 4 = 1)
+    # the device is never more than the window ahead of the credit it was given, so the
+    # credit for all but the first window's rows came in at least this many CREDITs
+    assert st.credits_sent >= (scene.height - 4) // 4, st
     assert metrics(res.image, reference.render(scene))["psnr_db"] >= 50
+
+
+def test_a_host_that_falls_behind_returns_credit_in_one_frame(session):
+    """A host busy elsewhere finds the device's whole window of lines waiting: it returns
+    their credit in one CREDIT, not one per window // 4 lines back to back (two at once
+    overrun a small board's receive ring while it renders a row: the Uno's holds 16 bytes,
+    a CREDIT is 11)."""
+    import time
+
+    from conftest import session_on
+    from fixray import protocol as P
+
+    scene = load_scene("demo")
+    gen = session_on(device_name(), window_limit=8, timeout=3.0)
+    sess = next(gen)
+    port, events = sess.port, []
+    real_read, real_send = port.read, sess.send
+
+    def behind(n=1):
+        # read only once the device has stopped at its window (its bytes stop growing)
+        waiting, t0 = -1, time.monotonic()
+        while port.in_waiting != waiting and time.monotonic() - t0 < 2.0:
+            waiting = port.in_waiting
+            time.sleep(0.02)
+        data = real_read(max(n, waiting))
+        if data:
+            events.append("read")
+        return data
+
+    def send(msg_type, body=b""):
+        events.append(msg_type)
+        return real_send(msg_type, body)
+
+    try:
+        assert sess.window(scene.width) == 8
+        sess.load_scene(scene)
+        port.read, sess.send = behind, send
+        res = sess.render(scene)
+    finally:
+        port.read, sess.send = real_read, real_send
+        gen.close()
+    assert np.array_equal(res.image, render_on(session, scene))   # every line, intact
+    runs = "".join("c" if e == P.CREDIT else "r" if e == "read" else "" for e in events)
+    assert res.stats.credits_sent == runs.count("c") > 0, res.stats
+    assert "cc" not in runs, "two CREDIT frames with no read between them"
 
 
 def test_rows_in_any_order_are_identical(session):

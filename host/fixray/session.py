@@ -170,6 +170,15 @@ class Session:
                 raise LinkError(f"reading from the device failed: {exc}") from None
             self._feed(chunk)
 
+    def _input_pending(self) -> bool:
+        """Whether a frame (or bytes of one) has already arrived and waits to be read."""
+        if self._backlog or self.buf.find(0, self._scan) >= 0:
+            return True
+        try:
+            return self.port.in_waiting > 0
+        except (serial.SerialException, OSError):
+            return False   # the next read reports the failure
+
     def _feed(self, chunk: bytes) -> None:
         self.stats.bytes_in += len(chunk)
         if self._discarding:
@@ -491,6 +500,16 @@ class Session:
         self.noise.clear()
         quiet = Deadline(min(self.timeout, overall.left()))
         while outstanding:
+            # Credit waits until the host has taken what already arrived: a host that fell
+            # behind then returns it in one CREDIT, not one per `step` lines back to back,
+            # which would overrun a small device's receive ring while it renders a row.
+            # Waiting cannot stall the device: it stops at its window, the input dries up.
+            # (Credit matters only when the grant does not cover the request.)
+            if (window < len(wanted) and consumed - credited >= step
+                    and consumed < len(wanted) and not self._input_pending()):
+                self.send(P.CREDIT, P.credit(seq, consumed))
+                self.stats.credits_sent += 1
+                credited = consumed
             frame = self.read_frame(timeout=quiet.left())
             if frame is None:
                 self.stats.timeouts += 1
@@ -545,12 +564,6 @@ class Session:
             if r in index:
                 # lines come in order: everything before this one is consumed too
                 consumed = max(consumed, index[r] + 1)
-                # credit matters only when the grant does not cover the request
-                if (window < len(wanted) and consumed - credited >= step
-                        and consumed < len(wanted)):
-                    self.send(P.CREDIT, P.credit(seq, consumed))
-                    self.stats.credits_sent += 1
-                    credited = consumed
                 outstanding.difference_update(wanted[:consumed])
             if not outstanding:  # all in; DONE (the device's ticks) follows at once
                 self._await_done(st, row0, count)
