@@ -94,12 +94,6 @@ def test_every_bundled_scene_is_held_within_the_bound(bundled, profile):
                 assert c.metrics["psnr_db"] >= 45.0, (c.case, c.metrics)
 
 
-# closeup (the sphere-pixel suite scene, added after this test) has one pixel, (18, 73), where
-# fx32-10 takes sphere 0 for sphere 1: the two hits are 0.46 units apart along the ray, near
-# sphere 1's silhouette, and the band's depth-tie term (4 tol_p) does not yet carry fx32's
-# key error (fk_pixel's |w| reduced to F + 1 bits, which grows as R^2 / the half chord).
-# Listed, not skipped: the test fails if the pixel stops flipping, so the list is kept true.
-KNOWN_FLIPS = {("fx32-10", "closeup"): [[18, 73]]}
 
 
 @pytest.mark.parametrize("profile", ["fx32-10", "fx32-12", "fx32-14"])
@@ -108,8 +102,9 @@ def test_no_decision_flips_outside_the_band(suite, bundled, profile):
     bound 1 + B: that far off is a decision (which sphere, lit or blocked) taken the other
     way, and the band is where the profile's formats cannot take it (fx32: a shadow
     segment's line placed to |m| times its Q.F direction's error plus R 2^-F,
-    profiles.fx32_segment_error). Without those terms fx32-10 flipped 6 shadow-edge pixels
-    outside its band on demo, multilight and overlap."""
+    profiles.fx32_segment_error; two hits' depth keys, each to profiles.fx32_key_error).
+    Without those terms fx32-10 flipped 6 shadow-edge pixels outside its band on demo,
+    multilight and overlap, and one on closeup where two spheres' surfaces cross."""
     from fixray.ambiguity import shading_bound
     from fixray.profiles import unit_vector_error
 
@@ -126,7 +121,7 @@ def test_no_decision_flips_outside_the_band(suite, bundled, profile):
         err = np.abs(c.image.astype(np.int16) - ref.astype(np.int16)).max(axis=-1)
         flips = (err > 40) & (err > allowed) & ~band(scene, tol)
         found = np.argwhere(flips)[:5].tolist()
-        assert found == KNOWN_FLIPS.get((profile, c.case), []), (c.case, found)
+        assert found == [], (c.case, found)
 
 
 def test_refused_before_anything_is_sent_with_exit_2(tmp_path, capsys):

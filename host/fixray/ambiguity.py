@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import reference as R
+from .profiles import fx32_key_error
 from .scene import Scene
 
 
@@ -84,7 +85,10 @@ def band_rows(scene: Scene, row0: int, rows: int, tol) -> np.ndarray:
     # depth ties: the nearest and second-nearest hits within tol of each other
     if len(scene.spheres) > 1:
         length = np.sqrt(R._dot(d, d))
-        hits = []
+        # a profile whose depth key is coarse (fx32: profiles.fx32_key_error) can place
+        # each of the two hits off by its own key error as well
+        keys = tol.get("key")
+        hits, errs, own = [], [], np.zeros(len(d))
         for q, s in enumerate(scene.spheres):
             m = vp - np.asarray(s.center)
             bh = R._dot(d, m)
@@ -92,12 +96,18 @@ def band_rows(scene: Scene, row0: int, rows: int, tol) -> np.ndarray:
             dd = R._dot(d, d)
             disc = bh * bh - dd * c
             sq = np.sqrt(np.maximum(disc, 0))
+            e = fx32_key_error(keys[q], length, sq / length) if keys else np.zeros(len(d))
+            own = np.where(k == q, e, own)
             for tt in ((-bh - sq) / dd, (-bh + sq) / dd):
                 ok = (disc >= 0) & (tt > 0) & (tt <= 1) & (k != q) & ~twin[q][kk]
                 hits.append(np.where(ok, tt, np.inf))
-        other = np.min(np.stack(hits), axis=0)
+                errs.append(e)
+        nearest = np.argmin(np.stack(hits), axis=0)
+        other = np.stack(hits)[nearest, np.arange(len(d))]
+        other_e = np.stack(errs)[nearest, np.arange(len(d))]
         with np.errstate(invalid="ignore"):
-            amb |= (k >= 0) & np.isfinite(other) & (np.abs(other - t) * length < 4 * tol_p)
+            amb |= (k >= 0) & np.isfinite(other) & \
+                (np.abs(other - t) * length < 4 * tol_p + own + other_e)
     if "highlights" in scene.effects and (k >= 0).any():
         hit = k >= 0
         ks = np.array([s.ks for s in scene.spheres])[k[hit]]

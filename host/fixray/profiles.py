@@ -128,6 +128,69 @@ def f32_silhouette(scene, s, worst: bool = False) -> float:
     return k * 2.0 ** -25 * mm / s.radius * _to_pixels(scene, s)
 
 
+def _rsr_away(x: int, s: int) -> int:
+    """fr_rsr32_away / fr_mul32_rsr_away: x / 2^s to nearest, halves away from zero."""
+    if s <= 0:
+        return x << -s
+    m = ((abs(x) >> (s - 1)) + 1) >> 1
+    return m if x >= 0 else -m
+
+
+def fx32_key_terms(scene, frac: int) -> list[tuple[float, float, float]]:
+    """Per sphere, what fx32-F's depth key (fk_classify's root numerator, -b' -/+ sqrt D)
+    can be off by, as (u, k, b): sqrt(D) is formed from |w| and a R^2 reduced by 2^s2
+    (frame units) with an error of at most k reduced units^2 (the components' rounding,
+    the row's drift, fr_sqrt_p15's unit), and b' is off by at most b frame units; u is
+    2^s2 frame units in world^2. fk_prep_sphere's reductions, step by step (see
+    fx32_key_error for the depth; docs/numerics.md, "fx32's depth key")."""
+    rw = frac + 1
+    one = 1 << COORD_FRAC
+    q = fx32_frame_shift(scene)
+    sq = COORD_FRAC + q
+    vx, vy, vz = (_q(c) for c in scene.viewer)
+    dx = max(abs(vx), abs((scene.width - 1) * one - vx))
+    dy = max(abs(vy), abs((scene.height - 1) * one - vy))
+    amax = sum(_rsr_away(v * v, sq) for v in (dx, dy, abs(vz)))
+    ba = _bits(amax)
+    xa = ba - rw if ba > rw else 0
+    dr = (scene.width + 1) // 2 + 1 if q else 0
+    out = []
+    for sp in scene.spheres:
+        r = _q(sp.radius)
+        br2 = _bits(_rsr_away(r * r, sq))
+        t = ba + br2 - 2 * rw
+        s2 = (t + 1) // 2 if t > 0 else 0
+        t = br2 + xa - 16
+        if t > 2 * s2:
+            s2 = (t + 1) // 2
+        r2s = _rsr_away(r * r, sq + 2 * s2 - xa)
+        rmax = (((1 << ba) - 1) >> xa) * r2s
+        sr = math.isqrt(rmax) + 1          # >= |w| >> s2 on a hit: |w|^2 <= a R^2
+        # |w|^2: w.y and w.z off by the row's drift (dr frame units) and their rounding
+        # to nearest, w.x by its rounding; sum 2 |w_i| e_i + e_i^2 <= 2 |w| |e| + |e|^2
+        e = math.sqrt(2 * (dr * 2.0 ** -s2 + 0.5) ** 2 + 0.25)
+        # a R^2: a >> xa truncated and drifted (times r2s), r2s rounded (times a >> xa)
+        k = 2 * sr * e + e * e + (dr * 2.0 ** -xa + 1) * r2s + (1 << (rw - 1))
+        b = 1.5 + dr / 2
+        out.append((2.0 ** (s2 + q - COORD_FRAC), k, b * 2.0 ** (q - COORD_FRAC)))
+    return out
+
+
+def fx32_key_error(terms, length, half_chord):
+    """How far, in world units along the ray, fx32's key can place a hit of the sphere
+    whose fx32_key_terms are `terms`, on rays of `length` (|d|) that cross it along a
+    chord of half-length `half_chord` (arrays). sqrt(D + e) - sqrt(D) is at most
+    min(e / (2 sqrt D), sqrt e); fr_sqrt_p15 adds a unit and 2^-13 of the root; the key
+    is over a = |d|^2, so a key error of x world^2 is x / |d| of depth."""
+    import numpy as np
+
+    u, k, b = terms
+    root = half_chord * length / u          # sqrt(D) in reduced units
+    with np.errstate(divide="ignore", invalid="ignore"):
+        grow = np.where(root > 0, np.minimum(k / (2 * root), math.sqrt(k)), math.sqrt(k))
+    return ((1 + grow) * u + b) / length + 2.0 ** -13 * half_chord
+
+
 def fx32_key_resolution(frac: int, radius: float) -> float:
     """The depth (world units along a ray) to which fx32-F orders two hits: each key's
     sqrt(D) keeps F + 1 bits, R 2^-(F+1) of depth, and two keys are compared."""
@@ -154,6 +217,7 @@ def tolerance(scene, profile: str) -> dict:
             # the hit point's rounding to Q.12 coordinates
             tol[k] += reach * 2.0 ** -14 + r_max * 2.0 ** -15 + math.sqrt(3) * 2.0 ** -13
         tol.update(fx32_segment_error(fx32_frac(profile)))
+        tol["key"] = fx32_key_terms(scene, fx32_frac(profile))
     elif profile == "f32":
         extra = max((f32_silhouette(scene, s, worst=True) / _to_pixels(scene, s)
                      for s in scene.spheres), default=0.0)
