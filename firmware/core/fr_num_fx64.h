@@ -238,9 +238,42 @@ FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_r
 FR_INLINE void fk_ray_next(fk_ray *r)
 {
     /* |d + (one, 0, 0)|^2 - |d|^2 = 2 one d.x + one^2, which grows by 2 one^2 */
+#if defined(__AVR__) && FR_COORD_FRAC == 12
+    /* the same sums on the bytes in memory, one carry chain each (LDD and STD
+     * leave the carry alone): avr-gcc's took __adddi3 and a full register
+     * save, 270 cycles a pixel where these take about 110. da's 2 one^2 =
+     * 2^25 is 2 in byte 3, d.x's one = 2^12 is 0x10 in byte 1 (SUBI/SBCI of
+     * the negation carry the complement of the borrow up). */
+    uint8_t t;
+    (void)sizeof(char[offsetof(fk_ray, a) == 24 && offsetof(fk_ray, da) == 32 ? 1 : -1]);
+    __asm__ volatile(
+        "ldd r18, Z+32\n\tldd r19, Z+33\n\tldd r20, Z+34\n\tldd r21, Z+35\n\t"
+        "ldd r22, Z+36\n\tldd r23, Z+37\n\tldd r24, Z+38\n\tldd r25, Z+39\n\t"
+        "ldd %0, Z+24\n\tadd %0, r18\n\tstd Z+24, %0\n\t"
+        "ldd %0, Z+25\n\tadc %0, r19\n\tstd Z+25, %0\n\t"
+        "ldd %0, Z+26\n\tadc %0, r20\n\tstd Z+26, %0\n\t"
+        "ldd %0, Z+27\n\tadc %0, r21\n\tstd Z+27, %0\n\t"
+        "ldd %0, Z+28\n\tadc %0, r22\n\tstd Z+28, %0\n\t"
+        "ldd %0, Z+29\n\tadc %0, r23\n\tstd Z+29, %0\n\t"
+        "ldd %0, Z+30\n\tadc %0, r24\n\tstd Z+30, %0\n\t"
+        "ldd %0, Z+31\n\tadc %0, r25\n\tstd Z+31, %0\n\t"
+        "subi r21, 0xfe\n\tsbci r22, 0xff\n\tsbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n\t"
+        "std Z+35, r21\n\tstd Z+36, r22\n\tstd Z+37, r23\n\tstd Z+38, r24\n\tstd Z+39, r25\n\t"
+        "ldd r19, Z+1\n\tldd r20, Z+2\n\tldd r21, Z+3\n\tldd r22, Z+4\n\t"
+        "ldd r23, Z+5\n\tldd r24, Z+6\n\tldd r25, Z+7\n\t"
+        "subi r19, 0xf0\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n\tsbci r22, 0xff\n\t"
+        "sbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n\t"
+        "std Z+1, r19\n\tstd Z+2, r20\n\tstd Z+3, r21\n\tstd Z+4, r22\n\t"
+        "std Z+5, r23\n\tstd Z+6, r24\n\tstd Z+7, r25"
+        : "=&r"(t)
+        : "z"(r)
+        : "r18", "r19", "r20", "r21", "r22", "r23", "r24", "r25", "memory");
+    (void)t;
+#else
     r->a += r->da;
     r->da += 2 * FK_ONE_SQ;
     r->d[0] += FR_COORD_ONE;
+#endif
 }
 
 /* Starts a sphere's exact row state at the pixel whose ray is r. */
