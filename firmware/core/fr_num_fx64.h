@@ -317,12 +317,59 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
     /* in place, and d2e 2^25 by fr_shl's and fr_asr's byte moves (fr_fixed.c),
      * where a product by 2^25 (fr_i128_mac) took its negations and byte rows */
     fr_i128_add_to(&st->disc, &st->ddisc);
+#if FR_COORD_FRAC == 12
+    {
+        /* ddisc += d2e 2^25 and bh += m.x 2^12 on the bytes in memory: 2^25 is
+         * d2e 2^1 from byte 3 up and 2^12 is m.x 2^4 from byte 1 up, then the
+         * sign bytes (|d2e| < 2^56, so d2e 2^1 keeps its sign in bit 63), where
+         * fr_shl, fr_asr, a 16-byte temporary, __ashldi3 and __adddi3 took four
+         * times the cycles. The same integers. */
+        uint64_t d2 = (uint64_t)p->d2e;
+        uint32_t lo = (uint32_t)d2, hi = fr_hi32(d2), m0 = (uint32_t)p->m[0];
+        uint8_t sg, t, ext;
+        (void)sizeof(char[offsetof(fk_row, ddisc) == 16 && offsetof(fk_row, bh) == 32 ? 1 : -1]);
+        __asm__ volatile(
+            "lsl %A[lo]\n\trol %B[lo]\n\trol %C[lo]\n\trol %D[lo]\n\t"
+            "rol %A[hi]\n\trol %B[hi]\n\trol %C[hi]\n\trol %D[hi]\n\t"
+            "mov %[sg], %D[hi]\n\tlsl %[sg]\n\tsbc %[sg], %[sg]\n\t"
+            "ldd %[t], Z+19\n\tadd %[t], %A[lo]\n\tstd Z+19, %[t]\n\t"
+            "ldd %[t], Z+20\n\tadc %[t], %B[lo]\n\tstd Z+20, %[t]\n\t"
+            "ldd %[t], Z+21\n\tadc %[t], %C[lo]\n\tstd Z+21, %[t]\n\t"
+            "ldd %[t], Z+22\n\tadc %[t], %D[lo]\n\tstd Z+22, %[t]\n\t"
+            "ldd %[t], Z+23\n\tadc %[t], %A[hi]\n\tstd Z+23, %[t]\n\t"
+            "ldd %[t], Z+24\n\tadc %[t], %B[hi]\n\tstd Z+24, %[t]\n\t"
+            "ldd %[t], Z+25\n\tadc %[t], %C[hi]\n\tstd Z+25, %[t]\n\t"
+            "ldd %[t], Z+26\n\tadc %[t], %D[hi]\n\tstd Z+26, %[t]\n\t"
+            "ldd %[t], Z+27\n\tadc %[t], %[sg]\n\tstd Z+27, %[t]\n\t"
+            "ldd %[t], Z+28\n\tadc %[t], %[sg]\n\tstd Z+28, %[t]\n\t"
+            "ldd %[t], Z+29\n\tadc %[t], %[sg]\n\tstd Z+29, %[t]\n\t"
+            "ldd %[t], Z+30\n\tadc %[t], %[sg]\n\tstd Z+30, %[t]\n\t"
+            "ldd %[t], Z+31\n\tadc %[t], %[sg]\n\tstd Z+31, %[t]\n\t"
+            "mov %[sg], %D[m]\n\tlsl %[sg]\n\tsbc %[sg], %[sg]\n\tmov %[ext], %[sg]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "ldd %[t], Z+33\n\tadd %[t], %A[m]\n\tstd Z+33, %[t]\n\t"
+            "ldd %[t], Z+34\n\tadc %[t], %B[m]\n\tstd Z+34, %[t]\n\t"
+            "ldd %[t], Z+35\n\tadc %[t], %C[m]\n\tstd Z+35, %[t]\n\t"
+            "ldd %[t], Z+36\n\tadc %[t], %D[m]\n\tstd Z+36, %[t]\n\t"
+            "ldd %[t], Z+37\n\tadc %[t], %[ext]\n\tstd Z+37, %[t]\n\t"
+            "ldd %[t], Z+38\n\tadc %[t], %[sg]\n\tstd Z+38, %[t]\n\t"
+            "ldd %[t], Z+39\n\tadc %[t], %[sg]\n\tstd Z+39, %[t]"
+            : [lo] "+r"(lo), [hi] "+r"(hi), [m] "+r"(m0), [sg] "=&r"(sg), [t] "=&r"(t),
+              [ext] "=&r"(ext)
+            : "z"(st)
+            : "memory");
+    }
+#else
     {
         fr_i128 d2;
         d2.lo = (uint64_t)fr_shl(p->d2e, 2 * FR_COORD_FRAC + 1);   /* the bit pattern */
         d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
         fr_i128_add_to(&st->ddisc, &d2);
     }
+#endif
 #else
     {
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
@@ -337,7 +384,9 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
 #endif
     }
 #endif
+#if !(defined(__AVR__) && defined(__AVR_HAVE_MUL__) && FR_COORD_FRAC == 12)   /* (there: above) */
     st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
+#endif
     return hit;
 }
 
