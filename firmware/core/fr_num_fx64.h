@@ -938,19 +938,18 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     return true;
 }
 
-FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+/* fk_seg_hits's exact test, past the filters. Its own function on the AVR,
+ * so the most frequent answer (fk_seg_misses's) returns without the full
+ * register save of this one's 64-bit temporaries. */
+#if defined(__AVR__)
+FR_NOINLINE static bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
+#else
+FR_ALWAYS_INLINE bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
+#endif
 {
     int64_t bh, c, sq, u0, u1, lo, hi;
     unsigned sh;
     fr_i128 disc;
-#if FK_NEAR_CULL
-    /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
-    if (fr_umul32(pp->near, g->y) > g->far_t) return false;
-#else
-    (void)pp;
-#endif
-    if (!g->ready) fk_seg_ready(g);
-    if (fk_seg_misses(g, sp)) return false;
     if (!fk_seg_quad(g, sp, &bh, &c, &sh)) return false;
     disc = fk_disc(bh, fk_seg_dd(g), c);
     if (fr_i128_neg_p(disc)) return false;
@@ -962,6 +961,24 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     u0 = -bh - sq;
     u1 = -bh + sq;
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
+}
+
+/* in line in its caller on the AVR (segment_blocked): no frame of its own */
+#if defined(__AVR__)
+FR_ALWAYS_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+#else
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+#endif
+{
+#if FK_NEAR_CULL
+    /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
+    if (fr_umul32(pp->near, g->y) > g->far_t) return false;
+#else
+    (void)pp;
+#endif
+    if (!g->ready) fk_seg_ready(g);
+    if (fk_seg_misses(g, sp)) return false;
+    return fk_seg_exact(g, sp);
 }
 
 /* --- plane shadows by runs (fr_render.c and fr_run.h, FK_PLANE_RUNS) ---
