@@ -28,88 +28,85 @@ __asm__(".pushsection .text.fr_avr_mulhisi3,\"ax\",@progbits\n"
         ".popsection\n");
 
 /* fr_umul32 and fr_smul32 (fr_fixed.h) in avr-gcc's calling convention: a in
- * r25:r22, b in r21:r18, the product in r25:r18. The operands move to
- * r27:r26, r31:r30 (a) and r29:r28, r17:r16 (b); then column k of the
- * product (the MULs a_i b_j with i + j = k) is summed into bytes k, k+1
- * and k+2 of the result, byte k+2 cleared first: every carry has its byte,
- * and nothing overflows. The signed entry sets T and subtracts b (a) from
- * the high word where a (b) is negative: two's complement's correction. */
+ * r25:r22, b in r21:r18, the product in r25:r18. a moves to r27:r26 and
+ * r31:r30; then column k of the product (the MULs a_i b_j with i + j = k) is
+ * summed into bytes k, k+1 and k+2, byte k+2 cleared first: every carry has
+ * its byte, and nothing overflows. Each byte lives in a register an operand
+ * has left (a0 after a0 b3, b0 after a3 b0, ...), so only r28 and r29 (the
+ * zero) are saved, where a copy of both operands took five; the bytes are
+ * put in order at the end. The signed entry multiplies the magnitudes and
+ * negates the product where the signs differ (T): for every int32, as the
+ * magnitude of INT32_MIN is 2^31 unsigned. */
+#define FR_AVR_MAC3(ai, bj, r0_, r1_, r2_) \
+        "\tmul " ai ", " bj "\n\tadd " r0_ ", r0\n\tadc " r1_ ", r1\n\tadc " r2_ ", r29\n"
 __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
         ".global fr_avr_smul32\n"
         ".global fr_avr_umul32\n"
         "fr_avr_smul32:\n"
-        "\tset\n"
+        "\tmov r26, r25\n"
+        "\teor r26, r21\n"
+        "\tbst r26, 7\n"           /* T: the signs differ */
+        "\tsbrs r25, 7\n"
         "\trjmp 1f\n"
+        "\tcom r25\n\tcom r24\n\tcom r23\n\tneg r22\n"
+        "\tsbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n"
+        "1:\tsbrs r21, 7\n"
+        "\trjmp 2f\n"
+        "\tcom r21\n\tcom r20\n\tcom r19\n\tneg r18\n"
+        "\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n"
+        "\trjmp 2f\n"
         "fr_avr_umul32:\n"
         "\tclt\n"
-        "1:\tpush r15\n"
-        "\tpush r16\n"
-        "\tpush r17\n"
-        "\tpush r28\n"
+        "2:\tpush r28\n"
         "\tpush r29\n"
-        "\tmovw r26, r22\n"
-        "\tmovw r30, r24\n"
-        "\tmovw r16, r18\n"
-        "\tmovw r28, r20\n"
-        "\tclr r15\n"
-        /* column 0: a0 b0 */
-        "\tmul r26, r16\n"
-        "\tmovw r18, r0\n"
-        "\tclr r20\n"
-        /* column 1: a0 b1, a1 b0 */
-        "\tclr r21\n"
-        "\tmul r26, r17\n"
-        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
-        "\tmul r27, r16\n"
-        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
-        /* column 2: a0 b2, a1 b1, a2 b0 */
-        "\tclr r22\n"
-        "\tmul r26, r28\n"
-        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
-        "\tmul r27, r17\n"
-        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
-        "\tmul r30, r16\n"
-        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
-        /* column 3: a0 b3, a1 b2, a2 b1, a3 b0 */
-        "\tclr r23\n"
-        "\tmul r26, r29\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        "\tmul r27, r28\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        "\tmul r30, r17\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        "\tmul r31, r16\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        /* column 4: a1 b3, a2 b2, a3 b1 */
-        "\tclr r24\n"
-        "\tmul r27, r29\n"
-        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
-        "\tmul r30, r28\n"
-        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
-        "\tmul r31, r17\n"
-        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
-        /* column 5: a2 b3, a3 b2 */
+        "\tmovw r26, r22\n"        /* a0 a1 */
+        "\tmovw r30, r24\n"        /* a2 a3 */
+        "\tclr r29\n"
+        /* column 0: a0 b0 into p0 p1 (r22 r23) */
+        "\tmul r26, r18\n"
+        "\tmovw r22, r0\n"
+        "\tclr r24\n"              /* p2 */
+        /* column 1 into p1 p2 p3 (r25) */
         "\tclr r25\n"
-        "\tmul r30, r29\n"
-        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
-        "\tmul r31, r28\n"
-        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
+        FR_AVR_MAC3("r26", "r19", "r23", "r24", "r25")
+        FR_AVR_MAC3("r27", "r18", "r23", "r24", "r25")
+        /* column 2 into p2 p3 p4 (r28) */
+        "\tclr r28\n"
+        FR_AVR_MAC3("r26", "r20", "r24", "r25", "r28")
+        FR_AVR_MAC3("r27", "r19", "r24", "r25", "r28")
+        FR_AVR_MAC3("r30", "r18", "r24", "r25", "r28")
+        /* column 3 into p3 p4 p5 (r26, once a0 b3 has read a0) */
+        "\tmul r26, r21\n"
+        "\tclr r26\n"              /* EOR leaves the carry alone */
+        "\tadd r25, r0\n\tadc r28, r1\n\tadc r26, r29\n"
+        FR_AVR_MAC3("r27", "r20", "r25", "r28", "r26")
+        FR_AVR_MAC3("r30", "r19", "r25", "r28", "r26")
+        FR_AVR_MAC3("r31", "r18", "r25", "r28", "r26")
+        /* column 4 into p4 p5 p6 (r18: b0 is done) */
+        "\tclr r18\n"
+        FR_AVR_MAC3("r27", "r21", "r28", "r26", "r18")
+        FR_AVR_MAC3("r30", "r20", "r28", "r26", "r18")
+        FR_AVR_MAC3("r31", "r19", "r28", "r26", "r18")
+        /* column 5 into p5 p6 p7 (r19: b1 is done) */
+        "\tclr r19\n"
+        FR_AVR_MAC3("r30", "r21", "r26", "r18", "r19")
+        FR_AVR_MAC3("r31", "r20", "r26", "r18", "r19")
         /* column 6: a3 b3 (no carry leaves byte 7) */
-        "\tmul r31, r29\n"
-        "\tadd r24, r0\n\tadc r25, r1\n"
+        "\tmul r31, r21\n"
+        "\tadd r18, r0\n\tadc r19, r1\n"
+        /* p0..p7 = r22 r23 r24 r25 r28 r26 r18 r19 into r18..r25 */
+        "\tmovw r20, r24\n"
+        "\tmovw r24, r18\n"
+        "\tmovw r18, r22\n"
+        "\tmov r22, r28\n"
+        "\tmov r23, r26\n"
         "\tbrtc 3f\n"
-        "\tsbrs r31, 7\n"
-        "\trjmp 2f\n"
-        "\tsub r22, r16\n\tsbc r23, r17\n\tsbc r24, r28\n\tsbc r25, r29\n"
-        "2:\tsbrs r29, 7\n"
-        "\trjmp 3f\n"
-        "\tsub r22, r26\n\tsbc r23, r27\n\tsbc r24, r30\n\tsbc r25, r31\n"
+        "\tcom r25\n\tcom r24\n\tcom r23\n\tcom r22\n\tcom r21\n\tcom r20\n\tcom r19\n\tneg r18\n"
+        "\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n\tsbci r22, 0xff\n"
+        "\tsbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n"
         "3:\tclr r1\n"
         "\tpop r29\n"
         "\tpop r28\n"
-        "\tpop r17\n"
-        "\tpop r16\n"
-        "\tpop r15\n"
         "\tret\n"
         ".popsection\n");
 #endif
