@@ -674,6 +674,14 @@ fr_i128 fr_mul128(int64_t a, int64_t b)
  * fr_rsqrt32's seed on [1/4, 1] in steps of 1/64. Between two knots the seed
  * is their chord, which lies above the convex 1/sqrt by less than
  * (1/64)^2 / 8 * f''/f = 2^-14.4 / x^2 relative: 2^-11.4 at x = 1/4. */
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && FR_ROM_IS_FLASH
+#define FR_AVR_RSQRT 1   /* fr_rsqrt32 in assembly (below), reading the knots with LPM */
+#else
+#define FR_AVR_RSQRT 0
+#endif
+#if FR_AVR_RSQRT
+__attribute__((used))
+#endif
 static const uint16_t FR_ROM rsqrt_knot[49] = {
     32768, 30811, 29020, 27372, 25849, 24437, 23121, 21893, 20742, 19661,
     18643, 17682, 16773, 15911, 15093, 14314, 13573, 12865, 12189, 11542,
@@ -682,7 +690,119 @@ static const uint16_t FR_ROM rsqrt_knot[49] = {
     2262, 1954, 1653, 1360, 1075, 796, 524, 259, 0,
 };
 
+#if FR_AVR_RSQRT
+/* fr_rsqrt32 on the AVR: the C below, step by step in the registers, where
+ * avr-gcc's took a full register save, five library products, a 64-bit
+ * subtraction and a shift call (~720 cycles; these ~350). The same integers:
+ * tests/c/avr_arith_tests.c compares the two on the chip (FR_AVR_REF builds
+ * the C as fr_rsqrt32_ref). x in r25:r22, the result in r25:r22; r17 holds
+ * zero, y lives in r29:r28 across fr_avr_umul32 (which keeps them). */
+__asm__(".pushsection .text.fr_rsqrt32,\"ax\",@progbits\n"
+        ".global fr_rsqrt32\n"
+        "fr_rsqrt32:\n"
+        "\tpush r16\n\tpush r17\n\tpush r28\n\tpush r29\n"
+        "\tclr r17\n"
+        /* k0, k1 = knots i, i+1, i = (x >> 26) - 16 */
+        "\tmov r30, r25\n"
+        "\tlsr r30\n"
+        "\tandi r30, 0xfe\n"
+        "\tldi r31, 0\n"
+        "\tsubi r30, lo8(-(rsqrt_knot - 32))\n"
+        "\tsbci r31, hi8(-(rsqrt_knot - 32))\n"
+        "\tlpm r20, Z+\n\tlpm r21, Z+\n"     /* k0 */
+        "\tlpm r26, Z+\n\tlpm r27, Z\n"      /* k1 */
+        /* f = (x >> 10) & 0xffff in r19:r18 */
+        "\tmov r0, r25\n\tmov r19, r24\n\tmov r18, r23\n"
+        "\tlsr r0\n\tror r19\n\tror r18\n"
+        "\tlsr r0\n\tror r19\n\tror r18\n"
+        /* d = k0 - k1 in r31:r30; t = (d f) >> 16 in r27:r26 (byte 1 in r16) */
+        "\tmovw r30, r20\n\tsub r30, r26\n\tsbc r31, r27\n"
+        "\tmul r30, r18\n\tmov r16, r1\n\tclr r26\n\tclr r27\n"
+        "\tmul r30, r19\n\tadd r16, r0\n\tadc r26, r1\n\tadc r27, r17\n"
+        "\tmul r31, r18\n\tadd r16, r0\n\tadc r26, r1\n\tadc r27, r17\n"
+        "\tmul r31, r19\n\tadd r26, r0\n\tadc r27, r1\n"
+        /* y = 2^15 + k0 - t in r29:r28, 2^16 cut to 2^16 - 1: k0 - t <= 2^15, and
+         * adding 2^15 carries (SUBI 0x80 leaves C clear) for 2^15 alone */
+        "\tmovw r28, r20\n\tsub r28, r26\n\tsbc r29, r27\n"
+        "\tsubi r29, 0x80\n"
+        "\tbrcs 1f\n"
+        "\tldi r28, 0xff\n\tldi r29, 0xff\n"
+        /* y^2 in r21:r18 */
+        "1:\tmul r28, r28\n\tmovw r18, r0\n"
+        "\tmul r29, r29\n\tmovw r20, r0\n"
+        "\tmul r28, r29\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        /* p = x y^2; rs = the high word of 2^62 - p, in r31:r30:r27:r26: the
+         * low word's 0 - lo borrows for lo != 0 */
+        "\tcall fr_avr_umul32\n"
+        "\tcp r1, r18\n\tcpc r1, r19\n\tcpc r1, r20\n\tcpc r1, r21\n"
+        "\tldi r26, 0\n\tldi r27, 0\n\tldi r30, 0\n\tldi r31, 0x40\n"
+        "\tsbc r26, r22\n\tsbc r27, r23\n\tsbc r30, r24\n\tsbc r31, r25\n"
+        /* u = |rs| < 2^20 in r30:r27:r26, T = rs < 0 */
+        "\tbst r31, 7\n"
+        "\tbrtc 2f\n"
+        "\tcom r31\n\tcom r30\n\tcom r27\n\tneg r26\n"
+        "\tsbci r27, 0xff\n\tsbci r30, 0xff\n\tsbci r31, 0xff\n"
+        /* c1 = ((y >> 8) u + (((y & 0xff) u) >> 8)) >> 8 in r25:r23 */
+        "2:\tmul r28, r26\n\tmov r18, r1\n"
+        "\tmul r28, r30\n\tmov r19, r0\n\tmov r20, r1\n"
+        "\tmul r28, r27\n\tadd r18, r0\n\tadc r19, r1\n\tadc r20, r17\n"
+        "\tmul r29, r26\n\tmovw r22, r0\n"
+        "\tmul r29, r30\n\tmovw r24, r0\n"
+        "\tmul r29, r27\n\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r17\n"
+        "\tadd r22, r18\n\tadc r23, r19\n\tadc r24, r20\n\tadc r25, r17\n"
+        /* v = u >> 4 in r27:r26; w = v^2, its high half in r21:r20 */
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tmul r26, r26\n\tmov r18, r1\n"
+        "\tmul r27, r27\n\tmovw r20, r0\n"
+        "\tmul r26, r27\n"
+        "\tadd r18, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        "\tadd r18, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        /* q = (w >> 16)(y >> 2) in r31:r30:r27:r26 */
+        "\tmovw r18, r28\n"
+        "\tlsr r19\n\tror r18\n\tlsr r19\n\tror r18\n"
+        "\tmul r20, r18\n\tmovw r26, r0\n"
+        "\tmul r21, r19\n\tmovw r30, r0\n"
+        "\tmul r20, r19\n\tadd r27, r0\n\tadc r30, r1\n\tadc r31, r17\n"
+        "\tmul r21, r18\n\tadd r27, r0\n\tadc r30, r1\n\tadc r31, r17\n"
+        /* 3q in r21:r18, c2 = 3q >> 22 in r27:r26 */
+        "\tmovw r18, r26\n\tmovw r20, r30\n"
+        "\tlsl r18\n\trol r19\n\trol r20\n\trol r21\n"
+        "\tadd r18, r26\n\tadc r19, r27\n\tadc r20, r30\n\tadc r21, r31\n"
+        "\tclr r27\n"
+        "\tlsl r20\n\trol r21\n\trol r27\n"
+        "\tlsl r20\n\trol r21\n\trol r27\n"
+        "\tmov r26, r21\n"
+        /* out = y 2^15 + c2 +- c1 in r21:r18 */
+        "\tclr r18\n\tclr r19\n\tmovw r20, r28\n"
+        "\tlsr r21\n\tror r20\n\tror r19\n"
+        "\tadd r18, r26\n\tadc r19, r27\n\tadc r20, r17\n\tadc r21, r17\n"
+        "\tbrts 3f\n"
+        "\tadd r18, r23\n\tadc r19, r24\n\tadc r20, r25\n\tadc r21, r17\n"
+        "\trjmp 4f\n"
+        "3:\tsub r18, r23\n\tsbc r19, r24\n\tsbc r20, r25\n\tsbc r21, r17\n"
+        /* at most 2^31 */
+        "4:\tcpi r18, 1\n\tcpc r19, r17\n\tcpc r20, r17\n\tldi r26, 0x80\n\tcpc r21, r26\n"
+        "\tbrcs 5f\n"
+        "\tldi r18, 0\n\tldi r19, 0\n\tldi r20, 0\n\tldi r21, 0x80\n"
+        "5:\tmovw r22, r18\n\tmovw r24, r20\n"
+        "\tclr r1\n"
+        "\tpop r29\n\tpop r28\n\tpop r17\n\tpop r16\n"
+        "\tret\n"
+        ".popsection\n");
+#endif
+
+#if !FR_AVR_RSQRT || defined(FR_AVR_REF)
+#if FR_AVR_RSQRT
+uint32_t fr_rsqrt32_ref(uint32_t x);
+uint32_t fr_rsqrt32_ref(uint32_t x)
+#else
 uint32_t fr_rsqrt32(uint32_t x)
+#endif
 {
     unsigned i = (unsigned)fr_shr32(x, 26) - 16u;
     uint32_t f = fr_shr32(x, 10) & 0xffffu;             /* x's place between knots i and i+1, Q.16 */
@@ -720,6 +840,7 @@ uint32_t fr_rsqrt32(uint32_t x)
     out = rs < 0 ? out - c1 : out + c1;
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
 }
+#endif
 
 uint32_t fr_recip_q30(uint32_t d)
 {

@@ -30,6 +30,10 @@
 #ifndef FR_STR
 #define FR_STR(s) (s)
 #endif
+/* 1 where FR_ROM is program memory that only LPM reads (the AVR's PROGMEM) */
+#ifndef FR_ROM_IS_FLASH
+#define FR_ROM_IS_FLASH 0
+#endif
 
 /* Length of an FR_STR string. */
 static inline size_t fr_rom_strlen(const char *s)

@@ -3,7 +3,7 @@
  * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
  * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32), its 64-bit
  * shifts (fr_asr, fr_rsr_up, fr_shl, fr_u64_rsr_up, fr_top32) and fr_clz64, fk_cut's
- * fr_avr_cut32, and its exact
+ * fr_avr_cut32, fr_rsqrt32's assembly (against its C), and its exact
  * 64x64 -> 128 one (fr_mul128 by fr_avr_mac64) and 128-bit sums,
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
@@ -169,6 +169,14 @@ static void rounding(uint32_t hi, uint32_t lo, unsigned s)
 
 /* fr_u64_rsr_up (1 <= s <= 32, a result below 2^32) and fr_top32 (e < 64), the
  * register routines of fr_fixed.c, against the library's 64-bit shifts */
+uint32_t fr_rsqrt32_ref(uint32_t x);
+
+static void rsqrt_pair(uint32_t x)
+{
+    vx = x;
+    check(fr_rsqrt32(vx) == fr_rsqrt32_ref(vx));
+}
+
 static void wide_shifts(uint64_t x, unsigned s)
 {
     unsigned e = s % 64u, r = s % 32u + 1u;
@@ -272,6 +280,17 @@ int main(void)
     signed_shifts(-((int64_t)1 << 40) - 1, 40);
     wide_shifts(0xFFFFFFFFu, 0);                /* the rounding carry through every low byte */
     wide_shifts((uint64_t)0xFFFFFFFFu << 31, 31);
+    /* fr_rsqrt32's assembly against its C (fr_rsqrt32_ref, FR_AVR_REF): both
+     * ends, each knot and its neighbours, and random words of [2^30, 2^32) */
+    for (k = 0; k < 48; k++) {
+        uint32_t at = (uint32_t)(k + 16) << 26;
+        rsqrt_pair(at);
+        rsqrt_pair(at + 1u);
+        rsqrt_pair(at - 1u >= 0x40000000u ? at - 1u : at);
+        rsqrt_pair(at + 0x3FFFFFFu);
+    }
+    rsqrt_pair(0xFFFFFFFFu);
+    for (k = 0; k < 20000; k++) rsqrt_pair(rnd32() | 0x40000000u);
     put_s("avr-arith: ");
     put_u32(checks);
     put_s(" checks, ");

@@ -85,7 +85,7 @@ $(UNO_FW)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(wildcard $(UNO_DIR)/*.c $(UN
 uno-arith: $(UNO_FW)/avr-arith.elf
 $(UNO_FW)/avr-arith.elf: tests/c/avr_arith_tests.c $(HEADERS) firmware/core/fr_fixed.c $(UNO_DIR)/uno.mk $(UNO_STAMP)
 	@mkdir -p $(dir $@)
-	$(AVR_CC) $(UNO_CFLAGS) $(UNO_LDFLAGS) -o $@ $< firmware/core/fr_fixed.c
+	$(AVR_CC) $(UNO_CFLAGS) -DFR_AVR_REF $(UNO_LDFLAGS) -o $@ $< firmware/core/fr_fixed.c
 
 # explicit rules: they take precedence over boards.mk's ARM pattern rules
 $(UNO_FW)/fixray.hex: $(UNO_FW)/fixray.elf

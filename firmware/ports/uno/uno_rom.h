@@ -16,5 +16,7 @@
 #define FR_ROM_READ_U16(p) pgm_read_word(p)
 #define FR_ROM_READ_U32(p) pgm_read_dword(p)
 #define FR_STR(s) PSTR(s)
+/* the tables are in flash (fr_fixed.c's assembly reads the knots with LPM) */
+#define FR_ROM_IS_FLASH 1
 
 #endif
