@@ -111,6 +111,158 @@ __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
         ".popsection\n");
 #endif
 
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* fx64's fk_seg_misses (fr_num_fx64.h) on the AVR, step by step as its C:
+ * cr = the sphere's centre[3] and radius (Q.12), light[3], and gv = the
+ * segment's v[3], vv and slack (in that order in fk_seg). u = C - L (its
+ * magnitudes in r2..r13, signs in r16), top = max |u| (r25:r22), k = the bits
+ * of top >> 14 (r17), rho = ((R + (top >> 8) + slack) >> k) + 1 (r25:r24);
+ * u >> k by magnitude with its sign, x = the cross product with v by MULS
+ * (AVR201's signed 16x16), |x| >> 14 squared and summed (r13:r10); then
+ * xx > ((rho^2 vv) >> 28) by fr_avr_umul32. r14 holds zero. Where avr-gcc's
+ * took 1600 cycles (a full register save, six shift calls, six products
+ * called and their moves), these take about 900. The same answer:
+ * tests/c/avr_arith_tests.c compares the two on the chip. */
+#define FR_AVR_SM_U(c)   /* r21:r18 = centre[c] - light[c], Y = cr, X = light */ \
+        "\tldd r18, Y+" #c "*4+0\n\tld r0, X+\n\tsub r18, r0\n"               \
+        "\tldd r19, Y+" #c "*4+1\n\tld r0, X+\n\tsbc r19, r0\n"               \
+        "\tldd r20, Y+" #c "*4+2\n\tld r0, X+\n\tsbc r20, r0\n"               \
+        "\tldd r21, Y+" #c "*4+3\n\tld r0, X+\n\tsbc r21, r0\n"               \
+        "\tbst r21, 7\n\tbld r16, " #c "\n"                                   \
+        "\tbrtc 1f\n"                                                          \
+        "\tcom r21\n\tcom r20\n\tcom r19\n\tneg r18\n"                        \
+        "\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n"              \
+        "1:\n"
+#define FR_AVR_SM_MAX(c)   /* top = max(top, r21:r18) */                     \
+        "\tcp r22, r18\n\tcpc r23, r19\n\tcpc r24, r20\n\tcpc r25, r21\n"     \
+        "\tbrsh 1f\n\tmovw r22, r18\n\tmovw r24, r20\n1:\n"
+#define FR_AVR_SM_SIGN(c, lo, hi, m0, m1)   /* lo:hi = +-(m1:m0) */          \
+        "\tmov " lo ", " m0 "\n\tmov " hi ", " m1 "\n"                         \
+        "\tsbrs r16, " #c "\n\trjmp 1f\n"                                      \
+        "\tcom " hi "\n\tneg " lo "\n\tsbci " hi ", 0xff\n1:\n"
+/* p3:p0 = a1:a0 * b1:b0 signed (AVR201), a and b in r16..r23 */
+#define FR_AVR_SM_MULS(a0, a1, b0, b1, p0, p1, p2, p3)                       \
+        "\tmuls " a1 ", " b1 "\n\tmovw " p2 ", r0\n"                           \
+        "\tmul " a0 ", " b0 "\n\tmovw " p0 ", r0\n"                            \
+        "\tmulsu " a1 ", " b0 "\n\tsbc " p3 ", r14\n"                          \
+        "\tadd " p1 ", r0\n\tadc " p2 ", r1\n\tadc " p3 ", r14\n"              \
+        "\tmulsu " b1 ", " a0 "\n\tsbc " p3 ", r14\n"                          \
+        "\tadd " p1 ", r0\n\tadc " p2 ", r1\n\tadc " p3 ", r14\n"
+/* one component of x (fr_avr_sm_x below): v_i, v_j into r17:r16, r23:r22 */
+#define FR_AVR_SM_X(i, j)                                                    \
+        "\tldd r16, Z+2*" #i "\n\tldd r17, Z+2*" #i "+1\n"                     \
+        "\tldd r22, Z+2*" #j "\n\tldd r23, Z+2*" #j "+1\n"                     \
+        "\trcall fr_avr_sm_x\n"
+/* the next pair (u_a, u_b): (u1, u2), (u2, u0), (u0, u1) as A, B, C rotate */
+#define FR_AVR_SM_ROT "\tmovw r22, r18\n\tmovw r18, r20\n\tmovw r20, r26\n\tmovw r26, r22\n"
+__asm__(".pushsection .text.fr_avr_seg_misses,\"ax\",@progbits\n"
+        ".global fr_avr_seg_misses\n"
+        "fr_avr_seg_misses:\n"
+        "\tpush r2\n\tpush r3\n\tpush r4\n\tpush r5\n\tpush r6\n\tpush r7\n"
+        "\tpush r8\n\tpush r9\n\tpush r10\n\tpush r11\n\tpush r12\n\tpush r13\n"
+        "\tpush r14\n\tpush r16\n\tpush r17\n\tpush r28\n\tpush r29\n"
+        "\tmovw r28, r24\n"        /* Y = cr */
+        "\tmovw r26, r22\n"        /* X = light */
+        "\tmovw r30, r20\n"        /* Z = gv */
+        "\tclr r14\n"
+        "\tclr r16\n"
+        /* vv = 0: no filter */
+        "\tldd r18, Z+6\n\tldd r19, Z+7\n\tldd r20, Z+8\n\tldd r21, Z+9\n"
+        "\tor r18, r19\n\tor r18, r20\n\tor r18, r21\n"
+        "\tbrne 2f\n"
+        "\trjmp 9f\n"
+        "2:\n"
+        FR_AVR_SM_U(0)
+        "\tmovw r2, r18\n\tmovw r4, r20\n"
+        "\tmovw r22, r18\n\tmovw r24, r20\n"
+        FR_AVR_SM_U(1)
+        "\tmovw r6, r18\n\tmovw r8, r20\n"
+        FR_AVR_SM_MAX(1)
+        FR_AVR_SM_U(2)
+        "\tmovw r10, r18\n\tmovw r12, r20\n"
+        FR_AVR_SM_MAX(2)
+        /* top = 0: the light at the centre */
+        "\tmov r0, r22\n\tor r0, r23\n\tor r0, r24\n\tor r0, r25\n"
+        "\tbrne 2f\n"
+        "\trjmp 9f\n"
+        /* S = R + (top >> 8) + slack in r21:r18 */
+        "2:\tldd r18, Y+12\n\tldd r19, Y+13\n\tldd r20, Y+14\n\tldd r21, Y+15\n"
+        "\tadd r18, r23\n\tadc r19, r24\n\tadc r20, r25\n\tadc r21, r14\n"
+        "\tldd r0, Z+10\n\tadd r18, r0\n\tldd r0, Z+11\n\tadc r19, r0\n"
+        "\tldd r0, Z+12\n\tadc r20, r0\n\tldd r0, Z+13\n\tadc r21, r0\n"
+        /* k = the bits of top >> 14 = (top >> 8) << 2 >> 8 */
+        "\tlsl r23\n\trol r24\n\trol r25\n\tlsl r23\n\trol r24\n\trol r25\n"
+        "\tclr r17\n"
+        "3:\tmov r0, r24\n\tor r0, r25\n\tbreq 4f\n"
+        "\tinc r17\n\tlsr r25\n\tror r24\n\trjmp 3b\n"
+        /* S >> k and the magnitudes >> k, k times a bit */
+        "4:\tmov r22, r17\n"
+        "5:\ttst r22\n\tbreq 6f\n"
+        "\tlsr r21\n\tror r20\n\tror r19\n\tror r18\n"
+        "\tlsr r5\n\tror r4\n\tror r3\n\tror r2\n"
+        "\tlsr r9\n\tror r8\n\tror r7\n\tror r6\n"
+        "\tlsr r13\n\tror r12\n\tror r11\n\tror r10\n"
+        "\tdec r22\n\trjmp 5b\n"
+        /* rho = S + 1, 2^15 or more: the sphere as big as its distance */
+        "6:\tsubi r18, 0xff\n\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n"
+        "\tor r20, r21\n"
+        "\tbreq 7f\n"
+        "\trjmp 9f\n"
+        "7:\tsbrc r19, 7\n"
+        "\trjmp 9f\n"
+        "\tmovw r24, r18\n"        /* rho */
+        /* u0, u1, u2 with their signs in r19:r18, r21:r20, r23:r22 */
+        FR_AVR_SM_SIGN(0, "r26", "r27", "r2", "r3")    /* C = u0 */
+        FR_AVR_SM_SIGN(1, "r18", "r19", "r6", "r7")    /* A = u1 */
+        FR_AVR_SM_SIGN(2, "r20", "r21", "r10", "r11")  /* B = u2 */
+        "\tclr r10\n\tclr r11\n\tclr r12\n\tclr r13\n"
+        FR_AVR_SM_X(2, 1)          /* x0 = u1 v2 - u2 v1 */
+        FR_AVR_SM_ROT
+        FR_AVR_SM_X(0, 2)          /* x1 = u2 v0 - u0 v2 */
+        FR_AVR_SM_ROT
+        FR_AVR_SM_X(1, 0)          /* x2 = u0 v1 - u1 v0 */
+        /* rho^2 in r25:r22, vv in r21:r18, p = their product */
+        "\tmul r24, r24\n\tmovw r18, r0\n"
+        "\tmul r25, r25\n\tmovw r20, r0\n"
+        "\tmul r24, r25\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r14\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r14\n"
+        "\tmovw r22, r18\n\tmovw r24, r20\n"
+        "\tldd r18, Z+6\n\tldd r19, Z+7\n\tldd r20, Z+8\n\tldd r21, Z+9\n"
+        "\tcall fr_avr_umul32\n"
+        /* bits 28..59 of p: its bytes 3..7 >> 4, in r24:r21 */
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tcp r21, r10\n\tcpc r22, r11\n\tcpc r23, r12\n\tcpc r24, r13\n"
+        "\tldi r24, 0\n"
+        "\tadc r24, r24\n"        /* xx > that */
+        "\trjmp 10f\n"
+        "9:\tldi r24, 0\n"
+        "10:\tclr r1\n"
+        "\tpop r29\n\tpop r28\n\tpop r17\n\tpop r16\n\tpop r14\n"
+        "\tpop r13\n\tpop r12\n\tpop r11\n\tpop r10\n\tpop r9\n\tpop r8\n"
+        "\tpop r7\n\tpop r6\n\tpop r5\n\tpop r4\n\tpop r3\n\tpop r2\n"
+        "\tret\n"
+        /* xx += (|A v_i - B v_j| >> 14)^2, A = r19:r18, B = r21:r20 */
+        "fr_avr_sm_x:\n"
+        FR_AVR_SM_MULS("r18", "r19", "r16", "r17", "r2", "r3", "r4", "r5")
+        FR_AVR_SM_MULS("r20", "r21", "r22", "r23", "r6", "r7", "r8", "r9")
+        "\tsub r2, r6\n\tsbc r3, r7\n\tsbc r4, r8\n\tsbc r5, r9\n"
+        "\tsbrs r5, 7\n\trjmp 1f\n"
+        "\tcom r5\n\tcom r4\n\tcom r3\n\tcom r2\n\tsec\n"
+        "\tadc r2, r14\n\tadc r3, r14\n\tadc r4, r14\n\tadc r5, r14\n"
+        "1:\tlsl r3\n\trol r4\n\trol r5\n\tlsl r3\n\trol r4\n\trol r5\n"
+        "\tmul r4, r4\n\tadd r10, r0\n\tadc r11, r1\n\tadc r12, r14\n\tadc r13, r14\n"
+        "\tmul r5, r5\n\tadd r12, r0\n\tadc r13, r1\n"
+        "\tmul r4, r5\n"
+        "\tadd r11, r0\n\tadc r12, r1\n\tadc r13, r14\n"
+        "\tadd r11, r0\n\tadc r12, r1\n\tadc r13, r14\n"
+        "\tret\n"
+        ".popsection\n");
+#endif
+
 #if defined(__AVR__)
 /* r25:r18 += 1, as assembler text: SUBI/SBCI of -1 carry the borrow's complement up */
 #define FR_AVR_INC64 "\tsubi r18, 0xff\n\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n" \

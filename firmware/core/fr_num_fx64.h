@@ -857,7 +857,19 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
  * top(u) / 2^8 + 16 plus the segment's own slack (fk_seg_init), so a sphere
  * the exact test would find is never rejected. FR_NO_CULLING turns it off,
  * so the pipeline test compares with and without it. */
-FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
+/* On the AVR the same test in assembly (fr_fixed.c's fr_avr_seg_misses, from
+ * the sphere's centre and radius, the light, and the segment's v, vv and slack,
+ * which follow each other in fk_seg); the C is kept as fk_seg_misses_ref for
+ * tests/c/avr_arith_tests.c to compare with (FR_AVR_REF). */
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(FR_NO_CULLING)
+#define FK_AVR_SEG_MISSES 1
+#define FK_SEG_MISSES_C fk_seg_misses_ref
+#else
+#define FK_AVR_SEG_MISSES 0
+#define FK_SEG_MISSES_C fk_seg_misses
+#endif
+#if !FK_AVR_SEG_MISSES || defined(FR_AVR_REF)
+FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
 {
 #ifndef FR_NO_CULLING
     int32_t u[3], x[3];
@@ -896,6 +908,18 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
     return false;
 #endif
 }
+#endif
+#if FK_AVR_SEG_MISSES
+uint8_t fr_avr_seg_misses(const int32_t *cr, const int32_t *light, const int16_t *gv);
+
+FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
+{
+    (void)sizeof(char[offsetof(fr_sphere, center) == 0 && offsetof(fr_sphere, radius) == 12 &&
+                      offsetof(fk_seg, vv) == offsetof(fk_seg, v) + 6 &&
+                      offsetof(fk_seg, slack) == offsetof(fk_seg, v) + 10 ? 1 : -1]);
+    return fr_avr_seg_misses(sp->center, g->light, g->v) != 0;
+}
+#endif
 
 /* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
  * The origin's offset from the sphere decides self-shadow acne, so it is kept

@@ -11,8 +11,10 @@
  * "avr-arith: CHECKS checks, FAILURES failures". */
 #include <avr/io.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "../../firmware/core/fr_fixed.h"
+#include "../../firmware/core/fr_render.h"   /* fx64's fk_seg_misses and its C (FR_AVR_REF) */
 
 #define UBRR ((F_CPU + 4UL * 115200UL) / (8UL * 115200UL) - 1UL)
 
@@ -171,6 +173,40 @@ static void rounding(uint32_t hi, uint32_t lo, unsigned s)
  * register routines of fr_fixed.c, against the library's 64-bit shifts */
 uint32_t fr_rsqrt32_ref(uint32_t x);
 
+/* fk_seg_misses (fr_avr_seg_misses) against its C on a sphere, a light and a
+ * segment direction as the renderer makes them: |C|, |L|, R < 2^27, v's top
+ * component in [2^13, 2^14) (fk_seg_ready), vv = |v|^2, a slack of 16 and up */
+static void seg_misses_pair(int32_t cx, int32_t cy, int32_t cz, int32_t r, const int32_t l[3],
+                            int16_t v0, int16_t v1, int16_t v2, uint32_t slack)
+{
+    fr_sphere sp;
+    fk_seg g;
+    memset(&sp, 0, sizeof sp);
+    memset(&g, 0, sizeof g);
+    sp.center[0] = cx;
+    sp.center[1] = cy;
+    sp.center[2] = cz;
+    sp.radius = r;
+    g.light = l;
+    g.v[0] = v0;
+    g.v[1] = v1;
+    g.v[2] = v2;
+    g.vv = (uint32_t)((int32_t)v0 * v0 + (int32_t)v1 * v1 + (int32_t)v2 * v2);
+    g.slack = slack;
+    check(fk_seg_misses(&g, &sp) == fk_seg_misses_ref(&g, &sp));
+}
+
+static int32_t rnd_coord(unsigned bits)   /* |x| < 2^bits */
+{
+    uint32_t m = rnd32() >> (32u - bits);
+    return rnd32() & 1u ? -(int32_t)m : (int32_t)m;
+}
+
+static int16_t rnd_v(void)
+{
+    return (int16_t)rnd_coord(14);
+}
+
 static void rsqrt_pair(uint32_t x)
 {
     vx = x;
@@ -291,6 +327,28 @@ int main(void)
     }
     rsqrt_pair(0xFFFFFFFFu);
     for (k = 0; k < 20000; k++) rsqrt_pair(rnd32() | 0x40000000u);
+    for (k = 0; k < 6000; k++) {
+        static int32_t l[3];
+        unsigned bits = 1u + (unsigned)(rnd32() % 27u);      /* from near to far */
+        int16_t v0 = rnd_v(), v1 = rnd_v(), v2 = (int16_t)(8192 + (int16_t)(rnd32() % 8192u));
+        l[0] = rnd_coord(bits);
+        l[1] = rnd_coord(bits);
+        l[2] = rnd_coord(bits);
+        seg_misses_pair(rnd_coord(bits), rnd_coord(bits), rnd_coord(bits),
+                        (int32_t)(rnd32() >> (32u - bits)) + 1, l,
+                        k & 1 ? v0 : v2, k & 2 ? v1 : (int16_t)-v2, k & 4 ? v2 : v0,
+                        16u + (rnd32() >> (12u + (unsigned)(k % 20))));
+        /* a near miss: the light on the line through the centre, shifted */
+        seg_misses_pair(l[0] + (int32_t)v0 * 64, l[1] + (int32_t)v1 * 64, l[2] + (int32_t)v2 * 64,
+                        (int32_t)(rnd32() >> 16) + 1, l, v0, v1, v2, 16u);
+    }
+    {
+        static const int32_t l0[3] = {0, 0, 0};
+        seg_misses_pair(0, 0, 0, 4096, l0, 100, 200, 9000, 16u);      /* top = 0 */
+        seg_misses_pair(4096, 0, 0, 4096, l0, 0, 0, 0, 16u);          /* vv = 0 */
+        seg_misses_pair(-((int32_t)1 << 26), ((int32_t)1 << 26) - 1, 5, (int32_t)1 << 26, l0, -16383, 16383, 8192,
+                        (uint32_t)1 << 20);
+    }
     put_s("avr-arith: ");
     put_u32(checks);
     put_s(" checks, ");
