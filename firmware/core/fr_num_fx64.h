@@ -709,7 +709,8 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
         for (c = 0; c < 3; c++) {
             uint32_t cd = a->color[c] * d23, v = cd + s23;                 /* cd < 2^32 */
             /* wrapped, or at least 255.5 levels: saturated */
-            out[c] = (uint8_t)(v < cd || v >= 0x7fc00000u ? 255u : (v + ((uint32_t)1 << 22)) >> 23);
+            /* (fr_shr32: byte moves on the AVR, where >> 23 is a loop of 23 bits) */
+            out[c] = (uint8_t)(v < cd || v >= 0x7fc00000u ? 255u : fr_shr32(v + ((uint32_t)1 << 22), 23));
         }
         return;
     }
