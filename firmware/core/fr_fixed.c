@@ -1106,8 +1106,12 @@ uint64_t fr_isqrt128(fr_i128 x)
     uint32_t r = fr_isqrt64(isqrt128_cut(x, &k));
     /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
     if (k == 0) return r;
+#if defined(__AVR__)   /* fr_shl's byte moves (the root < 2^63), where these were three bit loops */
+    return (uint64_t)fr_shl((int64_t)r, k);
+#else
     return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
                    : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
+#endif
 }
 
 /* w^2 for w < 2^30, exactly: where the widening product is built from
