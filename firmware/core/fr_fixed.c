@@ -1161,7 +1161,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
 #if defined(__AVR__)   /* s >> 60 from the top word: a 64-bit shift is a library loop there */
-    e = fr_hi32(s) >> 28 == 0 ? 4u : 2u;
+    e = fr_hi32(s) < ((uint32_t)1 << 28) ? 4u : 2u;   /* (a compare: >> 28 is a loop there) */
 #else
     e = (s >> 60) == 0 ? 4u : 2u;
 #endif
