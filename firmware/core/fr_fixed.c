@@ -1034,6 +1034,99 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k)
 #define FR_AVR_STEP static
 #endif
 
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && FR_AVR_RSQRT
+/* fr_isqrt64 on the AVR: the C below (kept as fr_isqrt64_ref for avr-arith,
+ * FR_AVR_REF) in one frame of pushes, where avr-gcc's two took full register
+ * saves and its walk called 64-bit shifts, compares and sums. x in r25:r18
+ * (kept in r9:r2), the root in r25:r22 (r13:r10 while it is made); the
+ * estimate r = min(p >> s, 2^32 - 1), p = hi y, s = 30 + e/2, from p's top
+ * word (s >= 32: fr_shr32_v) or from p << (32 - s) with the bits that leave
+ * (s = 30, 31); then the walk on diff = x - r^2 (r9:r2, |diff| < 2^63):
+ * up while diff < 0 (diff += 2r - 1, r--), down while diff >= 2r + 1. */
+__asm__(".pushsection .text.fr_isqrt64,\"ax\",@progbits\n"
+        ".global fr_isqrt64\n"
+        "fr_isqrt64:\n"
+        "\tpush r2\n\tpush r3\n\tpush r4\n\tpush r5\n\tpush r6\n\tpush r7\n"
+        "\tpush r8\n\tpush r9\n\tpush r10\n\tpush r11\n\tpush r12\n\tpush r13\n"
+        "\tpush r16\n\tpush r17\n"
+        "\tclr r17\n"
+        "\tmovw r2, r18\n\tmovw r4, r20\n\tmovw r6, r22\n\tmovw r8, r24\n"
+        "\tclr r10\n\tclr r11\n\tmovw r12, r10\n"   /* x = 0: 0 */
+        "\tmov r0, r18\n\tor r0, r19\n\tor r0, r20\n\tor r0, r21\n"
+        "\tor r0, r22\n\tor r0, r23\n\tor r0, r24\n\tor r0, r25\n"
+        "\tbrne 1f\n"
+        "\trjmp 9f\n"
+        /* e = clz & ~1 (r16), hi = x << e >> 32 (r13:r10), y = fr_rsqrt32(hi) */
+        "1:\tcall fr_clz64\n"
+        "\tmov r16, r24\n\tandi r16, 0xfe\n"
+        "\tmovw r18, r2\n\tmovw r20, r4\n\tmovw r22, r6\n\tmovw r24, r8\n"
+        "\tcall fr_top32\n"
+        "\tmovw r10, r22\n\tmovw r12, r24\n"
+        "\tcall fr_rsqrt32\n"
+        /* p = hi y */
+        "\tmovw r18, r22\n\tmovw r20, r24\n"
+        "\tmovw r22, r10\n\tmovw r24, r12\n"
+        "\tcall fr_avr_umul32\n"
+        "\tlsr r16\n"            /* e/2 */
+        "\tcpi r16, 2\n"
+        "\tbrlo 2f\n"
+        "\tmov r20, r16\n\tsubi r20, 2\n"   /* s - 32 */
+        "\tcall fr_shr32_v\n"
+        "\trjmp 4f\n"
+        /* s = 30 + e/2 < 32: p << (2 - e/2), the bits out of r25 in r26 */
+        "2:\tclr r26\n"
+        "\tldi r27, 2\n\tsub r27, r16\n"
+        "3:\tlsl r21\n\trol r22\n\trol r23\n\trol r24\n\trol r25\n\trol r26\n"
+        "\tdec r27\n\tbrne 3b\n"
+        "\ttst r26\n"
+        "\tbreq 4f\n"
+        "\tldi r22, 0xff\n\tldi r23, 0xff\n\tmovw r24, r22\n"   /* at most 2^32 - 1 */
+        /* r, r^2, diff = x - r^2 */
+        "4:\tmovw r10, r22\n\tmovw r12, r24\n"
+        "\tmovw r18, r22\n\tmovw r20, r24\n"
+        "\tcall fr_avr_umul32\n"
+        "\tsub r2, r18\n\tsbc r3, r19\n\tsbc r4, r20\n\tsbc r5, r21\n"
+        "\tsbc r6, r22\n\tsbc r7, r23\n\tsbc r8, r24\n\tsbc r9, r25\n"
+        /* while diff < 0: diff += 2r - 1, r-- */
+        "5:\tsbrs r9, 7\n"
+        "\trjmp 6f\n"
+        "\tmovw r18, r10\n\tmovw r20, r12\n\tclr r22\n"
+        "\tlsl r18\n\trol r19\n\trol r20\n\trol r21\n\trol r22\n"
+        "\tsubi r18, 1\n\tsbci r19, 0\n\tsbci r20, 0\n\tsbci r21, 0\n\tsbci r22, 0\n"
+        "\tadd r2, r18\n\tadc r3, r19\n\tadc r4, r20\n\tadc r5, r21\n"
+        "\tadc r6, r22\n\tadc r7, r17\n\tadc r8, r17\n\tadc r9, r17\n"
+        "\tldi r18, 1\n"
+        "\tsub r10, r18\n\tsbc r11, r17\n\tsbc r12, r17\n\tsbc r13, r17\n"
+        "\trjmp 5b\n"
+        /* while diff >= 2r + 1: diff -= 2r + 1, r++ */
+        "6:\tmovw r18, r10\n\tmovw r20, r12\n\tclr r22\n"
+        "\tlsl r18\n\trol r19\n\trol r20\n\trol r21\n\trol r22\n"
+        "\tori r18, 1\n"
+        "\tcp r2, r18\n\tcpc r3, r19\n\tcpc r4, r20\n\tcpc r5, r21\n"
+        "\tcpc r6, r22\n\tcpc r7, r17\n\tcpc r8, r17\n\tcpc r9, r17\n"
+        "\tbrlo 9f\n"
+        "\tsub r2, r18\n\tsbc r3, r19\n\tsbc r4, r20\n\tsbc r5, r21\n"
+        "\tsbc r6, r22\n\tsbc r7, r17\n\tsbc r8, r17\n\tsbc r9, r17\n"
+        "\tsec\n"
+        "\tadc r10, r17\n\tadc r11, r17\n\tadc r12, r17\n\tadc r13, r17\n"
+        "\trjmp 6b\n"
+        "9:\tmovw r22, r10\n\tmovw r24, r12\n"
+        "\tclr r1\n"
+        "\tpop r17\n\tpop r16\n"
+        "\tpop r13\n\tpop r12\n\tpop r11\n\tpop r10\n\tpop r9\n\tpop r8\n"
+        "\tpop r7\n\tpop r6\n\tpop r5\n\tpop r4\n\tpop r3\n\tpop r2\n"
+        "\tret\n"
+        ".popsection\n");
+#define FR_AVR_ISQRT64 1
+#else
+#define FR_AVR_ISQRT64 0
+#endif
+
+#if !FR_AVR_ISQRT64 || defined(FR_AVR_REF)
+#if FR_AVR_ISQRT64
+#define fr_isqrt64 fr_isqrt64_ref
+uint32_t fr_isqrt64_ref(uint64_t x);
+#endif
 /* fr_isqrt64 from the estimate y = fr_rsqrt32(hi), hi = x << e in [2^30, 2^32) */
 FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned e)
 {
@@ -1066,6 +1159,10 @@ uint32_t fr_isqrt64(uint64_t x)
     hi = fr_top32(x, e);                       /* [2^30, 2^32) */
     return isqrt64_walk(x, hi, fr_rsqrt32(hi), e);
 }
+#if FR_AVR_ISQRT64
+#undef fr_isqrt64
+#endif
+#endif
 
 /* x / 4^k below 2^62, k in *kp: the discarded low bits cost < 2^-30 relative */
 FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)

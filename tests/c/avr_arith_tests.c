@@ -172,6 +172,19 @@ static void rounding(uint32_t hi, uint32_t lo, unsigned s)
 /* fr_u64_rsr_up (1 <= s <= 32, a result below 2^32) and fr_top32 (e < 64), the
  * register routines of fr_fixed.c, against the library's 64-bit shifts */
 uint32_t fr_rsqrt32_ref(uint32_t x);
+uint32_t fr_isqrt64_ref(uint64_t x);
+
+static volatile uint64_t vq;
+
+/* fr_isqrt64's assembly against its C, and the floor it promises */
+static void isqrt64_pair(uint64_t x)
+{
+    uint32_t r;
+    vq = x;
+    r = fr_isqrt64(vq);
+    check(r == fr_isqrt64_ref(vq));
+    check((uint64_t)r * r <= x && (r == 0xFFFFFFFFu || ((uint64_t)r + 1) * ((uint64_t)r + 1) > x));
+}
 
 /* fk_seg_misses (fr_avr_seg_misses) against its C on a sphere, a light and a
  * segment direction as the renderer makes them: |C|, |L|, R < 2^27, v's top
@@ -327,6 +340,22 @@ int main(void)
     }
     rsqrt_pair(0xFFFFFFFFu);
     for (k = 0; k < 20000; k++) rsqrt_pair(rnd32() | 0x40000000u);
+    for (k = 0; k < 64; k++) {
+        uint64_t b = (uint64_t)1 << k, q = (uint64_t)(uint32_t)(rnd32() >> (k % 32u));
+        isqrt64_pair(b);
+        isqrt64_pair(b - 1u);
+        isqrt64_pair(b + 1u);
+        isqrt64_pair(q * q);
+        isqrt64_pair(q * q - 1u);
+        isqrt64_pair(q * q + 2u * q);         /* (q + 1)^2 - 1 */
+    }
+    isqrt64_pair(0);
+    isqrt64_pair(~(uint64_t)0);
+    isqrt64_pair((uint64_t)0xFFFFFFFFu * 0xFFFFFFFFu);
+    for (k = 0; k < 5000; k++) {
+        uint64_t x = (uint64_t)rnd32() << 32 | rnd32();
+        isqrt64_pair(x >> (rnd32() % 64u));
+    }
     for (k = 0; k < 6000; k++) {
         static int32_t l[3];
         unsigned bits = 1u + (unsigned)(rnd32() % 27u);      /* from near to far */
