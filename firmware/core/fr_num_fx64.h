@@ -963,18 +963,30 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     return true;
 }
 
-/* fk_seg_hits's exact test, past the filters. Its own function on the AVR,
- * so the most frequent answer (fk_seg_misses's) returns without the full
- * register save of this one's 64-bit temporaries. */
+/* Off the AVR, fk_seg_hits itself, filters first. On the AVR the exact test
+ * alone (fk_seg_exact), a function of its own under the filters in line in
+ * segment_blocked (fk_seg_hits below), so the most frequent answer
+ * (fk_seg_misses's) returns without the full register save of this one's
+ * 64-bit temporaries. */
 #if defined(__AVR__)
 FR_NOINLINE static bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
 #else
-FR_ALWAYS_INLINE bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 #endif
 {
     int64_t bh, c, sq, u0, u1, lo, hi;
     unsigned sh;
     fr_i128 disc;
+#if !defined(__AVR__)
+#if FK_NEAR_CULL
+    /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
+    if (fr_umul32(pp->near, g->y) > g->far_t) return false;
+#else
+    (void)pp;
+#endif
+    if (!g->ready) fk_seg_ready(g);
+    if (fk_seg_misses(g, sp)) return false;
+#endif
     if (!fk_seg_quad(g, sp, &bh, &c, &sh)) return false;
     disc = fk_disc(bh, fk_seg_dd(g), c);
     if (fr_i128_neg_p(disc)) return false;
@@ -988,23 +1000,20 @@ FR_ALWAYS_INLINE bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
 }
 
-/* in line in its caller on the AVR (segment_blocked): no frame of its own */
 #if defined(__AVR__)
 FR_ALWAYS_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
-#else
-FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
-#endif
 {
 #if FK_NEAR_CULL
-    /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
-    if (fr_umul32(pp->near, g->y) > g->far_t) return false;
-#else
-    (void)pp;
+    if (fr_umul32(pp->near, g->y) > g->far_t) return false;   /* (as above) */
 #endif
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
+#if !FK_NEAR_CULL
+    (void)pp;
+#endif
     return fk_seg_exact(g, sp);
 }
+#endif
 
 /* --- plane shadows by runs (fr_render.c and fr_run.h, FK_PLANE_RUNS) ---
  * For a plane point X and a sphere strictly between the plane and the light
