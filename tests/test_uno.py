@@ -302,8 +302,6 @@ def _fx32_12_cycles(measured) -> int:
     return measured.render_ticks if PROFILE == "fx32-12" else UNO_MEASURED["fx32-12"]["render_cycles"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21 part 1, not met yet: README's Uno block gives "
-                   "the measured ratio")
 def test_fx64_uno4_within_one_and_a_half_times_fx32_12(measured, measured_fx64):
     """The performance issue's target: fx64 on uno4 within 1.5x fx32-12's render cycles."""
     ratio = measured_fx64.render_ticks / _fx32_12_cycles(measured)

@@ -80,12 +80,15 @@ $(UNO_FW)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(wildcard $(UNO_DIR)/*.c $(UN
 	  $(foreach f,$(UNO_HOT_SRC),$(UNO_FW)/hot-$(notdir $(f:.c=.o)))
 
 # fr_fixed.h's AVR-only arithmetic checked on the chip (tests/test_uno.py runs it under the
-# harness): the image's flags, so the code under test is what the firmware gets
+# harness): the image's flags, so the code under test is what the firmware gets, but at
+# fx64 whatever UNO_PROFILE is (fr_fixed.c is the same in every profile; fx64's kernel
+# has assembly of its own to check, fk_seg_misses), and with FR_AVR_REF: the C of each
+# routine that has assembly, to compare with
 .PHONY: uno-arith
 uno-arith: $(UNO_FW)/avr-arith.elf
 $(UNO_FW)/avr-arith.elf: tests/c/avr_arith_tests.c $(HEADERS) firmware/core/fr_fixed.c $(UNO_DIR)/uno.mk $(UNO_STAMP)
 	@mkdir -p $(dir $@)
-	$(AVR_CC) $(UNO_CFLAGS) -DFR_AVR_REF $(UNO_LDFLAGS) -o $@ $< firmware/core/fr_fixed.c
+	$(AVR_CC) $(filter-out $(UNO_PROFILE_FLAGS),$(UNO_CFLAGS)) -DFR_AVR_REF $(UNO_LDFLAGS) -o $@ $< firmware/core/fr_fixed.c
 
 # explicit rules: they take precedence over boards.mk's ARM pattern rules
 $(UNO_FW)/fixray.hex: $(UNO_FW)/fixray.elf
