@@ -732,8 +732,13 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
  * origin, or NULL for plane pixel (i, j). Only copies: a segment whose
  * candidates are all culled by their boxes needs nothing else (fk_seg_ready
  * makes the rest on the first test). */
+#if defined(__AVR__)   /* in line in its two callers: its seven arguments took a register save */
+FR_ALWAYS_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
+                                  const int64_t d16[3], const int32_t *light, const fr_dir *dir)
+#else
 FR_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
                            const int64_t d16[3], const int32_t *light, const fr_dir *dir)
+#endif
 {
     int k;
     g->a = a;
