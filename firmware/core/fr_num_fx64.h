@@ -795,7 +795,14 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
                                           : (int32_t)((uint32_t)dk << (14 - bits)));   /* exact */
         }
     }
+#if defined(__AVR__)   /* v^2 = |v|^2 by the in-line product, where each was a call */
+    for (k = 0; k < 3; k++) {
+        uint16_t m = (uint16_t)(g->v[k] < 0 ? -g->v[k] : g->v[k]);   /* |v| < 2^14 */
+        g->vv += FR_MUL16U_NOW(m, m);
+    }
+#else
     for (k = 0; k < 3; k++) g->vv += (uint32_t)FR_MUL16S(g->v[k], g->v[k]);   /* < 3 * 2^28 */
+#endif
     /* what the margin owes the segment: its far end misses the light by
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
      * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
