@@ -142,6 +142,29 @@ FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 }
 #endif
 
+/* x 2^4 (coordinate -> Q.16) for |x| 2^4 < 2^31: on the AVR four unrolled
+ * shifts of the bit pattern, where avr-gcc loops a bit at a time */
+#if defined(__AVR__) && FK_TO_Q16 == 4
+FR_ALWAYS_INLINE uint32_t fk_q16_bits(uint32_t u)
+{
+    FR_AVR_SHL1(u);
+    FR_AVR_SHL1(u);
+    FR_AVR_SHL1(u);
+    FR_AVR_SHL1(u);
+    return u;
+}
+FR_ALWAYS_INLINE int32_t fk_q16(int32_t x)
+{
+    uint32_t u = fk_q16_bits((uint32_t)x);
+    return u >> 31 ? -(int32_t)~u - 1 : (int32_t)u;   /* the pattern as int32 */
+}
+#define FK_Q16(x) fk_q16(x)
+#define FK_Q16_BITS(u) fk_q16_bits(u)
+#else
+#define FK_Q16(x) ((x) * ((int32_t)1 << FK_TO_Q16))
+#define FK_Q16_BITS(u) ((u) << FK_TO_Q16)
+#endif
+
 /* a.b for vectors whose components are known to fit 31 bits: 32x32
  * products (fr_smul32), which a Cortex-M0 does in a third of the time */
 FR_INLINE int64_t fk_dot3s(const int64_t a[3], const int64_t b[3])
@@ -501,7 +524,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         int32_t dc = (int32_t)r->d[c];
 #if defined(__AVR__)
         /* fr_rsr_up itself, one copy in flash: fewer bytes than the words */
-        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) +
+        uint32_t r32 = FK_Q16_BITS((uint32_t)pp->m[c]) +
                        (uint32_t)fr_rsr_up(fr_smul32((int32_t)h->t30, dc), 14 + FR_COORD_FRAC);
 #else
         uint32_t dm = dc < 0 ? 0u - (uint32_t)dc : (uint32_t)dc;
@@ -515,7 +538,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
 #endif
         rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
         /* |C| <= FR_COORD_MAX < 2^27: C in Q.16 is a 32-bit product */
-        h->p[c] = (int64_t)(sp->center[c] * ((int32_t)1 << FK_TO_Q16)) + rel[c];
+        h->p[c] = (int64_t)FK_Q16(sp->center[c]) + rel[c];
     }
     fk_normal(pp, sp, rel, h->n);
     if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
@@ -536,7 +559,7 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     (void)f;
     (void)lu;   /* the direction is kept as its pieces (h->ld) instead */
     for (c = 0; c < 3; c++)   /* (as the hit point: L in Q.16 fits 32 bits) */
-        h->lv[c] = (int64_t)(s->lights[l][c] * ((int32_t)1 << FK_TO_Q16)) - h->p[c];
+        h->lv[c] = (int64_t)FK_Q16(s->lights[l][c]) - h->p[c];
     h->nl = fr_dir3(h->lv, &h->ld) ? fr_dir_dot(&h->ld, h->n) : 0;
     return h->nl;
 }
