@@ -28,88 +28,237 @@ __asm__(".pushsection .text.fr_avr_mulhisi3,\"ax\",@progbits\n"
         ".popsection\n");
 
 /* fr_umul32 and fr_smul32 (fr_fixed.h) in avr-gcc's calling convention: a in
- * r25:r22, b in r21:r18, the product in r25:r18. The operands move to
- * r27:r26, r31:r30 (a) and r29:r28, r17:r16 (b); then column k of the
- * product (the MULs a_i b_j with i + j = k) is summed into bytes k, k+1
- * and k+2 of the result, byte k+2 cleared first: every carry has its byte,
- * and nothing overflows. The signed entry sets T and subtracts b (a) from
- * the high word where a (b) is negative: two's complement's correction. */
+ * r25:r22, b in r21:r18, the product in r25:r18. a moves to r27:r26 and
+ * r31:r30; then column k of the product (the MULs a_i b_j with i + j = k) is
+ * summed into bytes k, k+1 and k+2, byte k+2 cleared first: every carry has
+ * its byte, and nothing overflows. Each byte lives in a register an operand
+ * has left (a0 after a0 b3, b0 after a3 b0, ...), so only r28 and r29 (the
+ * zero) are saved, where a copy of both operands took five; the bytes are
+ * put in order at the end. The signed entry multiplies the magnitudes and
+ * negates the product where the signs differ (T): for every int32, as the
+ * magnitude of INT32_MIN is 2^31 unsigned. */
+#define FR_AVR_MAC3(ai, bj, r0_, r1_, r2_) \
+        "\tmul " ai ", " bj "\n\tadd " r0_ ", r0\n\tadc " r1_ ", r1\n\tadc " r2_ ", r29\n"
 __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
         ".global fr_avr_smul32\n"
         ".global fr_avr_umul32\n"
         "fr_avr_smul32:\n"
-        "\tset\n"
+        "\tmov r26, r25\n"
+        "\teor r26, r21\n"
+        "\tbst r26, 7\n"           /* T: the signs differ */
+        "\tsbrs r25, 7\n"
         "\trjmp 1f\n"
+        "\tcom r25\n\tcom r24\n\tcom r23\n\tneg r22\n"
+        "\tsbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n"
+        "1:\tsbrs r21, 7\n"
+        "\trjmp 2f\n"
+        "\tcom r21\n\tcom r20\n\tcom r19\n\tneg r18\n"
+        "\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n"
+        "\trjmp 2f\n"
         "fr_avr_umul32:\n"
         "\tclt\n"
-        "1:\tpush r15\n"
-        "\tpush r16\n"
-        "\tpush r17\n"
-        "\tpush r28\n"
+        "2:\tpush r28\n"
         "\tpush r29\n"
-        "\tmovw r26, r22\n"
-        "\tmovw r30, r24\n"
-        "\tmovw r16, r18\n"
-        "\tmovw r28, r20\n"
-        "\tclr r15\n"
-        /* column 0: a0 b0 */
-        "\tmul r26, r16\n"
-        "\tmovw r18, r0\n"
-        "\tclr r20\n"
-        /* column 1: a0 b1, a1 b0 */
-        "\tclr r21\n"
-        "\tmul r26, r17\n"
-        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
-        "\tmul r27, r16\n"
-        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r15\n"
-        /* column 2: a0 b2, a1 b1, a2 b0 */
-        "\tclr r22\n"
-        "\tmul r26, r28\n"
-        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
-        "\tmul r27, r17\n"
-        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
-        "\tmul r30, r16\n"
-        "\tadd r20, r0\n\tadc r21, r1\n\tadc r22, r15\n"
-        /* column 3: a0 b3, a1 b2, a2 b1, a3 b0 */
-        "\tclr r23\n"
-        "\tmul r26, r29\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        "\tmul r27, r28\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        "\tmul r30, r17\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        "\tmul r31, r16\n"
-        "\tadd r21, r0\n\tadc r22, r1\n\tadc r23, r15\n"
-        /* column 4: a1 b3, a2 b2, a3 b1 */
-        "\tclr r24\n"
-        "\tmul r27, r29\n"
-        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
-        "\tmul r30, r28\n"
-        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
-        "\tmul r31, r17\n"
-        "\tadd r22, r0\n\tadc r23, r1\n\tadc r24, r15\n"
-        /* column 5: a2 b3, a3 b2 */
+        "\tmovw r26, r22\n"        /* a0 a1 */
+        "\tmovw r30, r24\n"        /* a2 a3 */
+        "\tclr r29\n"
+        /* column 0: a0 b0 into p0 p1 (r22 r23) */
+        "\tmul r26, r18\n"
+        "\tmovw r22, r0\n"
+        "\tclr r24\n"              /* p2 */
+        /* column 1 into p1 p2 p3 (r25) */
         "\tclr r25\n"
-        "\tmul r30, r29\n"
-        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
-        "\tmul r31, r28\n"
-        "\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r15\n"
+        FR_AVR_MAC3("r26", "r19", "r23", "r24", "r25")
+        FR_AVR_MAC3("r27", "r18", "r23", "r24", "r25")
+        /* column 2 into p2 p3 p4 (r28) */
+        "\tclr r28\n"
+        FR_AVR_MAC3("r26", "r20", "r24", "r25", "r28")
+        FR_AVR_MAC3("r27", "r19", "r24", "r25", "r28")
+        FR_AVR_MAC3("r30", "r18", "r24", "r25", "r28")
+        /* column 3 into p3 p4 p5 (r26, once a0 b3 has read a0) */
+        "\tmul r26, r21\n"
+        "\tclr r26\n"              /* EOR leaves the carry alone */
+        "\tadd r25, r0\n\tadc r28, r1\n\tadc r26, r29\n"
+        FR_AVR_MAC3("r27", "r20", "r25", "r28", "r26")
+        FR_AVR_MAC3("r30", "r19", "r25", "r28", "r26")
+        FR_AVR_MAC3("r31", "r18", "r25", "r28", "r26")
+        /* column 4 into p4 p5 p6 (r18: b0 is done) */
+        "\tclr r18\n"
+        FR_AVR_MAC3("r27", "r21", "r28", "r26", "r18")
+        FR_AVR_MAC3("r30", "r20", "r28", "r26", "r18")
+        FR_AVR_MAC3("r31", "r19", "r28", "r26", "r18")
+        /* column 5 into p5 p6 p7 (r19: b1 is done) */
+        "\tclr r19\n"
+        FR_AVR_MAC3("r30", "r21", "r26", "r18", "r19")
+        FR_AVR_MAC3("r31", "r20", "r26", "r18", "r19")
         /* column 6: a3 b3 (no carry leaves byte 7) */
-        "\tmul r31, r29\n"
-        "\tadd r24, r0\n\tadc r25, r1\n"
+        "\tmul r31, r21\n"
+        "\tadd r18, r0\n\tadc r19, r1\n"
+        /* p0..p7 = r22 r23 r24 r25 r28 r26 r18 r19 into r18..r25 */
+        "\tmovw r20, r24\n"
+        "\tmovw r24, r18\n"
+        "\tmovw r18, r22\n"
+        "\tmov r22, r28\n"
+        "\tmov r23, r26\n"
         "\tbrtc 3f\n"
-        "\tsbrs r31, 7\n"
-        "\trjmp 2f\n"
-        "\tsub r22, r16\n\tsbc r23, r17\n\tsbc r24, r28\n\tsbc r25, r29\n"
-        "2:\tsbrs r29, 7\n"
-        "\trjmp 3f\n"
-        "\tsub r22, r26\n\tsbc r23, r27\n\tsbc r24, r30\n\tsbc r25, r31\n"
+        "\tcom r25\n\tcom r24\n\tcom r23\n\tcom r22\n\tcom r21\n\tcom r20\n\tcom r19\n\tneg r18\n"
+        "\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n\tsbci r22, 0xff\n"
+        "\tsbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n"
         "3:\tclr r1\n"
         "\tpop r29\n"
         "\tpop r28\n"
-        "\tpop r17\n"
-        "\tpop r16\n"
-        "\tpop r15\n"
+        "\tret\n"
+        ".popsection\n");
+#endif
+
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* fx64's fk_seg_misses (fr_num_fx64.h) on the AVR, step by step as its C:
+ * cr = the sphere's centre[3] and radius (Q.12), light[3], and gv = the
+ * segment's v[3], vv and slack (in that order in fk_seg). u = C - L (its
+ * magnitudes in r2..r13, signs in r16), top = max |u| (r25:r22), k = the bits
+ * of top >> 14 (r17), rho = ((R + (top >> 8) + slack) >> k) + 1 (r25:r24);
+ * u >> k by magnitude with its sign, x = the cross product with v by MULS
+ * (AVR201's signed 16x16), |x| >> 14 squared and summed (r13:r10); then
+ * xx > ((rho^2 vv) >> 28) by fr_avr_umul32. r14 holds zero. Where avr-gcc's
+ * took 1600 cycles (a full register save, six shift calls, six products
+ * called and their moves), these take about 900. The same answer:
+ * tests/c/avr_arith_tests.c compares the two on the chip. */
+#define FR_AVR_SM_U(c)   /* r21:r18 = centre[c] - light[c], Y = cr, X = light */ \
+        "\tldd r18, Y+" #c "*4+0\n\tld r0, X+\n\tsub r18, r0\n"               \
+        "\tldd r19, Y+" #c "*4+1\n\tld r0, X+\n\tsbc r19, r0\n"               \
+        "\tldd r20, Y+" #c "*4+2\n\tld r0, X+\n\tsbc r20, r0\n"               \
+        "\tldd r21, Y+" #c "*4+3\n\tld r0, X+\n\tsbc r21, r0\n"               \
+        "\tbst r21, 7\n\tbld r16, " #c "\n"                                   \
+        "\tbrtc 1f\n"                                                          \
+        "\tcom r21\n\tcom r20\n\tcom r19\n\tneg r18\n"                        \
+        "\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n"              \
+        "1:\n"
+#define FR_AVR_SM_MAX(c)   /* top = max(top, r21:r18) */                     \
+        "\tcp r22, r18\n\tcpc r23, r19\n\tcpc r24, r20\n\tcpc r25, r21\n"     \
+        "\tbrsh 1f\n\tmovw r22, r18\n\tmovw r24, r20\n1:\n"
+#define FR_AVR_SM_SIGN(c, lo, hi, m0, m1)   /* lo:hi = +-(m1:m0) */          \
+        "\tmov " lo ", " m0 "\n\tmov " hi ", " m1 "\n"                         \
+        "\tsbrs r16, " #c "\n\trjmp 1f\n"                                      \
+        "\tcom " hi "\n\tneg " lo "\n\tsbci " hi ", 0xff\n1:\n"
+/* p3:p0 = a1:a0 * b1:b0 signed (AVR201), a and b in r16..r23 */
+#define FR_AVR_SM_MULS(a0, a1, b0, b1, p0, p1, p2, p3)                       \
+        "\tmuls " a1 ", " b1 "\n\tmovw " p2 ", r0\n"                           \
+        "\tmul " a0 ", " b0 "\n\tmovw " p0 ", r0\n"                            \
+        "\tmulsu " a1 ", " b0 "\n\tsbc " p3 ", r14\n"                          \
+        "\tadd " p1 ", r0\n\tadc " p2 ", r1\n\tadc " p3 ", r14\n"              \
+        "\tmulsu " b1 ", " a0 "\n\tsbc " p3 ", r14\n"                          \
+        "\tadd " p1 ", r0\n\tadc " p2 ", r1\n\tadc " p3 ", r14\n"
+/* one component of x (fr_avr_sm_x below): v_i, v_j into r17:r16, r23:r22 */
+#define FR_AVR_SM_X(i, j)                                                    \
+        "\tldd r16, Z+2*" #i "\n\tldd r17, Z+2*" #i "+1\n"                     \
+        "\tldd r22, Z+2*" #j "\n\tldd r23, Z+2*" #j "+1\n"                     \
+        "\trcall fr_avr_sm_x\n"
+/* the next pair (u_a, u_b): (u1, u2), (u2, u0), (u0, u1) as A, B, C rotate */
+#define FR_AVR_SM_ROT "\tmovw r22, r18\n\tmovw r18, r20\n\tmovw r20, r26\n\tmovw r26, r22\n"
+__asm__(".pushsection .text.fr_avr_seg_misses,\"ax\",@progbits\n"
+        ".global fr_avr_seg_misses\n"
+        "fr_avr_seg_misses:\n"
+        "\tpush r2\n\tpush r3\n\tpush r4\n\tpush r5\n\tpush r6\n\tpush r7\n"
+        "\tpush r8\n\tpush r9\n\tpush r10\n\tpush r11\n\tpush r12\n\tpush r13\n"
+        "\tpush r14\n\tpush r16\n\tpush r17\n\tpush r28\n\tpush r29\n"
+        "\tmovw r28, r24\n"        /* Y = cr */
+        "\tmovw r26, r22\n"        /* X = light */
+        "\tmovw r30, r20\n"        /* Z = gv */
+        "\tclr r14\n"
+        "\tclr r16\n"
+        /* vv = 0: no filter */
+        "\tldd r18, Z+6\n\tldd r19, Z+7\n\tldd r20, Z+8\n\tldd r21, Z+9\n"
+        "\tor r18, r19\n\tor r18, r20\n\tor r18, r21\n"
+        "\tbrne 2f\n"
+        "\trjmp 9f\n"
+        "2:\n"
+        FR_AVR_SM_U(0)
+        "\tmovw r2, r18\n\tmovw r4, r20\n"
+        "\tmovw r22, r18\n\tmovw r24, r20\n"
+        FR_AVR_SM_U(1)
+        "\tmovw r6, r18\n\tmovw r8, r20\n"
+        FR_AVR_SM_MAX(1)
+        FR_AVR_SM_U(2)
+        "\tmovw r10, r18\n\tmovw r12, r20\n"
+        FR_AVR_SM_MAX(2)
+        /* top = 0: the light at the centre */
+        "\tmov r0, r22\n\tor r0, r23\n\tor r0, r24\n\tor r0, r25\n"
+        "\tbrne 2f\n"
+        "\trjmp 9f\n"
+        /* S = R + (top >> 8) + slack in r21:r18 */
+        "2:\tldd r18, Y+12\n\tldd r19, Y+13\n\tldd r20, Y+14\n\tldd r21, Y+15\n"
+        "\tadd r18, r23\n\tadc r19, r24\n\tadc r20, r25\n\tadc r21, r14\n"
+        "\tldd r0, Z+10\n\tadd r18, r0\n\tldd r0, Z+11\n\tadc r19, r0\n"
+        "\tldd r0, Z+12\n\tadc r20, r0\n\tldd r0, Z+13\n\tadc r21, r0\n"
+        /* k = the bits of top >> 14 = (top >> 8) << 2 >> 8 */
+        "\tlsl r23\n\trol r24\n\trol r25\n\tlsl r23\n\trol r24\n\trol r25\n"
+        "\tclr r17\n"
+        "3:\tmov r0, r24\n\tor r0, r25\n\tbreq 4f\n"
+        "\tinc r17\n\tlsr r25\n\tror r24\n\trjmp 3b\n"
+        /* S >> k and the magnitudes >> k, k times a bit */
+        "4:\tmov r22, r17\n"
+        "5:\ttst r22\n\tbreq 6f\n"
+        "\tlsr r21\n\tror r20\n\tror r19\n\tror r18\n"
+        "\tlsr r5\n\tror r4\n\tror r3\n\tror r2\n"
+        "\tlsr r9\n\tror r8\n\tror r7\n\tror r6\n"
+        "\tlsr r13\n\tror r12\n\tror r11\n\tror r10\n"
+        "\tdec r22\n\trjmp 5b\n"
+        /* rho = S + 1, 2^15 or more: the sphere as big as its distance */
+        "6:\tsubi r18, 0xff\n\tsbci r19, 0xff\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n"
+        "\tor r20, r21\n"
+        "\tbreq 7f\n"
+        "\trjmp 9f\n"
+        "7:\tsbrc r19, 7\n"
+        "\trjmp 9f\n"
+        "\tmovw r24, r18\n"        /* rho */
+        /* u0, u1, u2 with their signs in r19:r18, r21:r20, r23:r22 */
+        FR_AVR_SM_SIGN(0, "r26", "r27", "r2", "r3")    /* C = u0 */
+        FR_AVR_SM_SIGN(1, "r18", "r19", "r6", "r7")    /* A = u1 */
+        FR_AVR_SM_SIGN(2, "r20", "r21", "r10", "r11")  /* B = u2 */
+        "\tclr r10\n\tclr r11\n\tclr r12\n\tclr r13\n"
+        FR_AVR_SM_X(2, 1)          /* x0 = u1 v2 - u2 v1 */
+        FR_AVR_SM_ROT
+        FR_AVR_SM_X(0, 2)          /* x1 = u2 v0 - u0 v2 */
+        FR_AVR_SM_ROT
+        FR_AVR_SM_X(1, 0)          /* x2 = u0 v1 - u1 v0 */
+        /* rho^2 in r25:r22, vv in r21:r18, p = their product */
+        "\tmul r24, r24\n\tmovw r18, r0\n"
+        "\tmul r25, r25\n\tmovw r20, r0\n"
+        "\tmul r24, r25\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r14\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r14\n"
+        "\tmovw r22, r18\n\tmovw r24, r20\n"
+        "\tldd r18, Z+6\n\tldd r19, Z+7\n\tldd r20, Z+8\n\tldd r21, Z+9\n"
+        "\tcall fr_avr_umul32\n"
+        /* bits 28..59 of p: its bytes 3..7 >> 4, in r24:r21 */
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tlsr r25\n\tror r24\n\tror r23\n\tror r22\n\tror r21\n"
+        "\tcp r21, r10\n\tcpc r22, r11\n\tcpc r23, r12\n\tcpc r24, r13\n"
+        "\tldi r24, 0\n"
+        "\tadc r24, r24\n"        /* xx > that */
+        "\trjmp 10f\n"
+        "9:\tldi r24, 0\n"
+        "10:\tclr r1\n"
+        "\tpop r29\n\tpop r28\n\tpop r17\n\tpop r16\n\tpop r14\n"
+        "\tpop r13\n\tpop r12\n\tpop r11\n\tpop r10\n\tpop r9\n\tpop r8\n"
+        "\tpop r7\n\tpop r6\n\tpop r5\n\tpop r4\n\tpop r3\n\tpop r2\n"
+        "\tret\n"
+        /* xx += (|A v_i - B v_j| >> 14)^2, A = r19:r18, B = r21:r20 */
+        "fr_avr_sm_x:\n"
+        FR_AVR_SM_MULS("r18", "r19", "r16", "r17", "r2", "r3", "r4", "r5")
+        FR_AVR_SM_MULS("r20", "r21", "r22", "r23", "r6", "r7", "r8", "r9")
+        "\tsub r2, r6\n\tsbc r3, r7\n\tsbc r4, r8\n\tsbc r5, r9\n"
+        "\tsbrs r5, 7\n\trjmp 1f\n"
+        "\tcom r5\n\tcom r4\n\tcom r3\n\tcom r2\n\tsec\n"
+        "\tadc r2, r14\n\tadc r3, r14\n\tadc r4, r14\n\tadc r5, r14\n"
+        "1:\tlsl r3\n\trol r4\n\trol r5\n\tlsl r3\n\trol r4\n\trol r5\n"
+        "\tmul r4, r4\n\tadd r10, r0\n\tadc r11, r1\n\tadc r12, r14\n\tadc r13, r14\n"
+        "\tmul r5, r5\n\tadd r12, r0\n\tadc r13, r1\n"
+        "\tmul r4, r5\n"
+        "\tadd r11, r0\n\tadc r12, r1\n\tadc r13, r14\n"
+        "\tadd r11, r0\n\tadc r12, r1\n\tadc r13, r14\n"
         "\tret\n"
         ".popsection\n");
 #endif
@@ -677,6 +826,14 @@ fr_i128 fr_mul128(int64_t a, int64_t b)
  * fr_rsqrt32's seed on [1/4, 1] in steps of 1/64. Between two knots the seed
  * is their chord, which lies above the convex 1/sqrt by less than
  * (1/64)^2 / 8 * f''/f = 2^-14.4 / x^2 relative: 2^-11.4 at x = 1/4. */
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && FR_ROM_IS_FLASH
+#define FR_AVR_RSQRT 1   /* fr_rsqrt32 in assembly (below), reading the knots with LPM */
+#else
+#define FR_AVR_RSQRT 0
+#endif
+#if FR_AVR_RSQRT
+__attribute__((used))
+#endif
 static const uint16_t FR_ROM rsqrt_knot[49] = {
     32768, 30811, 29020, 27372, 25849, 24437, 23121, 21893, 20742, 19661,
     18643, 17682, 16773, 15911, 15093, 14314, 13573, 12865, 12189, 11542,
@@ -685,7 +842,119 @@ static const uint16_t FR_ROM rsqrt_knot[49] = {
     2262, 1954, 1653, 1360, 1075, 796, 524, 259, 0,
 };
 
+#if FR_AVR_RSQRT
+/* fr_rsqrt32 on the AVR: the C below, step by step in the registers, where
+ * avr-gcc's took a full register save, five library products, a 64-bit
+ * subtraction and a shift call (~720 cycles; these ~350). The same integers:
+ * tests/c/avr_arith_tests.c compares the two on the chip (FR_AVR_REF builds
+ * the C as fr_rsqrt32_ref). x in r25:r22, the result in r25:r22; r17 holds
+ * zero, y lives in r29:r28 across fr_avr_umul32 (which keeps them). */
+__asm__(".pushsection .text.fr_rsqrt32,\"ax\",@progbits\n"
+        ".global fr_rsqrt32\n"
+        "fr_rsqrt32:\n"
+        "\tpush r16\n\tpush r17\n\tpush r28\n\tpush r29\n"
+        "\tclr r17\n"
+        /* k0, k1 = knots i, i+1, i = (x >> 26) - 16 */
+        "\tmov r30, r25\n"
+        "\tlsr r30\n"
+        "\tandi r30, 0xfe\n"
+        "\tldi r31, 0\n"
+        "\tsubi r30, lo8(-(rsqrt_knot - 32))\n"
+        "\tsbci r31, hi8(-(rsqrt_knot - 32))\n"
+        "\tlpm r20, Z+\n\tlpm r21, Z+\n"     /* k0 */
+        "\tlpm r26, Z+\n\tlpm r27, Z\n"      /* k1 */
+        /* f = (x >> 10) & 0xffff in r19:r18 */
+        "\tmov r0, r25\n\tmov r19, r24\n\tmov r18, r23\n"
+        "\tlsr r0\n\tror r19\n\tror r18\n"
+        "\tlsr r0\n\tror r19\n\tror r18\n"
+        /* d = k0 - k1 in r31:r30; t = (d f) >> 16 in r27:r26 (byte 1 in r16) */
+        "\tmovw r30, r20\n\tsub r30, r26\n\tsbc r31, r27\n"
+        "\tmul r30, r18\n\tmov r16, r1\n\tclr r26\n\tclr r27\n"
+        "\tmul r30, r19\n\tadd r16, r0\n\tadc r26, r1\n\tadc r27, r17\n"
+        "\tmul r31, r18\n\tadd r16, r0\n\tadc r26, r1\n\tadc r27, r17\n"
+        "\tmul r31, r19\n\tadd r26, r0\n\tadc r27, r1\n"
+        /* y = 2^15 + k0 - t in r29:r28, 2^16 cut to 2^16 - 1: k0 - t <= 2^15, and
+         * adding 2^15 carries (SUBI 0x80 leaves C clear) for 2^15 alone */
+        "\tmovw r28, r20\n\tsub r28, r26\n\tsbc r29, r27\n"
+        "\tsubi r29, 0x80\n"
+        "\tbrcs 1f\n"
+        "\tldi r28, 0xff\n\tldi r29, 0xff\n"
+        /* y^2 in r21:r18 */
+        "1:\tmul r28, r28\n\tmovw r18, r0\n"
+        "\tmul r29, r29\n\tmovw r20, r0\n"
+        "\tmul r28, r29\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        "\tadd r19, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        /* p = x y^2; rs = the high word of 2^62 - p, in r31:r30:r27:r26: the
+         * low word's 0 - lo borrows for lo != 0 */
+        "\tcall fr_avr_umul32\n"
+        "\tcp r1, r18\n\tcpc r1, r19\n\tcpc r1, r20\n\tcpc r1, r21\n"
+        "\tldi r26, 0\n\tldi r27, 0\n\tldi r30, 0\n\tldi r31, 0x40\n"
+        "\tsbc r26, r22\n\tsbc r27, r23\n\tsbc r30, r24\n\tsbc r31, r25\n"
+        /* u = |rs| < 2^20 in r30:r27:r26, T = rs < 0 */
+        "\tbst r31, 7\n"
+        "\tbrtc 2f\n"
+        "\tcom r31\n\tcom r30\n\tcom r27\n\tneg r26\n"
+        "\tsbci r27, 0xff\n\tsbci r30, 0xff\n\tsbci r31, 0xff\n"
+        /* c1 = ((y >> 8) u + (((y & 0xff) u) >> 8)) >> 8 in r25:r23 */
+        "2:\tmul r28, r26\n\tmov r18, r1\n"
+        "\tmul r28, r30\n\tmov r19, r0\n\tmov r20, r1\n"
+        "\tmul r28, r27\n\tadd r18, r0\n\tadc r19, r1\n\tadc r20, r17\n"
+        "\tmul r29, r26\n\tmovw r22, r0\n"
+        "\tmul r29, r30\n\tmovw r24, r0\n"
+        "\tmul r29, r27\n\tadd r23, r0\n\tadc r24, r1\n\tadc r25, r17\n"
+        "\tadd r22, r18\n\tadc r23, r19\n\tadc r24, r20\n\tadc r25, r17\n"
+        /* v = u >> 4 in r27:r26; w = v^2, its high half in r21:r20 */
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tlsr r30\n\tror r27\n\tror r26\n"
+        "\tmul r26, r26\n\tmov r18, r1\n"
+        "\tmul r27, r27\n\tmovw r20, r0\n"
+        "\tmul r26, r27\n"
+        "\tadd r18, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        "\tadd r18, r0\n\tadc r20, r1\n\tadc r21, r17\n"
+        /* q = (w >> 16)(y >> 2) in r31:r30:r27:r26 */
+        "\tmovw r18, r28\n"
+        "\tlsr r19\n\tror r18\n\tlsr r19\n\tror r18\n"
+        "\tmul r20, r18\n\tmovw r26, r0\n"
+        "\tmul r21, r19\n\tmovw r30, r0\n"
+        "\tmul r20, r19\n\tadd r27, r0\n\tadc r30, r1\n\tadc r31, r17\n"
+        "\tmul r21, r18\n\tadd r27, r0\n\tadc r30, r1\n\tadc r31, r17\n"
+        /* 3q in r21:r18, c2 = 3q >> 22 in r27:r26 */
+        "\tmovw r18, r26\n\tmovw r20, r30\n"
+        "\tlsl r18\n\trol r19\n\trol r20\n\trol r21\n"
+        "\tadd r18, r26\n\tadc r19, r27\n\tadc r20, r30\n\tadc r21, r31\n"
+        "\tclr r27\n"
+        "\tlsl r20\n\trol r21\n\trol r27\n"
+        "\tlsl r20\n\trol r21\n\trol r27\n"
+        "\tmov r26, r21\n"
+        /* out = y 2^15 + c2 +- c1 in r21:r18 */
+        "\tclr r18\n\tclr r19\n\tmovw r20, r28\n"
+        "\tlsr r21\n\tror r20\n\tror r19\n"
+        "\tadd r18, r26\n\tadc r19, r27\n\tadc r20, r17\n\tadc r21, r17\n"
+        "\tbrts 3f\n"
+        "\tadd r18, r23\n\tadc r19, r24\n\tadc r20, r25\n\tadc r21, r17\n"
+        "\trjmp 4f\n"
+        "3:\tsub r18, r23\n\tsbc r19, r24\n\tsbc r20, r25\n\tsbc r21, r17\n"
+        /* at most 2^31 */
+        "4:\tcpi r18, 1\n\tcpc r19, r17\n\tcpc r20, r17\n\tldi r26, 0x80\n\tcpc r21, r26\n"
+        "\tbrcs 5f\n"
+        "\tldi r18, 0\n\tldi r19, 0\n\tldi r20, 0\n\tldi r21, 0x80\n"
+        "5:\tmovw r22, r18\n\tmovw r24, r20\n"
+        "\tclr r1\n"
+        "\tpop r29\n\tpop r28\n\tpop r17\n\tpop r16\n"
+        "\tret\n"
+        ".popsection\n");
+#endif
+
+#if !FR_AVR_RSQRT || defined(FR_AVR_REF)
+#if FR_AVR_RSQRT
+uint32_t fr_rsqrt32_ref(uint32_t x);
+uint32_t fr_rsqrt32_ref(uint32_t x)
+#else
 uint32_t fr_rsqrt32(uint32_t x)
+#endif
 {
     unsigned i = (unsigned)fr_shr32(x, 26) - 16u;
     uint32_t f = fr_shr32(x, 10) & 0xffffu;             /* x's place between knots i and i+1, Q.16 */
@@ -723,6 +992,7 @@ uint32_t fr_rsqrt32(uint32_t x)
     out = rs < 0 ? out - c1 : out + c1;
     return out > ((uint32_t)1 << 31) ? (uint32_t)1 << 31 : out;
 }
+#endif
 
 uint32_t fr_recip_q30(uint32_t d)
 {
@@ -764,6 +1034,99 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k)
 #define FR_AVR_STEP static
 #endif
 
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && FR_AVR_RSQRT
+/* fr_isqrt64 on the AVR: the C below (kept as fr_isqrt64_ref for avr-arith,
+ * FR_AVR_REF) in one frame of pushes, where avr-gcc's two took full register
+ * saves and its walk called 64-bit shifts, compares and sums. x in r25:r18
+ * (kept in r9:r2), the root in r25:r22 (r13:r10 while it is made); the
+ * estimate r = min(p >> s, 2^32 - 1), p = hi y, s = 30 + e/2, from p's top
+ * word (s >= 32: fr_shr32_v) or from p << (32 - s) with the bits that leave
+ * (s = 30, 31); then the walk on diff = x - r^2 (r9:r2, |diff| < 2^63):
+ * up while diff < 0 (diff += 2r - 1, r--), down while diff >= 2r + 1. */
+__asm__(".pushsection .text.fr_isqrt64,\"ax\",@progbits\n"
+        ".global fr_isqrt64\n"
+        "fr_isqrt64:\n"
+        "\tpush r2\n\tpush r3\n\tpush r4\n\tpush r5\n\tpush r6\n\tpush r7\n"
+        "\tpush r8\n\tpush r9\n\tpush r10\n\tpush r11\n\tpush r12\n\tpush r13\n"
+        "\tpush r16\n\tpush r17\n"
+        "\tclr r17\n"
+        "\tmovw r2, r18\n\tmovw r4, r20\n\tmovw r6, r22\n\tmovw r8, r24\n"
+        "\tclr r10\n\tclr r11\n\tmovw r12, r10\n"   /* x = 0: 0 */
+        "\tmov r0, r18\n\tor r0, r19\n\tor r0, r20\n\tor r0, r21\n"
+        "\tor r0, r22\n\tor r0, r23\n\tor r0, r24\n\tor r0, r25\n"
+        "\tbrne 1f\n"
+        "\trjmp 9f\n"
+        /* e = clz & ~1 (r16), hi = x << e >> 32 (r13:r10), y = fr_rsqrt32(hi) */
+        "1:\tcall fr_clz64\n"
+        "\tmov r16, r24\n\tandi r16, 0xfe\n"
+        "\tmovw r18, r2\n\tmovw r20, r4\n\tmovw r22, r6\n\tmovw r24, r8\n"
+        "\tcall fr_top32\n"
+        "\tmovw r10, r22\n\tmovw r12, r24\n"
+        "\tcall fr_rsqrt32\n"
+        /* p = hi y */
+        "\tmovw r18, r22\n\tmovw r20, r24\n"
+        "\tmovw r22, r10\n\tmovw r24, r12\n"
+        "\tcall fr_avr_umul32\n"
+        "\tlsr r16\n"            /* e/2 */
+        "\tcpi r16, 2\n"
+        "\tbrlo 2f\n"
+        "\tmov r20, r16\n\tsubi r20, 2\n"   /* s - 32 */
+        "\tcall fr_shr32_v\n"
+        "\trjmp 4f\n"
+        /* s = 30 + e/2 < 32: p << (2 - e/2), the bits out of r25 in r26 */
+        "2:\tclr r26\n"
+        "\tldi r27, 2\n\tsub r27, r16\n"
+        "3:\tlsl r21\n\trol r22\n\trol r23\n\trol r24\n\trol r25\n\trol r26\n"
+        "\tdec r27\n\tbrne 3b\n"
+        "\ttst r26\n"
+        "\tbreq 4f\n"
+        "\tldi r22, 0xff\n\tldi r23, 0xff\n\tmovw r24, r22\n"   /* at most 2^32 - 1 */
+        /* r, r^2, diff = x - r^2 */
+        "4:\tmovw r10, r22\n\tmovw r12, r24\n"
+        "\tmovw r18, r22\n\tmovw r20, r24\n"
+        "\tcall fr_avr_umul32\n"
+        "\tsub r2, r18\n\tsbc r3, r19\n\tsbc r4, r20\n\tsbc r5, r21\n"
+        "\tsbc r6, r22\n\tsbc r7, r23\n\tsbc r8, r24\n\tsbc r9, r25\n"
+        /* while diff < 0: diff += 2r - 1, r-- */
+        "5:\tsbrs r9, 7\n"
+        "\trjmp 6f\n"
+        "\tmovw r18, r10\n\tmovw r20, r12\n\tclr r22\n"
+        "\tlsl r18\n\trol r19\n\trol r20\n\trol r21\n\trol r22\n"
+        "\tsubi r18, 1\n\tsbci r19, 0\n\tsbci r20, 0\n\tsbci r21, 0\n\tsbci r22, 0\n"
+        "\tadd r2, r18\n\tadc r3, r19\n\tadc r4, r20\n\tadc r5, r21\n"
+        "\tadc r6, r22\n\tadc r7, r17\n\tadc r8, r17\n\tadc r9, r17\n"
+        "\tldi r18, 1\n"
+        "\tsub r10, r18\n\tsbc r11, r17\n\tsbc r12, r17\n\tsbc r13, r17\n"
+        "\trjmp 5b\n"
+        /* while diff >= 2r + 1: diff -= 2r + 1, r++ */
+        "6:\tmovw r18, r10\n\tmovw r20, r12\n\tclr r22\n"
+        "\tlsl r18\n\trol r19\n\trol r20\n\trol r21\n\trol r22\n"
+        "\tori r18, 1\n"
+        "\tcp r2, r18\n\tcpc r3, r19\n\tcpc r4, r20\n\tcpc r5, r21\n"
+        "\tcpc r6, r22\n\tcpc r7, r17\n\tcpc r8, r17\n\tcpc r9, r17\n"
+        "\tbrlo 9f\n"
+        "\tsub r2, r18\n\tsbc r3, r19\n\tsbc r4, r20\n\tsbc r5, r21\n"
+        "\tsbc r6, r22\n\tsbc r7, r17\n\tsbc r8, r17\n\tsbc r9, r17\n"
+        "\tsec\n"
+        "\tadc r10, r17\n\tadc r11, r17\n\tadc r12, r17\n\tadc r13, r17\n"
+        "\trjmp 6b\n"
+        "9:\tmovw r22, r10\n\tmovw r24, r12\n"
+        "\tclr r1\n"
+        "\tpop r17\n\tpop r16\n"
+        "\tpop r13\n\tpop r12\n\tpop r11\n\tpop r10\n\tpop r9\n\tpop r8\n"
+        "\tpop r7\n\tpop r6\n\tpop r5\n\tpop r4\n\tpop r3\n\tpop r2\n"
+        "\tret\n"
+        ".popsection\n");
+#define FR_AVR_ISQRT64 1
+#else
+#define FR_AVR_ISQRT64 0
+#endif
+
+#if !FR_AVR_ISQRT64 || defined(FR_AVR_REF)
+#if FR_AVR_ISQRT64
+#define fr_isqrt64 fr_isqrt64_ref
+uint32_t fr_isqrt64_ref(uint64_t x);
+#endif
 /* fr_isqrt64 from the estimate y = fr_rsqrt32(hi), hi = x << e in [2^30, 2^32) */
 FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned e)
 {
@@ -796,6 +1159,10 @@ uint32_t fr_isqrt64(uint64_t x)
     hi = fr_top32(x, e);                       /* [2^30, 2^32) */
     return isqrt64_walk(x, hi, fr_rsqrt32(hi), e);
 }
+#if FR_AVR_ISQRT64
+#undef fr_isqrt64
+#endif
+#endif
 
 /* x / 4^k below 2^62, k in *kp: the discarded low bits cost < 2^-30 relative */
 FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)
@@ -836,8 +1203,12 @@ uint64_t fr_isqrt128(fr_i128 x)
     uint32_t r = fr_isqrt64(isqrt128_cut(x, &k));
     /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
     if (k == 0) return r;
+#if defined(__AVR__)   /* fr_shl's byte moves (the root < 2^63), where these were three bit loops */
+    return (uint64_t)fr_shl((int64_t)r, k);
+#else
     return k >= 32 ? (uint64_t)(r << (k - 32)) << 32
                    : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
+#endif
 }
 
 /* w^2 for w < 2^30, exactly: where the widening product is built from
@@ -887,7 +1258,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     /* s 2^e / 2^64 in [1/4, 1) for even e: e = 4 below 2^60, else 2; then
      * w / sqrt(s) in Q.30 = w y 2^(e/2) / 2^32 */
 #if defined(__AVR__)   /* s >> 60 from the top word: a 64-bit shift is a library loop there */
-    e = fr_hi32(s) >> 28 == 0 ? 4u : 2u;
+    e = fr_hi32(s) < ((uint32_t)1 << 28) ? 4u : 2u;   /* (a compare: >> 28 is a loop there) */
 #else
     e = (s >> 60) == 0 ? 4u : 2u;
 #endif

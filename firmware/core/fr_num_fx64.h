@@ -142,6 +142,29 @@ FR_FAST_INLINE int32_t fk_cut(int32_t x, unsigned s)
 }
 #endif
 
+/* x 2^4 (coordinate -> Q.16) for |x| 2^4 < 2^31: on the AVR four unrolled
+ * shifts of the bit pattern, where avr-gcc loops a bit at a time */
+#if defined(__AVR__) && FK_TO_Q16 == 4
+FR_ALWAYS_INLINE uint32_t fk_q16_bits(uint32_t u)
+{
+    FR_AVR_SHL1(u);
+    FR_AVR_SHL1(u);
+    FR_AVR_SHL1(u);
+    FR_AVR_SHL1(u);
+    return u;
+}
+FR_ALWAYS_INLINE int32_t fk_q16(int32_t x)
+{
+    uint32_t u = fk_q16_bits((uint32_t)x);
+    return u >> 31 ? -(int32_t)~u - 1 : (int32_t)u;   /* the pattern as int32 */
+}
+#define FK_Q16(x) fk_q16(x)
+#define FK_Q16_BITS(u) fk_q16_bits(u)
+#else
+#define FK_Q16(x) ((x) * ((int32_t)1 << FK_TO_Q16))
+#define FK_Q16_BITS(u) ((u) << FK_TO_Q16)
+#endif
+
 /* a.b for vectors whose components are known to fit 31 bits: 32x32
  * products (fr_smul32), which a Cortex-M0 does in a third of the time */
 FR_INLINE int64_t fk_dot3s(const int64_t a[3], const int64_t b[3])
@@ -238,9 +261,42 @@ FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_r
 FR_INLINE void fk_ray_next(fk_ray *r)
 {
     /* |d + (one, 0, 0)|^2 - |d|^2 = 2 one d.x + one^2, which grows by 2 one^2 */
+#if defined(__AVR__) && FR_COORD_FRAC == 12
+    /* the same sums on the bytes in memory, one carry chain each (LDD and STD
+     * leave the carry alone): avr-gcc's took __adddi3 and a full register
+     * save, 270 cycles a pixel where these take about 110. da's 2 one^2 =
+     * 2^25 is 2 in byte 3, d.x's one = 2^12 is 0x10 in byte 1 (SUBI/SBCI of
+     * the negation carry the complement of the borrow up). */
+    uint8_t t;
+    (void)sizeof(char[offsetof(fk_ray, a) == 24 && offsetof(fk_ray, da) == 32 ? 1 : -1]);
+    __asm__ volatile(
+        "ldd r18, Z+32\n\tldd r19, Z+33\n\tldd r20, Z+34\n\tldd r21, Z+35\n\t"
+        "ldd r22, Z+36\n\tldd r23, Z+37\n\tldd r24, Z+38\n\tldd r25, Z+39\n\t"
+        "ldd %0, Z+24\n\tadd %0, r18\n\tstd Z+24, %0\n\t"
+        "ldd %0, Z+25\n\tadc %0, r19\n\tstd Z+25, %0\n\t"
+        "ldd %0, Z+26\n\tadc %0, r20\n\tstd Z+26, %0\n\t"
+        "ldd %0, Z+27\n\tadc %0, r21\n\tstd Z+27, %0\n\t"
+        "ldd %0, Z+28\n\tadc %0, r22\n\tstd Z+28, %0\n\t"
+        "ldd %0, Z+29\n\tadc %0, r23\n\tstd Z+29, %0\n\t"
+        "ldd %0, Z+30\n\tadc %0, r24\n\tstd Z+30, %0\n\t"
+        "ldd %0, Z+31\n\tadc %0, r25\n\tstd Z+31, %0\n\t"
+        "subi r21, 0xfe\n\tsbci r22, 0xff\n\tsbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n\t"
+        "std Z+35, r21\n\tstd Z+36, r22\n\tstd Z+37, r23\n\tstd Z+38, r24\n\tstd Z+39, r25\n\t"
+        "ldd r19, Z+1\n\tldd r20, Z+2\n\tldd r21, Z+3\n\tldd r22, Z+4\n\t"
+        "ldd r23, Z+5\n\tldd r24, Z+6\n\tldd r25, Z+7\n\t"
+        "subi r19, 0xf0\n\tsbci r20, 0xff\n\tsbci r21, 0xff\n\tsbci r22, 0xff\n\t"
+        "sbci r23, 0xff\n\tsbci r24, 0xff\n\tsbci r25, 0xff\n\t"
+        "std Z+1, r19\n\tstd Z+2, r20\n\tstd Z+3, r21\n\tstd Z+4, r22\n\t"
+        "std Z+5, r23\n\tstd Z+6, r24\n\tstd Z+7, r25"
+        : "=&r"(t)
+        : "z"(r)
+        : "r18", "r19", "r20", "r21", "r22", "r23", "r24", "r25", "memory");
+    (void)t;
+#else
     r->a += r->da;
     r->da += 2 * FK_ONE_SQ;
     r->d[0] += FR_COORD_ONE;
+#endif
 }
 
 /* Starts a sphere's exact row state at the pixel whose ray is r. */
@@ -284,12 +340,59 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
     /* in place, and d2e 2^25 by fr_shl's and fr_asr's byte moves (fr_fixed.c),
      * where a product by 2^25 (fr_i128_mac) took its negations and byte rows */
     fr_i128_add_to(&st->disc, &st->ddisc);
+#if FR_COORD_FRAC == 12
+    {
+        /* ddisc += d2e 2^25 and bh += m.x 2^12 on the bytes in memory: 2^25 is
+         * d2e 2^1 from byte 3 up and 2^12 is m.x 2^4 from byte 1 up, then the
+         * sign bytes (|d2e| < 2^56, so d2e 2^1 keeps its sign in bit 63), where
+         * fr_shl, fr_asr, a 16-byte temporary, __ashldi3 and __adddi3 took four
+         * times the cycles. The same integers. */
+        uint64_t d2 = (uint64_t)p->d2e;
+        uint32_t lo = (uint32_t)d2, hi = fr_hi32(d2), m0 = (uint32_t)p->m[0];
+        uint8_t sg, t, ext;
+        (void)sizeof(char[offsetof(fk_row, ddisc) == 16 && offsetof(fk_row, bh) == 32 ? 1 : -1]);
+        __asm__ volatile(
+            "lsl %A[lo]\n\trol %B[lo]\n\trol %C[lo]\n\trol %D[lo]\n\t"
+            "rol %A[hi]\n\trol %B[hi]\n\trol %C[hi]\n\trol %D[hi]\n\t"
+            "mov %[sg], %D[hi]\n\tlsl %[sg]\n\tsbc %[sg], %[sg]\n\t"
+            "ldd %[t], Z+19\n\tadd %[t], %A[lo]\n\tstd Z+19, %[t]\n\t"
+            "ldd %[t], Z+20\n\tadc %[t], %B[lo]\n\tstd Z+20, %[t]\n\t"
+            "ldd %[t], Z+21\n\tadc %[t], %C[lo]\n\tstd Z+21, %[t]\n\t"
+            "ldd %[t], Z+22\n\tadc %[t], %D[lo]\n\tstd Z+22, %[t]\n\t"
+            "ldd %[t], Z+23\n\tadc %[t], %A[hi]\n\tstd Z+23, %[t]\n\t"
+            "ldd %[t], Z+24\n\tadc %[t], %B[hi]\n\tstd Z+24, %[t]\n\t"
+            "ldd %[t], Z+25\n\tadc %[t], %C[hi]\n\tstd Z+25, %[t]\n\t"
+            "ldd %[t], Z+26\n\tadc %[t], %D[hi]\n\tstd Z+26, %[t]\n\t"
+            "ldd %[t], Z+27\n\tadc %[t], %[sg]\n\tstd Z+27, %[t]\n\t"
+            "ldd %[t], Z+28\n\tadc %[t], %[sg]\n\tstd Z+28, %[t]\n\t"
+            "ldd %[t], Z+29\n\tadc %[t], %[sg]\n\tstd Z+29, %[t]\n\t"
+            "ldd %[t], Z+30\n\tadc %[t], %[sg]\n\tstd Z+30, %[t]\n\t"
+            "ldd %[t], Z+31\n\tadc %[t], %[sg]\n\tstd Z+31, %[t]\n\t"
+            "mov %[sg], %D[m]\n\tlsl %[sg]\n\tsbc %[sg], %[sg]\n\tmov %[ext], %[sg]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "lsl %A[m]\n\trol %B[m]\n\trol %C[m]\n\trol %D[m]\n\trol %[ext]\n\t"
+            "ldd %[t], Z+33\n\tadd %[t], %A[m]\n\tstd Z+33, %[t]\n\t"
+            "ldd %[t], Z+34\n\tadc %[t], %B[m]\n\tstd Z+34, %[t]\n\t"
+            "ldd %[t], Z+35\n\tadc %[t], %C[m]\n\tstd Z+35, %[t]\n\t"
+            "ldd %[t], Z+36\n\tadc %[t], %D[m]\n\tstd Z+36, %[t]\n\t"
+            "ldd %[t], Z+37\n\tadc %[t], %[ext]\n\tstd Z+37, %[t]\n\t"
+            "ldd %[t], Z+38\n\tadc %[t], %[sg]\n\tstd Z+38, %[t]\n\t"
+            "ldd %[t], Z+39\n\tadc %[t], %[sg]\n\tstd Z+39, %[t]"
+            : [lo] "+r"(lo), [hi] "+r"(hi), [m] "+r"(m0), [sg] "=&r"(sg), [t] "=&r"(t),
+              [ext] "=&r"(ext)
+            : "z"(st)
+            : "memory");
+    }
+#else
     {
         fr_i128 d2;
         d2.lo = (uint64_t)fr_shl(p->d2e, 2 * FR_COORD_FRAC + 1);   /* the bit pattern */
         d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
         fr_i128_add_to(&st->ddisc, &d2);
     }
+#endif
 #else
     {
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
@@ -304,7 +407,9 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
 #endif
     }
 #endif
+#if !(defined(__AVR__) && defined(__AVR_HAVE_MUL__) && FR_COORD_FRAC == 12)   /* (there: above) */
     st->bh += (int64_t)p->m[0] * FR_COORD_ONE;
+#endif
     return hit;
 }
 
@@ -419,7 +524,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         int32_t dc = (int32_t)r->d[c];
 #if defined(__AVR__)
         /* fr_rsr_up itself, one copy in flash: fewer bytes than the words */
-        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) +
+        uint32_t r32 = FK_Q16_BITS((uint32_t)pp->m[c]) +
                        (uint32_t)fr_rsr_up(fr_smul32((int32_t)h->t30, dc), 14 + FR_COORD_FRAC);
 #else
         uint32_t dm = dc < 0 ? 0u - (uint32_t)dc : (uint32_t)dc;
@@ -433,7 +538,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
 #endif
         rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
         /* |C| <= FR_COORD_MAX < 2^27: C in Q.16 is a 32-bit product */
-        h->p[c] = (int64_t)(sp->center[c] * ((int32_t)1 << FK_TO_Q16)) + rel[c];
+        h->p[c] = (int64_t)FK_Q16(sp->center[c]) + rel[c];
     }
     fk_normal(pp, sp, rel, h->n);
     if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
@@ -454,7 +559,7 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     (void)f;
     (void)lu;   /* the direction is kept as its pieces (h->ld) instead */
     for (c = 0; c < 3; c++)   /* (as the hit point: L in Q.16 fits 32 bits) */
-        h->lv[c] = (int64_t)(s->lights[l][c] * ((int32_t)1 << FK_TO_Q16)) - h->p[c];
+        h->lv[c] = (int64_t)FK_Q16(s->lights[l][c]) - h->p[c];
     h->nl = fr_dir3(h->lv, &h->ld) ? fr_dir_dot(&h->ld, h->n) : 0;
     return h->nl;
 }
@@ -627,7 +732,8 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
         for (c = 0; c < 3; c++) {
             uint32_t cd = a->color[c] * d23, v = cd + s23;                 /* cd < 2^32 */
             /* wrapped, or at least 255.5 levels: saturated */
-            out[c] = (uint8_t)(v < cd || v >= 0x7fc00000u ? 255u : (v + ((uint32_t)1 << 22)) >> 23);
+            /* (fr_shr32: byte moves on the AVR, where >> 23 is a loop of 23 bits) */
+            out[c] = (uint8_t)(v < cd || v >= 0x7fc00000u ? 255u : fr_shr32(v + ((uint32_t)1 << 22), 23));
         }
         return;
     }
@@ -649,8 +755,13 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
  * origin, or NULL for plane pixel (i, j). Only copies: a segment whose
  * candidates are all culled by their boxes needs nothing else (fk_seg_ready
  * makes the rest on the first test). */
+#if defined(__AVR__)   /* in line in its two callers: its seven arguments took a register save */
+FR_ALWAYS_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
+                                  const int64_t d16[3], const int32_t *light, const fr_dir *dir)
+#else
 FR_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
                            const int64_t d16[3], const int32_t *light, const fr_dir *dir)
+#endif
 {
     int k;
     g->a = a;
@@ -707,7 +818,14 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
                                           : (int32_t)((uint32_t)dk << (14 - bits)));   /* exact */
         }
     }
+#if defined(__AVR__)   /* v^2 = |v|^2 by the in-line product, where each was a call */
+    for (k = 0; k < 3; k++) {
+        uint16_t m = (uint16_t)(g->v[k] < 0 ? -g->v[k] : g->v[k]);   /* |v| < 2^14 */
+        g->vv += FR_MUL16U_NOW(m, m);
+    }
+#else
     for (k = 0; k < 3; k++) g->vv += (uint32_t)FR_MUL16S(g->v[k], g->v[k]);   /* < 3 * 2^28 */
+#endif
     /* what the margin owes the segment: its far end misses the light by
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
      * sphere's offset by 2^sh Q.16 units, sh from |a - C| <= |d16| + |C - L| */
@@ -775,7 +893,19 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
  * top(u) / 2^8 + 16 plus the segment's own slack (fk_seg_init), so a sphere
  * the exact test would find is never rejected. FR_NO_CULLING turns it off,
  * so the pipeline test compares with and without it. */
-FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
+/* On the AVR the same test in assembly (fr_fixed.c's fr_avr_seg_misses, from
+ * the sphere's centre and radius, the light, and the segment's v, vv and slack,
+ * which follow each other in fk_seg); the C is kept as fk_seg_misses_ref for
+ * tests/c/avr_arith_tests.c to compare with (FR_AVR_REF). */
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__) && !defined(FR_NO_CULLING)
+#define FK_AVR_SEG_MISSES 1
+#define FK_SEG_MISSES_C fk_seg_misses_ref
+#else
+#define FK_AVR_SEG_MISSES 0
+#define FK_SEG_MISSES_C fk_seg_misses
+#endif
+#if !FK_AVR_SEG_MISSES || defined(FR_AVR_REF)
+FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
 {
 #ifndef FR_NO_CULLING
     int32_t u[3], x[3];
@@ -814,6 +944,18 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
     return false;
 #endif
 }
+#endif
+#if FK_AVR_SEG_MISSES
+uint8_t fr_avr_seg_misses(const int32_t *cr, const int32_t *light, const int16_t *gv);
+
+FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
+{
+    (void)sizeof(char[offsetof(fr_sphere, center) == 0 && offsetof(fr_sphere, radius) == 12 &&
+                      offsetof(fk_seg, vv) == offsetof(fk_seg, v) + 6 &&
+                      offsetof(fk_seg, slack) == offsetof(fk_seg, v) + 10 ? 1 : -1]);
+    return fr_avr_seg_misses(sp->center, g->light, g->v) != 0;
+}
+#endif
 
 /* Does sphere sp have a root t in (eps/|d|, 1 - eps/|d|) on the segment?
  * The origin's offset from the sphere decides self-shadow acne, so it is kept
@@ -856,11 +998,21 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     return true;
 }
 
+/* Off the AVR, fk_seg_hits itself, filters first. On the AVR the exact test
+ * alone (fk_seg_exact), a function of its own under the filters in line in
+ * segment_blocked (fk_seg_hits below), so the most frequent answer
+ * (fk_seg_misses's) returns without the full register save of this one's
+ * 64-bit temporaries. */
+#if defined(__AVR__)
+FR_NOINLINE static bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
+#else
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+#endif
 {
     int64_t bh, c, sq, u0, u1, lo, hi;
     unsigned sh;
     fr_i128 disc;
+#if !defined(__AVR__)
 #if FK_NEAR_CULL
     /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
     if (fr_umul32(pp->near, g->y) > g->far_t) return false;
@@ -869,6 +1021,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 #endif
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
+#endif
     if (!fk_seg_quad(g, sp, &bh, &c, &sh)) return false;
     disc = fk_disc(bh, fk_seg_dd(g), c);
     if (fr_i128_neg_p(disc)) return false;
@@ -881,6 +1034,21 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     u1 = -bh + sq;
     return (u0 > lo && u0 < hi) || (u1 > lo && u1 < hi);
 }
+
+#if defined(__AVR__)
+FR_ALWAYS_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+{
+#if FK_NEAR_CULL
+    if (fr_umul32(pp->near, g->y) > g->far_t) return false;   /* (as above) */
+#endif
+    if (!g->ready) fk_seg_ready(g);
+    if (fk_seg_misses(g, sp)) return false;
+#if !FK_NEAR_CULL
+    (void)pp;
+#endif
+    return fk_seg_exact(g, sp);
+}
+#endif
 
 /* --- plane shadows by runs (fr_render.c and fr_run.h, FK_PLANE_RUNS) ---
  * For a plane point X and a sphere strictly between the plane and the light

@@ -3,7 +3,7 @@
  * FR_MUL16U/FR_MUL16S, the in-line FR_MUL16U_NOW, the unrolled shifts, and
  * fx64's 32x32 -> 64 products (fr_avr_umul32, fr_avr_smul32), its 64-bit
  * shifts (fr_asr, fr_rsr_up, fr_shl, fr_u64_rsr_up, fr_top32) and fr_clz64, fk_cut's
- * fr_avr_cut32, and its exact
+ * fr_avr_cut32, fr_rsqrt32's assembly (against its C), and its exact
  * 64x64 -> 128 one (fr_mul128 by fr_avr_mac64) and 128-bit sums,
  * each against what avr-gcc computes from plain C (its own 32-bit multiply
  * and shift loops), over edge and pseudo-random operands. The host's tests
@@ -11,8 +11,10 @@
  * "avr-arith: CHECKS checks, FAILURES failures". */
 #include <avr/io.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "../../firmware/core/fr_fixed.h"
+#include "../../firmware/core/fr_render.h"   /* fx64's fk_seg_misses and its C (FR_AVR_REF) */
 
 #define UBRR ((F_CPU + 4UL * 115200UL) / (8UL * 115200UL) - 1UL)
 
@@ -169,6 +171,61 @@ static void rounding(uint32_t hi, uint32_t lo, unsigned s)
 
 /* fr_u64_rsr_up (1 <= s <= 32, a result below 2^32) and fr_top32 (e < 64), the
  * register routines of fr_fixed.c, against the library's 64-bit shifts */
+uint32_t fr_rsqrt32_ref(uint32_t x);
+uint32_t fr_isqrt64_ref(uint64_t x);
+
+static volatile uint64_t vq;
+
+/* fr_isqrt64's assembly against its C, and the floor it promises */
+static void isqrt64_pair(uint64_t x)
+{
+    uint32_t r;
+    vq = x;
+    r = fr_isqrt64(vq);
+    check(r == fr_isqrt64_ref(vq));
+    check((uint64_t)r * r <= x && (r == 0xFFFFFFFFu || ((uint64_t)r + 1) * ((uint64_t)r + 1) > x));
+}
+
+/* fk_seg_misses (fr_avr_seg_misses) against its C on a sphere, a light and a
+ * segment direction as the renderer makes them: |C|, |L|, R < 2^27, v's top
+ * component in [2^13, 2^14) (fk_seg_ready), vv = |v|^2, a slack of 16 and up */
+static void seg_misses_pair(int32_t cx, int32_t cy, int32_t cz, int32_t r, const int32_t l[3],
+                            int16_t v0, int16_t v1, int16_t v2, uint32_t slack)
+{
+    fr_sphere sp;
+    fk_seg g;
+    memset(&sp, 0, sizeof sp);
+    memset(&g, 0, sizeof g);
+    sp.center[0] = cx;
+    sp.center[1] = cy;
+    sp.center[2] = cz;
+    sp.radius = r;
+    g.light = l;
+    g.v[0] = v0;
+    g.v[1] = v1;
+    g.v[2] = v2;
+    g.vv = (uint32_t)((int32_t)v0 * v0 + (int32_t)v1 * v1 + (int32_t)v2 * v2);
+    g.slack = slack;
+    check(fk_seg_misses(&g, &sp) == fk_seg_misses_ref(&g, &sp));
+}
+
+static int32_t rnd_coord(unsigned bits)   /* |x| < 2^bits */
+{
+    uint32_t m = rnd32() >> (32u - bits);
+    return rnd32() & 1u ? -(int32_t)m : (int32_t)m;
+}
+
+static int16_t rnd_v(void)
+{
+    return (int16_t)rnd_coord(14);
+}
+
+static void rsqrt_pair(uint32_t x)
+{
+    vx = x;
+    check(fr_rsqrt32(vx) == fr_rsqrt32_ref(vx));
+}
+
 static void wide_shifts(uint64_t x, unsigned s)
 {
     unsigned e = s % 64u, r = s % 32u + 1u;
@@ -272,6 +329,55 @@ int main(void)
     signed_shifts(-((int64_t)1 << 40) - 1, 40);
     wide_shifts(0xFFFFFFFFu, 0);                /* the rounding carry through every low byte */
     wide_shifts((uint64_t)0xFFFFFFFFu << 31, 31);
+    /* fr_rsqrt32's assembly against its C (fr_rsqrt32_ref, FR_AVR_REF): both
+     * ends, each knot and its neighbours, and random words of [2^30, 2^32) */
+    for (k = 0; k < 48; k++) {
+        uint32_t at = (uint32_t)(k + 16) << 26;
+        rsqrt_pair(at);
+        rsqrt_pair(at + 1u);
+        rsqrt_pair(at - 1u >= 0x40000000u ? at - 1u : at);
+        rsqrt_pair(at + 0x3FFFFFFu);
+    }
+    rsqrt_pair(0xFFFFFFFFu);
+    for (k = 0; k < 20000; k++) rsqrt_pair(rnd32() | 0x40000000u);
+    for (k = 0; k < 64; k++) {
+        uint64_t b = (uint64_t)1 << k, q = (uint64_t)(uint32_t)(rnd32() >> (k % 32u));
+        isqrt64_pair(b);
+        isqrt64_pair(b - 1u);
+        isqrt64_pair(b + 1u);
+        isqrt64_pair(q * q);
+        isqrt64_pair(q * q - 1u);
+        isqrt64_pair(q * q + 2u * q);         /* (q + 1)^2 - 1 */
+    }
+    isqrt64_pair(0);
+    isqrt64_pair(~(uint64_t)0);
+    isqrt64_pair((uint64_t)0xFFFFFFFFu * 0xFFFFFFFFu);
+    for (k = 0; k < 5000; k++) {
+        uint64_t x = (uint64_t)rnd32() << 32 | rnd32();
+        isqrt64_pair(x >> (rnd32() % 64u));
+    }
+    for (k = 0; k < 6000; k++) {
+        static int32_t l[3];
+        unsigned bits = 1u + (unsigned)(rnd32() % 27u);      /* from near to far */
+        int16_t v0 = rnd_v(), v1 = rnd_v(), v2 = (int16_t)(8192 + (int16_t)(rnd32() % 8192u));
+        l[0] = rnd_coord(bits);
+        l[1] = rnd_coord(bits);
+        l[2] = rnd_coord(bits);
+        seg_misses_pair(rnd_coord(bits), rnd_coord(bits), rnd_coord(bits),
+                        (int32_t)(rnd32() >> (32u - bits)) + 1, l,
+                        k & 1 ? v0 : v2, k & 2 ? v1 : (int16_t)-v2, k & 4 ? v2 : v0,
+                        16u + (rnd32() >> (12u + (unsigned)(k % 20))));
+        /* a near miss: the light on the line through the centre, shifted */
+        seg_misses_pair(l[0] + (int32_t)v0 * 64, l[1] + (int32_t)v1 * 64, l[2] + (int32_t)v2 * 64,
+                        (int32_t)(rnd32() >> 16) + 1, l, v0, v1, v2, 16u);
+    }
+    {
+        static const int32_t l0[3] = {0, 0, 0};
+        seg_misses_pair(0, 0, 0, 4096, l0, 100, 200, 9000, 16u);      /* top = 0 */
+        seg_misses_pair(4096, 0, 0, 4096, l0, 0, 0, 0, 16u);          /* vv = 0 */
+        seg_misses_pair(-((int32_t)1 << 26), ((int32_t)1 << 26) - 1, 5, (int32_t)1 << 26, l0, -16383, 16383, 8192,
+                        (uint32_t)1 << 20);
+    }
     put_s("avr-arith: ");
     put_u32(checks);
     put_s(" checks, ");
