@@ -163,6 +163,23 @@ def test_scene_is_bit_identical_to_sim(board, sim, sim_images, scene_name):
     assert len(diff) == 0, f"{len(diff)} pixels differ from sim, first at row/col {diff[0]}"
 
 
+def test_thumb1_assembly_matches_its_c_form():
+    """fr_fixed.h's ARMv6-M assembly (fr_umul32_asm, fr_i128_add_to) against the C form the
+    other targets and FR_NO_ASM take, on a Cortex-M0 under QEMU (tests/c/thumb1_tests.c):
+    the host build never takes these paths. QEMU exits 1 on any failure."""
+    need("microbit")
+    subprocess.run(["make", "-s", "-C", str(ROOT), "thumb1-arith"], check=True,
+                   capture_output=True)
+    elf = ROOT / "out" / "fw" / "thumb1" / "thumb1_tests.elf"
+    run = subprocess.run([qemu.QEMU, "-M", "microbit", "-nographic", "-monitor", "none",
+                          "-serial", "none", "-semihosting-config", "enable=on,target=native",
+                          "-kernel", str(elf)], capture_output=True, text=True, timeout=300)
+    said = run.stdout + run.stderr
+    m = re.search(r"thumb1: (\d+) checks, (\d+) failures", said)
+    assert m, said
+    assert int(m[1]) > 100_000 and int(m[2]) == 0 and run.returncode == 0, said
+
+
 def test_microbit_suite_within_measured_ticks():
     """fx64 on the Cortex-M0 costs no more on any suite scene than was measured (`make
     floors`; -icount makes the count exact): a change that slows sphere pixels or the row

@@ -436,7 +436,8 @@ int64_t fr_avr_smul32(int32_t a, int32_t b);
 #define fr_umul32(a, b) fr_avr_umul32((a), (b))
 #define fr_smul32(a, b) fr_avr_smul32((a), (b))
 #elif FR_SLOW_WIDE_MUL
-FR_FAST_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
+/* the C form below (any core without the widening multiply) */
+FR_FAST_INLINE uint64_t fr_umul32_c(uint32_t a, uint32_t b)
 {
     uint32_t a0 = a & 0xffffu, a1 = a >> 16, b0 = b & 0xffffu, b1 = b >> 16;
     /* the high word from the three upper partial products and the carries
@@ -446,6 +447,47 @@ FR_FAST_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
     uint32_t hi = a1 * b1 + (mid >> 16) + (mid2 >> 16);
     return ((uint64_t)hi << 32) | (uint32_t)(a * b);
 }
+
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* The same product in Thumb-1 assembly: four MULS of 16-bit halves, the
+ * middle column's carry (rare) by a branch, then one ADDS/ADCS pair; 15
+ * instructions where GCC makes about 21 of the C (it cannot use the carry
+ * flag). Constants keep the C, which folds. tests/c/thumb1_tests.c compares
+ * the two under QEMU. */
+FR_ALWAYS_INLINE uint64_t fr_umul32_asm(uint32_t a, uint32_t b)
+{
+    uint32_t lo = a, bl = b, hi, mid, t;
+    __asm__(".syntax unified\n\t"
+            "lsrs %[hi], %[lo], #16\n\t"     /* a1 */
+            "lsrs %[t], %[bl], #16\n\t"      /* b1 */
+            "uxth %[lo], %[lo]\n\t"          /* a0 */
+            "uxth %[bl], %[bl]\n\t"          /* b0 */
+            "movs %[mid], %[lo]\n\t"
+            "muls %[mid], %[t]\n\t"          /* a0 b1 */
+            "muls %[t], %[hi]\n\t"           /* a1 b1 */
+            "muls %[hi], %[bl]\n\t"          /* a1 b0 */
+            "muls %[lo], %[bl]\n\t"          /* a0 b0 */
+            "adds %[mid], %[mid], %[hi]\n\t" /* the middle column, its carry 2^48 */
+            "bcc 1f\n\t"
+            "movs %[bl], #1\n\t"
+            "lsls %[bl], %[bl], #16\n\t"
+            "adds %[t], %[t], %[bl]\n"
+            "1:\n\t"
+            "lsls %[hi], %[mid], #16\n\t"
+            "lsrs %[mid], %[mid], #16\n\t"
+            "adds %[lo], %[lo], %[hi]\n\t"
+            "adcs %[t], %[t], %[mid]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [bl] "+l"(bl), [hi] "=&l"(hi), [mid] "=&l"(mid), [t] "=&l"(t)
+            :
+            : "cc");
+    return ((uint64_t)t << 32) | lo;
+}
+#define fr_umul32(a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
+    ? fr_umul32_c((a), (b)) : fr_umul32_asm((a), (b)))
+#else
+#define fr_umul32(a, b) fr_umul32_c((a), (b))
+#endif
 
 /* In two's complement a = ua - 2^32 [a < 0], so modulo 2^64
  * a b = ua ub - 2^32 (ub [a < 0] + ua [b < 0]): the unsigned product of the

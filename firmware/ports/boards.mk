@@ -183,6 +183,17 @@ ifneq ($(PROFILE),)
 $(eval $(call board_rules,$(BOARD),$(IMG),$(PFLAGS)))
 endif
 
+# fr_fixed.h's ARMv6-M assembly against its C form, on a Cortex-M0 under QEMU
+# (tests/c/thumb1_tests.c, run by tests/test_boards.py): the boards' crt0 and
+# memory map, semihosting for the result line
+.PHONY: thumb1-arith
+thumb1-arith: $(FW)/thumb1/thumb1_tests.elf
+$(FW)/thumb1/thumb1_tests.elf: tests/c/thumb1_tests.c firmware/ports/cortex-m/crt0.c $(HEADERS) \
+                               firmware/ports/microbit/memory.ld firmware/ports/cortex-m/sections.ld
+	@mkdir -p $(dir $@)
+	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -mcpu=cortex-m0 -T firmware/ports/microbit/memory.ld \
+	  -o $@ tests/c/thumb1_tests.c firmware/ports/cortex-m/crt0.c -lgcc
+
 # flash = what is programmed (.text + .data's initial values); static RAM =
 # .data + .bss + the reserved stack, i.e. everything but the heap (there is none)
 # boards whose compiler is here (a missing one is said, not an error: `make size` is a report)

@@ -1,0 +1,121 @@
+/* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_i128_add_to), run on
+ * a Cortex-M0 under QEMU (tests/test_thumb1.py): each against the C form that
+ * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
+ * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
+ * with QEMU's semihosting for the one line of output
+ * ("thumb1: CHECKS checks, FAILURES failures") and the exit. */
+#include <stdint.h>
+
+#include "../../firmware/core/fr_fixed.h"
+
+#if !defined(__ARM_ARCH_6M__) || defined(FR_NO_ASM)
+#error "tests/c/thumb1_tests.c is the ARMv6-M assembly's test: build it for -mcpu=cortex-m0"
+#endif
+
+static uint32_t checks, failures;
+static uint32_t state = 0x9E3779B9u;
+
+static uint32_t rnd32(void)   /* xorshift32: the same sequence every run */
+{
+    state ^= state << 13;
+    state ^= state >> 17;
+    state ^= state << 5;
+    return state;
+}
+
+static void check(int ok)
+{
+    checks++;
+    if (!ok) failures++;
+}
+
+/* semihosting: op in r0, its argument in r1, by BKPT 0xAB */
+static void semihost(uint32_t op, uintptr_t arg)
+{
+    register uint32_t r0 __asm__("r0") = op;
+    register uintptr_t r1 __asm__("r1") = arg;
+    __asm__ volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
+}
+
+static void put_s(const char *s) { semihost(0x04u, (uintptr_t)s); }   /* SYS_WRITE0 */
+
+static void put_u32(uint32_t v)
+{
+    char d[11];
+    int n = 10;
+    d[10] = 0;
+    do { d[--n] = (char)('0' + v % 10u); v /= 10u; } while (v);
+    put_s(d + n);
+}
+
+/* operands the compiler cannot see through, so the run-time paths are taken */
+static volatile uint32_t va, vb;
+
+static void umul_pair(uint32_t a, uint32_t b)
+{
+    uint64_t want, got;
+    va = a;
+    vb = b;
+    want = fr_umul32_c(va, vb);
+    got = fr_umul32_asm(va, vb);
+    check(got == want);
+    got = fr_umul32(va, vb);   /* the macro's run-time branch */
+    check(got == want);
+    /* and the exact product, from 32-bit products of halves the compiler forms */
+    {
+        uint32_t a0 = a & 0xffffu, a1 = a >> 16, b0 = b & 0xffffu, b1 = b >> 16;
+        uint64_t ref = (uint64_t)(a0 * b0) + ((uint64_t)(a0 * b1) << 16) +
+                       ((uint64_t)(a1 * b0) << 16) + ((uint64_t)(a1 * b1) << 32);
+        check(got == ref);
+    }
+}
+
+static void add128_pair(void)
+{
+    fr_i128 x, y, want;
+    x.lo = ((uint64_t)rnd32() << 32) | rnd32();
+    x.hi = ((uint64_t)rnd32() << 32) | rnd32();
+    y.lo = ((uint64_t)rnd32() << 32) | rnd32();
+    y.hi = ((uint64_t)rnd32() << 32) | rnd32();
+    if (rnd32() & 1u) y.lo = ~x.lo + (rnd32() & 3u);   /* carries through the words */
+    want.lo = x.lo + y.lo;
+    want.hi = x.hi + y.hi + (want.lo < x.lo ? 1u : 0u);
+    fr_i128_add_to(&x, &y);
+    check(x.lo == want.lo && x.hi == want.hi);
+}
+
+static const uint32_t edges[] = {
+    0u, 1u, 2u, 0xffffu, 0x10000u, 0x10001u, 0x7fffffffu, 0x80000000u, 0x80000001u,
+    0xfffeffffu, 0xffff0000u, 0xffff0001u, 0xfffffffeu, 0xffffffffu, 0x40000000u, 0x3fffffffu,
+};
+
+int main(void)
+{
+    unsigned i, j;
+    for (i = 0; i < sizeof edges / sizeof edges[0]; i++)
+        for (j = 0; j < sizeof edges / sizeof edges[0]; j++) umul_pair(edges[i], edges[j]);
+    for (i = 0; i < 200000u; i++) {
+        uint32_t a = rnd32(), b = rnd32();
+        /* also narrower operands, as the kernels pass them */
+        if (i & 1u) a >>= rnd32() & 31u;
+        if (i & 2u) b >>= rnd32() & 31u;
+        umul_pair(a, b);
+    }
+    for (i = 0; i < 20000u; i++) add128_pair();
+    put_s("thumb1: ");
+    put_u32(checks);
+    put_s(" checks, ");
+    put_u32(failures);
+    put_s(" failures\n");
+    /* SYS_EXIT, its reason by value on AArch32: QEMU exits 0 for
+     * ADP_Stopped_ApplicationExit, 1 for any other */
+    semihost(0x18u, failures ? 0x20023u : 0x20026u);
+    for (;;) {}
+}
+
+/* the vector table's first two words; crt0.c's Reset_Handler sets up .data
+ * and .bss (sections.ld, with the micro:bit's memory.ld) and calls main */
+extern uint32_t __stack_top[];
+void Reset_Handler(void);
+__attribute__((section(".vectors"), used))
+static const struct { uint32_t *sp; void (*reset)(void); } vectors = {__stack_top, Reset_Handler};
