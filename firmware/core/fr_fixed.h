@@ -377,6 +377,27 @@ FR_ALWAYS_INLINE void fr_i128_add_to(fr_i128 *x, const fr_i128 *y)
 #define FR_I128_ADD_TO 0
 #endif
 
+/* a + b as int64, for two int32, in 32-bit words: GCC's Thumb-1 code for a
+ * widening 64-bit sum spills its four words to the stack and back */
+FR_ALWAYS_INLINE int64_t fr_add32_wide(int32_t a, int32_t b)
+{
+    uint32_t lo = (uint32_t)a + (uint32_t)b;
+    uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) + (b < 0 ? ~(uint32_t)0 : 0u) + (lo < (uint32_t)a ? 1u : 0u);
+    uint64_t u = ((uint64_t)hi << 32) | lo;
+    return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, without an implementation-defined conversion */
+}
+
+/* a - b for an int32 a and an int64 b (the difference fits), in 32-bit words
+ * for the same reason */
+FR_ALWAYS_INLINE int64_t fr_sub_wide(int32_t a, int64_t b)
+{
+    uint64_t ub = (uint64_t)b;
+    uint32_t bl = (uint32_t)ub, lo = (uint32_t)a - bl;
+    uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) - (uint32_t)(ub >> 32) - ((uint32_t)a < bl ? 1u : 0u);
+    uint64_t u = ((uint64_t)hi << 32) | lo;
+    return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;
+}
+
 #if defined(__AVR__)
 /* x < 0 for an int64 in memory, by its top byte (little-endian): avr-gcc
  * compares by a library call (__cmpdi2_s8) */

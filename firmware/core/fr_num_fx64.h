@@ -433,7 +433,11 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
 #endif
         rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
         /* |C| <= FR_COORD_MAX < 2^27: C in Q.16 is a 32-bit product */
+#if FR_THUMB1
+        h->p[c] = fr_add32_wide(sp->center[c] * ((int32_t)1 << FK_TO_Q16), rel[c]);
+#else
         h->p[c] = (int64_t)(sp->center[c] * ((int32_t)1 << FK_TO_Q16)) + rel[c];
+#endif
     }
     fk_normal(pp, sp, rel, h->n);
     if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
@@ -454,7 +458,11 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     (void)f;
     (void)lu;   /* the direction is kept as its pieces (h->ld) instead */
     for (c = 0; c < 3; c++)   /* (as the hit point: L in Q.16 fits 32 bits) */
+#if FR_THUMB1
+        h->lv[c] = fr_sub_wide(s->lights[l][c] * ((int32_t)1 << FK_TO_Q16), h->p[c]);
+#else
         h->lv[c] = (int64_t)(s->lights[l][c] * ((int32_t)1 << FK_TO_Q16)) - h->p[c];
+#endif
     h->nl = fr_dir3(h->lv, &h->ld) ? fr_dir_dot(&h->ld, h->n) : 0;
     return h->nl;
 }
