@@ -513,7 +513,7 @@ FR_ALWAYS_INLINE uint64_t fr_umul32_asm(uint32_t a, uint32_t b)
 /* In two's complement a = ua - 2^32 [a < 0], so modulo 2^64
  * a b = ua ub - 2^32 (ub [a < 0] + ua [b < 0]): the unsigned product of the
  * bit patterns with its high word corrected, no magnitudes and no negation. */
-FR_FAST_INLINE int64_t fr_smul32(int32_t a, int32_t b)
+FR_FAST_INLINE int64_t fr_smul32_c(int32_t a, int32_t b)
 {
     uint32_t ua = (uint32_t)a, ub = (uint32_t)b;
     uint64_t p = fr_umul32(ua, ub);
@@ -522,6 +522,47 @@ FR_FAST_INLINE int64_t fr_smul32(int32_t a, int32_t b)
     /* the pattern as int64 without an implementation-defined conversion */
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;
 }
+
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* The signed product in Thumb-1 assembly from signed high halves and
+ * unsigned low ones: each of the four MULS fits 32 bits as it is (a1 b0 and
+ * a0 b1 in (-2^31, 2^31)), the two middle terms go in sign-extended; 17
+ * instructions where fr_umul32_asm and the two corrections above take 21.
+ * tests/c/thumb1_tests.c compares it with the compiler's 64-bit product. */
+FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
+{
+    uint32_t lo = (uint32_t)a, bl = (uint32_t)b, hi, mid, t;
+    uint64_t u;
+    __asm__(".syntax unified\n\t"
+            "asrs %[hi], %[lo], #16\n\t"     /* a1, signed */
+            "asrs %[t], %[bl], #16\n\t"      /* b1, signed */
+            "uxth %[lo], %[lo]\n\t"          /* a0 */
+            "uxth %[bl], %[bl]\n\t"          /* b0 */
+            "movs %[mid], %[lo]\n\t"
+            "muls %[mid], %[t]\n\t"          /* a0 b1 */
+            "muls %[t], %[hi]\n\t"           /* a1 b1 */
+            "muls %[hi], %[bl]\n\t"          /* a1 b0 */
+            "muls %[lo], %[bl]\n\t"          /* a0 b0, unsigned */
+            "lsls %[bl], %[mid], #16\n\t"
+            "asrs %[mid], %[mid], #16\n\t"
+            "adds %[lo], %[lo], %[bl]\n\t"
+            "adcs %[t], %[t], %[mid]\n\t"
+            "lsls %[bl], %[hi], #16\n\t"
+            "asrs %[hi], %[hi], #16\n\t"
+            "adds %[lo], %[lo], %[bl]\n\t"
+            "adcs %[t], %[t], %[hi]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [bl] "+l"(bl), [hi] "=&l"(hi), [mid] "=&l"(mid), [t] "=&l"(t)
+            :
+            : "cc");
+    u = ((uint64_t)t << 32) | lo;
+    return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, as fr_smul32_c */
+}
+#define fr_smul32(a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
+    ? fr_smul32_c((a), (b)) : fr_smul32_asm((a), (b)))
+#else
+#define fr_smul32(a, b) fr_smul32_c((a), (b))
+#endif
 #else
 FR_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }

@@ -1,4 +1,4 @@
-/* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_i128_add_to), run on
+/* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_i128_add_to), run on
  * a Cortex-M0 under QEMU (tests/test_thumb1.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -70,6 +70,20 @@ static void umul_pair(uint32_t a, uint32_t b)
     }
 }
 
+static volatile int32_t sa, sb;
+
+static void smul_pair(int32_t a, int32_t b)
+{
+    int64_t want, got;
+    sa = a;
+    sb = b;
+    want = (int64_t)sa * sb;   /* libgcc's 64-bit product (__aeabi_lmul) */
+    got = fr_smul32_asm(sa, sb);
+    check(got == want);
+    check(fr_smul32_c(sa, sb) == want);
+    check(fr_smul32(sa, sb) == want);
+}
+
 static void add128_pair(void)
 {
     fr_i128 x, y, want;
@@ -100,7 +114,14 @@ int main(void)
         if (i & 1u) a >>= rnd32() & 31u;
         if (i & 2u) b >>= rnd32() & 31u;
         umul_pair(a, b);
+        smul_pair((int32_t)a, (int32_t)b);
+        smul_pair(-(int32_t)(a >> 1), (int32_t)b);
     }
+    for (i = 0; i < sizeof edges / sizeof edges[0]; i++)
+        for (j = 0; j < sizeof edges / sizeof edges[0]; j++) {
+            smul_pair((int32_t)edges[i], (int32_t)edges[j]);
+            smul_pair(-(int32_t)(edges[i] >> 1), (int32_t)edges[j]);
+        }
     for (i = 0; i < 20000u; i++) add128_pair();
     put_s("thumb1: ");
     put_u32(checks);
