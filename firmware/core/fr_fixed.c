@@ -843,6 +843,11 @@ uint64_t fr_isqrt128(fr_i128 x)
 /* w^2 for w < 2^30, exactly: where the widening product is built from
  * halves, the two cross products are one (2 h l < 2^31), three 16x16
  * products instead of four */
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* in Thumb-1 assembly and in line (fr_fixed.h's fr_usq30_asm): 11
+ * instructions where the C below and its call took 17 */
+#define fr_usq30(w) fr_usq30_asm(w)
+#else
 static uint64_t fr_usq30(uint32_t w)
 {
 #if FR_SLOW_WIDE_MUL && !defined(__AVR__)
@@ -853,6 +858,7 @@ static uint64_t fr_usq30(uint32_t w)
     return fr_umul32(w, w);
 #endif
 }
+#endif
 
 bool fr_dir3(const int64_t v[3], fr_dir *d)
 {

@@ -558,6 +558,29 @@ FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
     u = ((uint64_t)t << 32) | lo;
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, as fr_smul32_c */
 }
+/* w^2 for w < 2^30 (fr_dir3's squares): the two cross products are one,
+ * 2 h l < 2^31, so three MULS and no middle carry */
+FR_ALWAYS_INLINE uint64_t fr_usq30_asm(uint32_t w)
+{
+    uint32_t lo = w, h, t;
+    __asm__(".syntax unified\n\t"
+            "lsrs %[h], %[lo], #16\n\t"
+            "uxth %[lo], %[lo]\n\t"
+            "movs %[t], %[lo]\n\t"
+            "muls %[t], %[h]\n\t"
+            "lsls %[t], %[t], #1\n\t"       /* 2 h l */
+            "muls %[lo], %[lo]\n\t"
+            "muls %[h], %[h]\n\t"
+            "lsls %[w], %[t], #16\n\t"
+            "lsrs %[t], %[t], #16\n\t"
+            "adds %[lo], %[lo], %[w]\n\t"
+            "adcs %[h], %[h], %[t]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [h] "=&l"(h), [t] "=&l"(t), [w] "+l"(w)
+            :
+            : "cc");
+    return ((uint64_t)h << 32) | lo;
+}
 #define fr_smul32(a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
     ? fr_smul32_c((a), (b)) : fr_smul32_asm((a), (b)))
 #else

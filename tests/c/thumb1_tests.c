@@ -1,4 +1,5 @@
-/* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_i128_add_to), run on
+/* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_usq30_asm,
+ * fr_i128_add_to), run on
  * a Cortex-M0 under QEMU (tests/test_thumb1.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -115,6 +116,8 @@ int main(void)
         if (i & 2u) b >>= rnd32() & 31u;
         umul_pair(a, b);
         smul_pair((int32_t)a, (int32_t)b);
+        va = a >> 2;   /* fr_usq30's w < 2^30 */
+        check(fr_usq30_asm(va) == fr_umul32_c(va, va));
         smul_pair(-(int32_t)(a >> 1), (int32_t)b);
     }
     for (i = 0; i < sizeof edges / sizeof edges[0]; i++)
