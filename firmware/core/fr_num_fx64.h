@@ -501,9 +501,9 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
 {
     const int32_t margin = 1 << 8;                    /* 2^-7 in Q.15 */
     const fk_ray *r = h->ray;
-    int32_t n15[3], l15[3], v15[3], nv = 0, lv = 0, x, sum;
+    int32_t nv = 0, lv = 0, x, sum;
     uint32_t rv, rx, ys = h->ld.y >> 16, hn;
-    unsigned ea, s;
+    unsigned ea, s, ls = h->ld.sh - 16u;
     int c;
     if (h->pp->hl_zero == 0) return false;
     ea = h->ea;                                       /* a << ea in [2^62, 2^64) */
@@ -511,17 +511,22 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
     s = 17u - ea / 2;                                 /* |d_i| >> s < 2^15 */
     rv = h->ya >> 15;                                 /* 2^15 / sqrt(a 2^ea / 2^64) */
     if (rv > 0xffffu) rv = 0xffffu;                   /* (ya = 2^31): dc rv < 2^31 */
+    /* Each cut truncates toward zero, so each value is its sign times the
+     * cut of its magnitude: magnitudes and one sign mask per product (the
+     * same integers as cutting the signed values, fewer instructions) */
     for (c = 0; c < 3; c++) {
-        int32_t dc = fk_cut((int32_t)r->d[c], s);     /* |d| < 2^28; |dc| <= 2^15 */
-        n15[c] = fk_cut(h->n[c], 15);
+        int32_t dc = (int32_t)r->d[c], nc = h->n[c], wc = h->ld.w[c];   /* |d| < 2^28 */
+        uint32_t md = fr_shr32((uint32_t)fr_abs32(dc), s);               /* <= 2^15 */
+        uint32_t mn = (uint32_t)fr_abs32(nc) >> 15;
         /* L = w y / 2^sh (Q.30): (w >> 15)(y >> 16) >> (sh - 16) is Q.15 */
-        l15[c] = fk_cut(fk_cut(h->ld.w[c], 15) * (int32_t)ys, h->ld.sh - 16u);
+        uint32_t ml = fr_shr32(((uint32_t)fr_abs32(wc) >> 15) * ys, ls);
         /* V = -d / |d|: d_i r 2^(ea/2 - 47), i.e. (d_i >> s) rv >> 15 in Q.15 */
-        v15[c] = -fk_cut(dc * (int32_t)rv, 15);
-    }
-    for (c = 0; c < 3; c++) {
-        nv += n15[c] * v15[c];                        /* |partial sums| < 2^30.1 */
-        lv += l15[c] * v15[c];
+        uint32_t mv = (md * rv) >> 15;
+        /* V's sign is d's opposite: a product is negative where the signs
+         * of the other factor and of d are equal */
+        int32_t pn = (int32_t)(mn * mv), pl = (int32_t)(ml * mv);   /* <= 2^30 */
+        nv += (nc < 0) == (dc < 0) ? -pn : pn;                 /* |partial sums| < 2^30.1 */
+        lv += (wc < 0) == (dc < 0) ? -pl : pl;
     }
     x = (1 << 15) + fk_cut(lv, 15);                   /* 1 + L.V, Q.15 */
     if (x < (1 << 14) + (1 << 9)) return false;       /* the half-vector case, or near it */
