@@ -775,6 +775,24 @@ FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned 
     r = s >= 32 ? (uint64_t)((uint32_t)(p >> 32) >> (s - 32)) : (s == 30 ? p >> 30 : p >> 31);
     if (r > 0xffffffffu) r = 0xffffffffu;
     rr = fr_umul32((uint32_t)r, (uint32_t)r);
+#if FR_THUMB1
+    {
+        /* the same walk on the remainder x - r^2 (the estimate is within a
+         * few units, so |x - r^2| < 2^38), one 64-bit value where two
+         * spilled Thumb-1's registers */
+        uint32_t r32 = (uint32_t)r;
+        int64_t rem = x >= rr ? (int64_t)(x - rr) : -(int64_t)(rr - x);
+        while (rem < 0) {
+            rem += 2 * (int64_t)r32 - 1;
+            r32--;
+        }
+        while (rem >= 2 * (int64_t)r32 + 1) {
+            rem -= 2 * (int64_t)r32 + 1;
+            r32++;
+        }
+        return r32;
+    }
+#else
     /* walk to the floor: (r+1)^2 - r^2 = 2r + 1 */
     while (rr > x) {
         rr -= 2 * r - 1;
@@ -785,6 +803,7 @@ FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned 
         r++;
     }
     return (uint32_t)r;
+#endif
 }
 
 uint32_t fr_isqrt64(uint64_t x)

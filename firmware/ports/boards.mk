@@ -188,11 +188,11 @@ endif
 # memory map, semihosting for the result line
 .PHONY: thumb1-arith
 thumb1-arith: $(FW)/thumb1/thumb1_tests.elf
-$(FW)/thumb1/thumb1_tests.elf: tests/c/thumb1_tests.c firmware/ports/cortex-m/crt0.c $(HEADERS) \
+$(FW)/thumb1/thumb1_tests.elf: tests/c/thumb1_tests.c firmware/ports/cortex-m/crt0.c firmware/core/fr_fixed.c $(HEADERS) \
                                firmware/ports/microbit/memory.ld firmware/ports/cortex-m/sections.ld
 	@mkdir -p $(dir $@)
 	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -mcpu=cortex-m0 -T firmware/ports/microbit/memory.ld \
-	  -o $@ tests/c/thumb1_tests.c firmware/ports/cortex-m/crt0.c -lgcc
+	  -o $@ tests/c/thumb1_tests.c firmware/ports/cortex-m/crt0.c firmware/core/fr_fixed.c -lgcc
 
 # flash = what is programmed (.text + .data's initial values); static RAM =
 # .data + .bss + the reserved stack, i.e. everything but the heap (there is none)

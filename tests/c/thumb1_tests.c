@@ -1,6 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_usq30_asm,
- * fr_i128_add_to), run on
- * a Cortex-M0 under QEMU (tests/test_thumb1.py): each against the C form that
+ * fr_i128_add_to) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk), run on
+ * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
  * with QEMU's semihosting for the one line of output
@@ -85,6 +85,31 @@ static void smul_pair(int32_t a, int32_t b)
     check(fr_smul32(sa, sb) == want);
 }
 
+/* floor(sqrt(x)) digit by digit: the reference for fr_isqrt64's Thumb-1 walk */
+static uint32_t isqrt_ref(uint64_t x)
+{
+    uint64_t r = 0, bit = (uint64_t)1 << 62;
+    while (bit > x) bit >>= 2;
+    while (bit) {
+        if (x >= r + bit) {
+            x -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return (uint32_t)r;
+}
+
+static volatile uint64_t vx;
+
+static void isqrt_one(uint64_t x)
+{
+    vx = x;
+    check(fr_isqrt64(vx) == isqrt_ref(vx));
+}
+
 static void add128_pair(void)
 {
     fr_i128 x, y, want;
@@ -126,6 +151,21 @@ int main(void)
             smul_pair(-(int32_t)(edges[i] >> 1), (int32_t)edges[j]);
         }
     for (i = 0; i < 20000u; i++) add128_pair();
+    for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
+        uint64_t p = (uint64_t)1 << i, q = (uint64_t)(uint32_t)(rnd32() | 1u) >> (i / 2);
+        isqrt_one(p);
+        isqrt_one(p - 1u);
+        isqrt_one(p + 1u);
+        isqrt_one(q * q);
+        isqrt_one(q * q - 1u);
+        isqrt_one(q * q + 1u);
+    }
+    isqrt_one(~(uint64_t)0);
+    isqrt_one((uint64_t)0xffffffffu * 0xffffffffu);
+    for (i = 0; i < 20000u; i++) {
+        uint64_t x = ((uint64_t)rnd32() << 32) | rnd32();
+        isqrt_one(x >> (rnd32() & 63u));
+    }
     put_s("thumb1: ");
     put_u32(checks);
     put_s(" checks, ");
