@@ -257,6 +257,39 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
     st->ddisc = dd;
 }
 
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* disc += ddisc, then ddisc += d2e 2^25, as two ADDS/ADCS chains in Thumb-1
+ * assembly, d2e 2^25's four words made in registers between them (shifts set
+ * the carry, so not within a chain): the C form's fr_i128_add_to twice with
+ * d2 through the stack took a dozen instructions more. tests/c/thumb1_tests.c
+ * compares the two. */
+typedef char fk_row_layout[offsetof(fk_row, disc) == 0 && offsetof(fk_row, ddisc) == 16 ? 1 : -1];
+FR_ALWAYS_INLINE void fk_row_step_asm(fk_row *st, int64_t d2e)
+{
+    uint64_t u = (uint64_t)d2e;
+    uint32_t el = (uint32_t)u, eh = (uint32_t)(u >> 32), a, b, w3;
+    __asm__ volatile(".syntax unified\n\t"
+            "ldr %[a], [%[st], #0]\n\tldr %[b], [%[st], #16]\n\tadds %[a], %[a], %[b]\n\tstr %[a], [%[st], #0]\n\t"
+            "ldr %[a], [%[st], #4]\n\tldr %[b], [%[st], #20]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #4]\n\t"
+            "ldr %[a], [%[st], #8]\n\tldr %[b], [%[st], #24]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #8]\n\t"
+            "ldr %[a], [%[st], #12]\n\tldr %[b], [%[st], #28]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #12]\n\t"
+            "lsrs %[b], %[el], #7\n\t"          /* word 1: (eh << 25) | (el >> 7) */
+            "lsls %[el], %[el], #25\n\t"        /* word 0 */
+            "lsls %[w3], %[eh], #25\n\t"
+            "orrs %[b], %[w3]\n\t"
+            "asrs %[eh], %[eh], #7\n\t"         /* word 2 */
+            "asrs %[w3], %[eh], #24\n\t"        /* word 3: the sign */
+            "ldr %[a], [%[st], #16]\n\tadds %[a], %[a], %[el]\n\tstr %[a], [%[st], #16]\n\t"
+            "ldr %[a], [%[st], #20]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #20]\n\t"
+            "ldr %[a], [%[st], #24]\n\tadcs %[a], %[a], %[eh]\n\tstr %[a], [%[st], #24]\n\t"
+            "ldr %[a], [%[st], #28]\n\tadcs %[a], %[a], %[w3]\n\tstr %[a], [%[st], #28]\n\t"
+            ".syntax divided"
+            : [a] "=&l"(a), [b] "=&l"(b), [w3] "=&l"(w3), [el] "+l"(el), [eh] "+l"(eh)
+            : [st] "l"(st)
+            : "cc", "memory");
+}
+#endif
+
 /* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
  * root numerator in *key where want) and steps the row state to the next
  * pixel. Out of line (below): in the row loop's body the row state's address
@@ -290,6 +323,8 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
         d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
         fr_i128_add_to(&st->ddisc, &d2);
     }
+#elif defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    fk_row_step_asm(st, p->d2e);
 #else
     {
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */

@@ -1,5 +1,5 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_usq30_asm,
- * fr_i128_add_to) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk), run on
+ * fr_i128_add_to), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "../../firmware/core/fr_fixed.h"
+#include "../../firmware/core/fr_num_fx64.h"
 
 #if !defined(__ARM_ARCH_6M__) || defined(FR_NO_ASM)
 #error "tests/c/thumb1_tests.c is the ARMv6-M assembly's test: build it for -mcpu=cortex-m0"
@@ -124,6 +125,28 @@ static void add128_pair(void)
     check(x.lo == want.lo && x.hi == want.hi);
 }
 
+/* fk_pixel_step's row update against the C form of the other targets */
+static void row_step_one(void)
+{
+    fk_row st;
+    fr_i128 disc, ddisc, d2;
+    uint32_t top = rnd32();
+    int64_t d2e;
+    uint64_t u = ((uint64_t)(top >> (rnd32() & 31u)) << 24) ^ rnd32();   /* |d2e| < 2^56 */
+    d2e = (rnd32() & 1u) ? -(int64_t)u : (int64_t)u;
+    st.disc.lo = disc.lo = ((uint64_t)rnd32() << 32) | rnd32();
+    st.disc.hi = disc.hi = ((uint64_t)rnd32() << 32) | rnd32();
+    st.ddisc.lo = ddisc.lo = ((uint64_t)rnd32() << 32) | rnd32();
+    st.ddisc.hi = ddisc.hi = ((uint64_t)rnd32() << 32) | rnd32();
+    d2.lo = (uint64_t)d2e << 25;
+    d2.hi = (uint64_t)fr_asr(d2e, 39);
+    disc = fr_i128_add(disc, ddisc);
+    ddisc = fr_i128_add(ddisc, d2);
+    fk_row_step_asm(&st, d2e);
+    check(st.disc.lo == disc.lo && st.disc.hi == disc.hi && st.ddisc.lo == ddisc.lo &&
+          st.ddisc.hi == ddisc.hi);
+}
+
 static const uint32_t edges[] = {
     0u, 1u, 2u, 0xffffu, 0x10000u, 0x10001u, 0x7fffffffu, 0x80000000u, 0x80000001u,
     0xfffeffffu, 0xffff0000u, 0xffff0001u, 0xfffffffeu, 0xffffffffu, 0x40000000u, 0x3fffffffu,
@@ -151,6 +174,7 @@ int main(void)
             smul_pair(-(int32_t)(edges[i] >> 1), (int32_t)edges[j]);
         }
     for (i = 0; i < 20000u; i++) add128_pair();
+    for (i = 0; i < 20000u; i++) row_step_one();
     for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
         uint64_t p = (uint64_t)1 << i, q = (uint64_t)(uint32_t)(rnd32() | 1u) >> (i / 2);
         isqrt_one(p);
