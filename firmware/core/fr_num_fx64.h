@@ -301,10 +301,22 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
     int hit = 0;
     if (!fr_i128_neg_p(st->disc)) {
         int64_t bh = st->bh, c = p->c, a = r->a;
+#if defined(__AVR__)
         int64_t g1 = a + 2 * bh + c;     /* g(1): pixel's power */
         bool before_end = a + bh >= 0;   /* vertex t* <= 1 */
         if (c > 0 && bh < 0 && (g1 <= 0 || before_end)) hit = 1;
         else if ((c < 0 || bh < 0) && g1 >= 0 && before_end) hit = 2;
+#else
+        /* the same decisions, g(1) = (a + bh) + bh + c formed only where
+         * they read it (64-bit temporaries spill Thumb-1's registers) */
+        int64_t ab = a + bh;
+        bool before_end = ab >= 0;       /* vertex t* <= 1 */
+        if (c > 0 && bh < 0) {
+            if (before_end || ab + bh + c <= 0) hit = 1;
+        } else if ((c < 0 || bh < 0) && before_end && ab + bh + c >= 0) {
+            hit = 2;
+        }
+#endif
         if (hit && want) {
             int64_t sq = (int64_t)fr_isqrt128(st->disc);
             int64_t num = hit == 1 ? -bh - sq : -bh + sq;
