@@ -416,12 +416,29 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int32_t r
     }
     /* rel / R16 = rel 2^e inv_r / 2^62, e = clz(R16) >= 1: Q.30 is >> (32 - e) */
     sh = pp->inv_sh;
+#if FR_THUMB1
+    {
+        /* fr_u64_rsr_up's words with its constants made once: 1 <= sh <= 31
+         * (R16 < 2^31), so neither shift is by 32 */
+        uint32_t half = (uint32_t)1 << (sh - 1u);
+        unsigned ls = 32u - sh;
+        for (c = 0; c < 3; c++) {
+            uint32_t m = rel[c] < 0 ? 0u - (uint32_t)rel[c] : (uint32_t)rel[c];
+            uint64_t pr = fr_umul32(m, pp->inv_r);
+            uint32_t lo = (uint32_t)pr, lo2 = lo + half, hi = (uint32_t)(pr >> 32) + (lo2 < lo ? 1u : 0u);
+            uint32_t q = (hi << ls) | (lo2 >> sh);                  /* <= 2^30 (1 + 2^-20) */
+            if (q > (uint32_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
+            n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
+        }
+    }
+#else
     for (c = 0; c < 3; c++) {
         uint32_t m = rel[c] < 0 ? 0u - (uint32_t)rel[c] : (uint32_t)rel[c];
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
     }
+#endif
 }
 
 /* Hit point, offset from the centre and normal of the hit at t = num / a. */
