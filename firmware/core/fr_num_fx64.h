@@ -855,7 +855,10 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
 FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
 {
 #ifndef FR_NO_CULLING
-    int32_t u[3], x[3];
+    int32_t u[3];
+#if defined(__AVR__)
+    int32_t x[3];
+#endif
     uint32_t top = 0, xx = 0, rho, mar;
     unsigned bits, k = 0;
     int c;
@@ -868,6 +871,7 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
     }
     if (top == 0) return false;                      /* the light at the centre */
     bits = 32u - FR_CLZ32(top);
+#if defined(__AVR__)
     if (bits > 14) {
         k = bits - 14;
         for (c = 0; c < 3; c++) u[c] = fk_cut(u[c], k);
@@ -884,6 +888,26 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
     mar = (top >> 8) + g->slack;
     rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
+#else
+    if (bits > 14) k = bits - 14;
+    mar = (top >> 8) + g->slack;
+    rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
+    if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
+    /* the same integers as the AVR's form: a cut toward zero is the sign
+     * times the magnitude's, and only |x >> 14| is read */
+    if (k) for (c = 0; c < 3; c++) {
+        uint32_t q = (u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c]) >> k;
+        u[c] = u[c] < 0 ? -(int32_t)q : (int32_t)q;
+    }
+    /* products < 2^28 (|u|, |v| < 2^14: 16-bit factors), differences < 2^29;
+     * then |x >> 14|^2 < 9 * 2^28 */
+    {
+        uint32_t e0 = (uint32_t)fr_abs32(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1])) >> 14;
+        uint32_t e1 = (uint32_t)fr_abs32(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2])) >> 14;
+        uint32_t e2 = (uint32_t)fr_abs32(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0])) >> 14;
+        xx = FR_MUL16U(e0, e0) + FR_MUL16U(e1, e1) + FR_MUL16U(e2, e2);   /* each < 2^15 */
+    }
+#endif
     /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
     return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */
 #else
