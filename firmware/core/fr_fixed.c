@@ -859,9 +859,9 @@ uint64_t fr_isqrt128(fr_i128 x)
                    : ((uint64_t)(r >> (32 - k)) << 32) | (uint32_t)(r << k);
 }
 
-/* w^2 for w < 2^30, exactly: where the widening product is built from
- * halves, the two cross products are one (2 h l < 2^31), three 16x16
- * products instead of four */
+/* w^2 for w <= 2^30 (fr_dir3's w < 2^30, fr_pow_q30's x), exactly: where
+ * the widening product is built from halves, the two cross products are one
+ * (2 h l < 2^31), three 16x16 products instead of four */
 #if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
 /* in Thumb-1 assembly and in line (fr_fixed.h's fr_usq30_asm): 11
  * instructions where the C below and its call took 17 */
@@ -956,6 +956,27 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
 int32_t fr_pow_q30(int32_t x, uint32_t n)
 {
     int32_t result = FR_UNIT_ONE;
+#if !defined(__AVR__)
+    /* The same products, two of them cheaper: the first factor taken into
+     * result is x itself (1.0 x rounds to x exactly), and x's squares by
+     * fr_usq30 (x <= 2^30: one cross product). */
+    uint32_t ux = (uint32_t)x;
+    if (n == 0) return result;
+    while (!(n & 1u)) {
+        n >>= 1;
+        ux = fr_u64_rsr_up(fr_usq30(ux), FR_UNIT_FRAC);
+        if (ux == 0) return 0;
+    }
+    result = (int32_t)ux;
+    n >>= 1;
+    while (n != 0) {
+        ux = fr_u64_rsr_up(fr_usq30(ux), FR_UNIT_FRAC);
+        if (ux == 0) return 0;
+        if (n & 1u) result = (int32_t)fr_umul_q30((uint32_t)result, ux);
+        n >>= 1;
+    }
+    return result;
+#endif
     while (n != 0) {
         if (n & 1u) result = (int32_t)fr_umul_q30((uint32_t)result, (uint32_t)x);
         n >>= 1;

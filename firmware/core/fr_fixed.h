@@ -558,8 +558,8 @@ FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
     u = ((uint64_t)t << 32) | lo;
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, as fr_smul32_c */
 }
-/* w^2 for w < 2^30 (fr_dir3's squares): the two cross products are one,
- * 2 h l < 2^31, so three MULS and no middle carry */
+/* w^2 for w <= 2^31 (fr_dir3's and fr_pow_q30's squares): the two cross
+ * products are one, 2 h l < 2^32, so three MULS and no middle carry */
 FR_ALWAYS_INLINE uint64_t fr_usq30_asm(uint32_t w)
 {
     uint32_t lo = w, h, t;

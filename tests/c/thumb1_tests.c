@@ -164,7 +164,7 @@ int main(void)
         if (i & 2u) b >>= rnd32() & 31u;
         umul_pair(a, b);
         smul_pair((int32_t)a, (int32_t)b);
-        va = a >> 2;   /* fr_usq30's w < 2^30 */
+        va = a >> (1u + (i & 1u));   /* fr_usq30's w <= 2^31 (fr_dir3: < 2^30; fr_pow_q30: <= 2^30) */
         check(fr_usq30_asm(va) == fr_umul32_c(va, va));
         smul_pair(-(int32_t)(a >> 1), (int32_t)b);
     }
@@ -173,6 +173,12 @@ int main(void)
             smul_pair((int32_t)edges[i], (int32_t)edges[j]);
             smul_pair(-(int32_t)(edges[i] >> 1), (int32_t)edges[j]);
         }
+    for (i = 0; i < 3u; i++) {
+        va = (uint32_t)1 << (29u + i);
+        check(fr_usq30_asm(va) == fr_umul32_c(va, va));
+        va = va - 1u;
+        check(fr_usq30_asm(va) == fr_umul32_c(va, va));
+    }
     for (i = 0; i < 20000u; i++) add128_pair();
     for (i = 0; i < 20000u; i++) row_step_one();
     for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
