@@ -816,8 +816,13 @@ uint32_t fr_isqrt64(uint64_t x)
     return isqrt64_walk(x, hi, fr_rsqrt32(hi), e);
 }
 
-/* x / 4^k below 2^62, k in *kp: the discarded low bits cost < 2^-30 relative */
+/* x / 4^k below 2^62, k in *kp (and x's bits in *bp, off the AVR): the
+ * discarded low bits cost < 2^-30 relative */
+#if defined(__AVR__)
 FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)
+#else
+FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp, unsigned *bp)
+#endif
 {
     unsigned bits, k = 0;
     bits = x.hi ? 128u - fr_clz64(x.hi) : (x.lo ? 64u - fr_clz64(x.lo) : 0u);
@@ -844,6 +849,9 @@ FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)
         x.lo = ((uint64_t)w1 << 32) | w0;        /* < 2^62 */
 #endif
     }
+#if !defined(__AVR__)
+    *bp = bits;
+#endif
     *kp = k;
     return x.lo;
 }
@@ -852,7 +860,22 @@ uint64_t fr_isqrt128(fr_i128 x)
 {
     /* sqrt of the cut, scaled back by 2^k */
     unsigned k;
+#if defined(__AVR__)
     uint32_t r = fr_isqrt64(isqrt128_cut(x, &k));
+#else
+    /* fr_isqrt64 of the cut, whose leading zeros the cut already knows (it
+     * keeps bits - 2k bits, bits > 62): its clz not counted again */
+    uint32_t r, hi;
+    unsigned bits;
+    uint64_t c = isqrt128_cut(x, &k, &bits);
+    if (k == 0) {
+        r = fr_isqrt64(c);
+    } else {
+        unsigned e = (64u - (bits - 2 * k)) & ~1u;   /* fr_clz64(c) & ~1 */
+        hi = fr_top32(c, e);
+        r = isqrt64_walk(c, hi, fr_rsqrt32(hi), e);
+    }
+#endif
     /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
     if (k == 0) return r;
     return k >= 32 ? (uint64_t)(r << (k - 32)) << 32

@@ -460,7 +460,11 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         uint32_t n32 = fr_top32((uint64_t)num, e1);              /* <= d */
         uint32_t y = fr_rsqrt32(odd ? d >> 1 : d), z, w, t;      /* a's top word at e1 - odd */
         {
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+            uint64_t yy = fr_usq30_asm(y);   /* y <= 2^31: a square's three products */
+#else
             uint64_t yy = fr_umul32(y, y);
+#endif
 #if defined(__AVR__)   /* a 64-bit shift by a constant is a library loop there */
             z = fr_top32(yy, 2u - odd);
 #else                  /* constant shifts: a variable one is a call on the M0 */
