@@ -902,12 +902,70 @@ static uint64_t fr_usq30(uint32_t w)
 }
 #endif
 
+#if FR_THUMB1
+/* fr_dir3 where every v_i fits 32 bits (a hit's L - p in most scenes), in
+ * 32-bit words and unrolled: the same integers, where the general form's
+ * 64-bit magnitudes and arrays go through the stack on Thumb-1. False (the
+ * general form decides) where a v_i does not fit or v is zero. */
+static bool dir3_words(const int64_t v[3], fr_dir *d)
+{
+    uint64_t u0 = (uint64_t)v[0], u1 = (uint64_t)v[1], u2 = (uint64_t)v[2], q;
+    uint32_t l0 = (uint32_t)u0, l1 = (uint32_t)u1, l2 = (uint32_t)u2;
+    uint32_t m0, m1, m2, top, w0, w1, w2, slo, shi, t;
+    unsigned bits;
+    /* v_i fits when its high word is its low word's sign */
+    if (((uint32_t)(u0 >> 32) + (l0 >> 31)) | ((uint32_t)(u1 >> 32) + (l1 >> 31)) |
+        ((uint32_t)(u2 >> 32) + (l2 >> 31))) return false;
+    m0 = l0 >> 31 ? 0u - l0 : l0;
+    m1 = l1 >> 31 ? 0u - l1 : l1;
+    m2 = l2 >> 31 ? 0u - l2 : l2;
+    top = m0 > m1 ? m0 : m1;
+    if (m2 > top) top = m2;
+    if (top == 0) return false;
+    bits = 32u - FR_CLZ32(top);
+    if (bits > 30) {
+        w0 = m0 >> (bits - 30);
+        w1 = m1 >> (bits - 30);
+        w2 = m2 >> (bits - 30);
+    } else {
+        w0 = m0 << (30 - bits);
+        w1 = m1 << (30 - bits);
+        w2 = m2 << (30 - bits);
+    }
+    d->bits = (uint8_t)bits;
+    q = fr_usq30(w0);
+    slo = (uint32_t)q;
+    shi = (uint32_t)(q >> 32);
+    q = fr_usq30(w1);
+    t = slo + (uint32_t)q;
+    shi += (uint32_t)(q >> 32) + (t < slo ? 1u : 0u);
+    q = fr_usq30(w2);
+    slo = t + (uint32_t)q;
+    shi += (uint32_t)(q >> 32) + (slo < t ? 1u : 0u);
+    /* as below: s < 2^60 takes e = 4 (s >> 28), else e = 2 (s >> 30) */
+    if ((shi >> 28) == 0) {
+        d->y = fr_rsqrt32((shi << 4) | (slo >> 28));
+        d->sh = 30u;
+    } else {
+        d->y = fr_rsqrt32((shi << 2) | (slo >> 30));
+        d->sh = 31u;
+    }
+    d->w[0] = l0 >> 31 ? -(int32_t)w0 : (int32_t)w0;
+    d->w[1] = l1 >> 31 ? -(int32_t)w1 : (int32_t)w1;
+    d->w[2] = l2 >> 31 ? -(int32_t)w2 : (int32_t)w2;
+    return true;
+}
+#endif
+
 bool fr_dir3(const int64_t v[3], fr_dir *d)
 {
     uint64_t m[3], top, s;
     uint32_t w[3];
     unsigned bits, e;
     int i;
+#if FR_THUMB1
+    if (dir3_words(v, d)) return true;
+#endif
     for (i = 0; i < 3; i++) m[i] = mag64(v[i]);
     top = m[0] > m[1] ? m[0] : m[1];
     if (m[2] > top) top = m[2];

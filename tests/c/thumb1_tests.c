@@ -1,5 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_usq30_asm,
- * fr_i128_add_to), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk), run on
+ * fr_i128_add_to), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_dir3's
+ * words), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -111,6 +112,56 @@ static void isqrt_one(uint64_t x)
     check(fr_isqrt64(vx) == isqrt_ref(vx));
 }
 
+/* fr_dir3's general form (fr_fixed.c, as every other target runs it), the
+ * reference for its Thumb-1 word path */
+static bool dir3_ref(const int64_t v[3], fr_dir *d)
+{
+    uint64_t m[3], top, s;
+    uint32_t w[3];
+    unsigned bits, e;
+    int i;
+    for (i = 0; i < 3; i++) m[i] = v[i] < 0 ? (uint64_t)0 - (uint64_t)v[i] : (uint64_t)v[i];
+    top = m[0] > m[1] ? m[0] : m[1];
+    if (m[2] > top) top = m[2];
+    if (top == 0) return false;
+    bits = 64u - fr_clz64(top);
+    for (i = 0; i < 3; i++) w[i] = bits > 30 ? (uint32_t)(m[i] >> (bits - 30)) : (uint32_t)(m[i] << (30 - bits));
+    d->bits = (uint8_t)bits;
+    s = fr_umul32_c(w[0], w[0]) + fr_umul32_c(w[1], w[1]) + fr_umul32_c(w[2], w[2]);
+    e = (s >> 60) == 0 ? 4u : 2u;
+    d->y = fr_rsqrt32(e == 4 ? (uint32_t)(s >> 28) : (uint32_t)(s >> 30));
+    d->sh = e == 4 ? 30u : 31u;
+    for (i = 0; i < 3; i++) d->w[i] = v[i] < 0 ? -(int32_t)w[i] : (int32_t)w[i];
+    return true;
+}
+
+static volatile int64_t vv3[3];
+
+static void dir3_one(int64_t a, int64_t b, int64_t c)
+{
+    int64_t v[3];
+    fr_dir got, want;
+    bool ok_got, ok_want;
+    vv3[0] = a;
+    vv3[1] = b;
+    vv3[2] = c;
+    v[0] = vv3[0];
+    v[1] = vv3[1];
+    v[2] = vv3[2];
+    ok_got = fr_dir3(v, &got);
+    ok_want = dir3_ref(v, &want);
+    check(ok_got == ok_want);
+    if (ok_got && ok_want)
+        check(got.w[0] == want.w[0] && got.w[1] == want.w[1] && got.w[2] == want.w[2] &&
+              got.y == want.y && got.sh == want.sh && got.bits == want.bits);
+}
+
+static int64_t rnd_wide(void)   /* |x| < 2^62 at a random scale, either sign */
+{
+    uint64_t u = (((uint64_t)rnd32() << 32) | rnd32()) >> (2u + (rnd32() % 62u));
+    return (rnd32() & 1u) ? -(int64_t)u : (int64_t)u;
+}
+
 static void add128_pair(void)
 {
     fr_i128 x, y, want;
@@ -180,6 +231,22 @@ int main(void)
         check(fr_usq30_asm(va) == fr_umul32_c(va, va));
     }
     for (i = 0; i < 20000u; i++) add128_pair();
+    /* fr_dir3: the 32-bit words where v fits int32, the general form beyond */
+    dir3_one(0, 0, 0);
+    dir3_one(-2147483647 - 1, 0, 1);
+    dir3_one(2147483647, -2147483647 - 1, 5);
+    dir3_one((int64_t)1 << 31, 1, -1);
+    dir3_one(1, 0, 0);
+    dir3_one(0, -1, 0);
+    for (i = 0; i < 30000u; i++) {
+        int64_t a = rnd_wide(), b = rnd_wide(), c = rnd_wide();
+        if (i & 1u) {   /* the common case: all three fit 32 bits */
+            a = fr_asr(a, 31);
+            b = fr_asr(b, 31 + (rnd32() & 7u));
+            c = fr_asr(c, 31 + (rnd32() & 3u));
+        }
+        dir3_one(a, b, c);
+    }
     for (i = 0; i < 20000u; i++) row_step_one();
     for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
         uint64_t p = (uint64_t)1 << i, q = (uint64_t)(uint32_t)(rnd32() | 1u) >> (i / 2);
