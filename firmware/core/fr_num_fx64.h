@@ -422,6 +422,7 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int32_t r
          * (R16 < 2^31), so neither shift is by 32 */
         uint32_t half = (uint32_t)1 << (sh - 1u);
         unsigned ls = 32u - sh;
+        FR_UNROLL3
         for (c = 0; c < 3; c++) {
             uint32_t m = rel[c] < 0 ? 0u - (uint32_t)rel[c] : (uint32_t)rel[c];
             uint64_t pr = fr_umul32(m, pp->inv_r);
@@ -480,6 +481,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     }
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
         /* t d in Q.16, (t30 d + 2^25) >> 26 rounded as fr_rsr_up would, from the
          * unsigned product of |d| < 2^28: for d < 0 that is
@@ -508,7 +510,10 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
 #endif
     }
     fk_normal(pp, sp, rel, h->n);
-    if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
+    if (inner) {
+        FR_UNROLL3
+        for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
+    }
     h->have_v = false;
     h->ray = r;
     /* the renderer's prep is not const: hl_on is the one field a pixel writes */
@@ -525,6 +530,7 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     int c;
     (void)f;
     (void)lu;   /* the direction is kept as its pieces (h->ld) instead */
+    FR_UNROLL3
     for (c = 0; c < 3; c++)   /* (as the hit point: L in Q.16 fits 32 bits) */
 #if FR_THUMB1
         h->lv[c] = fr_sub_wide(s->lights[l][c] * ((int32_t)1 << FK_TO_Q16), h->p[c]);
@@ -544,6 +550,7 @@ FR_INLINE void fk_view_unit(const fk_hit *h, int32_t vu[3])
     uint32_t y = h->ya;
     int c;
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
         uint32_t m = FR_NEG64_AT(&r->d[c]) ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
@@ -582,6 +589,7 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
     /* Each cut truncates toward zero, so each value is its sign times the
      * cut of its magnitude: magnitudes and one sign mask per product (the
      * same integers as cutting the signed values, fewer instructions) */
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
         int32_t dc = (int32_t)r->d[c], nc = h->n[c], wc = h->ld.w[c];   /* |d| < 2^28 */
         uint32_t md = fr_shr32((uint32_t)fr_abs32(dc), s);               /* <= 2^15 */
@@ -705,6 +713,7 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
         uint32_t d23 = (uint32_t)(((uint64_t)a->diff + ((uint64_t)1 << 22)) >> 23);   /* <= 2^24 */
         uint32_t s23 = (uint32_t)(((uint64_t)a->spec + ((uint64_t)1 << 22)) >> 23);   /* <= 2^31 */
 #endif
+        FR_UNROLL3
         for (c = 0; c < 3; c++) {
             uint32_t cd = a->color[c] * d23, v = cd + s23;                 /* cd < 2^32 */
             /* wrapped, or at least 255.5 levels: saturated */
@@ -737,6 +746,7 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
     g->a = a;
     g->ai = i;
     g->aj = j;
+    FR_UNROLL3
     for (k = 0; k < 3; k++) g->d[k] = d16[k];
     g->light = light;
     g->w30 = dir ? dir->w : NULL;
@@ -759,6 +769,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         if (bits > 28) g->sd = bits - 28u;
         big22 = bits >= 22 ? (uint32_t)1 << (bits - 22) : 0u;
     } else {
+        FR_UNROLL3
         for (k = 0; k < 3; k++) {
             uint64_t m = FR_NEG64_AT(&g->d[k]) ? (uint64_t)0 - (uint64_t)g->d[k] : (uint64_t)g->d[k];
             if (m > big) big = m;
@@ -774,20 +785,24 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
      * same d where the hit made one (its top is in [2^29, 2^30)) */
     g->vv = 0;
     if (g->w30) {
+        FR_UNROLL3
         for (k = 0; k < 3; k++) g->v[k] = (int16_t)fk_cut(g->w30[k], 16);
     } else {
+        FR_UNROLL3
         for (k = 0; k < 3; k++) {
             uint32_t m = FR_NEG64_AT(&g->d[k]) ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
             if (m > top) top = m;
         }
         if (top == 0) return;                   /* a point: no direction to filter by */
         bits = 32u - FR_CLZ32(top);
+        FR_UNROLL3
         for (k = 0; k < 3; k++) {
             int32_t dk = (int32_t)g->d[k];
             g->v[k] = (int16_t)(bits > 14 ? fk_cut(dk, bits - 14)
                                           : (int32_t)((uint32_t)dk << (14 - bits)));   /* exact */
         }
     }
+    FR_UNROLL3
     for (k = 0; k < 3; k++) g->vv += (uint32_t)FR_MUL16S(g->v[k], g->v[k]);   /* < 3 * 2^28 */
     /* what the margin owes the segment: its far end misses the light by
      * < 2^sd Q.16 units when d was cut (sd > 0), and fk_seg_hits rounds the
@@ -867,6 +882,7 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
     unsigned bits, k = 0;
     int c;
     if (g->vv == 0) return false;
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
         uint32_t m;
         u[c] = sp->center[c] - g->light[c];          /* |u| < 2^28 */
@@ -899,9 +915,12 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
     /* the same integers as the AVR's form: a cut toward zero is the sign
      * times the magnitude's, and only |x >> 14| is read */
-    if (k) for (c = 0; c < 3; c++) {
-        uint32_t q = (u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c]) >> k;
-        u[c] = u[c] < 0 ? -(int32_t)q : (int32_t)q;
+    if (k) {
+        FR_UNROLL3
+        for (c = 0; c < 3; c++) {
+            uint32_t q = (u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c]) >> k;
+            u[c] = u[c] < 0 ? -(int32_t)q : (int32_t)q;
+        }
     }
     /* products < 2^28 (|u|, |v| < 2^14: 16-bit factors), differences < 2^29;
      * then |x >> 14|^2 < 9 * 2^28 */
@@ -938,6 +957,7 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     unsigned sh = 0;
     int k;
     big = rad;
+    FR_UNROLL3
     for (k = 0; k < 3; k++) {
         m[k] = fk_seg_a(g, k) - fr_shl(sp->center[k], FK_TO_Q16);
         if (m[k] > big) big = m[k];

@@ -108,6 +108,18 @@ FR_ALWAYS_INLINE unsigned fr_clz32_by_table(uint32_t x)
 #endif
 #endif
 
+/* Before a per-pixel loop over three components: GCC -Os keeps such a
+ * loop's values in stack arrays on Thumb-1's eight low registers, where the
+ * three bodies written out keep them in registers (fewer instructions;
+ * elsewhere the compiler's choice stands). */
+#ifndef FR_UNROLL3
+#if FR_THUMB1 && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
+#define FR_UNROLL3 _Pragma("GCC unroll 3")
+#else
+#define FR_UNROLL3
+#endif
+#endif
+
 /* Does the core have a 32x32 -> 64 multiply instruction? Without one
  * (ARMv6-M, AVR) the compiler calls a full 64x64 routine for every widening
  * product; the core then builds them from 16-bit halves (fr_umul32), about a
