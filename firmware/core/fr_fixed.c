@@ -689,7 +689,12 @@ uint32_t fr_rsqrt32(uint32_t x)
 {
     unsigned i = (unsigned)fr_shr32(x, 26) - 16u;
     uint32_t f = fr_shr32(x, 10) & 0xffffu;             /* x's place between knots i and i+1, Q.16 */
+#if defined(__AVR__)
     uint32_t k0 = FR_ROM_READ_U16(&rsqrt_knot[i]), k1 = FR_ROM_READ_U16(&rsqrt_knot[i + 1]);
+#else
+    const uint16_t *kp = &rsqrt_knot[i];                     /* knots i, i+1 from one address */
+    uint32_t k0 = FR_ROM_READ_U16(kp), k1 = FR_ROM_READ_U16(kp + 1);
+#endif
     uint32_t y = 32768u + k0 - fr_shr32(FR_MUL16U(k0 - k1, f), 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
     int32_t rs;
     /* the chord's 2^-11.4, the knots' and the step's roundings (2^-16, 2^-15):

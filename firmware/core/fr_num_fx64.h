@@ -492,14 +492,17 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) +
                        (uint32_t)fr_rsr_up(fr_smul32((int32_t)h->t30, dc), 14 + FR_COORD_FRAC);
 #else
-        uint32_t dm = dc < 0 ? 0u - (uint32_t)dc : (uint32_t)dc;
+        /* d's sign as a mask (all ones where d < 0): the magnitude, the
+         * rounding's 2^25 - 1 and the signed t d without branches */
+        uint32_t sg = 0u - (uint32_t)(dc < 0);
+        uint32_t dm = ((uint32_t)dc ^ sg) - sg;
         uint64_t pr = fr_umul32((uint32_t)h->t30, dm);
-        uint32_t lo = (uint32_t)pr, add = ((uint32_t)1 << 25) - (dc < 0 ? 1u : 0u), lo2 = lo + add;
+        uint32_t lo = (uint32_t)pr, add = ((uint32_t)1 << 25) + sg, lo2 = lo + add;
         uint32_t q = (((uint32_t)(pr >> 32) + (lo2 < lo ? 1u : 0u)) << 6) | (lo2 >> 26);
         /* p - C = m + t d is within e_p of the sphere, |p - C| <= R + 2^-12 < 2^15
          * world units: it fits 31 bits in Q.16, so it is formed modulo 2^32,
          * whatever m and t d are on their own (docs/numerics.md) */
-        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) + (dc < 0 ? 0u - q : q);
+        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) + ((q ^ sg) - sg);
 #endif
         rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
         /* |C| <= FR_COORD_MAX < 2^27: C in Q.16 is a 32-bit product */
