@@ -126,8 +126,11 @@ typedef struct {
  * same integers as three per-channel sums, one product per light fewer). */
 typedef struct {
     int64_t diff, spec;      /* ka + sum of kd N.L (Q.46 / colour), sum of 255 ks hf */
-    int32_t kd, kd_dark, ks;
+    int32_t kd, kd_dark, ks;  /* kd_dark: on the AVR; elsewhere made by a shadowed light */
     const uint8_t *color;
+#if !defined(__AVR__)
+    uint32_t sd;
+#endif
 } fk_acc;
 
 FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
@@ -675,14 +678,14 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
     /* coefficients <= 2^17 (Q.16): diff < 2^17 * 2^30 * (1 + lights) < 2^50 */
     /* kd sd / 2^16 rounded, both in [0, 2^17]: kd's top bits times sd, and its
      * low 16 bits' product (< 2^32 - 2^16) rounded, in 32-bit words */
+#if defined(__AVR__)   /* the same, from fr_umul32 and fr_u64_rsr_up's one copy each */
     {
         uint32_t kd = (uint32_t)sp->kd, sd = (uint32_t)s->shadow_sd;
-#if defined(__AVR__)   /* the same, from fr_umul32 and fr_u64_rsr_up's one copy each */
         a->kd_dark = (int32_t)fr_u64_rsr_up(fr_umul32(kd, sd), 16);
-#else
-        a->kd_dark = (int32_t)((kd >> 16) * sd + (((kd & 0xffffu) * sd + 0x8000u) >> 16));
-#endif
     }
+#else
+    a->sd = (uint32_t)s->shadow_sd;   /* kd_dark where a light is shadowed (fk_acc_diffuse) */
+#endif
     (void)pp;
     a->kd = sp->kd;
     a->ks = sp->ks;
@@ -693,6 +696,12 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
 
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 {
+#if !defined(__AVR__)
+    if (!lit) {
+        uint32_t kd = (uint32_t)a->kd, sd = a->sd;
+        a->kd_dark = (int32_t)((kd >> 16) * sd + (((kd & 0xffffu) * sd + 0x8000u) >> 16));
+    }
+#endif
     a->diff += fr_smul32(lit ? a->kd : a->kd_dark, (int32_t)fctr);   /* kd <= 2^17, fctr <= 2^30 */
 }
 
