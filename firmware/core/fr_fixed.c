@@ -878,7 +878,30 @@ uint64_t fr_isqrt128(fr_i128 x)
     } else {
         unsigned e = (64u - (bits - 2 * k)) & ~1u;   /* fr_clz64(c) & ~1 */
         hi = fr_top32(c, e);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+        {
+            /* isqrt64_walk for c < 2^62 (e >= 2, so s >= 31): the estimate is
+             * one word, below 2^31 + 2^16, and squares by fr_usq30_asm (its
+             * high half at most 2^15); the same walk */
+            uint64_t p = fr_umul32(hi, fr_rsqrt32(hi)), rr;
+            unsigned s = 30u + e / 2;
+            int64_t rem;
+            r = s == 31 ? ((uint32_t)(p >> 32) << 1) | ((uint32_t)p >> 31)
+                        : (uint32_t)(p >> 32) >> (s - 32);
+            rr = fr_usq30_asm(r);
+            rem = c >= rr ? (int64_t)(c - rr) : -(int64_t)(rr - c);
+            while (rem < 0) {
+                rem += 2 * (int64_t)r - 1;
+                r--;
+            }
+            while (rem >= 2 * (int64_t)r + 1) {
+                rem -= 2 * (int64_t)r + 1;
+                r++;
+            }
+        }
+#else
         r = isqrt64_walk(c, hi, fr_rsqrt32(hi), e);
+#endif
     }
 #endif
     /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */

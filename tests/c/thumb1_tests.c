@@ -1,6 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_usq30_asm,
- * fr_i128_add_to), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_dir3's
- * words), run on
+ * fr_i128_add_to), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
+ * fr_dir3's words), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -162,6 +162,28 @@ static int64_t rnd_wide(void)   /* |x| < 2^62 at a random scale, either sign */
     return (rnd32() & 1u) ? -(int64_t)u : (int64_t)u;
 }
 
+/* fr_isqrt128: the root of x >> 2k (below 2^62) shifted back by k, the
+ * reference from the digit-by-digit root */
+static volatile uint64_t vlo, vhi;
+
+static void isqrt128_one(uint64_t lo, uint64_t hi)
+{
+    fr_i128 x;
+    unsigned bits, k = 0;
+    uint64_t cut = lo, want;
+    vlo = lo;
+    vhi = hi;
+    x.lo = vlo;
+    x.hi = vhi;
+    bits = hi ? 128u - fr_clz64(hi) : (lo ? 64u - fr_clz64(lo) : 0u);
+    if (bits > 62) {
+        k = (bits - 61) / 2;
+        cut = 2 * k < 64 ? (lo >> (2 * k)) | (hi << (64 - 2 * k)) : hi >> (2 * k - 64);
+    }
+    want = (uint64_t)isqrt_ref(cut) << k;
+    check(fr_isqrt128(x) == want);
+}
+
 static void add128_pair(void)
 {
     fr_i128 x, y, want;
@@ -263,6 +285,24 @@ int main(void)
         uint64_t x = ((uint64_t)rnd32() << 32) | rnd32();
         isqrt_one(x >> (rnd32() & 63u));
     }
+    for (i = 0; i < 20000u; i++) {   /* x < 2^126 at every scale */
+        uint64_t hi = (((uint64_t)rnd32() << 32) | rnd32()) >> (2u + (rnd32() % 62u));
+        uint64_t lo = ((uint64_t)rnd32() << 32) | rnd32();
+        if (i & 1u) hi = 0;
+        isqrt128_one(lo, hi);
+    }
+    for (i = 0; i < 3000u; i++) {   /* cuts that are squares and their neighbours (walk's ends) */
+        uint64_t q = (uint64_t)((rnd32() >> 2) | 0x40000000u), sq = q * q;   /* 61-62 bits */
+        unsigned k = 1u + (rnd32() % 32u), d;
+        for (d = 0; d < 3; d++) {
+            uint64_t cut = sq - 1u + d;
+            uint64_t lo = 2 * k < 64 ? cut << (2 * k) : 0, hi = 2 * k < 64 ? cut >> (64 - 2 * k) : cut << (2 * k - 64);
+            isqrt128_one(lo | (rnd32() & ((1u << (k < 16 ? 2 * k : 31)) - 1u)), hi);
+        }
+    }
+    isqrt128_one(~(uint64_t)0, ((uint64_t)1 << 62) - 1u);
+    isqrt128_one(0, (uint64_t)1 << 61);
+    isqrt128_one(0, 0);
     put_s("thumb1: ");
     put_u32(checks);
     put_s(" checks, ");
