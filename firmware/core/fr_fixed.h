@@ -558,8 +558,9 @@ FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
     u = ((uint64_t)t << 32) | lo;
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, as fr_smul32_c */
 }
-/* w^2 for w <= 2^31 (fr_dir3's and fr_pow_q30's squares): the two cross
- * products are one, 2 h l < 2^32, so three MULS and no middle carry */
+/* w^2 where w's high half h is at most 2^15 (w < 2^31 + 2^16: fr_dir3's,
+ * fr_pow_q30's and fr_isqrt128's squares): the two cross products are one,
+ * 2 h l < 2^32, so three MULS and no middle carry */
 FR_ALWAYS_INLINE uint64_t fr_usq30_asm(uint32_t w)
 {
     uint32_t lo = w, h, t;

@@ -252,6 +252,10 @@ int main(void)
         va = va - 1u;
         check(fr_usq30_asm(va) == fr_umul32_c(va, va));
     }
+    for (i = 0; i < 0x10000u; i += 0x101u) {   /* the high half at 2^15: w < 2^31 + 2^16 */
+        va = 0x80000000u + i;
+        check(fr_usq30_asm(va) == fr_umul32_c(va, va));
+    }
     for (i = 0; i < 20000u; i++) add128_pair();
     /* fr_dir3: the 32-bit words where v fits int32, the general form beyond */
     dir3_one(0, 0, 0);
