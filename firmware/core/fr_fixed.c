@@ -958,7 +958,12 @@ uint32_t fr_rsqrt32(uint32_t x)
 {
     unsigned i = (unsigned)fr_shr32(x, 26) - 16u;
     uint32_t f = fr_shr32(x, 10) & 0xffffu;             /* x's place between knots i and i+1, Q.16 */
+#if defined(__AVR__)
     uint32_t k0 = FR_ROM_READ_U16(&rsqrt_knot[i]), k1 = FR_ROM_READ_U16(&rsqrt_knot[i + 1]);
+#else
+    const uint16_t *kp = &rsqrt_knot[i];                     /* knots i, i+1 from one address */
+    uint32_t k0 = FR_ROM_READ_U16(kp), k1 = FR_ROM_READ_U16(kp + 1);
+#endif
     uint32_t y = 32768u + k0 - fr_shr32(FR_MUL16U(k0 - k1, f), 16), out, u, c1, c2, w;   /* Q.15; (k0 - k1) f < 2^27 */
     int32_t rs;
     /* the chord's 2^-11.4, the knots' and the step's roundings (2^-16, 2^-15):
@@ -1138,6 +1143,24 @@ FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned 
     r = s >= 32 ? (uint64_t)((uint32_t)(p >> 32) >> (s - 32)) : (s == 30 ? p >> 30 : p >> 31);
     if (r > 0xffffffffu) r = 0xffffffffu;
     rr = fr_umul32((uint32_t)r, (uint32_t)r);
+#if FR_THUMB1
+    {
+        /* the same walk on the remainder x - r^2 (the estimate is within a
+         * few units, so |x - r^2| < 2^38), one 64-bit value where two
+         * spilled Thumb-1's registers */
+        uint32_t r32 = (uint32_t)r;
+        int64_t rem = x >= rr ? (int64_t)(x - rr) : -(int64_t)(rr - x);
+        while (rem < 0) {
+            rem += 2 * (int64_t)r32 - 1;
+            r32--;
+        }
+        while (rem >= 2 * (int64_t)r32 + 1) {
+            rem -= 2 * (int64_t)r32 + 1;
+            r32++;
+        }
+        return r32;
+    }
+#else
     /* walk to the floor: (r+1)^2 - r^2 = 2r + 1 */
     while (rr > x) {
         rr -= 2 * r - 1;
@@ -1148,6 +1171,7 @@ FR_AVR_STEP uint32_t isqrt64_walk(uint64_t x, uint32_t hi, uint32_t y, unsigned 
         r++;
     }
     return (uint32_t)r;
+#endif
 }
 
 uint32_t fr_isqrt64(uint64_t x)
@@ -1164,8 +1188,13 @@ uint32_t fr_isqrt64(uint64_t x)
 #endif
 #endif
 
-/* x / 4^k below 2^62, k in *kp: the discarded low bits cost < 2^-30 relative */
+/* x / 4^k below 2^62, k in *kp (and x's bits in *bp, off the AVR): the
+ * discarded low bits cost < 2^-30 relative */
+#if defined(__AVR__)
 FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)
+#else
+FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp, unsigned *bp)
+#endif
 {
     unsigned bits, k = 0;
     bits = x.hi ? 128u - fr_clz64(x.hi) : (x.lo ? 64u - fr_clz64(x.lo) : 0u);
@@ -1192,6 +1221,9 @@ FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp)
         x.lo = ((uint64_t)w1 << 32) | w0;        /* < 2^62 */
 #endif
     }
+#if !defined(__AVR__)
+    *bp = bits;
+#endif
     *kp = k;
     return x.lo;
 }
@@ -1200,7 +1232,45 @@ uint64_t fr_isqrt128(fr_i128 x)
 {
     /* sqrt of the cut, scaled back by 2^k */
     unsigned k;
+#if defined(__AVR__)
     uint32_t r = fr_isqrt64(isqrt128_cut(x, &k));
+#else
+    /* fr_isqrt64 of the cut, whose leading zeros the cut already knows (it
+     * keeps bits - 2k bits, bits > 62): its clz not counted again */
+    uint32_t r, hi;
+    unsigned bits;
+    uint64_t c = isqrt128_cut(x, &k, &bits);
+    if (k == 0) {
+        r = fr_isqrt64(c);
+    } else {
+        unsigned e = (64u - (bits - 2 * k)) & ~1u;   /* fr_clz64(c) & ~1 */
+        hi = fr_top32(c, e);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+        {
+            /* isqrt64_walk for c < 2^62 (e >= 2, so s >= 31): the estimate is
+             * one word, below 2^31 + 2^16, and squares by fr_usq30_asm (its
+             * high half at most 2^15); the same walk */
+            uint64_t p = fr_umul32(hi, fr_rsqrt32(hi)), rr;
+            unsigned s = 30u + e / 2;
+            int64_t rem;
+            r = s == 31 ? ((uint32_t)(p >> 32) << 1) | ((uint32_t)p >> 31)
+                        : (uint32_t)(p >> 32) >> (s - 32);
+            rr = fr_usq30_asm(r);
+            rem = c >= rr ? (int64_t)(c - rr) : -(int64_t)(rr - c);
+            while (rem < 0) {
+                rem += 2 * (int64_t)r - 1;
+                r--;
+            }
+            while (rem >= 2 * (int64_t)r + 1) {
+                rem -= 2 * (int64_t)r + 1;
+                r++;
+            }
+        }
+#else
+        r = isqrt64_walk(c, hi, fr_rsqrt32(hi), e);
+#endif
+    }
+#endif
     /* r << k by words: a 64-bit shift by a variable amount is a call on the M0 */
     if (k == 0) return r;
 #if defined(__AVR__)   /* fr_shl's byte moves (the root < 2^63), where these were three bit loops */
@@ -1211,9 +1281,14 @@ uint64_t fr_isqrt128(fr_i128 x)
 #endif
 }
 
-/* w^2 for w < 2^30, exactly: where the widening product is built from
- * halves, the two cross products are one (2 h l < 2^31), three 16x16
- * products instead of four */
+/* w^2 for w <= 2^30 (fr_dir3's w < 2^30, fr_pow_q30's x), exactly: where
+ * the widening product is built from halves, the two cross products are one
+ * (2 h l < 2^31), three 16x16 products instead of four */
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* in Thumb-1 assembly and in line (fr_fixed.h's fr_usq30_asm): 11
+ * instructions where the C below and its call took 17 */
+#define fr_usq30(w) fr_usq30_asm(w)
+#else
 static uint64_t fr_usq30(uint32_t w)
 {
 #if FR_SLOW_WIDE_MUL && !defined(__AVR__)
@@ -1224,6 +1299,62 @@ static uint64_t fr_usq30(uint32_t w)
     return fr_umul32(w, w);
 #endif
 }
+#endif
+
+#if FR_THUMB1
+/* fr_dir3 where every v_i fits 32 bits (a hit's L - p in most scenes), in
+ * 32-bit words and unrolled: the same integers, where the general form's
+ * 64-bit magnitudes and arrays go through the stack on Thumb-1. False (the
+ * general form decides) where a v_i does not fit or v is zero. */
+static bool dir3_words(const int64_t v[3], fr_dir *d)
+{
+    uint64_t u0 = (uint64_t)v[0], u1 = (uint64_t)v[1], u2 = (uint64_t)v[2], q;
+    uint32_t l0 = (uint32_t)u0, l1 = (uint32_t)u1, l2 = (uint32_t)u2;
+    uint32_t m0, m1, m2, top, w0, w1, w2, slo, shi, t;
+    unsigned bits;
+    /* v_i fits when its high word is its low word's sign */
+    if (((uint32_t)(u0 >> 32) + (l0 >> 31)) | ((uint32_t)(u1 >> 32) + (l1 >> 31)) |
+        ((uint32_t)(u2 >> 32) + (l2 >> 31))) return false;
+    m0 = l0 >> 31 ? 0u - l0 : l0;
+    m1 = l1 >> 31 ? 0u - l1 : l1;
+    m2 = l2 >> 31 ? 0u - l2 : l2;
+    top = m0 > m1 ? m0 : m1;
+    if (m2 > top) top = m2;
+    if (top == 0) return false;
+    bits = 32u - FR_CLZ32(top);
+    if (bits > 30) {
+        w0 = m0 >> (bits - 30);
+        w1 = m1 >> (bits - 30);
+        w2 = m2 >> (bits - 30);
+    } else {
+        w0 = m0 << (30 - bits);
+        w1 = m1 << (30 - bits);
+        w2 = m2 << (30 - bits);
+    }
+    d->bits = (uint8_t)bits;
+    q = fr_usq30(w0);
+    slo = (uint32_t)q;
+    shi = (uint32_t)(q >> 32);
+    q = fr_usq30(w1);
+    t = slo + (uint32_t)q;
+    shi += (uint32_t)(q >> 32) + (t < slo ? 1u : 0u);
+    q = fr_usq30(w2);
+    slo = t + (uint32_t)q;
+    shi += (uint32_t)(q >> 32) + (slo < t ? 1u : 0u);
+    /* as below: s < 2^60 takes e = 4 (s >> 28), else e = 2 (s >> 30) */
+    if ((shi >> 28) == 0) {
+        d->y = fr_rsqrt32((shi << 4) | (slo >> 28));
+        d->sh = 30u;
+    } else {
+        d->y = fr_rsqrt32((shi << 2) | (slo >> 30));
+        d->sh = 31u;
+    }
+    d->w[0] = l0 >> 31 ? -(int32_t)w0 : (int32_t)w0;
+    d->w[1] = l1 >> 31 ? -(int32_t)w1 : (int32_t)w1;
+    d->w[2] = l2 >> 31 ? -(int32_t)w2 : (int32_t)w2;
+    return true;
+}
+#endif
 
 bool fr_dir3(const int64_t v[3], fr_dir *d)
 {
@@ -1231,6 +1362,9 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     uint32_t w[3];
     unsigned bits, e;
     int i;
+#if FR_THUMB1
+    if (dir3_words(v, d)) return true;
+#endif
     for (i = 0; i < 3; i++) m[i] = mag64(v[i]);
     top = m[0] > m[1] ? m[0] : m[1];
     if (m[2] > top) top = m[2];
@@ -1302,6 +1436,27 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
 int32_t fr_pow_q30(int32_t x, uint32_t n)
 {
     int32_t result = FR_UNIT_ONE;
+#if !defined(__AVR__)
+    /* The same products, two of them cheaper: the first factor taken into
+     * result is x itself (1.0 x rounds to x exactly), and x's squares by
+     * fr_usq30 (x <= 2^30: one cross product). */
+    uint32_t ux = (uint32_t)x;
+    if (n == 0) return result;
+    while (!(n & 1u)) {
+        n >>= 1;
+        ux = fr_u64_rsr_up(fr_usq30(ux), FR_UNIT_FRAC);
+        if (ux == 0) return 0;
+    }
+    result = (int32_t)ux;
+    n >>= 1;
+    while (n != 0) {
+        ux = fr_u64_rsr_up(fr_usq30(ux), FR_UNIT_FRAC);
+        if (ux == 0) return 0;
+        if (n & 1u) result = (int32_t)fr_umul_q30((uint32_t)result, ux);
+        n >>= 1;
+    }
+    return result;
+#endif
     while (n != 0) {
         if (n & 1u) result = (int32_t)fr_umul_q30((uint32_t)result, (uint32_t)x);
         n >>= 1;

@@ -377,6 +377,27 @@ FR_ALWAYS_INLINE void fr_i128_add_to(fr_i128 *x, const fr_i128 *y)
 #define FR_I128_ADD_TO 0
 #endif
 
+/* a + b as int64, for two int32, in 32-bit words: GCC's Thumb-1 code for a
+ * widening 64-bit sum spills its four words to the stack and back */
+FR_ALWAYS_INLINE int64_t fr_add32_wide(int32_t a, int32_t b)
+{
+    uint32_t lo = (uint32_t)a + (uint32_t)b;
+    uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) + (b < 0 ? ~(uint32_t)0 : 0u) + (lo < (uint32_t)a ? 1u : 0u);
+    uint64_t u = ((uint64_t)hi << 32) | lo;
+    return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, without an implementation-defined conversion */
+}
+
+/* a - b for an int32 a and an int64 b (the difference fits), in 32-bit words
+ * for the same reason */
+FR_ALWAYS_INLINE int64_t fr_sub_wide(int32_t a, int64_t b)
+{
+    uint64_t ub = (uint64_t)b;
+    uint32_t bl = (uint32_t)ub, lo = (uint32_t)a - bl;
+    uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) - (uint32_t)(ub >> 32) - ((uint32_t)a < bl ? 1u : 0u);
+    uint64_t u = ((uint64_t)hi << 32) | lo;
+    return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;
+}
+
 #if defined(__AVR__)
 /* x < 0 for an int64 in memory, by its top byte (little-endian): avr-gcc
  * compares by a library call (__cmpdi2_s8) */
@@ -436,7 +457,8 @@ int64_t fr_avr_smul32(int32_t a, int32_t b);
 #define fr_umul32(a, b) fr_avr_umul32((a), (b))
 #define fr_smul32(a, b) fr_avr_smul32((a), (b))
 #elif FR_SLOW_WIDE_MUL
-FR_FAST_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
+/* the C form below (any core without the widening multiply) */
+FR_FAST_INLINE uint64_t fr_umul32_c(uint32_t a, uint32_t b)
 {
     uint32_t a0 = a & 0xffffu, a1 = a >> 16, b0 = b & 0xffffu, b1 = b >> 16;
     /* the high word from the three upper partial products and the carries
@@ -447,10 +469,51 @@ FR_FAST_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b)
     return ((uint64_t)hi << 32) | (uint32_t)(a * b);
 }
 
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* The same product in Thumb-1 assembly: four MULS of 16-bit halves, the
+ * middle column's carry (rare) by a branch, then one ADDS/ADCS pair; 15
+ * instructions where GCC makes about 21 of the C (it cannot use the carry
+ * flag). Constants keep the C, which folds. tests/c/thumb1_tests.c compares
+ * the two under QEMU. */
+FR_ALWAYS_INLINE uint64_t fr_umul32_asm(uint32_t a, uint32_t b)
+{
+    uint32_t lo = a, bl = b, hi, mid, t;
+    __asm__(".syntax unified\n\t"
+            "lsrs %[hi], %[lo], #16\n\t"     /* a1 */
+            "lsrs %[t], %[bl], #16\n\t"      /* b1 */
+            "uxth %[lo], %[lo]\n\t"          /* a0 */
+            "uxth %[bl], %[bl]\n\t"          /* b0 */
+            "movs %[mid], %[lo]\n\t"
+            "muls %[mid], %[t]\n\t"          /* a0 b1 */
+            "muls %[t], %[hi]\n\t"           /* a1 b1 */
+            "muls %[hi], %[bl]\n\t"          /* a1 b0 */
+            "muls %[lo], %[bl]\n\t"          /* a0 b0 */
+            "adds %[mid], %[mid], %[hi]\n\t" /* the middle column, its carry 2^48 */
+            "bcc 1f\n\t"
+            "movs %[bl], #1\n\t"
+            "lsls %[bl], %[bl], #16\n\t"
+            "adds %[t], %[t], %[bl]\n"
+            "1:\n\t"
+            "lsls %[hi], %[mid], #16\n\t"
+            "lsrs %[mid], %[mid], #16\n\t"
+            "adds %[lo], %[lo], %[hi]\n\t"
+            "adcs %[t], %[t], %[mid]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [bl] "+l"(bl), [hi] "=&l"(hi), [mid] "=&l"(mid), [t] "=&l"(t)
+            :
+            : "cc");
+    return ((uint64_t)t << 32) | lo;
+}
+#define fr_umul32(a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
+    ? fr_umul32_c((a), (b)) : fr_umul32_asm((a), (b)))
+#else
+#define fr_umul32(a, b) fr_umul32_c((a), (b))
+#endif
+
 /* In two's complement a = ua - 2^32 [a < 0], so modulo 2^64
  * a b = ua ub - 2^32 (ub [a < 0] + ua [b < 0]): the unsigned product of the
  * bit patterns with its high word corrected, no magnitudes and no negation. */
-FR_FAST_INLINE int64_t fr_smul32(int32_t a, int32_t b)
+FR_FAST_INLINE int64_t fr_smul32_c(int32_t a, int32_t b)
 {
     uint32_t ua = (uint32_t)a, ub = (uint32_t)b;
     uint64_t p = fr_umul32(ua, ub);
@@ -459,6 +522,71 @@ FR_FAST_INLINE int64_t fr_smul32(int32_t a, int32_t b)
     /* the pattern as int64 without an implementation-defined conversion */
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;
 }
+
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* The signed product in Thumb-1 assembly from signed high halves and
+ * unsigned low ones: each of the four MULS fits 32 bits as it is (a1 b0 and
+ * a0 b1 in (-2^31, 2^31)), the two middle terms go in sign-extended; 17
+ * instructions where fr_umul32_asm and the two corrections above take 21.
+ * tests/c/thumb1_tests.c compares it with the compiler's 64-bit product. */
+FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
+{
+    uint32_t lo = (uint32_t)a, bl = (uint32_t)b, hi, mid, t;
+    uint64_t u;
+    __asm__(".syntax unified\n\t"
+            "asrs %[hi], %[lo], #16\n\t"     /* a1, signed */
+            "asrs %[t], %[bl], #16\n\t"      /* b1, signed */
+            "uxth %[lo], %[lo]\n\t"          /* a0 */
+            "uxth %[bl], %[bl]\n\t"          /* b0 */
+            "movs %[mid], %[lo]\n\t"
+            "muls %[mid], %[t]\n\t"          /* a0 b1 */
+            "muls %[t], %[hi]\n\t"           /* a1 b1 */
+            "muls %[hi], %[bl]\n\t"          /* a1 b0 */
+            "muls %[lo], %[bl]\n\t"          /* a0 b0, unsigned */
+            "lsls %[bl], %[mid], #16\n\t"
+            "asrs %[mid], %[mid], #16\n\t"
+            "adds %[lo], %[lo], %[bl]\n\t"
+            "adcs %[t], %[t], %[mid]\n\t"
+            "lsls %[bl], %[hi], #16\n\t"
+            "asrs %[hi], %[hi], #16\n\t"
+            "adds %[lo], %[lo], %[bl]\n\t"
+            "adcs %[t], %[t], %[hi]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [bl] "+l"(bl), [hi] "=&l"(hi), [mid] "=&l"(mid), [t] "=&l"(t)
+            :
+            : "cc");
+    u = ((uint64_t)t << 32) | lo;
+    return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, as fr_smul32_c */
+}
+/* w^2 where w's high half h is at most 2^15 (w < 2^31 + 2^16: fr_dir3's,
+ * fr_pow_q30's and fr_isqrt128's squares): the two cross products are one,
+ * 2 h l < 2^32, so three MULS and no middle carry */
+FR_ALWAYS_INLINE uint64_t fr_usq30_asm(uint32_t w)
+{
+    uint32_t lo = w, h, t;
+    __asm__(".syntax unified\n\t"
+            "lsrs %[h], %[lo], #16\n\t"
+            "uxth %[lo], %[lo]\n\t"
+            "movs %[t], %[lo]\n\t"
+            "muls %[t], %[h]\n\t"
+            "lsls %[t], %[t], #1\n\t"       /* 2 h l */
+            "muls %[lo], %[lo]\n\t"
+            "muls %[h], %[h]\n\t"
+            "lsls %[w], %[t], #16\n\t"
+            "lsrs %[t], %[t], #16\n\t"
+            "adds %[lo], %[lo], %[w]\n\t"
+            "adcs %[h], %[h], %[t]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [h] "=&l"(h), [t] "=&l"(t), [w] "+l"(w)
+            :
+            : "cc");
+    return ((uint64_t)h << 32) | lo;
+}
+#define fr_smul32(a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
+    ? fr_smul32_c((a), (b)) : fr_smul32_asm((a), (b)))
+#else
+#define fr_smul32(a, b) fr_smul32_c((a), (b))
+#endif
 #else
 FR_INLINE uint64_t fr_umul32(uint32_t a, uint32_t b) { return (uint64_t)a * b; }
 FR_INLINE int64_t fr_smul32(int32_t a, int32_t b) { return (int64_t)a * b; }

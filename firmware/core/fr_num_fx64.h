@@ -126,8 +126,11 @@ typedef struct {
  * same integers as three per-channel sums, one product per light fewer). */
 typedef struct {
     int64_t diff, spec;      /* ka + sum of kd N.L (Q.46 / colour), sum of 255 ks hf */
-    int32_t kd, kd_dark, ks;
+    int32_t kd, kd_dark, ks;  /* kd_dark: on the AVR; elsewhere made by a shadowed light */
     const uint8_t *color;
+#if !defined(__AVR__)
+    uint32_t sd;
+#endif
 } fk_acc;
 
 FR_INLINE bool fk_abs_below(int64_t x, int64_t lim) { return x < lim && -x < lim; }
@@ -313,6 +316,39 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
     st->ddisc = dd;
 }
 
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* disc += ddisc, then ddisc += d2e 2^25, as two ADDS/ADCS chains in Thumb-1
+ * assembly, d2e 2^25's four words made in registers between them (shifts set
+ * the carry, so not within a chain): the C form's fr_i128_add_to twice with
+ * d2 through the stack took a dozen instructions more. tests/c/thumb1_tests.c
+ * compares the two. */
+typedef char fk_row_layout[offsetof(fk_row, disc) == 0 && offsetof(fk_row, ddisc) == 16 ? 1 : -1];
+FR_ALWAYS_INLINE void fk_row_step_asm(fk_row *st, int64_t d2e)
+{
+    uint64_t u = (uint64_t)d2e;
+    uint32_t el = (uint32_t)u, eh = (uint32_t)(u >> 32), a, b, w3;
+    __asm__ volatile(".syntax unified\n\t"
+            "ldr %[a], [%[st], #0]\n\tldr %[b], [%[st], #16]\n\tadds %[a], %[a], %[b]\n\tstr %[a], [%[st], #0]\n\t"
+            "ldr %[a], [%[st], #4]\n\tldr %[b], [%[st], #20]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #4]\n\t"
+            "ldr %[a], [%[st], #8]\n\tldr %[b], [%[st], #24]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #8]\n\t"
+            "ldr %[a], [%[st], #12]\n\tldr %[b], [%[st], #28]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #12]\n\t"
+            "lsrs %[b], %[el], #7\n\t"          /* word 1: (eh << 25) | (el >> 7) */
+            "lsls %[el], %[el], #25\n\t"        /* word 0 */
+            "lsls %[w3], %[eh], #25\n\t"
+            "orrs %[b], %[w3]\n\t"
+            "asrs %[eh], %[eh], #7\n\t"         /* word 2 */
+            "asrs %[w3], %[eh], #24\n\t"        /* word 3: the sign */
+            "ldr %[a], [%[st], #16]\n\tadds %[a], %[a], %[el]\n\tstr %[a], [%[st], #16]\n\t"
+            "ldr %[a], [%[st], #20]\n\tadcs %[a], %[a], %[b]\n\tstr %[a], [%[st], #20]\n\t"
+            "ldr %[a], [%[st], #24]\n\tadcs %[a], %[a], %[eh]\n\tstr %[a], [%[st], #24]\n\t"
+            "ldr %[a], [%[st], #28]\n\tadcs %[a], %[a], %[w3]\n\tstr %[a], [%[st], #28]\n\t"
+            ".syntax divided"
+            : [a] "=&l"(a), [b] "=&l"(b), [w3] "=&l"(w3), [el] "+l"(el), [eh] "+l"(eh)
+            : [st] "l"(st)
+            : "cc", "memory");
+}
+#endif
+
 /* Classifies the current pixel for one sphere (0 none, 1 outer, 2 inner; the
  * root numerator in *key where want) and steps the row state to the next
  * pixel. Out of line (below): in the row loop's body the row state's address
@@ -324,10 +360,22 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
     int hit = 0;
     if (!fr_i128_neg_p(st->disc)) {
         int64_t bh = st->bh, c = p->c, a = r->a;
+#if defined(__AVR__)
         int64_t g1 = a + 2 * bh + c;     /* g(1): pixel's power */
         bool before_end = a + bh >= 0;   /* vertex t* <= 1 */
         if (c > 0 && bh < 0 && (g1 <= 0 || before_end)) hit = 1;
         else if ((c < 0 || bh < 0) && g1 >= 0 && before_end) hit = 2;
+#else
+        /* the same decisions, g(1) = (a + bh) + bh + c formed only where
+         * they read it (64-bit temporaries spill Thumb-1's registers) */
+        int64_t ab = a + bh;
+        bool before_end = ab >= 0;       /* vertex t* <= 1 */
+        if (c > 0 && bh < 0) {
+            if (before_end || ab + bh + c <= 0) hit = 1;
+        } else if ((c < 0 || bh < 0) && before_end && ab + bh + c >= 0) {
+            hit = 2;
+        }
+#endif
         if (hit && want) {
             int64_t sq = (int64_t)fr_isqrt128(st->disc);
             int64_t num = hit == 1 ? -bh - sq : -bh + sq;
@@ -393,6 +441,8 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
         fr_i128_add_to(&st->ddisc, &d2);
     }
 #endif
+#elif defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    fk_row_step_asm(st, p->d2e);
 #else
     {
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
@@ -474,12 +524,30 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int32_t r
     }
     /* rel / R16 = rel 2^e inv_r / 2^62, e = clz(R16) >= 1: Q.30 is >> (32 - e) */
     sh = pp->inv_sh;
+#if FR_THUMB1
+    {
+        /* fr_u64_rsr_up's words with its constants made once: 1 <= sh <= 31
+         * (R16 < 2^31), so neither shift is by 32 */
+        uint32_t half = (uint32_t)1 << (sh - 1u);
+        unsigned ls = 32u - sh;
+        FR_UNROLL3
+        for (c = 0; c < 3; c++) {
+            uint32_t m = rel[c] < 0 ? 0u - (uint32_t)rel[c] : (uint32_t)rel[c];
+            uint64_t pr = fr_umul32(m, pp->inv_r);
+            uint32_t lo = (uint32_t)pr, lo2 = lo + half, hi = (uint32_t)(pr >> 32) + (lo2 < lo ? 1u : 0u);
+            uint32_t q = (hi << ls) | (lo2 >> sh);                  /* <= 2^30 (1 + 2^-20) */
+            if (q > (uint32_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
+            n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
+        }
+    }
+#else
     for (c = 0; c < 3; c++) {
         uint32_t m = rel[c] < 0 ? 0u - (uint32_t)rel[c] : (uint32_t)rel[c];
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, pp->inv_r), sh);   /* <= 2^30 (1 + 2^-20) */
         if (q > (uint64_t)FR_UNIT_ONE) q = FR_UNIT_ONE;
         n[c] = rel[c] < 0 ? -(int32_t)q : (int32_t)q;
     }
+#endif
 }
 
 /* Hit point, offset from the centre and normal of the hit at t = num / a. */
@@ -501,7 +569,11 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         uint32_t n32 = fr_top32((uint64_t)num, e1);              /* <= d */
         uint32_t y = fr_rsqrt32(odd ? d >> 1 : d), z, w, t;      /* a's top word at e1 - odd */
         {
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+            uint64_t yy = fr_usq30_asm(y);   /* y <= 2^31: a square's three products */
+#else
             uint64_t yy = fr_umul32(y, y);
+#endif
 #if defined(__AVR__)   /* a 64-bit shift by a constant is a library loop there */
             z = fr_top32(yy, 2u - odd);
 #else                  /* constant shifts: a variable one is a call on the M0 */
@@ -517,6 +589,7 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
     }
     /* the hit point in Q.16: its offset from other spheres decides shadow
      * acne, so it keeps more bits than the scene's coordinates */
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
         /* t d in Q.16, (t30 d + 2^25) >> 26 rounded as fr_rsr_up would, from the
          * unsigned product of |d| < 2^28: for d < 0 that is
@@ -527,21 +600,31 @@ FR_INLINE void fk_hit_at(const fr_scene *s, const fk_frame *f, const fk_prep *pp
         uint32_t r32 = FK_Q16_BITS((uint32_t)pp->m[c]) +
                        (uint32_t)fr_rsr_up(fr_smul32((int32_t)h->t30, dc), 14 + FR_COORD_FRAC);
 #else
-        uint32_t dm = dc < 0 ? 0u - (uint32_t)dc : (uint32_t)dc;
+        /* d's sign as a mask (all ones where d < 0): the magnitude, the
+         * rounding's 2^25 - 1 and the signed t d without branches */
+        uint32_t sg = 0u - (uint32_t)(dc < 0);
+        uint32_t dm = ((uint32_t)dc ^ sg) - sg;
         uint64_t pr = fr_umul32((uint32_t)h->t30, dm);
-        uint32_t lo = (uint32_t)pr, add = ((uint32_t)1 << 25) - (dc < 0 ? 1u : 0u), lo2 = lo + add;
+        uint32_t lo = (uint32_t)pr, add = ((uint32_t)1 << 25) + sg, lo2 = lo + add;
         uint32_t q = (((uint32_t)(pr >> 32) + (lo2 < lo ? 1u : 0u)) << 6) | (lo2 >> 26);
         /* p - C = m + t d is within e_p of the sphere, |p - C| <= R + 2^-12 < 2^15
          * world units: it fits 31 bits in Q.16, so it is formed modulo 2^32,
          * whatever m and t d are on their own (docs/numerics.md) */
-        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) + (dc < 0 ? 0u - q : q);
+        uint32_t r32 = ((uint32_t)pp->m[c] << FK_TO_Q16) + ((q ^ sg) - sg);
 #endif
         rel[c] = r32 >> 31 ? -(int32_t)~r32 - 1 : (int32_t)r32;
         /* |C| <= FR_COORD_MAX < 2^27: C in Q.16 is a 32-bit product */
+#if FR_THUMB1
+        h->p[c] = fr_add32_wide(FK_Q16(sp->center[c]), rel[c]);
+#else
         h->p[c] = (int64_t)FK_Q16(sp->center[c]) + rel[c];
+#endif
     }
     fk_normal(pp, sp, rel, h->n);
-    if (inner) for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
+    if (inner) {
+        FR_UNROLL3
+        for (c = 0; c < 3; c++) h->n[c] = -h->n[c];
+    }
     h->have_v = false;
     h->ray = r;
     /* the renderer's prep is not const: hl_on is the one field a pixel writes */
@@ -558,8 +641,13 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
     int c;
     (void)f;
     (void)lu;   /* the direction is kept as its pieces (h->ld) instead */
+    FR_UNROLL3
     for (c = 0; c < 3; c++)   /* (as the hit point: L in Q.16 fits 32 bits) */
+#if FR_THUMB1
+        h->lv[c] = fr_sub_wide(FK_Q16(s->lights[l][c]), h->p[c]);
+#else
         h->lv[c] = (int64_t)FK_Q16(s->lights[l][c]) - h->p[c];
+#endif
     h->nl = fr_dir3(h->lv, &h->ld) ? fr_dir_dot(&h->ld, h->n) : 0;
     return h->nl;
 }
@@ -573,6 +661,7 @@ FR_INLINE void fk_view_unit(const fk_hit *h, int32_t vu[3])
     uint32_t y = h->ya;
     int c;
     sh = 32u - ea / 2;                       /* 1 / |d| = y 2^(ea/2 - 62) */
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
         uint32_t m = FR_NEG64_AT(&r->d[c]) ? (uint32_t)-r->d[c] : (uint32_t)r->d[c];   /* < 2^28 */
         uint64_t q = fr_u64_rsr_up(fr_umul32(m, y), sh);   /* sh <= 29: a < 2^57 */
@@ -598,9 +687,9 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
 {
     const int32_t margin = 1 << 8;                    /* 2^-7 in Q.15 */
     const fk_ray *r = h->ray;
-    int32_t n15[3], l15[3], v15[3], nv = 0, lv = 0, x, sum;
+    int32_t nv = 0, lv = 0, x, sum;
     uint32_t rv, rx, ys = h->ld.y >> 16, hn;
-    unsigned ea, s;
+    unsigned ea, s, ls = h->ld.sh - 16u;
     int c;
     if (h->pp->hl_zero == 0) return false;
     ea = h->ea;                                       /* a << ea in [2^62, 2^64) */
@@ -608,17 +697,23 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
     s = 17u - ea / 2;                                 /* |d_i| >> s < 2^15 */
     rv = h->ya >> 15;                                 /* 2^15 / sqrt(a 2^ea / 2^64) */
     if (rv > 0xffffu) rv = 0xffffu;                   /* (ya = 2^31): dc rv < 2^31 */
+    /* Each cut truncates toward zero, so each value is its sign times the
+     * cut of its magnitude: magnitudes and one sign mask per product (the
+     * same integers as cutting the signed values, fewer instructions) */
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
-        int32_t dc = fk_cut((int32_t)r->d[c], s);     /* |d| < 2^28; |dc| <= 2^15 */
-        n15[c] = fk_cut(h->n[c], 15);
+        int32_t dc = (int32_t)r->d[c], nc = h->n[c], wc = h->ld.w[c];   /* |d| < 2^28 */
+        uint32_t md = fr_shr32((uint32_t)fr_abs32(dc), s);               /* <= 2^15 */
+        uint32_t mn = (uint32_t)fr_abs32(nc) >> 15;
         /* L = w y / 2^sh (Q.30): (w >> 15)(y >> 16) >> (sh - 16) is Q.15 */
-        l15[c] = fk_cut(fk_cut(h->ld.w[c], 15) * (int32_t)ys, h->ld.sh - 16u);
+        uint32_t ml = fr_shr32(((uint32_t)fr_abs32(wc) >> 15) * ys, ls);
         /* V = -d / |d|: d_i r 2^(ea/2 - 47), i.e. (d_i >> s) rv >> 15 in Q.15 */
-        v15[c] = -fk_cut(dc * (int32_t)rv, 15);
-    }
-    for (c = 0; c < 3; c++) {
-        nv += n15[c] * v15[c];                        /* |partial sums| < 2^30.1 */
-        lv += l15[c] * v15[c];
+        uint32_t mv = (md * rv) >> 15;
+        /* V's sign is d's opposite: a product is negative where the signs
+         * of the other factor and of d are equal */
+        int32_t pn = (int32_t)(mn * mv), pl = (int32_t)(ml * mv);   /* <= 2^30 */
+        nv += (nc < 0) == (dc < 0) ? -pn : pn;                 /* |partial sums| < 2^30.1 */
+        lv += (wc < 0) == (dc < 0) ? -pl : pl;
     }
     x = (1 << 15) + fk_cut(lv, 15);                   /* 1 + L.V, Q.15 */
     if (x < (1 << 14) + (1 << 9)) return false;       /* the half-vector case, or near it */
@@ -688,14 +783,14 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
     /* coefficients <= 2^17 (Q.16): diff < 2^17 * 2^30 * (1 + lights) < 2^50 */
     /* kd sd / 2^16 rounded, both in [0, 2^17]: kd's top bits times sd, and its
      * low 16 bits' product (< 2^32 - 2^16) rounded, in 32-bit words */
+#if defined(__AVR__)   /* the same, from fr_umul32 and fr_u64_rsr_up's one copy each */
     {
         uint32_t kd = (uint32_t)sp->kd, sd = (uint32_t)s->shadow_sd;
-#if defined(__AVR__)   /* the same, from fr_umul32 and fr_u64_rsr_up's one copy each */
         a->kd_dark = (int32_t)fr_u64_rsr_up(fr_umul32(kd, sd), 16);
-#else
-        a->kd_dark = (int32_t)((kd >> 16) * sd + (((kd & 0xffffu) * sd + 0x8000u) >> 16));
-#endif
     }
+#else
+    a->sd = (uint32_t)s->shadow_sd;   /* kd_dark where a light is shadowed (fk_acc_diffuse) */
+#endif
     (void)pp;
     a->kd = sp->kd;
     a->ks = sp->ks;
@@ -706,6 +801,12 @@ FR_INLINE void fk_acc_init(fk_acc *a, const fr_scene *s, const fr_sphere *sp,
 
 FR_INLINE void fk_acc_diffuse(fk_acc *a, bool lit, fk_frac fctr)
 {
+#if !defined(__AVR__)
+    if (!lit) {
+        uint32_t kd = (uint32_t)a->kd, sd = a->sd;
+        a->kd_dark = (int32_t)((kd >> 16) * sd + (((kd & 0xffffu) * sd + 0x8000u) >> 16));
+    }
+#endif
     a->diff += fr_smul32(lit ? a->kd : a->kd_dark, (int32_t)fctr);   /* kd <= 2^17, fctr <= 2^30 */
 }
 
@@ -729,6 +830,7 @@ FR_INLINE void fk_acc_out(const fk_acc *a, uint8_t out[3])
         uint32_t d23 = (uint32_t)(((uint64_t)a->diff + ((uint64_t)1 << 22)) >> 23);   /* <= 2^24 */
         uint32_t s23 = (uint32_t)(((uint64_t)a->spec + ((uint64_t)1 << 22)) >> 23);   /* <= 2^31 */
 #endif
+        FR_UNROLL3
         for (c = 0; c < 3; c++) {
             uint32_t cd = a->color[c] * d23, v = cd + s23;                 /* cd < 2^32 */
             /* wrapped, or at least 255.5 levels: saturated */
@@ -767,6 +869,7 @@ FR_INLINE void fk_seg_init(fk_seg *g, const int64_t *a, uint16_t i, uint16_t j,
     g->a = a;
     g->ai = i;
     g->aj = j;
+    FR_UNROLL3
     for (k = 0; k < 3; k++) g->d[k] = d16[k];
     g->light = light;
     g->w30 = dir ? dir->w : NULL;
@@ -789,6 +892,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         if (bits > 28) g->sd = bits - 28u;
         big22 = bits >= 22 ? (uint32_t)1 << (bits - 22) : 0u;
     } else {
+        FR_UNROLL3
         for (k = 0; k < 3; k++) {
             uint64_t m = FR_NEG64_AT(&g->d[k]) ? (uint64_t)0 - (uint64_t)g->d[k] : (uint64_t)g->d[k];
             if (m > big) big = m;
@@ -804,14 +908,17 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
      * same d where the hit made one (its top is in [2^29, 2^30)) */
     g->vv = 0;
     if (g->w30) {
+        FR_UNROLL3
         for (k = 0; k < 3; k++) g->v[k] = (int16_t)fk_cut(g->w30[k], 16);
     } else {
+        FR_UNROLL3
         for (k = 0; k < 3; k++) {
             uint32_t m = FR_NEG64_AT(&g->d[k]) ? 0u - (uint32_t)g->d[k] : (uint32_t)g->d[k];
             if (m > top) top = m;
         }
         if (top == 0) return;                   /* a point: no direction to filter by */
         bits = 32u - FR_CLZ32(top);
+        FR_UNROLL3
         for (k = 0; k < 3; k++) {
             int32_t dk = (int32_t)g->d[k];
             g->v[k] = (int16_t)(bits > 14 ? fk_cut(dk, bits - 14)
@@ -824,6 +931,7 @@ FR_INLINE void fk_seg_ready(fk_seg *g)
         g->vv += FR_MUL16U_NOW(m, m);
     }
 #else
+    FR_UNROLL3
     for (k = 0; k < 3; k++) g->vv += (uint32_t)FR_MUL16S(g->v[k], g->v[k]);   /* < 3 * 2^28 */
 #endif
     /* what the margin owes the segment: its far end misses the light by
@@ -908,11 +1016,15 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
 FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
 {
 #ifndef FR_NO_CULLING
-    int32_t u[3], x[3];
+    int32_t u[3];
+#if defined(__AVR__)
+    int32_t x[3];
+#endif
     uint32_t top = 0, xx = 0, rho, mar;
     unsigned bits, k = 0;
     int c;
     if (g->vv == 0) return false;
+    FR_UNROLL3
     for (c = 0; c < 3; c++) {
         uint32_t m;
         u[c] = sp->center[c] - g->light[c];          /* |u| < 2^28 */
@@ -921,6 +1033,7 @@ FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
     }
     if (top == 0) return false;                      /* the light at the centre */
     bits = 32u - FR_CLZ32(top);
+#if defined(__AVR__)
     if (bits > 14) {
         k = bits - 14;
         for (c = 0; c < 3; c++) u[c] = fk_cut(u[c], k);
@@ -937,6 +1050,29 @@ FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
     mar = (top >> 8) + g->slack;
     rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
+#else
+    if (bits > 14) k = bits - 14;
+    mar = (top >> 8) + g->slack;
+    rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
+    if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
+    /* the same integers as the AVR's form: a cut toward zero is the sign
+     * times the magnitude's, and only |x >> 14| is read */
+    if (k) {
+        FR_UNROLL3
+        for (c = 0; c < 3; c++) {
+            uint32_t q = (u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c]) >> k;
+            u[c] = u[c] < 0 ? -(int32_t)q : (int32_t)q;
+        }
+    }
+    /* products < 2^28 (|u|, |v| < 2^14: 16-bit factors), differences < 2^29;
+     * then |x >> 14|^2 < 9 * 2^28 */
+    {
+        uint32_t e0 = (uint32_t)fr_abs32(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1])) >> 14;
+        uint32_t e1 = (uint32_t)fr_abs32(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2])) >> 14;
+        uint32_t e2 = (uint32_t)fr_abs32(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0])) >> 14;
+        xx = FR_MUL16U(e0, e0) + FR_MUL16U(e1, e1) + FR_MUL16U(e2, e2);   /* each < 2^15 */
+    }
+#endif
     /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
     return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */
 #else
@@ -975,6 +1111,7 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     unsigned sh = 0;
     int k;
     big = rad;
+    FR_UNROLL3
     for (k = 0; k < 3; k++) {
         m[k] = fk_seg_a(g, k) - fr_shl(sp->center[k], FK_TO_Q16);
         if (m[k] > big) big = m[k];
