@@ -188,7 +188,7 @@ endif
 # memory map, semihosting for the result line
 .PHONY: thumb1-arith
 thumb1-arith: $(FW)/thumb1/thumb1_tests.elf
-$(FW)/thumb1/thumb1_tests.elf: tests/c/thumb1_tests.c firmware/ports/cortex-m/crt0.c firmware/core/fr_fixed.c $(HEADERS) \
+$(FW)/thumb1/thumb1_tests.elf: tests/c/thumb1_tests.c tests/c/on_target.h firmware/ports/cortex-m/crt0.c firmware/core/fr_fixed.c $(HEADERS) \
                                firmware/ports/microbit/memory.ld firmware/ports/cortex-m/sections.ld
 	@mkdir -p $(dir $@)
 	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -mcpu=cortex-m0 -T firmware/ports/microbit/memory.ld \

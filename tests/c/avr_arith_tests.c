@@ -15,25 +15,9 @@
 
 #include "../../firmware/core/fr_fixed.h"
 #include "../../firmware/core/fr_render.h"   /* fx64's fk_seg_misses and its C (FR_AVR_REF) */
+#include "on_target.h"
 
 #define UBRR ((F_CPU + 4UL * 115200UL) / (8UL * 115200UL) - 1UL)
-
-static uint32_t checks, failures;
-static uint32_t state = 0x9E3779B9u;
-
-static uint32_t rnd32(void)   /* xorshift32: the same sequence every run */
-{
-    state ^= state << 13;
-    state ^= state >> 17;
-    state ^= state << 5;
-    return state;
-}
-
-static void check(int ok)
-{
-    checks++;
-    if (!ok) failures++;
-}
 
 static void put(char c)
 {

@@ -10,27 +10,11 @@
 
 #include "../../firmware/core/fr_fixed.h"
 #include "../../firmware/core/fr_num_fx64.h"
+#include "on_target.h"
 
 #if !defined(__ARM_ARCH_6M__) || defined(FR_NO_ASM)
 #error "tests/c/thumb1_tests.c is the ARMv6-M assembly's test: build it for -mcpu=cortex-m0"
 #endif
-
-static uint32_t checks, failures;
-static uint32_t state = 0x9E3779B9u;
-
-static uint32_t rnd32(void)   /* xorshift32: the same sequence every run */
-{
-    state ^= state << 13;
-    state ^= state >> 17;
-    state ^= state << 5;
-    return state;
-}
-
-static void check(int ok)
-{
-    checks++;
-    if (!ok) failures++;
-}
 
 /* semihosting: op in r0, its argument in r1, by BKPT 0xAB */
 static void semihost(uint32_t op, uintptr_t arg)

@@ -86,7 +86,7 @@ $(UNO_FW)/fixray.elf: $(CORE) $(PROTO) $(HEADERS) $(wildcard $(UNO_DIR)/*.c $(UN
 # routine that has assembly, to compare with
 .PHONY: uno-arith
 uno-arith: $(UNO_FW)/avr-arith.elf
-$(UNO_FW)/avr-arith.elf: tests/c/avr_arith_tests.c $(HEADERS) firmware/core/fr_fixed.c $(UNO_DIR)/uno.mk $(UNO_STAMP)
+$(UNO_FW)/avr-arith.elf: tests/c/avr_arith_tests.c tests/c/on_target.h $(HEADERS) firmware/core/fr_fixed.c $(UNO_DIR)/uno.mk $(UNO_STAMP)
 	@mkdir -p $(dir $@)
 	$(AVR_CC) $(filter-out $(UNO_PROFILE_FLAGS),$(UNO_CFLAGS)) -DFR_AVR_REF $(UNO_LDFLAGS) -o $@ $< firmware/core/fr_fixed.c
 
