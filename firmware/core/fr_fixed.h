@@ -504,8 +504,10 @@ FR_ALWAYS_INLINE uint64_t fr_umul32_asm(uint32_t a, uint32_t b)
             : "cc");
     return ((uint64_t)t << 32) | lo;
 }
-#define fr_umul32(a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
-    ? fr_umul32_c((a), (b)) : fr_umul32_asm((a), (b)))
+/* a constant operand folds in the C form; the assembly is for the rest */
+#define FR_C_IF_CONST(f, a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
+    ? f##_c((a), (b)) : f##_asm((a), (b)))
+#define fr_umul32(a, b) FR_C_IF_CONST(fr_umul32, a, b)
 #else
 #define fr_umul32(a, b) fr_umul32_c((a), (b))
 #endif
@@ -582,8 +584,7 @@ FR_ALWAYS_INLINE uint64_t fr_usq30_asm(uint32_t w)
             : "cc");
     return ((uint64_t)h << 32) | lo;
 }
-#define fr_smul32(a, b) (__builtin_constant_p(a) || __builtin_constant_p(b) \
-    ? fr_smul32_c((a), (b)) : fr_smul32_asm((a), (b)))
+#define fr_smul32(a, b) FR_C_IF_CONST(fr_smul32, a, b)
 #else
 #define fr_smul32(a, b) fr_smul32_c((a), (b))
 #endif
