@@ -261,6 +261,8 @@ def test_uno4_psnr_at_what_was_measured(measured):
     assert measured.psnr_db >= max(35.0, floor), (measured.psnr_db, floor)
 
 
+@pytest.mark.skipif(PROFILE == uno_report.FX64, reason="fx64's target is a fifth "
+                    "(test_fx64_leaves_a_fifth_of_the_ram_free)")
 def test_a_quarter_of_the_ram_stays_free(measured):
     """.data + .bss plus the deepest stack simavr saw while rendering uno4 (every effect,
     four spheres: the announced limits): the main line's plus the deepest interrupt's."""
@@ -315,6 +317,8 @@ def test_fx64_leaves_a_fifth_of_the_ram_free(measured_fx64):
         f"{m.static} static + {m.stack} stack = {m.used} bytes, {m.free_pct:.1f}% free"
 
 
+@pytest.mark.skipif(PROFILE != "fx32-12", reason="README's Uno block is measured with the "
+                    "default UNO_PROFILE (make uno-report)")
 def test_readme_uno_figures_are_current(measured, measured_fx64):
     text = (ROOT / "README.md").read_text()
     fx64 = None if measured_fx64 is measured else measured_fx64
