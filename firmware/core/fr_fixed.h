@@ -351,30 +351,6 @@ FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
     return fr_i128_add(a, fr_i128_neg(b));
 }
 
-#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
-/* *x += *y in place as one ADDS/ADCS chain through the four words (LDR and STR
- * leave the carry alone): C has no carry, and its compare-and-add form spills
- * Thumb-1's eight low registers (a third of fk_pixel_step's instructions). */
-#define FR_I128_ADD_TO 1
-FR_ALWAYS_INLINE void fr_i128_add_to(fr_i128 *x, const fr_i128 *y)
-{
-    uint32_t a, b;
-    /* (GCC hands Thumb-1 inline assembly over in divided syntax) */
-    __asm__ volatile(".syntax unified\n\t"
-            "ldr %0, [%2, #0]\n\tldr %1, [%3, #0]\n\tadds %0, %0, %1\n\tstr %0, [%2, #0]\n\t"
-            "ldr %0, [%2, #4]\n\tldr %1, [%3, #4]\n\tadcs %0, %0, %1\n\tstr %0, [%2, #4]\n\t"
-            "ldr %0, [%2, #8]\n\tldr %1, [%3, #8]\n\tadcs %0, %0, %1\n\tstr %0, [%2, #8]\n\t"
-            "ldr %0, [%2, #12]\n\tldr %1, [%3, #12]\n\tadcs %0, %0, %1\n\tstr %0, [%2, #12]\n\t"
-            ".syntax divided"
-            : "=&l"(a), "=&l"(b)
-            : "l"(x), "l"(y)
-            : "cc", "memory");
-}
-#endif
-
-#endif
-#ifndef FR_I128_ADD_TO
-#define FR_I128_ADD_TO 0
 #endif
 
 /* a + b as int64, for two int32, in 32-bit words: GCC's Thumb-1 code for a

@@ -319,8 +319,8 @@ FR_INLINE void fk_row_start(const fk_prep *p, fk_row *st, const fk_ray *r)
 #if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
 /* disc += ddisc, then ddisc += d2e 2^25, as two ADDS/ADCS chains in Thumb-1
  * assembly, d2e 2^25's four words made in registers between them (shifts set
- * the carry, so not within a chain): the C form's fr_i128_add_to twice with
- * d2 through the stack took a dozen instructions more. tests/c/thumb1_tests.c
+ * the carry, so not within a chain): two in-place 128-bit sums with d2
+ * through the stack took a dozen instructions more. tests/c/thumb1_tests.c
  * compares the two. */
 typedef char fk_row_layout[offsetof(fk_row, disc) == 0 && offsetof(fk_row, ddisc) == 16 ? 1 : -1];
 FR_ALWAYS_INLINE void fk_row_step_asm(fk_row *st, int64_t d2e)
@@ -448,13 +448,8 @@ FR_ALWAYS_INLINE int fk_classify_step(const fk_prep *p, fk_row *st, const fk_ray
         fr_i128 d2;   /* d2e 2^25 in 128 bits: two constant shifts */
         d2.lo = (uint64_t)p->d2e << (2 * FR_COORD_FRAC + 1);
         d2.hi = (uint64_t)fr_asr(p->d2e, 63 - 2 * FR_COORD_FRAC);
-#if FR_I128_ADD_TO
-        fr_i128_add_to(&st->disc, &st->ddisc);
-        fr_i128_add_to(&st->ddisc, &d2);
-#else
         st->disc = fr_i128_add(st->disc, st->ddisc);
         st->ddisc = fr_i128_add(st->ddisc, d2);
-#endif
     }
 #endif
 #if !(defined(__AVR__) && defined(__AVR_HAVE_MUL__) && FR_COORD_FRAC == 12)   /* (there: above) */

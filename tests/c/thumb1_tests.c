@@ -1,5 +1,5 @@
-/* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm, fr_usq30_asm,
- * fr_i128_add_to), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
+/* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
+ * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
  * fr_dir3's words), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
@@ -168,20 +168,6 @@ static void isqrt128_one(uint64_t lo, uint64_t hi)
     check(fr_isqrt128(x) == want);
 }
 
-static void add128_pair(void)
-{
-    fr_i128 x, y, want;
-    x.lo = ((uint64_t)rnd32() << 32) | rnd32();
-    x.hi = ((uint64_t)rnd32() << 32) | rnd32();
-    y.lo = ((uint64_t)rnd32() << 32) | rnd32();
-    y.hi = ((uint64_t)rnd32() << 32) | rnd32();
-    if (rnd32() & 1u) y.lo = ~x.lo + (rnd32() & 3u);   /* carries through the words */
-    want.lo = x.lo + y.lo;
-    want.hi = x.hi + y.hi + (want.lo < x.lo ? 1u : 0u);
-    fr_i128_add_to(&x, &y);
-    check(x.lo == want.lo && x.hi == want.hi);
-}
-
 /* fk_pixel_step's row update against the C form of the other targets */
 static void row_step_one(void)
 {
@@ -240,7 +226,6 @@ int main(void)
         va = 0x80000000u + i;
         check(fr_usq30_asm(va) == fr_umul32_c(va, va));
     }
-    for (i = 0; i < 20000u; i++) add128_pair();
     /* fr_dir3: the 32-bit words where v fits int32, the general form beyond */
     dir3_one(0, 0, 0);
     dir3_one(-2147483647 - 1, 0, 1);
