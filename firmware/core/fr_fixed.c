@@ -119,10 +119,10 @@ __asm__(".pushsection .text.fr_avr_umul32,\"ax\",@progbits\n"
  * of top >> 14 (r17), rho = ((R + (top >> 8) + slack) >> k) + 1 (r25:r24);
  * u >> k by magnitude with its sign, x = the cross product with v by MULS
  * (AVR201's signed 16x16), |x| >> 14 squared and summed (r13:r10); then
- * xx > ((rho^2 vv) >> 28) by fr_avr_umul32. r14 holds zero. Where avr-gcc's
- * took 1600 cycles (a full register save, six shift calls, six products
- * called and their moves), these take about 900. The same answer:
- * tests/c/avr_arith_tests.c compares the two on the chip. */
+ * xx > ((rho^2 vv) >> 28) by fr_avr_umul32. r14 holds zero. avr-gcc's form
+ * took a full register save, six shift calls and six called products with
+ * their moves. The same answer: tests/c/avr_arith_tests.c compares the two on
+ * the chip. */
 #define FR_AVR_SM_U(c)   /* r21:r18 = centre[c] - light[c], Y = cr, X = light */ \
         "\tldd r18, Y+" #c "*4+0\n\tld r0, X+\n\tsub r18, r0\n"               \
         "\tldd r19, Y+" #c "*4+1\n\tld r0, X+\n\tsbc r19, r0\n"               \

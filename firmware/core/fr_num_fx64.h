@@ -266,8 +266,8 @@ FR_INLINE void fk_ray_next(fk_ray *r)
     /* |d + (one, 0, 0)|^2 - |d|^2 = 2 one d.x + one^2, which grows by 2 one^2 */
 #if defined(__AVR__) && FR_COORD_FRAC == 12
     /* the same sums on the bytes in memory, one carry chain each (LDD and STD
-     * leave the carry alone): avr-gcc's took __adddi3 and a full register
-     * save, 270 cycles a pixel where these take about 110. da's 2 one^2 =
+     * leave the carry alone), where avr-gcc's called __adddi3 under a full
+     * register save. da's 2 one^2 =
      * 2^25 is 2 in byte 3, d.x's one = 2^12 is 0x10 in byte 1 (SUBI/SBCI of
      * the negation carry the complement of the borrow up). */
     uint8_t t;
