@@ -102,9 +102,9 @@ def band_rows(scene: Scene, row0: int, rows: int, tol) -> np.ndarray:
                 ok = (disc >= 0) & (tt > 0) & (tt <= 1) & (k != q) & ~twin[q][kk]
                 hits.append(np.where(ok, tt, np.inf))
                 errs.append(e)
-        nearest = np.argmin(np.stack(hits), axis=0)
-        other = np.stack(hits)[nearest, np.arange(len(d))]
-        other_e = np.stack(errs)[nearest, np.arange(len(d))]
+        hits, at = np.stack(hits), np.arange(len(d))
+        nearest = np.argmin(hits, axis=0)
+        other, other_e = hits[nearest, at], np.stack(errs)[nearest, at]
         with np.errstate(invalid="ignore"):
             amb |= (k >= 0) & np.isfinite(other) & \
                 (np.abs(other - t) * length < 4 * tol_p + own + other_e)
