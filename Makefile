@@ -74,6 +74,11 @@ $(OUT)/test/fx64_span_tests: tests/c/fx64_span_tests.c $(SPAN_TEST_DEPS) $(CORE)
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c
 
+# fx64's highlight cone against the geometry it bounds, in double precision, under UBSan
+$(OUT)/test/fx64_cone_tests: tests/c/fx64_cone_tests.c tests/c/xorshift.h $(HEADERS) $(CORE)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_cone_tests.c firmware/core/fr_fixed.c -lm
+
 # the fixed-point library against wide references, under UBSan: with the
 # host's products and with the M0's (fr_umul32 from 16-bit halves)
 ARITH_TEST_DEPS := tests/c/arith_tests.c tests/c/xorshift.h $(HEADERS) firmware/core/fr_fixed.c
@@ -87,13 +92,15 @@ $(OUT)/test/arith_tests-halves: $(ARITH_TEST_DEPS)
 	$(CC) $(CSTD) -O1 $(UBSAN) -DFR_SLOW_WIDE_MUL=1 -o $@ tests/c/arith_tests.c firmware/core/fr_fixed.c -lm
 
 test-c: $(OUT)/test/core_tests $(OUT)/test/core_tests-halves $(OUT)/test/fx32_span_tests \
-        $(OUT)/test/fx64_span_tests $(OUT)/test/arith_tests $(OUT)/test/arith_tests-halves
+        $(OUT)/test/fx64_span_tests $(OUT)/test/fx64_cone_tests $(OUT)/test/arith_tests \
+        $(OUT)/test/arith_tests-halves
 	$(OUT)/test/arith_tests
 	$(OUT)/test/arith_tests-halves
 	$(OUT)/test/core_tests tests/vectors
 	$(OUT)/test/core_tests-halves tests/vectors
 	$(OUT)/test/fx32_span_tests
 	$(OUT)/test/fx64_span_tests
+	$(OUT)/test/fx64_cone_tests
 
 test-py: venv sim
 	$(PY) -m pytest -q --ignore=tests/test_boards.py --ignore=tests/test_uno.py \

@@ -237,6 +237,10 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
 }
 
 /* x^n by squaring: there is no powf in a freestanding core */
+/* fx64's highlight cone (fr_num_fx64.h): this kernel has none (a macro:
+ * the Uno's -fno-inline would keep a function's call) */
+#define fk_hl_cone_zero(h, l) ((void)(h), (void)(l), false)
+
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
     float r = 1.0f;

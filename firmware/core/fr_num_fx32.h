@@ -552,6 +552,10 @@ FR_ALWAYS_INLINE fk_frac fk_half(fk_hit *h, const fk_unit lu)
  * (16x16 products rounded to nearest: 2^-16 each, from a factor that the
  * exponent has not yet amplified), times sqrt(x) for odd n. Q.15, F-free: the
  * highlight's arithmetic adds under a level to what N, L, V's directions leave */
+/* fx64's highlight cone (fr_num_fx64.h): this kernel has none (a macro:
+ * the Uno's -fno-inline would keep a function's call) */
+#define fk_hl_cone_zero(h, l) ((void)(h), (void)(l), false)
+
 FR_ALWAYS_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {
     uint32_t r = (uint32_t)1 << 15, ux = (uint32_t)x, half = (uint32_t)1 << 14;

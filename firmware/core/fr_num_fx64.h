@@ -60,9 +60,18 @@ typedef struct {
 #endif
 #if FK_HL_SKIP
     uint16_t hl_zero;    /* largest H.N whose n-th power rounds to 0, >> 15 (Q.15); 0: no skip */
-    uint8_t hl_on;       /* this sphere's last highlight was not 0: fk_half skips the zero test */
-#endif
+    uint8_t hl_nl;       /* Q.8: light 0's highlight is 0 where N.L <= this (fk_hl_cone; 0: none) */
+    /* 32 - clz of the Q.16 radius, fk_normal's shift, in bits 0-5; bit 7 is
+     * the hl_on hint (this sphere's last highlight was not 0: fk_half skips
+     * the zero test), kept here as fk_prep has no byte to spare on the micro:bit */
+    uint8_t inv_sh;
+#define FK_INV_SH(p) ((unsigned)(p)->inv_sh & 63u)
+#define FK_HL_ON(p) ((p)->inv_sh >= 128u)
+#define FK_SET_HL_ON(p, on) ((p)->inv_sh = (uint8_t)(((p)->inv_sh & 63u) | ((on) ? 128u : 0u)))
+#else
     uint8_t inv_sh;      /* 32 - clz of the Q.16 radius: fk_normal's shift */
+#define FK_INV_SH(p) ((unsigned)(p)->inv_sh)
+#endif
 } fk_prep;
 
 typedef struct {
@@ -191,6 +200,93 @@ FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
 
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
 
+#if FK_HL_SKIP
+/* An angle as its cosine and sine, Q.30 (fk_hl_cone's set-up). */
+typedef struct { int32_t c, s; } fk_angle;
+
+/* the angle of the vector (x, y), y >= 0, |x|, y < 2^62 */
+FR_INLINE fk_angle fk_angle_of(int64_t x, int64_t y)
+{
+    int64_t v[3];
+    int32_t u[3];
+    fk_angle a;
+    v[0] = x;
+    v[1] = y;
+    v[2] = 0;
+    fr_unit3(v, u);
+    a.c = u[0];
+    a.s = u[1];
+    return a;
+}
+
+FR_INLINE fk_angle fk_angle_sum(fk_angle a, fk_angle b)
+{
+    fk_angle r;
+    r.c = fr_mul_q30(a.c, b.c) - fr_mul_q30(a.s, b.s);
+    r.s = fr_mul_q30(a.s, b.c) + fr_mul_q30(a.c, b.s);
+    return r;
+}
+
+/* The highlight cone, once a frame: the N.L (Q.8) at or below which light
+ * 0's highlight on this sphere is 0, or 0 for none. H bisects L and V, so
+ * the angle from N to H is at least angle(N, L) - angle(L, V) / 2; angle(L, V)
+ * is at most the angle between the directions from the centre to the light
+ * and to the viewer plus the sphere's angular radii as seen from each. A
+ * pixel whose N.L says angle(N, L) >= acos(tau) + that half angle has
+ * H.N <= tau, tau = z_n - 2^-8, and its power is 0: one comparison where
+ * fk_half_is_zero takes some 200 instructions. The derivation, its roundings
+ * and its conditions (viewer and light outside the sphere, the hit point's
+ * error small beside R) are in docs/numerics.md, "The highlight cone". */
+FR_INLINE uint8_t fk_hl_cone(const fr_scene *s, const fr_sphere *sp, const fk_prep *p)
+{
+    int64_t a[3], b[3], ab = 0, t;
+    uint64_t dl2 = 0, dmax2 = 0;
+    fr_i128 xx;
+    int32_t tau = ((int32_t)p->hl_zero << 15) - ((int32_t)1 << 22), sa;
+    uint32_t dmax, rm = (uint32_t)sp->radius + 1u;   /* R + e_p, e_p < 1 coordinate unit */
+    fk_angle g, half;
+    int k, ci, cj;
+    if (s->nlights == 0 || tau <= 0 || p->c <= 0) return 0;   /* viewer outside */
+    /* the longest ray: the hit point's error e_p < 2^-14 + |d| 2^-28 world
+     * units must be below a coordinate unit and R 2^-11 (docs/numerics.md) */
+    for (ci = 0; ci < 2; ci++)
+        for (cj = 0; cj < 2; cj++) {
+            int64_t dx = (int64_t)(ci ? s->width - 1 : 0) * FR_COORD_ONE - s->viewer[0];
+            int64_t dy = (int64_t)(cj ? s->height - 1 : 0) * FR_COORD_ONE - s->viewer[1];
+            int64_t dz = -(int64_t)s->viewer[2];
+            uint64_t d2 = (uint64_t)(dx * dx) + (uint64_t)(dy * dy) + (uint64_t)(dz * dz);
+            if (d2 > dmax2) dmax2 = d2;
+        }
+    dmax = fr_isqrt64(dmax2) + 1u;
+    if (dmax >= ((uint32_t)1 << 27) ||
+        ((uint64_t)sp->radius << 17) < ((uint64_t)1 << 26) + dmax) return 0;
+    for (k = 0; k < 3; k++) {
+        a[k] = (int64_t)s->lights[0][k] - sp->center[k];   /* |.| < 2^28 */
+        b[k] = (int64_t)s->viewer[k] - sp->center[k];
+        ab += a[k] * b[k];
+        dl2 += (uint64_t)(a[k] * a[k]);
+    }
+    if (dl2 <= (uint64_t)rm * rm) return 0;                /* light outside, by e_p */
+    /* the angle between the centre's directions, from a.b and |a x b| */
+    xx = fr_mul128(a[1] * b[2] - a[2] * b[1], a[1] * b[2] - a[2] * b[1]);
+    xx = fr_i128_add(xx, fr_mul128(a[2] * b[0] - a[0] * b[2], a[2] * b[0] - a[0] * b[2]));
+    xx = fr_i128_add(xx, fr_mul128(a[0] * b[1] - a[1] * b[0], a[0] * b[1] - a[1] * b[0]));
+    g = fk_angle_of(ab, (int64_t)fr_isqrt128(xx));
+    /* plus the angular radii: sin = R / D, cos = sqrt(D^2 - R^2) / D, the
+     * root floored (a larger angle) */
+    g = fk_angle_sum(g, fk_angle_of((int64_t)fr_isqrt64(dl2 - (uint64_t)rm * rm), rm));
+    if (g.c < 0 || g.s < 0) return 0;                      /* past 90 degrees: none */
+    g = fk_angle_sum(g, fk_angle_of((int64_t)fr_isqrt64((uint64_t)p->c), sp->radius));
+    if (g.c < 0 || g.s < 0) return 0;
+    half = fk_angle_of((int64_t)FR_UNIT_ONE + g.c, g.s);   /* its half */
+    /* cos(acos(tau) + half), sin(acos(tau)) rounded up (a smaller bound) */
+    sa = (int32_t)fr_isqrt64(((uint64_t)1 << 60) - (uint64_t)((int64_t)tau * tau)) + 1;
+    t = (int64_t)fr_mul_q30(tau, half.c) - fr_mul_q30(sa, half.s);
+    t -= ((int64_t)1 << 21) + ((int64_t)1 << 12);          /* |N| - 1 <= 2^-9, roundings 2^-18 */
+    return t <= 0 ? 0 : (uint8_t)(t >> 22);
+}
+#endif
+
 FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
                               fk_prep *p)
 {
@@ -217,7 +313,7 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
      * by bisection, once a frame. Below n = 16 it is under 0.27, where the
      * estimate would cost more than it saves. */
     p->hl_zero = 0;
-    p->hl_on = 0;
+    p->hl_nl = 0;
     if (FR_FEATURE_HIGHLIGHTS && (s->effects & FR_FX_HIGHLIGHTS) && sp->ks != 0 && sp->n >= 16) {
         uint32_t lo = 0, hi = FR_UNIT_ONE;   /* pow(lo) = 0, pow(hi) = 1 */
         while (hi - lo > 1) {
@@ -226,6 +322,7 @@ FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sph
             else hi = mid;
         }
         p->hl_zero = (uint16_t)(lo >> 15);   /* fk_half_is_zero compares Q.15 */
+        p->hl_nl = fk_hl_cone(s, sp, p);
     }
 #endif
 #if FK_NEAR_CULL
@@ -518,7 +615,7 @@ FR_INLINE void fk_normal(const fk_prep *pp, const fr_sphere *sp, const int32_t r
         return;
     }
     /* rel / R16 = rel 2^e inv_r / 2^62, e = clz(R16) >= 1: Q.30 is >> (32 - e) */
-    sh = pp->inv_sh;
+    sh = FK_INV_SH(pp);
 #if FR_THUMB1
     {
         /* fr_u64_rsr_up's words with its constants made once: 1 <= sh <= 31
@@ -757,15 +854,26 @@ FR_INLINE fk_frac fk_half(fk_hit *h, const int32_t lu[3])
 #if FK_HL_SKIP
     {
         fk_frac hn;
-        if (!h->pp->hl_on && fk_half_is_zero(h)) return 0;
+        if (!FK_HL_ON(h->pp) && fk_half_is_zero(h)) return 0;
         hn = fk_half_full(h);
-        h->pp->hl_on = hn > ((fk_frac)h->pp->hl_zero << 15);
+        FK_SET_HL_ON(h->pp, hn > ((fk_frac)h->pp->hl_zero << 15));
         return hn;
     }
 #else
     return fk_half_full(h);
 #endif
 }
+
+/* Is light l's highlight 0 by the sphere's cone (fk_hl_cone)? (A macro where
+ * there is none: the Uno's -fno-inline would keep a function's call.) */
+#if FK_HL_SKIP
+FR_INLINE bool fk_hl_cone_zero(const fk_hit *h, int l)
+{
+    return l == 0 && h->nl <= ((int32_t)h->pp->hl_nl << 22);
+}
+#else
+#define fk_hl_cone_zero(h, l) ((void)(h), (void)(l), false)
+#endif
 
 FR_INLINE fk_frac fk_pow(fk_frac x, uint16_t n)
 {

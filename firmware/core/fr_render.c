@@ -213,7 +213,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
         fk_acc_diffuse(&acc, lit, fctr);
         FR_PROBE_LIGHT(i, l, fctr, lit, 0);
 #if FR_FEATURE_HIGHLIGHTS
-        if (lit && shiny) {
+        if (lit && shiny && !fk_hl_cone_zero(&h, l)) {
             fk_frac hf = highlight(&h, lu, sp->n);
             if (hf > 0) {
                 fk_acc_spec(&acc, hf);
