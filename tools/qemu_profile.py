@@ -123,6 +123,8 @@ def main(argv=None) -> int:
     ap.add_argument("--profile", default="", help="number profile (default: the board's fx64)")
     ap.add_argument("--scale", type=float, default=1.0, help="shrink the scene uniformly")
     ap.add_argument("--lines", type=int, default=25, help="entries per table")
+    ap.add_argument("--annotate", metavar="FUNC", action="append", default=[],
+                    help="also print FUNC's disassembly with each instruction's count")
     a = ap.parse_args(argv)
 
     with tempfile.TemporaryDirectory() as td:
@@ -161,7 +163,27 @@ def main(argv=None) -> int:
         for k, v in table.most_common(a.lines):
             per_call = f"  ({calls[k]} calls, {v / calls[k]:.0f} each)" if table is by_sym and calls[k] else ""
             print(f"{100 * v / total:6.2f}%  {k}{per_call}")
+    for name in a.annotate:
+        annotate(elf, name, per_pc)
     return 0
+
+
+def annotate(elf: Path, name: str, per_pc: collections.Counter) -> None:
+    """FUNC's disassembly (objdump), each instruction prefixed by how often it ran."""
+    dis = subprocess.run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", str(elf)],
+                         capture_output=True, text=True).stdout.split("\n")
+    inside = False
+    print(f"\n  count  {name}")
+    for row in dis:
+        if row.endswith(">:"):
+            inside = row.split("<", 1)[1].split(">")[0] in (name, *[name + s for s in (".constprop.0", ".isra.0", ".part.0")])
+            continue
+        if inside and ":" in row and row.strip():
+            try:
+                pc = int(row.split(":")[0], 16)
+            except ValueError:
+                continue
+            print(f"{per_pc.get(pc, 0):8d} {row.strip()}")
 
 
 if __name__ == "__main__":

@@ -775,37 +775,38 @@ FR_INLINE void fk_view_unit(const fk_hit *h, int32_t vu[3])
  * 1 + L.V >= 1/2 + 2^-6 (the only place this decides), moves H.N by < 2^-9.5:
  * in all < 2^-8.9, against a margin of 2^-7 (docs/numerics.md). Out of line:
  * in fk_half its temporaries crowd the registers of the path that follows. */
+/* V's component cut to Q.15 (fk_half_is_zero): V's sign is d's opposite */
+FR_ALWAYS_INLINE int32_t fk_half_v(int32_t dc, unsigned s, uint32_t rv)
+{
+    int32_t q = (int32_t)((fr_shr32((uint32_t)fr_abs32(dc), s) * rv) >> 15);   /* |d| < 2^28 */
+    return dc < 0 ? q : -q;
+}
+
 FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
 {
     const int32_t margin = 1 << 8;                    /* 2^-7 in Q.15 */
     const fk_ray *r = h->ray;
-    int32_t nv = 0, lv = 0, x, sum;
+    int32_t nv, lv, x, sum;
     uint32_t rv, rx, ys = h->ld.y >> 16, hn;
     unsigned ea, s, ls = h->ld.sh - 16u;
-    int c;
     if (h->pp->hl_zero == 0) return false;
     ea = h->ea;                                       /* a << ea in [2^62, 2^64) */
     if (ea > 34) return false;                        /* |d| < 2^15: not worth it */
     s = 17u - ea / 2;                                 /* |d_i| >> s < 2^15 */
     rv = h->ya >> 15;                                 /* 2^15 / sqrt(a 2^ea / 2^64) */
     if (rv > 0xffffu) rv = 0xffffu;                   /* (ya = 2^31): dc rv < 2^31 */
-    /* Each cut truncates toward zero, so each value is its sign times the
-     * cut of its magnitude: magnitudes and one sign mask per product (the
-     * same integers as cutting the signed values, fewer instructions) */
-    FR_UNROLL3
-    for (c = 0; c < 3; c++) {
-        int32_t dc = (int32_t)r->d[c], nc = h->n[c], wc = h->ld.w[c];   /* |d| < 2^28 */
-        uint32_t md = fr_shr32((uint32_t)fr_abs32(dc), s);               /* <= 2^15 */
-        uint32_t mn = (uint32_t)fr_abs32(nc) >> 15;
-        /* L = w y / 2^sh (Q.30): (w >> 15)(y >> 16) >> (sh - 16) is Q.15 */
-        uint32_t ml = fr_shr32(((uint32_t)fr_abs32(wc) >> 15) * ys, ls);
-        /* V = -d / |d|: d_i r 2^(ea/2 - 47), i.e. (d_i >> s) rv >> 15 in Q.15 */
-        uint32_t mv = (md * rv) >> 15;
-        /* V's sign is d's opposite: a product is negative where the signs
-         * of the other factor and of d are equal */
-        int32_t pn = (int32_t)(mn * mv), pl = (int32_t)(ml * mv);   /* <= 2^30 */
-        nv += (nc < 0) == (dc < 0) ? -pn : pn;                 /* |partial sums| < 2^30.1 */
-        lv += (wc < 0) == (dc < 0) ? -pl : pl;
+    {
+        /* V = -d / |d| cut to Q.15: d_i r 2^(ea/2 - 47), i.e. -((d_i >> s) rv >> 15),
+         * each a cut toward zero (the sign times the magnitude's); then the dots
+         * with N and with L cut to Q.15, L = w y / 2^sh: (w >> 15)(y >> 16) >> (sh - 16).
+         * V first and then each dot: GCC keeps the one loop's terms in stack
+         * arrays on Thumb-1 (24 instructions a call more). */
+        int32_t v0 = fk_half_v((int32_t)r->d[0], s, rv), v1 = fk_half_v((int32_t)r->d[1], s, rv);
+        int32_t v2 = fk_half_v((int32_t)r->d[2], s, rv);
+        nv = fk_cut(h->n[0], 15) * v0 + fk_cut(h->n[1], 15) * v1 + fk_cut(h->n[2], 15) * v2;
+        lv = fk_cut(fk_cut(h->ld.w[0], 15) * (int32_t)ys, ls) * v0 +
+             fk_cut(fk_cut(h->ld.w[1], 15) * (int32_t)ys, ls) * v1 +
+             fk_cut(fk_cut(h->ld.w[2], 15) * (int32_t)ys, ls) * v2;   /* |sums| < 2^30.1 */
     }
     x = (1 << 15) + fk_cut(lv, 15);                   /* 1 + L.V, Q.15 */
     if (x < (1 << 14) + (1 << 9)) return false;       /* the half-vector case, or near it */
