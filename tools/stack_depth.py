@@ -12,7 +12,10 @@ the deepest of the --indirect functions (the fr_port callbacks: fr_device.c call
 else through a pointer). libgcc's routines have no .su figure: each is charged
 --lib-frame bytes (their pushes are at most a few registers). Recursion, a dynamic frame
 or a call to a function that is neither in the graph nor a known library routine is an
-error: the figure would not be a bound. Exit status: 0, 2 bad input.
+error: the figure would not be a bound. Functions written in ARM assembly (--asm: the C
+files whose top-level `.pushsection ...,%progbits` blocks define them, fr_fixed.c's
+Thumb-1 forms) have no .ci node: each is charged the sum of its PUSH lists and SUB SP
+immediates, and calls what its BL instructions name. Exit status: 0, 2 bad input.
 """
 
 from __future__ import annotations
@@ -33,6 +36,31 @@ LIBRARY = re.compile(r"^(__aeabi_\w+|__\w+[sdt]i[23]|__(u?div|u?mod|clz|ctz|popc
 
 class GraphError(Exception):
     pass
+
+
+ASM_BLOCK = re.compile(r'\.pushsection \.text\.\w+,\\"ax\\",%progbits(.*?)\.popsection', re.S)
+ASM_FUNC = re.compile(r'"(\w+):\\n"(.*?)"\.size \1,', re.S)
+ASM_PUSH = re.compile(r'\\tpush \{([^}]*)\}')       # "\tpush {r4, lr}\n" in the C string
+ASM_SUB_SP = re.compile(r'\\tsub sp, #(\d+)')
+ASM_BL = re.compile(r'\\tbl (\w+)')
+ASM_MACRO = re.compile(r'"\.macro .*?"\.endm', re.S)
+
+
+def load_asm(sources: list, frames: dict, calls: dict) -> None:
+    """Add the assembly functions of each C source to the graph (see the module doc)."""
+    for src in sources:
+        text = Path(src).read_text()
+        for macro in ASM_MACRO.findall(text):   # its PUSH or BL would go uncounted
+            if ASM_PUSH.search(macro) or ASM_SUB_SP.search(macro) or ASM_BL.search(macro):
+                raise GraphError(f"{src}: an assembly macro pushes or calls; write it out")
+        for block in ASM_BLOCK.findall(text):
+            for name, body in ASM_FUNC.findall(block):
+                if name in frames:
+                    raise GraphError(f"{name}: both in the call graph and in {src}'s assembly")
+                pushed = sum(4 * len([r for r in regs.split(",") if r.strip()])
+                             for regs in ASM_PUSH.findall(body))
+                frames[name] = pushed + sum(int(n) for n in ASM_SUB_SP.findall(body))
+                calls[name] = ASM_BL.findall(body)
 
 
 def load(ci_dir: Path):
@@ -97,8 +125,15 @@ def deepest(root: str, frames: dict, calls: dict, indirect: list, lib_frame: int
     return walk(resolve(root, frames))
 
 
-def measure(ci_dir: Path, root: str, isrs: list, indirect: list, lib_frame: int = 24) -> dict:
+def measure(ci_dir: Path, root: str, isrs: list, indirect: list, lib_frame: int = 24,
+            asm: list = ()) -> dict:
     frames, calls = load(ci_dir)
+    # only the assembly the image calls and gcc did not compile counts
+    asm_frames, asm_calls = {}, {}
+    load_asm(asm, asm_frames, asm_calls)
+    for name in asm_frames:
+        if name not in frames:
+            frames[name], calls[name] = asm_frames[name], asm_calls[name]
     main_bytes, chain = deepest(root, frames, calls, indirect, lib_frame)
     isr_bytes, isr_chain = max((deepest(i, frames, calls, indirect, lib_frame) for i in isrs),
                                key=lambda o: o[0], default=(0, []))
@@ -115,11 +150,13 @@ def main(argv=None) -> int:
     ap.add_argument("--isr", default="", help="comma-separated interrupt handlers")
     ap.add_argument("--indirect", default="", help="comma-separated targets of pointer calls")
     ap.add_argument("--lib-frame", type=int, default=24)
+    ap.add_argument("--asm", default="", help="comma-separated C sources with ARM assembly functions")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     split = lambda s: [x for x in s.split(",") if x]  # noqa: E731
     try:
-        r = measure(args.ci_dir, args.root, split(args.isr), split(args.indirect), args.lib_frame)
+        r = measure(args.ci_dir, args.root, split(args.isr), split(args.indirect), args.lib_frame,
+                    split(args.asm))
     except (GraphError, OSError) as exc:
         print(f"stack_depth: {exc}", file=sys.stderr)
         return 2

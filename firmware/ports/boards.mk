@@ -171,11 +171,12 @@ $(FW)/$(2)/fixray.hex: $(FW)/$(2)/fixray.elf
 $(FW)/$(2)/fixray.bin: $(FW)/$(2)/fixray.elf
 	$($($(1)_ARCH)_OBJCOPY) -O binary $$< $$@
 
-$(FW)/$(2)/stack.json: $(FW)/$(2)/fixray.elf tools/stack_depth.py
+$(FW)/$(2)/stack.json: $(FW)/$(2)/fixray.elf tools/stack_depth.py firmware/core/fr_fixed.c
 	@rm -rf $(FW)/$(2)/callgraph && mkdir -p $(FW)/$(2)/callgraph
 	cd $(FW)/$(2)/callgraph && for f in $(filter %.c,$(wildcard firmware/ports/$($(1)_PORT)/*.c) $($(1)_EXTRA) $($($(1)_ARCH)_SRC) $(PROTO) $(CORE)); do \
 	  $($($(1)_ARCH)_CC) $($($(1)_ARCH)_COMPILE) $($(1)_FLAGS) $(3) -fcallgraph-info=su -c -o $$$$(basename $$$$f .c).o $(CURDIR)/$$$$f || exit 1; done
-	$(PYTHON) tools/stack_depth.py $(FW)/$(2)/callgraph --isr $($(1)_ISRS) --indirect $(STACK_INDIRECT) --json > $$@
+	$(PYTHON) tools/stack_depth.py $(FW)/$(2)/callgraph --isr $($(1)_ISRS) --indirect $(STACK_INDIRECT) \
+	  --asm firmware/core/fr_fixed.c --json > $$@
 endef
 $(foreach b,$(BOARDS) $(VARIANT_BOARDS),$(eval $(call board_rules,$(b),$(b),)))
 
