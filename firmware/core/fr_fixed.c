@@ -948,10 +948,119 @@ __asm__(".pushsection .text.fr_rsqrt32,\"ax\",@progbits\n"
         ".popsection\n");
 #endif
 
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* the knots as pairs (2^15 + k_i, k_i - k_{i+1}), i = 0..47, 8 bytes apart:
+ * two loads and no sums for fr_rsqrt32's Thumb-1 form below */
+__attribute__((used)) static const uint32_t rsqrt_pair[48][2] = {
+    {65536, 1957}, {63579, 1791}, {61788, 1648}, {60140, 1523}, {58617, 1412}, {57205, 1316},
+    {55889, 1228}, {54661, 1151}, {53510, 1081}, {52429, 1018}, {51411, 961}, {50450, 909},
+    {49541, 862}, {48679, 818}, {47861, 779}, {47082, 741}, {46341, 708}, {45633, 676},
+    {44957, 647}, {44310, 619}, {43691, 595}, {43096, 571}, {42525, 548}, {41977, 528},
+    {41449, 509}, {40940, 490}, {40450, 473}, {39977, 457}, {39520, 442}, {39078, 427},
+    {38651, 413}, {38238, 401}, {37837, 388}, {37449, 376}, {37073, 365}, {36708, 355},
+    {36353, 345}, {36008, 335}, {35673, 326}, {35347, 317}, {35030, 308}, {34722, 301},
+    {34421, 293}, {34128, 285}, {33843, 279}, {33564, 272}, {33292, 265}, {33027, 259},
+};
+
+/* fr_rsqrt32 in Thumb-1: the C below (fr_rsqrt32_c, which
+ * tests/c/thumb1_tests.c compares with it on the chip) step by step in six
+ * registers, 61 instructions where GCC's took 77: the knots from one pair,
+ * the cut of 2^16 as y - (y >> 16), rho's borrow from NEGS's carry, the sign
+ * as a mask, and the cut at 2^31 from out - 1's sign (out > 0). */
+__asm__(".pushsection .text.fr_rsqrt32,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_rsqrt32\n"
+        ".type fr_rsqrt32, %function\n"
+        ".thumb_func\n"
+        "fr_rsqrt32:\n"
+        "\tpush {r4, r5, lr}\n"
+        "\tlsrs r3, r0, #26\n"
+        "\tlsls r3, r3, #3\n"
+        "\tldr r2, 9f\n"
+        "\tadds r3, r3, r2\n"
+        "\tldr r1, [r3]\n"            /* 2^15 + k0 */
+        "\tldr r2, [r3, #4]\n"        /* k0 - k1 */
+        "\tlsls r3, r0, #6\n"
+        "\tlsrs r3, r3, #16\n"        /* f */
+        "\tmuls r2, r3\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tsubs r1, r1, r2\n"         /* y <= 2^16 */
+        "\tlsrs r2, r1, #16\n"
+        "\tsubs r1, r1, r2\n"         /* y < 2^16 */
+        "\tmovs r2, r1\n"
+        "\tmuls r2, r1\n"             /* Y = y^2 */
+        /* p = x Y: its high word in r4, its low word in r0 */
+        "\tlsrs r3, r0, #16\n"
+        "\tlsrs r4, r2, #16\n"
+        "\tuxth r0, r0\n"
+        "\tuxth r2, r2\n"
+        "\tmovs r5, r0\n"
+        "\tmuls r5, r4\n"
+        "\tmuls r4, r3\n"
+        "\tmuls r3, r2\n"
+        "\tmuls r0, r2\n"
+        "\tadds r5, r5, r3\n"
+        "\tbcc 1f\n"
+        "\tmovs r2, #1\n"
+        "\tlsls r2, r2, #16\n"
+        "\tadds r4, r4, r2\n"
+        "1:\tlsls r3, r5, #16\n"
+        "\tlsrs r5, r5, #16\n"
+        "\tadds r0, r0, r3\n"
+        "\tadcs r4, r5\n"
+        /* rs = 2^30 - hi - [lo != 0]: NEGS leaves C = [lo == 0] */
+        "\tmovs r2, #1\n"
+        "\tlsls r2, r2, #30\n"
+        "\tnegs r0, r0\n"
+        "\tsbcs r2, r4\n"
+        "\tasrs r3, r2, #31\n"        /* the sign mask */
+        "\teors r2, r3\n"
+        "\tsubs r2, r2, r3\n"         /* u = |rs| */
+        /* c1 = ((y >> 8) u + (((y & 0xff) u) >> 8)) >> 8 */
+        "\tlsrs r0, r1, #8\n"
+        "\tmuls r0, r2\n"
+        "\tuxtb r4, r1\n"
+        "\tmuls r4, r2\n"
+        "\tlsrs r4, r4, #8\n"
+        "\tadds r0, r0, r4\n"
+        "\tlsrs r0, r0, #8\n"
+        /* c2 = (((u >> 4)^2 >> 16) (y >> 2) 3) >> 22 */
+        "\tlsrs r2, r2, #4\n"
+        "\tmuls r2, r2\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tlsrs r4, r1, #2\n"
+        "\tmuls r2, r4\n"
+        "\tlsls r4, r2, #1\n"
+        "\tadds r2, r2, r4\n"
+        "\tlsrs r2, r2, #22\n"
+        /* out = (y << 15) + c2 +- c1, at most 2^31 */
+        "\tlsls r1, r1, #15\n"
+        "\tadds r1, r1, r2\n"
+        "\teors r0, r3\n"
+        "\tsubs r0, r0, r3\n"
+        "\tadds r0, r0, r1\n"
+        "\tsubs r1, r0, #1\n"
+        "\tbpl 2f\n"
+        "\tmovs r0, #1\n"
+        "\tlsls r0, r0, #31\n"
+        "2:\tpop {r4, r5, pc}\n"
+        ".balign 4\n"
+        "9:\t.word rsqrt_pair - 128\n"
+        ".size fr_rsqrt32, . - fr_rsqrt32\n"
+        ".syntax divided\n"
+        ".popsection\n");
+#define FR_M0_RSQRT 1
+#else
+#define FR_M0_RSQRT 0
+#endif
+
 #if !FR_AVR_RSQRT || defined(FR_AVR_REF)
 #if FR_AVR_RSQRT
 uint32_t fr_rsqrt32_ref(uint32_t x);
 uint32_t fr_rsqrt32_ref(uint32_t x)
+#elif FR_M0_RSQRT
+uint32_t fr_rsqrt32_c(uint32_t x)
 #else
 uint32_t fr_rsqrt32(uint32_t x)
 #endif

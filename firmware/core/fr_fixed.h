@@ -618,6 +618,9 @@ FR_ALWAYS_INLINE unsigned fr_clz64(uint64_t x)
  * it is 2^-29.2). No division: a seed interpolated between 49 knots, then one
  * step of the series of 1/sqrt(1 - rho) from one 32x32 -> 64 product. */
 uint32_t fr_rsqrt32(uint32_t x);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+uint32_t fr_rsqrt32_c(uint32_t x);   /* the C form of fr_rsqrt32's Thumb-1 assembly */
+#endif
 
 /* num / den in Q.30 for 0 <= num <= den, 0 < den < 2^64, by reciprocal:
  * |error| <= 2^-28 of 1.0. */

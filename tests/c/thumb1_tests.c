@@ -1,6 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
  * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
- * fr_dir3's words), run on
+ * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -190,6 +190,13 @@ static void row_step_one(void)
           st.ddisc.hi == ddisc.hi);
 }
 
+/* fr_rsqrt32's Thumb-1 assembly against its C form (fr_rsqrt32_c) */
+static void rsqrt_one(uint32_t x)
+{
+    va = x | 0x40000000u;   /* the domain [2^30, 2^32) */
+    check(fr_rsqrt32(va) == fr_rsqrt32_c(va));
+}
+
 static const uint32_t edges[] = {
     0u, 1u, 2u, 0xffffu, 0x10000u, 0x10001u, 0x7fffffffu, 0x80000000u, 0x80000001u,
     0xfffeffffu, 0xffff0000u, 0xffff0001u, 0xfffffffeu, 0xffffffffu, 0x40000000u, 0x3fffffffu,
@@ -226,6 +233,16 @@ int main(void)
         va = 0x80000000u + i;
         check(fr_usq30_asm(va) == fr_umul32_c(va, va));
     }
+    for (i = 16; i < 64u; i++)   /* each knot's ends, either side */
+        for (j = 0; j < 64u; j++) {
+            rsqrt_one((i << 26) + j);
+            rsqrt_one((i << 26) - 1u - j);
+            rsqrt_one((i << 26) + (j << 10) + (rnd32() & 1023u));
+            rsqrt_one((i << 26) - (j << 10) - (rnd32() & 1023u));
+        }
+    for (i = 0; i < 200000u; i++) rsqrt_one(rnd32());
+    for (i = 0; i < 0x10000u; i++) rsqrt_one(0x40000000u + i);   /* y's cut at 2^16, out's at 2^31 */
+    rsqrt_one(0xffffffffu);
     /* fr_dir3: the 32-bit words where v fits int32, the general form beyond */
     dir3_one(0, 0, 0);
     dir3_one(-2147483647 - 1, 0, 1);
