@@ -1515,7 +1515,138 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     return true;
 }
 
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* fr_dir_dot in Thumb-1 (the C below is fr_dir_dot_c, which
+ * tests/c/thumb1_tests.c compares with it on the chip): the three signed
+ * products of 16-bit halves summed into one pair of words, the Q.30 rounding
+ * from the dot's bit 29 by the carry, the sign as a mask, and the variable
+ * 2^sh as mag << (31 - sh) then a fixed 2^31 (2 mag < 2^32 since |d30| <
+ * 2^30.9): ~101 instructions where GCC's took 119. Offsets: w 0, y 12, sh 16. */
+__asm__(".pushsection .text.fr_dir_dot,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_dir_dot\n"
+        ".type fr_dir_dot, %function\n"
+        ".thumb_func\n"
+        "fr_dir_dot:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        /* n0 w0 -> (r2, r6) */
+        "\tldr r2, [r1]\n"
+        "\tldr r3, [r0]\n"
+        "\tasrs r4, r2, #16\n"
+        "\tasrs r6, r3, #16\n"
+        "\tuxth r2, r2\n"
+        "\tuxth r3, r3\n"
+        "\tmovs r5, r2\n"
+        "\tmuls r5, r6\n"
+        "\tmuls r6, r4\n"
+        "\tmuls r4, r3\n"
+        "\tmuls r2, r3\n"
+        "\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tlsls r3, r4, #16\n"
+        "\tasrs r4, r4, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r4\n"
+        /* + n1 w1 (n2 waits in ip) */
+        "\tldr r3, [r1, #4]\n"
+        "\tldr r1, [r1, #8]\n"
+        "\tmov ip, r1\n"
+        "\tldr r4, [r0, #4]\n"
+        "\tasrs r1, r3, #16\n"
+        "\tasrs r7, r4, #16\n"
+        "\tuxth r3, r3\n"
+        "\tuxth r4, r4\n"
+        "\tmovs r5, r3\n"
+        "\tmuls r5, r7\n"
+        "\tmuls r7, r1\n"
+        "\tmuls r1, r4\n"
+        "\tmuls r3, r4\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r7\n"
+        "\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tlsls r3, r1, #16\n"
+        "\tasrs r1, r1, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r1\n"
+        /* + n2 w2 */
+        "\tmov r3, ip\n"
+        "\tldr r4, [r0, #8]\n"
+        "\tasrs r1, r3, #16\n"
+        "\tasrs r7, r4, #16\n"
+        "\tuxth r3, r3\n"
+        "\tuxth r4, r4\n"
+        "\tmovs r5, r3\n"
+        "\tmuls r5, r7\n"
+        "\tmuls r7, r1\n"
+        "\tmuls r1, r4\n"
+        "\tmuls r3, r4\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r7\n"
+        "\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tlsls r3, r1, #16\n"
+        "\tasrs r1, r1, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r1\n"
+        /* d30 = (dot >> 30) + bit 29 (MOVS keeps C) */
+        "\tlsrs r3, r2, #30\n"
+        "\tlsls r6, r6, #2\n"
+        "\torrs r6, r3\n"
+        "\tlsls r2, r2, #3\n"
+        "\tmovs r3, #0\n"
+        "\tadcs r6, r3\n"
+        "\tasrs r7, r6, #31\n"        /* the sign mask */
+        "\teors r6, r7\n"
+        "\tsubs r6, r6, r7\n"         /* mag */
+        "\tldr r1, [r0, #12]\n"       /* y */
+        "\tldr r3, [r0, #16]\n"       /* sh, 30 or 31 */
+        "\tmovs r4, #31\n"
+        "\tsubs r4, r4, r3\n"
+        "\tlsls r6, r4\n"
+        /* mag y -> (r6, r4) */
+        "\tlsrs r2, r6, #16\n"
+        "\tlsrs r4, r1, #16\n"
+        "\tuxth r6, r6\n"
+        "\tuxth r1, r1\n"
+        "\tmovs r3, r6\n"
+        "\tmuls r3, r4\n"
+        "\tmuls r4, r2\n"
+        "\tmuls r2, r1\n"
+        "\tmuls r6, r1\n"
+        "\tadds r3, r3, r2\n"
+        "\tbcc 1f\n"
+        "\tmovs r1, #1\n"
+        "\tlsls r1, r1, #16\n"
+        "\tadds r4, r4, r1\n"
+        "1:\tlsls r2, r3, #16\n"
+        "\tlsrs r3, r3, #16\n"
+        "\tadds r6, r6, r2\n"
+        "\tadcs r4, r3\n"
+        /* (p + 2^30) >> 31 = 2 hi + bit 31 + bit 30, with the sign */
+        "\tlsls r6, r6, #1\n"
+        "\tadcs r4, r4\n"
+        "\tlsrs r6, r6, #31\n"
+        "\tadds r4, r4, r6\n"
+        "\teors r4, r7\n"
+        "\tsubs r0, r4, r7\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".size fr_dir_dot, . - fr_dir_dot\n"
+        ".syntax divided\n"
+        ".popsection\n");
+typedef char fr_dir_layout[offsetof(fr_dir, w) == 0 && offsetof(fr_dir, y) == 12 &&
+                           offsetof(fr_dir, sh) == 16 && sizeof(unsigned) == 4 ? 1 : -1];
+int32_t fr_dir_dot_c(const fr_dir *d, const int32_t n[3])
+#else
 int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3])
+#endif
 {
     /* |n . w| <= |n| |w| < 2^30.01 * 2^30.8: the dot fits, and so does it
      * rounded to Q.30 of |w| (< 2^31) */

@@ -683,6 +683,9 @@ FR_WARN_UNUSED bool fr_dir3(const int64_t v[3], fr_dir *d);
  * the result's roundings add 2^-30 and 2^-31; measured below 2^-28 over
  * random vectors (tests/c/core_tests.c). */
 int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3]);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+int32_t fr_dir_dot_c(const fr_dir *d, const int32_t n[3]);   /* the C form of its Thumb-1 assembly */
+#endif
 
 /* Unit vector of v in Q.30, or the zero vector when v is zero. Any scale of
  * input works; |v_i| < 2^62. Error of each component < 2^-26 of 1.0. */

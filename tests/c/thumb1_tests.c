@@ -1,6 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
  * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
- * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32), run on
+ * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32, fr_dir_dot), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -197,6 +197,26 @@ static void rsqrt_one(uint32_t x)
     check(fr_rsqrt32(va) == fr_rsqrt32_c(va));
 }
 
+/* fr_dir_dot's assembly against its C form (fr_dir_dot_c), d from fr_dir3
+ * and |n| <= 2^30 (1 + 2^-8) as the contract says */
+static volatile int32_t vn[3];
+
+static void dir_dot_one(const int64_t v[3], int32_t n0, int32_t n1, int32_t n2)
+{
+    fr_dir d;
+    if (!fr_dir3(v, &d)) return;
+    vn[0] = n0;
+    vn[1] = n1;
+    vn[2] = n2;
+    {
+        int32_t n[3];
+        n[0] = vn[0];
+        n[1] = vn[1];
+        n[2] = vn[2];
+        check(fr_dir_dot(&d, n) == fr_dir_dot_c(&d, n));
+    }
+}
+
 static const uint32_t edges[] = {
     0u, 1u, 2u, 0xffffu, 0x10000u, 0x10001u, 0x7fffffffu, 0x80000000u, 0x80000001u,
     0xfffeffffu, 0xffff0000u, 0xffff0001u, 0xfffffffeu, 0xffffffffu, 0x40000000u, 0x3fffffffu,
@@ -258,6 +278,38 @@ int main(void)
             c = fr_asr(c, 31 + (rnd32() & 3u));
         }
         dir3_one(a, b, c);
+    }
+    {   /* fr_dir_dot: n along the axes at its longest, and random unit vectors a little long */
+        static const int64_t axes[][3] = {
+            {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, 0, -1}, {1, 1, 1}, {-1, 1, -1},
+            {1073741823, 1073741823, 1073741823}, {-1073741823, 1073741823, -1073741823},
+            {1073741823, 65535, 65535}, {-1073741823, -65535, 65535},
+        };
+        int32_t big = (int32_t)1 << 30, longest = big + (big >> 8);
+        for (i = 0; i < sizeof axes / sizeof axes[0]; i++) {
+            dir_dot_one(axes[i], longest, 0, 0);
+            dir_dot_one(axes[i], -longest, 0, 0);
+            dir_dot_one(axes[i], longest - 1, 0, 0);
+            dir_dot_one(axes[i], 0, -longest + 1, 0);
+            dir_dot_one(axes[i], 0, 0, longest);
+            dir_dot_one(axes[i], 620000000, 620000000, 620000000);
+            dir_dot_one(axes[i], -620000000, 620000000, -620000000);
+            dir_dot_one(axes[i], 1, -1, 0);
+        }
+    }
+    for (i = 0; i < 60000u; i++) {
+        int64_t v[3], u[3];
+        int32_t n[3];
+        unsigned k;
+        for (k = 0; k < 3; k++) {
+            v[k] = rnd_wide();
+            u[k] = rnd_wide();
+            if (i & 1u) v[k] = fr_asr(v[k], 31 + (rnd32() & 7u));
+        }
+        fr_unit3(u, n);
+        for (k = 0; k < 3; k++)   /* up to 2^-8 longer */
+            n[k] = (int32_t)(n[k] + fr_asr((int64_t)n[k] * (int32_t)(rnd32() & 0xffu), 16));
+        dir_dot_one(v, n[0], n[1], n[2]);
     }
     for (i = 0; i < 20000u; i++) row_step_one();
     for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
