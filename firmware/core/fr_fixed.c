@@ -1,6 +1,14 @@
 /* fr_fixed.c - wide multiply, integer square roots, normalisation. */
 #include "fr_fixed.h"
 
+/* ARMv6-M's assembly below (fr_rsqrt32, fr_dir3, fr_dir_dot): each keeps its
+ * C form, under a name of its own (_c, _wide), for tests/c/thumb1_tests.c */
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+#define FR_M0_ASM 1
+#else
+#define FR_M0_ASM 0
+#endif
+
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
 /* FR_MUL16S's product (fr_fixed.h): r25:r22 = r21:r20 * r19:r18, signed,
  * as in Atmel's AVR201; r26 holds zero while r1 carries products, r1 is
@@ -948,7 +956,7 @@ __asm__(".pushsection .text.fr_rsqrt32,\"ax\",@progbits\n"
         ".popsection\n");
 #endif
 
-#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+#if FR_M0_ASM
 /* the knots as pairs (2^15 + k_i, k_i - k_{i+1}), i = 0..47, 8 bytes apart:
  * two loads and no sums for fr_rsqrt32's Thumb-1 form below */
 __attribute__((used)) static const uint32_t rsqrt_pair[48][2] = {
@@ -1410,7 +1418,7 @@ static uint64_t fr_usq30(uint32_t w)
 }
 #endif
 
-#if FR_THUMB1
+#if FR_THUMB1 && !FR_M0_ASM
 /* fr_dir3 where every v_i fits 32 bits (a hit's L - p in most scenes), in
  * 32-bit words and unrolled: the same integers, where the general form's
  * 64-bit magnitudes and arrays go through the stack on Thumb-1. False (the
@@ -1465,13 +1473,165 @@ static bool dir3_words(const int64_t v[3], fr_dir *d)
 }
 #endif
 
+#if FR_M0_ASM
+/* fr_dir3 in Thumb-1 where every v_i fits 32 bits (a hit's L - p in most
+ * scenes; fr_dir3_wide, the C form below, takes the rest and is the
+ * reference tests/c/thumb1_tests.c compares with): the six words by one LDM,
+ * the bits of the largest magnitude as those of the three ORed (one byte's
+ * clz from fr_clz8), and the sum of squares from 16-bit halves h, l with the
+ * three h l summed in one word (each < 2^30) and placed once: 28
+ * instructions for the squares where fr_usq30 and the sums took 37; ~92 and
+ * fr_rsqrt32's where GCC's dir3_words took 148. */
+__asm__(".pushsection .text.fr_dir3,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_dir3\n"
+        ".type fr_dir3, %function\n"
+        ".thumb_func\n"
+        "fr_dir3:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tmov ip, r1\n"                        /* d */
+        "\tldmia r0!, {r2, r3, r4, r5, r6, r7}\n"  /* l0 h0 l1 h1 l2 h2 */
+        /* v_i fits when its high word is its low word's sign */
+        "\tlsrs r1, r2, #31\n"
+        "\tadds r3, r3, r1\n"
+        "\tlsrs r1, r4, #31\n"
+        "\tadds r5, r5, r1\n"
+        "\torrs r3, r5\n"
+        "\tlsrs r1, r6, #31\n"
+        "\tadds r7, r7, r1\n"
+        "\torrs r3, r7\n"
+        "\tbne 8f\n"
+        /* m_i = |l_i|, the sign masks in r3 r5 r7 */
+        "\tasrs r3, r2, #31\n"
+        "\teors r2, r3\n"
+        "\tsubs r2, r2, r3\n"
+        "\tasrs r5, r4, #31\n"
+        "\teors r4, r5\n"
+        "\tsubs r4, r4, r5\n"
+        "\tasrs r7, r6, #31\n"
+        "\teors r6, r7\n"
+        "\tsubs r6, r6, r7\n"
+        "\tmovs r0, r2\n"
+        "\torrs r0, r4\n"
+        "\torrs r0, r6\n"
+        "\tbeq 9f\n"                            /* v = 0: false */
+        /* bits = 32 - clz, by the top non-zero byte */
+        "\tlsrs r1, r0, #16\n"
+        "\tbeq 3f\n"
+        "\tlsrs r0, r1, #8\n"
+        "\tbeq 2f\n"
+        "\tldr r1, 10f\n"
+        "\tldrb r0, [r1, r0]\n"
+        "\tmovs r1, #32\n"
+        "\tb 5f\n"
+        "2:\tldr r0, 10f\n"                     /* [2^16, 2^24) */
+        "\tldrb r0, [r0, r1]\n"
+        "\tmovs r1, #24\n"
+        "\tb 5f\n"
+        "3:\tlsrs r1, r0, #8\n"
+        "\tbeq 4f\n"
+        "\tldr r0, 10f\n"                       /* [2^8, 2^16) */
+        "\tldrb r0, [r0, r1]\n"
+        "\tmovs r1, #16\n"
+        "\tb 5f\n"
+        "4:\tldr r1, 10f\n"                     /* below 2^8 */
+        "\tldrb r0, [r1, r0]\n"
+        "\tmovs r1, #8\n"
+        "5:\tsubs r1, r1, r0\n"                 /* bits */
+        /* w = m << (30 - bits), or m >> (bits - 30) */
+        "\tmovs r0, #30\n"
+        "\tsubs r0, r0, r1\n"
+        "\tbmi 6f\n"
+        "\tlsls r2, r0\n"
+        "\tlsls r4, r0\n"
+        "\tlsls r6, r0\n"
+        "7:\tmov r0, ip\n"
+        "\tstrb r1, [r0, #20]\n"
+        "\tmovs r1, r2\n"
+        "\teors r1, r3\n"
+        "\tsubs r1, r1, r3\n"
+        "\tstr r1, [r0]\n"
+        "\tmovs r1, r4\n"
+        "\teors r1, r5\n"
+        "\tsubs r1, r1, r5\n"
+        "\tstr r1, [r0, #4]\n"
+        "\tmovs r1, r6\n"
+        "\teors r1, r7\n"
+        "\tsubs r1, r1, r7\n"
+        "\tstr r1, [r0, #8]\n"
+        /* s = sum of w_i^2 = H 2^32 + X 2^17 + L */
+        "\tlsrs r3, r2, #16\n"
+        "\tuxth r2, r2\n"
+        "\tmovs r5, r2\n"
+        "\tmuls r5, r3\n"                       /* X = h0 l0 */
+        "\tmuls r3, r3\n"                       /* H = h0^2 */
+        "\tmuls r2, r2\n"                       /* L = l0^2 */
+        "\tlsrs r0, r4, #16\n"
+        "\tuxth r4, r4\n"
+        "\tmovs r1, r4\n"
+        "\tmuls r1, r0\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r4, r4\n"
+        "\tadds r5, r5, r1\n"
+        "\tadds r2, r2, r4\n"
+        "\tadcs r3, r0\n"
+        "\tlsrs r0, r6, #16\n"
+        "\tuxth r6, r6\n"
+        "\tmovs r1, r6\n"
+        "\tmuls r1, r0\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r6, r6\n"
+        "\tadds r5, r5, r1\n"
+        "\tadds r2, r2, r6\n"
+        "\tadcs r3, r0\n"
+        "\tlsls r0, r5, #17\n"
+        "\tlsrs r5, r5, #15\n"
+        "\tadds r2, r2, r0\n"
+        "\tadcs r3, r5\n"                       /* s in r3:r2 */
+        /* s < 2^60: fr_rsqrt32(s >> 28), sh 30; else fr_rsqrt32(s >> 30), sh 31 */
+        "\tmovs r5, #30\n"
+        "\tlsrs r0, r3, #28\n"
+        "\tbne 11f\n"
+        "\tlsls r0, r3, #4\n"
+        "\tlsrs r2, r2, #28\n"
+        "\torrs r0, r2\n"
+        "12:\tmov r4, ip\n"
+        "\tbl fr_rsqrt32\n"
+        "\tstr r0, [r4, #12]\n"
+        "\tstr r5, [r4, #16]\n"
+        "\tmovs r0, #1\n"
+        "9:\tpop {r4, r5, r6, r7, pc}\n"
+        "11:\tlsls r0, r3, #2\n"
+        "\tlsrs r2, r2, #30\n"
+        "\torrs r0, r2\n"
+        "\tmovs r5, #31\n"
+        "\tb 12b\n"
+        "6:\tnegs r0, r0\n"
+        "\tlsrs r2, r0\n"
+        "\tlsrs r4, r0\n"
+        "\tlsrs r6, r0\n"
+        "\tb 7b\n"
+        "8:\tsubs r0, #24\n"                    /* a v_i beyond 32 bits: the C form */
+        "\tmov r1, ip\n"
+        "\tbl fr_dir3_wide\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".balign 4\n"
+        "10:\t.word fr_clz8\n"
+        ".size fr_dir3, . - fr_dir3\n"
+        ".syntax divided\n"
+        ".popsection\n");
+typedef char fr_dir_bits_layout[offsetof(fr_dir, bits) == 20 ? 1 : -1];
+bool fr_dir3_wide(const int64_t v[3], fr_dir *d)
+#else
 bool fr_dir3(const int64_t v[3], fr_dir *d)
+#endif
 {
     uint64_t m[3], top, s;
     uint32_t w[3];
     unsigned bits, e;
     int i;
-#if FR_THUMB1
+#if FR_THUMB1 && !FR_M0_ASM
     if (dir3_words(v, d)) return true;
 #endif
     for (i = 0; i < 3; i++) m[i] = mag64(v[i]);
@@ -1515,7 +1675,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     return true;
 }
 
-#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+#if FR_M0_ASM
 /* fr_dir_dot in Thumb-1 (the C below is fr_dir_dot_c, which
  * tests/c/thumb1_tests.c compares with it on the chip): the three signed
  * products of 16-bit halves summed into one pair of words, the Q.30 rounding

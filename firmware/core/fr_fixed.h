@@ -676,6 +676,10 @@ typedef struct {
 
 /* v's direction; false (and no direction) when v is zero. |v_i| < 2^62. */
 FR_WARN_UNUSED bool fr_dir3(const int64_t v[3], fr_dir *d);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* its C form, which its Thumb-1 assembly calls where a v_i does not fit 32 bits */
+FR_WARN_UNUSED bool fr_dir3_wide(const int64_t v[3], fr_dir *d);
+#endif
 
 /* n . (v / |v|) in Q.30 for a Q.30 vector n with |n| <= 2^30 (1 + 2^-8):
  * error < 2^-26 of 1.0. The 30-bit cut of v turns its direction by at most
