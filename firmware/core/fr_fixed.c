@@ -1345,7 +1345,158 @@ FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp, unsigned *bp)
     return x.lo;
 }
 
+#if FR_M0_ASM
+/* fr_isqrt128 in Thumb-1 (the C below is fr_isqrt128_c, which
+ * tests/c/thumb1_tests.c compares with it and with a digit-by-digit root on
+ * the chip). The cut x >> 2k (bits > 62) is the top two words of x << L,
+ * L = clz128(x) & ~1, shifted right by 2 (2k = 66 - L), and its estimate's
+ * word hi = c >> 30 is the top one: the words A:B:C from the highest non-zero
+ * word, one clz, two double-word shifts (register shifts by 32 give 0 here,
+ * so L = 0 needs no branch); then the estimate, the remainder and the walk of
+ * the C in registers: up (rem >= 2r + 1) or, after a down walk, done; and
+ * r << k by two shifts. ~90 instructions and fr_rsqrt32's, where GCC's took 163. */
+__asm__(".pushsection .text.fr_isqrt128,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_isqrt128\n"
+        ".type fr_isqrt128, %function\n"
+        ".thumb_func\n"
+        "fr_isqrt128:\n"                         /* x's words r0 (lowest) .. r3 */
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tmovs r7, #33\n"                      /* k = 33 - L/2 */
+        "\tcmp r3, #0\n"
+        "\tbne 1f\n"
+        "\tmovs r7, #17\n"
+        "\tmovs r3, r2\n"
+        "\tmovs r2, r1\n"
+        "\tmovs r1, r0\n"
+        "\tcmp r3, #0\n"
+        "\tbne 1f\n"
+        "\tlsrs r0, r2, #30\n"                  /* x < 2^64 */
+        "\tbne 2f\n"
+        "\tmovs r0, r1\n"                       /* below 2^62: fr_isqrt64, exact */
+        "\tmovs r1, r2\n"
+        "\tbl fr_isqrt64\n"
+        "\tmovs r1, #0\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        "2:\tmovs r3, r2\n"                     /* [2^62, 2^64): k = 1, L = 64 */
+        "\tmovs r2, r1\n"
+        "\tmovs r1, #0\n"
+        "\tmovs r7, #1\n"
+        /* A:B:C in r3:r2:r1; clz(A) */
+        "1:\tmovs r4, #0\n"
+        "\tmovs r0, r3\n"
+        "\tlsrs r5, r0, #16\n"
+        "\tbne 3f\n"
+        "\tlsls r0, r0, #16\n"
+        "\tmovs r4, #16\n"
+        "3:\tlsrs r5, r0, #24\n"
+        "\tbne 4f\n"
+        "\tlsls r0, r0, #8\n"
+        "\tadds r4, #8\n"
+        "4:\tlsrs r0, r0, #24\n"
+        "\tldr r5, 10f\n"
+        "\tldrb r0, [r5, r0]\n"
+        "\tadds r4, r4, r0\n"
+        "\tlsrs r4, r4, #1\n"
+        "\tsubs r7, r7, r4\n"                   /* k */
+        "\tlsls r4, r4, #1\n"                   /* L within the word */
+        /* (A:B:C) << L: hi = Y3 in r3, Y2 in r2 */
+        "\tmovs r5, #32\n"
+        "\tsubs r5, r5, r4\n"
+        "\tmovs r6, r2\n"
+        "\tlsrs r6, r5\n"
+        "\tlsls r3, r4\n"
+        "\torrs r3, r6\n"
+        "\tlsrs r1, r5\n"
+        "\tlsls r2, r4\n"
+        "\torrs r2, r1\n"
+        /* c = (Y3:Y2) >> 2 in r6:r5 */
+        "\tlsrs r6, r3, #2\n"
+        "\tlsls r1, r3, #30\n"
+        "\tlsrs r5, r2, #2\n"
+        "\torrs r5, r1\n"
+        "\tmovs r4, r3\n"
+        "\tmovs r0, r3\n"
+        "\tbl fr_rsqrt32\n"
+        /* p = hi y in r3:r0 */
+        "\tlsrs r1, r0, #16\n"
+        "\tlsrs r3, r4, #16\n"
+        "\tuxth r0, r0\n"
+        "\tuxth r4, r4\n"
+        "\tmovs r2, r0\n"
+        "\tmuls r2, r3\n"
+        "\tmuls r3, r1\n"
+        "\tmuls r1, r4\n"
+        "\tmuls r0, r4\n"
+        "\tadds r2, r2, r1\n"
+        "\tbcc 5f\n"
+        "\tmovs r4, #1\n"
+        "\tlsls r4, r4, #16\n"
+        "\tadds r3, r3, r4\n"
+        "5:\tlsls r1, r2, #16\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tadds r0, r0, r1\n"
+        "\tadcs r3, r2\n"
+        /* r = p >> 31 in r4 (below 2^31 + 2^16) */
+        "\tlsls r0, r0, #1\n"
+        "\tadcs r3, r3\n"
+        "\tmovs r4, r3\n"
+        /* rem = c - r^2 in r6:r5 (r^2 as fr_usq30_asm: 2 h l < 2^32) */
+        "\tlsrs r1, r4, #16\n"
+        "\tuxth r0, r4\n"
+        "\tmovs r2, r0\n"
+        "\tmuls r2, r1\n"
+        "\tlsls r2, r2, #1\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r1, r1\n"
+        "\tlsls r3, r2, #16\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tadds r0, r0, r3\n"
+        "\tadcs r1, r2\n"
+        "\tmovs r3, #0\n"
+        "\tsubs r5, r5, r0\n"
+        "\tsbcs r6, r1\n"
+        "\tbmi 7f\n"
+        /* up while rem >= 2r + 1: rem -= 2r + 1, r++ */
+        "6:\tadds r0, r4, r4\n"
+        "\tmovs r1, #0\n"
+        "\tadcs r1, r3\n"
+        "\tadds r0, #1\n"
+        "\tmovs r2, r5\n"
+        "\tsubs r2, r2, r0\n"
+        "\tmovs r0, r6\n"
+        "\tsbcs r0, r1\n"
+        "\tbmi 8f\n"
+        "\tmovs r5, r2\n"
+        "\tmovs r6, r0\n"
+        "\tadds r4, #1\n"
+        "\tb 6b\n"
+        /* down while rem < 0: r--, rem += 2r + 1 (then rem < 2r + 1: done) */
+        "7:\tsubs r4, #1\n"
+        "\tadds r0, r4, r4\n"
+        "\tadcs r6, r3\n"
+        "\tadds r0, #1\n"
+        "\tadds r5, r5, r0\n"
+        "\tadcs r6, r3\n"
+        "\tbmi 7b\n"
+        /* r << k, k in [1, 32] (a shift by 32 gives 0, by 0 the value) */
+        "8:\tmovs r1, r4\n"
+        "\tmovs r2, #32\n"
+        "\tsubs r2, r2, r7\n"
+        "\tlsrs r1, r2\n"
+        "\tlsls r4, r7\n"
+        "\tmovs r0, r4\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".balign 4\n"
+        "10:\t.word fr_clz8\n"
+        ".size fr_isqrt128, . - fr_isqrt128\n"
+        ".syntax divided\n"
+        ".popsection\n");
+uint64_t fr_isqrt128_c(fr_i128 x)
+#else
 uint64_t fr_isqrt128(fr_i128 x)
+#endif
 {
     /* sqrt of the cut, scaled back by 2^k */
     unsigned k;

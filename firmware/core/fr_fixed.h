@@ -659,6 +659,9 @@ uint32_t fr_isqrt64(uint64_t x);
 /* sqrt of a non-negative 128-bit value (< 2^126), to about 31 significant
  * bits: exact below 2^62, relative error < 2^-30 above. */
 uint64_t fr_isqrt128(fr_i128 x);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+uint64_t fr_isqrt128_c(fr_i128 x);   /* the C form of its Thumb-1 assembly */
+#endif
 
 /* Q.30 of 2^32 / d for 2^31 <= d < 2^32, in (2^30, 2^31]: relative error
  * < 2^-29 (tests/c/core_tests.c). */

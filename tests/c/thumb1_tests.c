@@ -1,6 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
  * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
- * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32, fr_dir_dot), run on
+ * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32, fr_dir3, fr_dir_dot, fr_isqrt128), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -166,6 +166,7 @@ static void isqrt128_one(uint64_t lo, uint64_t hi)
     }
     want = (uint64_t)isqrt_ref(cut) << k;
     check(fr_isqrt128(x) == want);
+    check(fr_isqrt128_c(x) == want);
 }
 
 /* fk_pixel_step's row update against the C form of the other targets */
