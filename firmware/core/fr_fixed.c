@@ -1,7 +1,8 @@
 /* fr_fixed.c - wide multiply, integer square roots, normalisation. */
 #include "fr_fixed.h"
 
-/* ARMv6-M's assembly below (fr_rsqrt32, fr_dir3, fr_dir_dot): each keeps its
+/* ARMv6-M's assembly below (fr_rsqrt32, fr_isqrt128, fr_dir3, fr_dir_dot,
+ * fr_pow_q30): each keeps its
  * C form, under a name of its own (_c, _wide), for tests/c/thumb1_tests.c */
 #if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
 #define FR_M0_ASM 1
@@ -1984,7 +1985,92 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
     }
 }
 
+#if FR_M0_ASM
+/* fr_pow_q30 in Thumb-1 (the C below is fr_pow_q30_c, which
+ * tests/c/thumb1_tests.c compares with it on the chip): the same squares and
+ * products, each rounded as (p >> 30) + bit 29 of p (the carry of LSLS #3)
+ * where GCC added 2^29 across two words; the products' middle column cannot
+ * carry (both factors <= 2^30, so their high halves <= 2^14). 17
+ * instructions a square, 20 a product, where GCC's took 24 and 27. */
+__asm__(".pushsection .text.fr_pow_q30,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_pow_q30\n"
+        ".type fr_pow_q30, %function\n"
+        ".thumb_func\n"
+        "fr_pow_q30:\n"                          /* x in r0, n in r1 */
+        "\tcmp r1, #0\n"
+        "\tbne 1f\n"
+        "\tmovs r0, #1\n"
+        "\tlsls r0, r0, #30\n"
+        "\tbx lr\n"
+        ".macro FR_POW_SQ\n"                     /* r0 = (r0^2 + 2^29) >> 30, Z if 0 */
+        "\tlsrs r3, r0, #16\n"
+        "\tuxth r0, r0\n"
+        "\tmovs r2, r0\n"
+        "\tmuls r2, r3\n"
+        "\tlsls r2, r2, #1\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r3, r3\n"
+        "\tlsls r4, r2, #16\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tadds r0, r0, r4\n"
+        "\tadcs r3, r2\n"
+        "\tlsls r3, r3, #2\n"
+        "\tlsrs r2, r0, #30\n"
+        "\torrs r3, r2\n"
+        "\tlsls r0, r0, #3\n"
+        "\tmovs r0, #0\n"
+        "\tadcs r0, r3\n"
+        ".endm\n"
+        "1:\tpush {r4, r5, r6, lr}\n"
+        "\tlsrs r1, r1, #1\n"
+        "\tbcs 3f\n"
+        "2:\tFR_POW_SQ\n"                       /* n's low zeros: squares only */
+        "\tbeq 9f\n"
+        "\tlsrs r1, r1, #1\n"
+        "\tbcc 2b\n"
+        "3:\tbeq 9f\n"                          /* result = x^(2^j); no more bits: it */
+        "\tmovs r5, r0\n"
+        "4:\tFR_POW_SQ\n"
+        "\tbeq 9f\n"
+        "\tlsrs r1, r1, #1\n"
+        "\tbcs 5f\n"
+        "\tbne 4b\n"
+        "\tb 6f\n"
+        /* result = (result ux + 2^29) >> 30 */
+        "5:\tlsrs r2, r5, #16\n"
+        "\tlsrs r3, r0, #16\n"
+        "\tuxth r5, r5\n"
+        "\tuxth r4, r0\n"
+        "\tmovs r6, r5\n"
+        "\tmuls r6, r3\n"
+        "\tmuls r3, r2\n"
+        "\tmuls r2, r4\n"
+        "\tmuls r5, r4\n"
+        "\tadds r6, r6, r2\n"
+        "\tlsls r2, r6, #16\n"
+        "\tlsrs r6, r6, #16\n"
+        "\tadds r5, r5, r2\n"
+        "\tadcs r3, r6\n"
+        "\tlsls r3, r3, #2\n"
+        "\tlsrs r2, r5, #30\n"
+        "\torrs r3, r2\n"
+        "\tlsls r5, r5, #3\n"
+        "\tmovs r5, #0\n"
+        "\tadcs r5, r3\n"
+        "\tcmp r1, #0\n"
+        "\tbne 4b\n"
+        "6:\tmovs r0, r5\n"
+        "9:\tpop {r4, r5, r6, pc}\n"
+        ".purgem FR_POW_SQ\n"
+        ".size fr_pow_q30, . - fr_pow_q30\n"
+        ".syntax divided\n"
+        ".popsection\n");
+int32_t fr_pow_q30_c(int32_t x, uint32_t n)
+#else
 int32_t fr_pow_q30(int32_t x, uint32_t n)
+#endif
 {
     int32_t result = FR_UNIT_ONE;
 #if !defined(__AVR__)

@@ -713,5 +713,8 @@ FR_FAST_INLINE uint32_t fr_umul_q30(uint32_t a, uint32_t b)
 /* x^n in Q.30 for 0 <= x <= 1.0 (Q.30), n >= 1: binary exponentiation, each
  * step rounded, so the error grows at most linearly in log2(n) steps. */
 int32_t fr_pow_q30(int32_t x, uint32_t n);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+int32_t fr_pow_q30_c(int32_t x, uint32_t n);   /* the C form of its Thumb-1 assembly */
+#endif
 
 #endif

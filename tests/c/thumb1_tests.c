@@ -1,6 +1,7 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
  * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
- * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32, fr_dir3, fr_dir_dot, fr_isqrt128), run on
+ * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32, fr_dir3, fr_dir_dot, fr_isqrt128, fr_pow_q30),
+ * run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -218,6 +219,16 @@ static void dir_dot_one(const int64_t v[3], int32_t n0, int32_t n1, int32_t n2)
     }
 }
 
+/* fr_pow_q30's assembly against its C form (fr_pow_q30_c), 0 <= x <= 2^30 */
+static volatile uint32_t vpn;
+
+static void pow_one(uint32_t x, uint32_t n)
+{
+    sa = (int32_t)x;
+    vpn = n;
+    check(fr_pow_q30(sa, vpn) == fr_pow_q30_c(sa, vpn));
+}
+
 static const uint32_t edges[] = {
     0u, 1u, 2u, 0xffffu, 0x10000u, 0x10001u, 0x7fffffffu, 0x80000000u, 0x80000001u,
     0xfffeffffu, 0xffff0000u, 0xffff0001u, 0xfffffffeu, 0xffffffffu, 0x40000000u, 0x3fffffffu,
@@ -311,6 +322,19 @@ int main(void)
         for (k = 0; k < 3; k++)   /* up to 2^-8 longer */
             n[k] = (int32_t)(n[k] + fr_asr((int64_t)n[k] * (int32_t)(rnd32() & 0xffu), 16));
         dir_dot_one(v, n[0], n[1], n[2]);
+    }
+    for (i = 0; i < 20u; i++)
+        for (j = 0; j < 70u; j++) {   /* 0, 1.0, their neighbours, and the exponents to 69 */
+            static const uint32_t xs[] = {0u, 1u, 2u, 0x3fffffffu, 0x40000000u, 0x3ffff000u, 0x20000000u,
+                                          0x2aaaaaabu, 0x3f000000u, 0x30000001u, 0x10000u, 0xffffu,
+                                          0x3ffffffeu, 0x3fff0000u, 0x1ffffu, 0x7fff8000u >> 1,
+                                          0x3ffe0001u, 0x38000000u, 0x3c000000u, 0x3e000000u};
+            pow_one(xs[i], j);
+        }
+    for (i = 0; i < 40000u; i++) {
+        uint32_t x = rnd32() >> 2, n = rnd32() & ((i & 1u) ? 0x3ffu : 0xffffu);
+        if (i & 2u) x = 0x40000000u - (x >> (rnd32() & 31u));   /* near 1.0, the long powers */
+        pow_one(x > 0x40000000u ? 0x40000000u : x, n);
     }
     for (i = 0; i < 20000u; i++) row_step_one();
     for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
