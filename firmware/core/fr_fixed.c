@@ -973,9 +973,11 @@ __attribute__((used)) static const uint32_t rsqrt_pair[48][2] = {
 
 /* fr_rsqrt32 in Thumb-1: the C below (fr_rsqrt32_c, which
  * tests/c/thumb1_tests.c compares with it on the chip) step by step in six
- * registers, 61 instructions where GCC's took 77: the knots from one pair,
+ * registers, 60 instructions where GCC's took 77: the knots from one pair,
  * the cut of 2^16 as y - (y >> 16), rho's borrow from NEGS's carry, the sign
- * as a mask, and the cut at 2^31 from out - 1's sign (out > 0). */
+ * as a mask, c1 as floor(y u / 2^16) from u's halves (the C's two roundings
+ * by 2^8 are that one: (y >> 8) u is whole) and the cut at 2^31 from
+ * out - 1's sign (out > 0). */
 __asm__(".pushsection .text.fr_rsqrt32,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".thumb\n"
@@ -1026,14 +1028,14 @@ __asm__(".pushsection .text.fr_rsqrt32,\"ax\",%progbits\n"
         "\tasrs r3, r2, #31\n"        /* the sign mask */
         "\teors r2, r3\n"
         "\tsubs r2, r2, r3\n"         /* u = |rs| */
-        /* c1 = ((y >> 8) u + (((y & 0xff) u) >> 8)) >> 8 */
-        "\tlsrs r0, r1, #8\n"
-        "\tmuls r0, r2\n"
-        "\tuxtb r4, r1\n"
-        "\tmuls r4, r2\n"
-        "\tlsrs r4, r4, #8\n"
+        /* c1 = ((y >> 8) u + (((y & 0xff) u) >> 8)) >> 8 = floor(y u / 2^16)
+         * = y (u >> 16) + ((y (u & 0xffff)) >> 16) */
+        "\tlsrs r0, r2, #16\n"
+        "\tmuls r0, r1\n"
+        "\tuxth r4, r2\n"
+        "\tmuls r4, r1\n"
+        "\tlsrs r4, r4, #16\n"
         "\tadds r0, r0, r4\n"
-        "\tlsrs r0, r0, #8\n"
         /* c2 = (((u >> 4)^2 >> 16) (y >> 2) 3) >> 22 */
         "\tlsrs r2, r2, #4\n"
         "\tmuls r2, r2\n"
