@@ -643,7 +643,11 @@ FR_INLINE fk_frac fk_light(const fr_scene *s, const fk_frame *f, fk_hit *h, int 
 #else
         h->lv[c] = (int64_t)FK_Q16(s->lights[l][c]) - h->p[c];
 #endif
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    h->nl = fr_dir3_dot(h->lv, &h->ld, h->n);   /* the same, in one call */
+#else
     h->nl = fr_dir3(h->lv, &h->ld) ? fr_dir_dot(&h->ld, h->n) : 0;
+#endif
     return h->nl;
 }
 

@@ -206,7 +206,15 @@ static volatile int32_t vn[3];
 static void dir_dot_one(const int64_t v[3], int32_t n0, int32_t n1, int32_t n2)
 {
     fr_dir d;
-    if (!fr_dir3(v, &d)) return;
+    if (!fr_dir3(v, &d)) {   /* v = 0: no direction, a dot of 0 */
+        fr_dir d2;
+        int32_t nz[3];
+        nz[0] = n0;
+        nz[1] = n1;
+        nz[2] = n2;
+        check(fr_dir3_dot(v, &d2, nz) == 0);
+        return;
+    }
     vn[0] = n0;
     vn[1] = n1;
     vn[2] = n2;
@@ -215,7 +223,12 @@ static void dir_dot_one(const int64_t v[3], int32_t n0, int32_t n1, int32_t n2)
         n[0] = vn[0];
         n[1] = vn[1];
         n[2] = vn[2];
+        fr_dir d2;
+        int32_t got;
         check(fr_dir_dot(&d, n) == fr_dir_dot_c(&d, n));
+        got = fr_dir3_dot(v, &d2, n);   /* the two in one frame: the same d and dot */
+        check(got == fr_dir_dot_c(&d, n) && d2.w[0] == d.w[0] && d2.w[1] == d.w[1] &&
+              d2.w[2] == d.w[2] && d2.y == d.y && d2.sh == d.sh && d2.bits == d.bits);
     }
 }
 
@@ -295,7 +308,8 @@ int main(void)
         static const int64_t axes[][3] = {
             {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, 0, -1}, {1, 1, 1}, {-1, 1, -1},
             {1073741823, 1073741823, 1073741823}, {-1073741823, 1073741823, -1073741823},
-            {1073741823, 65535, 65535}, {-1073741823, -65535, 65535},
+            {1073741823, 65535, 65535}, {-1073741823, -65535, 65535}, {0, 0, 0},
+            {(int64_t)1 << 40, 3, -5}, {-((int64_t)1 << 61), (int64_t)1 << 33, 1},
         };
         int32_t big = (int32_t)1 << 30, longest = big + (big >> 8);
         for (i = 0; i < sizeof axes / sizeof axes[0]; i++) {
