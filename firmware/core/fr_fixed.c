@@ -1,8 +1,8 @@
 /* fr_fixed.c - wide multiply, integer square roots, normalisation. */
 #include "fr_fixed.h"
 
-/* ARMv6-M's assembly below (fr_rsqrt32, fr_isqrt128, fr_dir3, fr_dir_dot,
- * fr_pow_q30): each keeps its
+/* ARMv6-M's assembly below (fr_mul128, fr_rsqrt32, fr_isqrt128, fr_dir3,
+ * fr_dir_dot, fr_dir3_dot, fr_pow_q30): each keeps its
  * C form, under a name of its own (_c, _wide), for tests/c/thumb1_tests.c */
 #if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
 #define FR_M0_ASM 1
@@ -814,7 +814,110 @@ fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
 }
 
 #else
+#if FR_M0_ASM
+/* fr_mul128 in Thumb-1 (the C below is fr_mul128_c, which
+ * tests/c/thumb1_tests.c compares with it and with libgcc's 64-bit products
+ * on the chip): the magnitudes and the result's sign as masks, the four
+ * 32x32 products of fr_umul32_asm from copies of the magnitudes on the
+ * stack, summed in columns in registers, and the sign applied to the four
+ * words as (w ^ m) - m before one STM. AAPCS: the result by the address in
+ * r0, a in r3:r2, b on the stack. ~110 instructions where GCC's took 146. */
+__asm__(".pushsection .text.fr_mul128,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        /* (r3:r0) = r0 r1, unsigned; r1, r2, r4 clobbered */
+        ".macro FR_M0_UMUL\n"
+        "\tlsrs r2, r0, #16\n"
+        "\tlsrs r3, r1, #16\n"
+        "\tuxth r0, r0\n"
+        "\tuxth r1, r1\n"
+        "\tmovs r4, r0\n"
+        "\tmuls r4, r3\n"
+        "\tmuls r3, r2\n"
+        "\tmuls r2, r1\n"
+        "\tmuls r0, r1\n"
+        "\tadds r4, r4, r2\n"
+        "\tbcc 61f\n"
+        "\tmovs r1, #1\n"
+        "\tlsls r1, r1, #16\n"
+        "\tadds r3, r3, r1\n"
+        "61:\tlsls r2, r4, #16\n"
+        "\tlsrs r4, r4, #16\n"
+        "\tadds r0, r0, r2\n"
+        "\tadcs r3, r4\n"
+        ".endm\n"
+        ".global fr_mul128\n"
+        ".type fr_mul128, %function\n"
+        ".thumb_func\n"
+        "fr_mul128:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tldr r4, [sp, #20]\n"                 /* b's words */
+        "\tldr r5, [sp, #24]\n"
+        "\tmovs r1, r3\n"
+        "\teors r1, r5\n"
+        "\tasrs r1, r1, #31\n"                  /* m: the product's sign */
+        "\tpush {r0, r1}\n"
+        "\tasrs r1, r3, #31\n"                  /* |a| in r3:r2, |b| in r5:r4 */
+        "\teors r2, r1\n"
+        "\teors r3, r1\n"
+        "\tsubs r2, r2, r1\n"
+        "\tsbcs r3, r1\n"
+        "\tasrs r1, r5, #31\n"
+        "\teors r4, r1\n"
+        "\teors r5, r1\n"
+        "\tsubs r4, r4, r1\n"
+        "\tsbcs r5, r1\n"
+        "\tpush {r2, r3, r4, r5}\n"             /* a0 a1 b0 b1 at sp 0, 4, 8, 12 */
+        /* a0 b0: word 0 in ip, word 1 in r5 */
+        "\tmovs r0, r2\n"
+        "\tmovs r1, r4\n"
+        "\tFR_M0_UMUL\n"
+        "\tmov ip, r0\n"
+        "\tmovs r5, r3\n"
+        /* + a0 b1 at word 1: word 2 in r6 */
+        "\tldr r0, [sp]\n"
+        "\tldr r1, [sp, #12]\n"
+        "\tFR_M0_UMUL\n"
+        "\tadds r5, r5, r0\n"
+        "\tmovs r6, #0\n"
+        "\tadcs r6, r3\n"
+        /* + a1 b1 at word 2: word 3 in r7 */
+        "\tldr r0, [sp, #4]\n"
+        "\tldr r1, [sp, #12]\n"
+        "\tFR_M0_UMUL\n"
+        "\tadds r6, r6, r0\n"
+        "\tmovs r7, #0\n"
+        "\tadcs r7, r3\n"
+        /* + a1 b0 at word 1 */
+        "\tldr r0, [sp, #4]\n"
+        "\tldr r1, [sp, #8]\n"
+        "\tFR_M0_UMUL\n"
+        "\tadds r5, r5, r0\n"
+        "\tadcs r6, r3\n"
+        "\tmovs r0, #0\n"
+        "\tadcs r7, r0\n"
+        /* the sign, and the four words */
+        "\tadd sp, #16\n"
+        "\tpop {r0, r1}\n"
+        "\tmov r2, ip\n"
+        "\teors r2, r1\n"
+        "\teors r5, r1\n"
+        "\teors r6, r1\n"
+        "\teors r7, r1\n"
+        "\tsubs r2, r2, r1\n"
+        "\tsbcs r5, r1\n"
+        "\tsbcs r6, r1\n"
+        "\tsbcs r7, r1\n"
+        "\tstmia r0!, {r2, r5, r6, r7}\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".purgem FR_M0_UMUL\n"
+        ".size fr_mul128, . - fr_mul128\n"
+        ".syntax divided\n"
+        ".popsection\n");
+fr_i128 fr_mul128_c(int64_t a, int64_t b)
+#else
 fr_i128 fr_mul128(int64_t a, int64_t b)
+#endif
 {
     uint64_t ua = mag64(a), ub = mag64(b);
     uint32_t a0 = (uint32_t)ua, a1 = (uint32_t)(ua >> 32);

@@ -631,6 +631,9 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k);
 
 /* Exact signed product of two int64 whose magnitudes are below 2^63. */
 fr_i128 fr_mul128(int64_t a, int64_t b);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+fr_i128 fr_mul128_c(int64_t a, int64_t b);   /* the C form of its Thumb-1 assembly */
+#endif
 
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
 /* *x += *y and *r += a b (magnitudes below 2^63) in place, by the byte loops

@@ -1,6 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
  * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
- * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_rsqrt32, fr_dir3, fr_dir_dot, fr_isqrt128, fr_pow_q30),
+ * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_mul128, fr_rsqrt32, fr_dir3, fr_dir_dot, fr_dir3_dot, fr_isqrt128, fr_pow_q30),
  * run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
@@ -242,6 +242,35 @@ static void pow_one(uint32_t x, uint32_t n)
     check(fr_pow_q30(sa, vpn) == fr_pow_q30_c(sa, vpn));
 }
 
+/* fr_mul128's assembly against its C form (fr_mul128_c) and against the
+ * product from libgcc's 64-bit multiplies of 32-bit halves, |a|, |b| < 2^63 */
+static volatile int64_t vma, vmb;
+
+static void mul128_one(int64_t a, int64_t b)
+{
+    fr_i128 got, want;
+    vma = a;
+    vmb = b;
+    got = fr_mul128(vma, vmb);
+    want = fr_mul128_c(vma, vmb);
+    check(got.lo == want.lo && got.hi == want.hi);
+    {
+        uint64_t ua = a < 0 ? (uint64_t)0 - (uint64_t)a : (uint64_t)a;
+        uint64_t ub = b < 0 ? (uint64_t)0 - (uint64_t)b : (uint64_t)b;
+        uint64_t a0 = (uint32_t)ua, a1 = ua >> 32, b0 = (uint32_t)ub, b1 = ub >> 32;
+        uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+        uint64_t mid = (p00 >> 32) + (uint32_t)p01 + (uint32_t)p10;
+        fr_i128 r;
+        r.lo = (uint32_t)p00 | (mid << 32);
+        r.hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+        if ((a < 0) != (b < 0)) {
+            r.lo = ~r.lo + 1u;
+            r.hi = ~r.hi + (r.lo == 0 ? 1u : 0u);
+        }
+        check(got.lo == r.lo && got.hi == r.hi);
+    }
+}
+
 static const uint32_t edges[] = {
     0u, 1u, 2u, 0xffffu, 0x10000u, 0x10001u, 0x7fffffffu, 0x80000000u, 0x80000001u,
     0xfffeffffu, 0xffff0000u, 0xffff0001u, 0xfffffffeu, 0xffffffffu, 0x40000000u, 0x3fffffffu,
@@ -350,6 +379,15 @@ int main(void)
         if (i & 2u) x = 0x40000000u - (x >> (rnd32() & 31u));   /* near 1.0, the long powers */
         pow_one(x > 0x40000000u ? 0x40000000u : x, n);
     }
+    {
+        static const int64_t m128[] = {0, 1, -1, 2, 0xffffffff, -0xffffffffLL, (int64_t)1 << 32,
+                                       -((int64_t)1 << 32), 0x7fffffffffffffffLL, -0x7fffffffffffffffLL,
+                                       0x7fffffff00000000LL, 0x00000000ffffffffLL, 0x7fff0000ffff0000LL,
+                                       -0x0000ffff0000ffffLL, 0x123456789abcdefLL};
+        for (i = 0; i < sizeof m128 / sizeof m128[0]; i++)
+            for (j = 0; j < sizeof m128 / sizeof m128[0]; j++) mul128_one(m128[i], m128[j]);
+    }
+    for (i = 0; i < 30000u; i++) mul128_one(rnd_wide() * 2 + (int64_t)(rnd32() & 1u), rnd_wide());
     for (i = 0; i < 20000u; i++) row_step_one();
     for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
         uint64_t p = (uint64_t)1 << i, q = (uint64_t)(uint32_t)(rnd32() | 1u) >> (i / 2);
