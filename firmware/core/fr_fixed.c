@@ -1961,8 +1961,8 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
  * 2^30.9): ~101 instructions where GCC's took 119. Offsets: w 0, y 12, sh 16. */
 __asm__(".syntax unified\n"
         ".thumb\n"
-        /* d in r0, n in r1 -> fr_dir_dot(d, n) in r0; r1-r7 and ip clobbered */
-        ".macro FR_M0_DOT\n"
+        /* a in r0, b in r1 (int32[3]) -> a . b in r6:r2; r0 kept, r1, r3-r5, r7 and ip clobbered */
+        ".macro FR_M0_DOT3\n"
         /* n0 w0 -> (r2, r6) */
         "\tldr r2, [r1]\n"
         "\tldr r3, [r0]\n"
@@ -2029,6 +2029,10 @@ __asm__(".syntax unified\n"
         "\tasrs r1, r1, #16\n"
         "\tadds r2, r2, r3\n"
         "\tadcs r6, r1\n"
+        ".endm\n"
+        /* d in r0, n in r1 -> fr_dir_dot(d, n) in r0; r1-r7 and ip clobbered */
+        ".macro FR_M0_DOT\n"
+        "\tFR_M0_DOT3\n"
         /* d30 = (dot >> 30) + bit 29 (MOVS keeps C) */
         "\tlsrs r3, r2, #30\n"
         "\tlsls r6, r6, #2\n"
@@ -2083,6 +2087,29 @@ __asm__(".pushsection .text.fr_dir_dot,\"ax\",%progbits\n"
         "\tFR_M0_DOT\n"
         "\tpop {r4, r5, r6, r7, pc}\n"
         ".size fr_dir_dot, . - fr_dir_dot\n"
+        ".syntax divided\n"
+        ".popsection\n");
+/* fk_dot_q30 (fr_num_fx64.h): fr_rsr_up(a . b, 30) as (a . b >> 30) + bit 29,
+ * the sum of FR_M0_DOT3 (~73 instructions where GCC's took 81) */
+__asm__(".pushsection .text.fr_dot3_q30,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_dot3_q30\n"
+        ".type fr_dot3_q30, %function\n"
+        ".thumb_func\n"
+        "fr_dot3_q30:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tFR_M0_DOT3\n"
+        "\tlsrs r3, r2, #30\n"
+        "\tlsls r0, r6, #2\n"
+        "\torrs r0, r3\n"
+        "\tasrs r1, r6, #30\n"
+        "\tlsls r2, r2, #3\n"
+        "\tmovs r3, #0\n"
+        "\tadcs r0, r3\n"
+        "\tadcs r1, r3\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".size fr_dot3_q30, . - fr_dot3_q30\n"
         ".syntax divided\n"
         ".popsection\n");
 /* fr_dir3 then fr_dir_dot (0 for v = 0), as fk_light takes them, in one

@@ -695,6 +695,8 @@ FR_WARN_UNUSED bool fr_dir3_wide(const int64_t v[3], fr_dir *d);
 int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3]);
 #if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
 int32_t fr_dir_dot_c(const fr_dir *d, const int32_t n[3]);   /* the C form of its Thumb-1 assembly */
+/* round(a . b / 2^30), ties up, in Thumb-1 (fk_dot_q30) */
+int64_t fr_dot3_q30(const int32_t a[3], const int32_t b[3]);
 /* fr_dir3(v, d) ? fr_dir_dot(d, n) : 0, in one Thumb-1 frame (fk_light) */
 int32_t fr_dir3_dot(const int64_t v[3], fr_dir *d, const int32_t n[3]);
 #endif

@@ -178,8 +178,12 @@ FR_INLINE int64_t fk_dot3s(const int64_t a[3], const int64_t b[3])
 
 FR_INLINE int64_t fk_dot_q30(const int32_t a[3], const int32_t b[3])
 {
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    return fr_dot3_q30(a, b);   /* the same, in Thumb-1 (fr_fixed.c) */
+#else
     int64_t s = fr_smul32(a[0], b[0]) + fr_smul32(a[1], b[1]) + fr_smul32(a[2], b[2]);
     return fr_rsr_up(s, FR_UNIT_FRAC);
+#endif
 }
 
 /* b'^2 - a c, exactly: the discriminant of every quadratic the kernel solves

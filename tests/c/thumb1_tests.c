@@ -1,7 +1,8 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
- * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm) and fr_fixed.c's Thumb-1 paths (fr_isqrt64's walk, fr_isqrt128's,
- * fr_dir3's words) and fr_fixed.c's Thumb-1 assembly (fr_mul128, fr_rsqrt32, fr_dir3, fr_dir_dot, fr_dir3_dot, fr_isqrt128, fr_pow_q30),
- * run on
+ * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm), fr_fixed.c's Thumb-1
+ * paths (fr_isqrt64's walk) and fr_fixed.c's Thumb-1 assembly (fr_mul128,
+ * fr_rsqrt32, fr_isqrt128, fr_dir3, fr_dir_dot, fr_dir3_dot, fr_dot3_q30,
+ * fr_pow_q30), run on
  * a Cortex-M0 under QEMU (tests/test_boards.py): each against the C form that
  * FR_NO_ASM and the other targets use, over edge and pseudo-random operands.
  * The host's tests never reach these paths. Bare metal (the boards' crt0.c),
@@ -226,6 +227,11 @@ static void dir_dot_one(const int64_t v[3], int32_t n0, int32_t n1, int32_t n2)
         fr_dir d2;
         int32_t got;
         check(fr_dir_dot(&d, n) == fr_dir_dot_c(&d, n));
+        {   /* fk_dot_q30's Thumb-1 form against the C form of the other targets */
+            int64_t s = fr_smul32_c(n[0], d.w[0]) + fr_smul32_c(n[1], d.w[1]) + fr_smul32_c(n[2], d.w[2]);
+            check(fr_dot3_q30(n, d.w) == fr_rsr_up(s, FR_UNIT_FRAC));
+            check(fr_dot3_q30(d.w, n) == fr_rsr_up(s, FR_UNIT_FRAC));
+        }
         got = fr_dir3_dot(v, &d2, n);   /* the two in one frame: the same d and dot */
         check(got == fr_dir_dot_c(&d, n) && d2.w[0] == d.w[0] && d2.w[1] == d.w[1] &&
               d2.w[2] == d.w[2] && d2.y == d.y && d2.sh == d.sh && d2.bits == d.bits);
