@@ -1076,19 +1076,18 @@ __attribute__((used)) static const uint32_t rsqrt_pair[48][2] = {
 
 /* fr_rsqrt32 in Thumb-1: the C below (fr_rsqrt32_c, which
  * tests/c/thumb1_tests.c compares with it on the chip) step by step in six
- * registers, 60 instructions where GCC's took 77: the knots from one pair,
+ * registers, 58 instructions where GCC's took 77: the knots from one pair,
  * the cut of 2^16 as y - (y >> 16), rho's borrow from NEGS's carry, the sign
  * as a mask, c1 as floor(y u / 2^16) from u's halves (the C's two roundings
  * by 2^8 are that one: (y >> 8) u is whole) and the cut at 2^31 from
- * out - 1's sign (out > 0). */
+ * out - 1's sign (out > 0); off knot 0, which alone can need the two cuts
+ * (K0 < 2^16 and out < 0.98 2^31 beyond it), without them. */
 __asm__(".syntax unified\n"
         ".thumb\n"
-        /* x in r0 -> fr_rsqrt32(x) in r0; r1-r3 and t4, t5 (low registers) clobbered */
-        ".macro FR_M0_RSQRT t4, t5\n"
-        "\tlsrs r3, r0, #26\n"
-        "\tlsls r3, r3, #3\n"
-        "\tldr r2, =rsqrt_pair - 128\n"
-        "\tadds r3, r3, r2\n"
+        /* x in r0 -> fr_rsqrt32(x) in r0 from the knot pair's address in r3; r1-r3
+         * and t4, t5 (low registers) clobbered; clamp 0 leaves out the two cuts,
+         * which only x < 17 2^26 (knot 0) can need (y = 2^16, out > 2^31) */
+        ".macro FR_M0_RSQRT_PAIR t4, t5, clamp\n"
         "\tldr r1, [r3]\n"            /* 2^15 + k0 */
         "\tldr r2, [r3, #4]\n"        /* k0 - k1 */
         "\tlsls r3, r0, #6\n"
@@ -1096,8 +1095,10 @@ __asm__(".syntax unified\n"
         "\tmuls r2, r3\n"
         "\tlsrs r2, r2, #16\n"
         "\tsubs r1, r1, r2\n"         /* y <= 2^16 */
+        ".if \\clamp\n"
         "\tlsrs r2, r1, #16\n"
         "\tsubs r1, r1, r2\n"         /* y < 2^16 */
+        ".endif\n"
         "\tmovs r2, r1\n"
         "\tmuls r2, r1\n"             /* Y = y^2 */
         /* p = x Y: its high word in t4, its low word in r0 */
@@ -1150,11 +1151,34 @@ __asm__(".syntax unified\n"
         "\teors r0, r3\n"
         "\tsubs r0, r0, r3\n"
         "\tadds r0, r0, r1\n"
+        ".if \\clamp\n"
         "\tsubs r1, r0, #1\n"
         "\tbpl 52f\n"
         "\tmovs r0, #1\n"
         "\tlsls r0, r0, #31\n"
         "52:\n"
+        ".endif\n"
+        ".endm\n"
+        /* x in r0 -> fr_rsqrt32(x) in r0; r1-r3 and t4, t5 (low registers) clobbered */
+        ".macro FR_M0_RSQRT t4, t5\n"
+        "\tlsrs r3, r0, #26\n"
+        "\tlsls r3, r3, #3\n"
+        "\tldr r2, =rsqrt_pair - 128\n"
+        "\tadds r3, r3, r2\n"
+        "\tFR_M0_RSQRT_PAIR \\t4, \\t5, 1\n"
+        ".endm\n"
+        /* the same in line: off knot 0 without the cuts, by a branch over knot 0's code */
+        ".macro FR_M0_RSQRT_FAST t4, t5\n"
+        "\tlsrs r3, r0, #26\n"
+        "\tsubs r3, #16\n"
+        "\tbne 55f\n"
+        "\tFR_M0_RSQRT \\t4, \\t5\n"
+        "\tb 56f\n"
+        "55:\tlsls r3, r3, #3\n"
+        "\tldr r2, =rsqrt_pair\n"
+        "\tadds r3, r3, r2\n"
+        "\tFR_M0_RSQRT_PAIR \\t4, \\t5, 0\n"
+        "56:\n"
         ".endm\n"
         ".syntax divided\n");
 __asm__(".pushsection .text.fr_rsqrt32,\"ax\",%progbits\n"
@@ -1165,7 +1189,15 @@ __asm__(".pushsection .text.fr_rsqrt32,\"ax\",%progbits\n"
         ".thumb_func\n"
         "fr_rsqrt32:\n"
         "\tpush {r4, r5, lr}\n"
-        "\tFR_M0_RSQRT r4, r5\n"
+        "\tlsrs r3, r0, #26\n"
+        "\tsubs r3, #16\n"
+        "\tbeq 1f\n"                 /* knot 0: with the cuts */
+        "\tlsls r3, r3, #3\n"
+        "\tldr r2, =rsqrt_pair\n"
+        "\tadds r3, r3, r2\n"
+        "\tFR_M0_RSQRT_PAIR r4, r5, 0\n"
+        "\tpop {r4, r5, pc}\n"
+        "1:\tFR_M0_RSQRT r4, r5\n"
         "\tpop {r4, r5, pc}\n"
         ".ltorg\n"
         ".size fr_rsqrt32, . - fr_rsqrt32\n"
@@ -2127,7 +2159,7 @@ __asm__(".pushsection .text.fr_dir3_dot,\"ax\",%progbits\n"
         "\tmov lr, r2\n"
         "\tFR_M0_DIR3 8f, 9f\n"
         "\tmov r4, ip\n"
-        "\tFR_M0_RSQRT r6, r7\n"
+        "\tFR_M0_RSQRT_FAST r6, r7\n"
         "\tstr r0, [r4, #12]\n"
         "\tstr r5, [r4, #16]\n"
         "\tmovs r0, r4\n"
