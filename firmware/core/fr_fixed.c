@@ -1583,10 +1583,12 @@ __asm__(".pushsection .text.fr_isqrt128,\"ax\",%progbits\n"
         "\tlsrs r2, r2, #16\n"
         "\tadds r0, r0, r1\n"
         "\tadcs r3, r2\n"
-        /* r = p >> 31 in r4 (below 2^31 + 2^16) */
+        /* r = (p >> 31) + 1 in r4 (at most 2^31 + 2^16): the walk ends at the same
+         * floor from any start, and from one above the estimate (most often 1
+         * or 0 below the root) it is more often down, where no test up follows */
         "\tlsls r0, r0, #1\n"
         "\tadcs r3, r3\n"
-        "\tmovs r4, r3\n"
+        "\tadds r4, r3, #1\n"
         /* rem = c - r^2 in r6:r5 (r^2 as fr_usq30_asm: 2 h l < 2^32) */
         "\tlsrs r1, r4, #16\n"
         "\tuxth r0, r4\n"
@@ -1603,8 +1605,19 @@ __asm__(".pushsection .text.fr_isqrt128,\"ax\",%progbits\n"
         "\tsubs r5, r5, r0\n"
         "\tsbcs r6, r1\n"
         "\tbmi 7f\n"
-        /* up while rem >= 2r + 1: rem -= 2r + 1, r++ */
-        "6:\tadds r0, r4, r4\n"
+        /* up while rem >= 2r + 1: rem -= 2r + 1, r++; by one word where rem
+         * and 2r do fit one (rem < 2^32, r < 2^31), by two where not */
+        "6:\tcmp r6, #0\n"
+        "\tbne 67f\n"
+        "\tlsls r0, r4, #1\n"
+        "\tbcs 67f\n"
+        "\tcmp r5, r0\n"
+        "\tbls 8f\n"
+        "\tsubs r5, r5, r0\n"
+        "\tsubs r5, #1\n"
+        "\tadds r4, #1\n"
+        "\tb 6b\n"
+        "67:\tadds r0, r4, r4\n"
         "\tmovs r1, #0\n"
         "\tadcs r1, r3\n"
         "\tadds r0, #1\n"
