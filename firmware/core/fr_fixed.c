@@ -1822,18 +1822,14 @@ __asm__(".syntax unified\n"
         "\torrs r0, r4\n"
         "\torrs r0, r6\n"
         "\tbeq 29f\n"                            /* v = 0: false */
-        /* bits = 32 - clz, by the top non-zero byte */
+        /* sl = 30 - bits (bits = 32 - clz), by the top non-zero byte */
         "\tlsrs r1, r0, #16\n"
         "\tbeq 23f\n"
         "\tlsrs r0, r1, #8\n"
-        "\tbeq 22f\n"
-        "\tldr r1, =fr_clz8\n"
-        "\tldrb r0, [r1, r0]\n"
-        "\tmovs r1, #32\n"
-        "\tb 25f\n"
-        "22:\tldr r0, =fr_clz8\n"                     /* [2^16, 2^24) */
+        "\tbne 21f\n"
+        "\tldr r0, =fr_clz8\n"                       /* [2^16, 2^24) */
         "\tldrb r0, [r0, r1]\n"
-        "\tmovs r1, #24\n"
+        "\tadds r0, #6\n"
         "\tb 25f\n"
         /* (the rare paths, out of the way and within a branch's reach) */
         "31:\tlsls r0, r3, #2\n"
@@ -1841,7 +1837,9 @@ __asm__(".syntax unified\n"
         "\torrs r0, r2\n"
         "\tmovs r5, #31\n"
         "\tb 32f\n"
-        "26:\tnegs r0, r0\n"
+        "26:\tmovs r1, #30\n"                    /* bits > 30: w = m >> (bits - 30) */
+        "\tsubs r1, r1, r0\n"
+        "\tnegs r0, r0\n"
         "\tlsrs r2, r0\n"
         "\tlsrs r4, r0\n"
         "\tlsrs r6, r0\n"
@@ -1852,16 +1850,19 @@ __asm__(".syntax unified\n"
         "\tbeq 24f\n"
         "\tldr r0, =fr_clz8\n"                       /* [2^8, 2^16) */
         "\tldrb r0, [r0, r1]\n"
-        "\tmovs r1, #16\n"
+        "\tadds r0, #14\n"
         "\tb 25f\n"
-        "24:\tldr r1, =fr_clz8\n"                     /* below 2^8 */
+        "24:\tldr r1, =fr_clz8\n"                   /* below 2^8 */
         "\tldrb r0, [r1, r0]\n"
-        "\tmovs r1, #8\n"
-        "25:\tsubs r1, r1, r0\n"                 /* bits */
-        /* w = m << (30 - bits), or m >> (bits - 30) */
-        "\tmovs r0, #30\n"
-        "\tsubs r0, r0, r1\n"
+        "\tadds r0, #22\n"
+        "\tb 25f\n"
+        "21:\tldr r1, =fr_clz8\n"                   /* from 2^24 */
+        "\tldrb r0, [r1, r0]\n"
+        "\tsubs r0, #2\n"
         "\tbmi 26b\n"
+        /* bits, and w = m << (30 - bits) */
+        "25:\tmovs r1, #30\n"
+        "\tsubs r1, r1, r0\n"
         "\tlsls r2, r0\n"
         "\tlsls r4, r0\n"
         "\tlsls r6, r0\n"
