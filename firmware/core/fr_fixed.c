@@ -2236,10 +2236,10 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
 #if FR_M0_ASM
 /* fr_pow_q30 in Thumb-1 (the C below is fr_pow_q30_c, which
  * tests/c/thumb1_tests.c compares with it on the chip): the same squares and
- * products, each rounded as (p >> 30) + bit 29 of p (the carry of LSLS #3)
- * where GCC added 2^29 across two words; the products' middle column cannot
- * carry (both factors <= 2^30, so their high halves <= 2^14). 17
- * instructions a square, 20 a product, where GCC's took 24 and 27. */
+ * products, each rounded as ((p >> 29) + 1) >> 1 (p <= 2^60, so p >> 29 is
+ * one word) where GCC added 2^29 across two words; the products' middle
+ * column cannot carry (both factors <= 2^30, so their high halves <= 2^14).
+ * 16 instructions a square, 19 a product, where GCC's took 24 and 27. */
 __asm__(".pushsection .text.fr_pow_q30,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".thumb\n"
@@ -2252,7 +2252,7 @@ __asm__(".pushsection .text.fr_pow_q30,\"ax\",%progbits\n"
         "\tmovs r0, #1\n"
         "\tlsls r0, r0, #30\n"
         "\tbx lr\n"
-        ".macro FR_POW_SQ\n"                     /* r0 = (r0^2 + 2^29) >> 30, Z if 0 */
+        ".macro FR_POW_SQ\n"                     /* r0 = (r0^2 + 2^29) >> 30, Z if 0 (LSRS) */
         "\tlsrs r3, r0, #16\n"
         "\tuxth r0, r0\n"
         "\tmovs r2, r0\n"
@@ -2264,12 +2264,11 @@ __asm__(".pushsection .text.fr_pow_q30,\"ax\",%progbits\n"
         "\tlsrs r2, r2, #16\n"
         "\tadds r0, r0, r4\n"
         "\tadcs r3, r2\n"
-        "\tlsls r3, r3, #2\n"
-        "\tlsrs r2, r0, #30\n"
-        "\torrs r3, r2\n"
-        "\tlsls r0, r0, #3\n"
-        "\tmovs r0, #0\n"
-        "\tadcs r0, r3\n"
+        "\tlsls r3, r3, #3\n"
+        "\tlsrs r0, r0, #29\n"
+        "\torrs r0, r3\n"
+        "\tadds r0, #1\n"
+        "\tlsrs r0, r0, #1\n"
         ".endm\n"
         "1:\tpush {r4, r5, r6, lr}\n"
         "\tlsrs r1, r1, #1\n"
@@ -2301,12 +2300,11 @@ __asm__(".pushsection .text.fr_pow_q30,\"ax\",%progbits\n"
         "\tlsrs r6, r6, #16\n"
         "\tadds r5, r5, r2\n"
         "\tadcs r3, r6\n"
-        "\tlsls r3, r3, #2\n"
-        "\tlsrs r2, r5, #30\n"
-        "\torrs r3, r2\n"
-        "\tlsls r5, r5, #3\n"
-        "\tmovs r5, #0\n"
-        "\tadcs r5, r3\n"
+        "\tlsls r3, r3, #3\n"
+        "\tlsrs r5, r5, #29\n"
+        "\torrs r5, r3\n"
+        "\tadds r5, #1\n"
+        "\tlsrs r5, r5, #1\n"
         "\tcmp r1, #0\n"
         "\tbne 4b\n"
         "6:\tmovs r0, r5\n"
