@@ -1076,7 +1076,7 @@ __attribute__((used)) static const uint32_t rsqrt_pair[48][2] = {
 
 /* fr_rsqrt32 in Thumb-1: the C below (fr_rsqrt32_c, which
  * tests/c/thumb1_tests.c compares with it on the chip) step by step in six
- * registers, 58 instructions where GCC's took 77: the knots from one pair,
+ * registers, 57 instructions where GCC's took 77: the knots from one pair,
  * the cut of 2^16 as y - (y >> 16), rho's borrow from NEGS's carry, the sign
  * as a mask, c1 as floor(y u / 2^16) from u's halves (the C's two roundings
  * by 2^8 are that one: (y >> 8) u is whole) and the cut at 2^31 from
@@ -1120,9 +1120,9 @@ __asm__(".syntax unified\n"
         "\tlsrs \\t5, \\t5, #16\n"
         "\tadds r0, r0, r3\n"
         "\tadcs \\t4, \\t5\n"
-        /* rs = 2^30 - hi - [lo != 0]: NEGS leaves C = [lo == 0] */
-        "\tmovs r2, #1\n"
-        "\tlsls r2, r2, #30\n"
+        /* rs = 2^30 - hi - [lo != 0]: NEGS leaves C = [lo == 0]; 2^30 from the
+         * literal pool (one load where MOVS and LSLS are two) */
+        "\tldr r2, =0x40000000\n"
         "\tnegs r0, r0\n"
         "\tsbcs r2, \\t4\n"
         "\tasrs r3, r2, #31\n"        /* the sign mask */
