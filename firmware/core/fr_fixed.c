@@ -2003,10 +2003,12 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
 #if FR_M0_ASM
 /* fr_dir_dot in Thumb-1 (the C below is fr_dir_dot_c, which
  * tests/c/thumb1_tests.c compares with it on the chip): the three signed
- * products of 16-bit halves summed into one pair of words, the Q.30 rounding
- * from the dot's bit 29 by the carry, the sign as a mask, and the variable
- * 2^sh as mag << (31 - sh) then a fixed 2^31 (2 mag < 2^32 since |d30| <
- * 2^30.9): ~101 instructions where GCC's took 119. Offsets: w 0, y 12, sh 16. */
+ * products of 16-bit halves summed into one pair of words (each product's two
+ * middle terms added first, in one word but for an overflow, FR_M0_DOT3_FIX),
+ * the Q.30 rounding from the dot's bit 29 by the carry, the sign as a mask,
+ * and the variable 2^sh as mag << (31 - sh) then a fixed 2^31 (2 mag < 2^32
+ * since |d30| < 2^30.9): 94 instructions where GCC's took 119. Offsets: w 0,
+ * y 12, sh 16. */
 __asm__(".syntax unified\n"
         ".thumb\n"
         /* a in d (r0), b in r1 (int32[3]) -> a . b in r6:r2; d kept, r1, r3, r5, r7,
@@ -2024,14 +2026,13 @@ __asm__(".syntax unified\n"
         "\tmuls r6, \\t\n"
         "\tmuls \\t, r3\n"
         "\tmuls r2, r3\n"
+        "\tadds r5, r5, \\t\n"               /* the two middle products, V if the sum overflows */
+        "\tbvs 46f\n"
         "\tlsls r3, r5, #16\n"
         "\tasrs r5, r5, #16\n"
         "\tadds r2, r2, r3\n"
         "\tadcs r6, r5\n"
-        "\tlsls r3, \\t, #16\n"
-        "\tasrs \\t, \\t, #16\n"
-        "\tadds r2, r2, r3\n"
-        "\tadcs r6, \\t\n"
+        "56:\n"
         /* + n1 w1 (n2 waits in ip) */
         "\tldr r3, [r1, #4]\n"
         "\tldr r1, [r1, #8]\n"
@@ -2048,14 +2049,13 @@ __asm__(".syntax unified\n"
         "\tmuls r3, \\t\n"
         "\tadds r2, r2, r3\n"
         "\tadcs r6, r7\n"
+        "\tadds r5, r5, r1\n"
+        "\tbvs 47f\n"
         "\tlsls r3, r5, #16\n"
         "\tasrs r5, r5, #16\n"
         "\tadds r2, r2, r3\n"
         "\tadcs r6, r5\n"
-        "\tlsls r3, r1, #16\n"
-        "\tasrs r1, r1, #16\n"
-        "\tadds r2, r2, r3\n"
-        "\tadcs r6, r1\n"
+        "57:\n"
         /* + n2 w2 */
         "\tmov r3, ip\n"
         "\tldr \\t, [\\d, #8]\n"
@@ -2070,14 +2070,55 @@ __asm__(".syntax unified\n"
         "\tmuls r3, \\t\n"
         "\tadds r2, r2, r3\n"
         "\tadcs r6, r7\n"
+        "\tadds r5, r5, r1\n"
+        "\tbvs 48f\n"
         "\tlsls r3, r5, #16\n"
         "\tasrs r5, r5, #16\n"
         "\tadds r2, r2, r3\n"
         "\tadcs r6, r5\n"
-        "\tlsls r3, r1, #16\n"
-        "\tasrs r1, r1, #16\n"
+        "58:\n"
+        ".endm\n"
+        /* FR_M0_DOT3's rare paths, after its caller's return (within a BVS's
+         * reach): a middle sum that overflowed 32 bits (|n_i| > 2^30, at most
+         * 2^30 + 2^22, can make it 2^31.01) is its 32-bit pattern and 2^32 more
+         * of the sign the pattern lacks, i.e. 2^16 in the high word */
+        ".macro FR_M0_DOT3_FIX\n"
+        "46:\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
         "\tadds r2, r2, r3\n"
-        "\tadcs r6, r1\n"
+        "\tadcs r6, r5\n"
+        "\tmovs r3, #1\n"
+        "\tlsls r3, r3, #16\n"
+        "\tcmp r5, #0\n"
+        "\tblt 66f\n"
+        "\tsubs r6, r6, r3\n"
+        "\tb 56b\n"
+        "66:\tadds r6, r6, r3\n"
+        "\tb 56b\n"
+        "47:\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tmovs r3, #1\n"
+        "\tlsls r3, r3, #16\n"
+        "\tcmp r5, #0\n"
+        "\tblt 67f\n"
+        "\tsubs r6, r6, r3\n"
+        "\tb 57b\n"
+        "67:\tadds r6, r6, r3\n"
+        "\tb 57b\n"
+        "48:\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tmovs r3, #1\n"
+        "\tlsls r3, r3, #16\n"
+        "\tcmp r5, #0\n"
+        "\tblt 68f\n"
+        "\tsubs r6, r6, r3\n"
+        "\tb 58b\n"
+        "68:\tadds r6, r6, r3\n"
+        "\tb 58b\n"
         ".endm\n"
         /* the fr_dir in d (r0), n in r1 -> fr_dir_dot(d, n) in r0; r1-r7 and ip clobbered */
         ".macro FR_M0_DOT d=r0, t=r4\n"
@@ -2135,11 +2176,12 @@ __asm__(".pushsection .text.fr_dir_dot,\"ax\",%progbits\n"
         "\tpush {r4, r5, r6, r7, lr}\n"
         "\tFR_M0_DOT\n"
         "\tpop {r4, r5, r6, r7, pc}\n"
+        "\tFR_M0_DOT3_FIX\n"
         ".size fr_dir_dot, . - fr_dir_dot\n"
         ".syntax divided\n"
         ".popsection\n");
 /* fk_dot_q30 (fr_num_fx64.h): fr_rsr_up(a . b, 30) as (a . b >> 30) + bit 29,
- * the sum of FR_M0_DOT3 (~73 instructions where GCC's took 81) */
+ * the sum of FR_M0_DOT3 (67 instructions where GCC's took 81) */
 __asm__(".pushsection .text.fr_dot3_q30,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".thumb\n"
@@ -2158,6 +2200,7 @@ __asm__(".pushsection .text.fr_dot3_q30,\"ax\",%progbits\n"
         "\tadcs r0, r3\n"
         "\tadcs r1, r3\n"
         "\tpop {r4, r5, r6, r7, pc}\n"
+        "\tFR_M0_DOT3_FIX\n"
         ".size fr_dot3_q30, . - fr_dot3_q30\n"
         ".syntax divided\n"
         ".popsection\n");
@@ -2193,6 +2236,7 @@ __asm__(".pushsection .text.fr_dir3_dot,\"ax\",%progbits\n"
         "\tmovs r1, r5\n"
         "\tbl fr_dir_dot\n"
         "\tpop {r4, r5, r6, r7, pc}\n"
+        "\tFR_M0_DOT3_FIX\n"
         ".ltorg\n"
         ".size fr_dir3_dot, . - fr_dir3_dot\n"
         ".syntax divided\n"

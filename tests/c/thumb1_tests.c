@@ -394,6 +394,20 @@ int main(void)
             for (j = 0; j < sizeof m128 / sizeof m128[0]; j++) mul128_one(m128[i], m128[j]);
     }
     for (i = 0; i < 30000u; i++) mul128_one(rnd_wide() * 2 + (int64_t)(rnd32() & 1u), rnd_wide());
+    for (i = 0; i < 40000u; i++) {   /* fr_dot3_q30 over |a_i|, |b_i| < 2^30.5: middle sums that overflow 32 bits */
+        int32_t a[3], b[3];
+        unsigned k;
+        int64_t sum = 0;
+        for (k = 0; k < 3; k++) {
+            a[k] = (int32_t)(rnd32() % 0xb504f334u) - 0x5a82799a;
+            b[k] = (int32_t)(rnd32() % 0xb504f334u) - 0x5a82799a;
+            if (i & 1u) a[k] = (int32_t)((uint32_t)a[k] | 0xffffu);   /* the low half at its largest */
+            sum += fr_smul32_c(a[k], b[k]);
+        }
+        sa = a[0];
+        a[0] = sa;
+        check(fr_dot3_q30(a, b) == fr_rsr_up(sum, FR_UNIT_FRAC));
+    }
     for (i = 0; i < 20000u; i++) row_step_one();
     for (i = 0; i < 64u; i++) {   /* powers of two, their neighbours, squares and theirs */
         uint64_t p = (uint64_t)1 << i, q = (uint64_t)(uint32_t)(rnd32() | 1u) >> (i / 2);
