@@ -504,8 +504,9 @@ FR_FAST_INLINE int64_t fr_smul32_c(int32_t a, int32_t b)
 #if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
 /* The signed product in Thumb-1 assembly from signed high halves and
  * unsigned low ones: each of the four MULS fits 32 bits as it is (a1 b0 and
- * a0 b1 in (-2^31, 2^31)), the two middle terms go in sign-extended; 17
- * instructions where fr_umul32_asm and the two corrections above take 21.
+ * a0 b1 in (-2^31, 2^31)), the two middle terms go in sign-extended as one
+ * sum; 15 instructions (and 5 more where that sum overflows a word) where
+ * fr_umul32_asm and the two corrections above take 21.
  * tests/c/thumb1_tests.c compares it with the compiler's 64-bit product. */
 FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
 {
@@ -521,14 +522,23 @@ FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
             "muls %[t], %[hi]\n\t"           /* a1 b1 */
             "muls %[hi], %[bl]\n\t"          /* a1 b0 */
             "muls %[lo], %[bl]\n\t"          /* a0 b0, unsigned */
+            /* the middle terms summed in one word: |sum| < 2^32, so where it
+             * overflows (V) it is the pattern and 2^32 of the sign the pattern
+             * lacks, 2^16 in the high word */
+            "adds %[mid], %[mid], %[hi]\n\t"
+            "bvc 1f\n\t"
+            "movs %[bl], #1\n\t"
+            "lsls %[bl], %[bl], #16\n\t"
+            "cmp %[mid], #0\n\t"
+            "blt 2f\n\t"
+            "negs %[bl], %[bl]\n"
+            "2:\n\t"
+            "adds %[t], %[t], %[bl]\n"
+            "1:\n\t"
             "lsls %[bl], %[mid], #16\n\t"
             "asrs %[mid], %[mid], #16\n\t"
             "adds %[lo], %[lo], %[bl]\n\t"
             "adcs %[t], %[t], %[mid]\n\t"
-            "lsls %[bl], %[hi], #16\n\t"
-            "asrs %[hi], %[hi], #16\n\t"
-            "adds %[lo], %[lo], %[bl]\n\t"
-            "adcs %[t], %[t], %[hi]\n\t"
             ".syntax divided"
             : [lo] "+l"(lo), [bl] "+l"(bl), [hi] "=&l"(hi), [mid] "=&l"(mid), [t] "=&l"(t)
             :
