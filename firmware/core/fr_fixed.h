@@ -357,9 +357,26 @@ FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
  * widening 64-bit sum spills its four words to the stack and back */
 FR_ALWAYS_INLINE int64_t fr_add32_wide(int32_t a, int32_t b)
 {
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    /* the same words in Thumb-1: the signs by ASRS, the carry by ADCS (4
+     * instructions where GCC's compares took about twice as many) */
+    uint32_t lo = (uint32_t)a, hi, t;
+    uint64_t u;
+    __asm__(".syntax unified\n\t"
+            "asrs %[hi], %[lo], #31\n\t"
+            "asrs %[t], %[b], #31\n\t"
+            "adds %[lo], %[lo], %[b]\n\t"
+            "adcs %[hi], %[hi], %[t]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [hi] "=&l"(hi), [t] "=&l"(t)
+            : [b] "l"(b)
+            : "cc");
+    u = ((uint64_t)hi << 32) | lo;
+#else
     uint32_t lo = (uint32_t)a + (uint32_t)b;
     uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) + (b < 0 ? ~(uint32_t)0 : 0u) + (lo < (uint32_t)a ? 1u : 0u);
     uint64_t u = ((uint64_t)hi << 32) | lo;
+#endif
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, without an implementation-defined conversion */
 }
 
@@ -368,9 +385,24 @@ FR_ALWAYS_INLINE int64_t fr_add32_wide(int32_t a, int32_t b)
 FR_ALWAYS_INLINE int64_t fr_sub_wide(int32_t a, int64_t b)
 {
     uint64_t ub = (uint64_t)b;
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    /* the same words in Thumb-1: a's sign by ASRS, the borrow by SBCS */
+    uint32_t lo = (uint32_t)a, hi, bl = (uint32_t)ub, bh = (uint32_t)(ub >> 32);
+    uint64_t u;
+    __asm__(".syntax unified\n\t"
+            "asrs %[hi], %[lo], #31\n\t"
+            "subs %[lo], %[lo], %[bl]\n\t"
+            "sbcs %[hi], %[hi], %[bh]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [hi] "=&l"(hi)
+            : [bl] "l"(bl), [bh] "l"(bh)
+            : "cc");
+    u = ((uint64_t)hi << 32) | lo;
+#else
     uint32_t bl = (uint32_t)ub, lo = (uint32_t)a - bl;
     uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) - (uint32_t)(ub >> 32) - ((uint32_t)a < bl ? 1u : 0u);
     uint64_t u = ((uint64_t)hi << 32) | lo;
+#endif
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;
 }
 

@@ -1,5 +1,5 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
- * fr_usq30_asm), fr_num_fx64.h's (fk_row_step_asm), fr_fixed.c's Thumb-1
+ * fr_usq30_asm, fr_add32_wide, fr_sub_wide), fr_num_fx64.h's (fk_row_step_asm), fr_fixed.c's Thumb-1
  * paths (fr_isqrt64's walk) and fr_fixed.c's Thumb-1 assembly (fr_mul128,
  * fr_rsqrt32, fr_isqrt128, fr_dir3, fr_dir_dot, fr_dir3_dot, fr_dot3_q30,
  * fr_pow_q30), run on
@@ -71,6 +71,18 @@ static void smul_pair(int32_t a, int32_t b)
     check(got == want);
     check(fr_smul32_c(sa, sb) == want);
     check(fr_smul32(sa, sb) == want);
+}
+
+/* fr_add32_wide and fr_sub_wide's Thumb-1 words against libgcc's 64-bit sums
+ * (b - c's high word from c as b's) */
+static void wide_pair(int32_t a, int32_t b, int32_t c)
+{
+    int64_t w;
+    sa = a;
+    sb = b;
+    check(fr_add32_wide(sa, sb) == (int64_t)sa + sb);
+    w = (int64_t)((uint64_t)(int64_t)c << 31) + sb;   /* |w| < 2^62 */
+    check(fr_sub_wide(sa, w) == sa - w);
 }
 
 /* floor(sqrt(x)) digit by digit: the reference for fr_isqrt64's Thumb-1 walk */
@@ -297,9 +309,11 @@ int main(void)
         va = a >> (1u + (i & 1u));   /* fr_usq30's w <= 2^31 (fr_dir3: < 2^30; fr_pow_q30: <= 2^30) */
         check(fr_usq30_asm(va) == fr_umul32_c(va, va));
         smul_pair(-(int32_t)(a >> 1), (int32_t)b);
+        wide_pair((int32_t)a, (int32_t)b, (int32_t)rnd32() >> (rnd32() & 31u));
     }
     for (i = 0; i < sizeof edges / sizeof edges[0]; i++)
         for (j = 0; j < sizeof edges / sizeof edges[0]; j++) {
+            wide_pair((int32_t)edges[i], (int32_t)edges[j], (int32_t)edges[j ^ 5u]);
             smul_pair((int32_t)edges[i], (int32_t)edges[j]);
             smul_pair(-(int32_t)(edges[i] >> 1), (int32_t)edges[j]);
         }
