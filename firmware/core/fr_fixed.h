@@ -627,7 +627,32 @@ FR_ALWAYS_INLINE uint32_t fr_u64_bits(uint64_t x, unsigned s) { return (uint32_t
  * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
 FR_FAST_INLINE uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
 {
-    uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2 = lo + ((uint32_t)1 << (s - 1));
+    uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2;
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    if (!__builtin_constant_p(s)) {
+        /* Thumb-1, for a count known at run time only: (x >> s) + bit s-1 of
+         * x (the same word), the bit as the carry out of lo >> (s - 1) >> 1;
+         * a register shift by 32 gives 0, so s = 32 needs no branch (9
+         * instructions where the C's sum, compare and branch took about 15) */
+        uint32_t t;
+        __asm__(".syntax unified\n\t"
+                "movs %[t], #32\n\t"
+                "subs %[t], %[t], %[s]\n\t"
+                "lsls %[hi], %[t]\n\t"
+                "subs %[t], %[s], #1\n\t"
+                "lsrs %[lo], %[t]\n\t"
+                "lsrs %[lo], %[lo], #1\n\t"
+                "orrs %[hi], %[lo]\n\t"
+                "movs %[t], #0\n\t"
+                "adcs %[hi], %[hi], %[t]\n\t"
+                ".syntax divided"
+                : [hi] "+l"(hi), [lo] "+l"(lo), [t] "=&l"(t)
+                : [s] "l"(s)
+                : "cc");
+        return hi;
+    }
+#endif
+    lo2 = lo + ((uint32_t)1 << (s - 1));
     hi += lo2 < lo ? 1u : 0u;
     return s == 32 ? hi : (hi << (32 - s)) | (lo2 >> s);
 }
@@ -638,6 +663,23 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32);
     if (e >= 32) return lo << (e - 32);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    if (!__builtin_constant_p(e)) {
+        /* Thumb-1: lo >> 32 is 0 there, so e = 0 needs no branch */
+        uint32_t t;
+        __asm__(".syntax unified\n\t"
+                "movs %[t], #32\n\t"
+                "subs %[t], %[t], %[e]\n\t"
+                "lsrs %[lo], %[t]\n\t"
+                "lsls %[hi], %[e]\n\t"
+                "orrs %[hi], %[lo]\n\t"
+                ".syntax divided"
+                : [hi] "+l"(hi), [lo] "+l"(lo), [t] "=&l"(t)
+                : [e] "l"(e)
+                : "cc");
+        return hi;
+    }
+#endif
     return e == 0 ? hi : (hi << e) | (lo >> (32 - e));
 }
 

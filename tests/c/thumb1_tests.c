@@ -1,5 +1,6 @@
 /* The ARMv6-M assembly of fr_fixed.h (fr_umul32_asm, fr_smul32_asm,
- * fr_usq30_asm, fr_add32_wide, fr_sub_wide), fr_num_fx64.h's (fk_row_step_asm), fr_fixed.c's Thumb-1
+ * fr_usq30_asm, fr_add32_wide, fr_sub_wide, fr_u64_rsr_up, fr_top32),
+ * fr_num_fx64.h's (fk_row_step_asm), fr_fixed.c's Thumb-1
  * paths (fr_isqrt64's walk) and fr_fixed.c's Thumb-1 assembly (fr_mul128,
  * fr_rsqrt32, fr_isqrt128, fr_dir3, fr_dir_dot, fr_dir3_dot, fr_dot3_q30,
  * fr_pow_q30), run on
@@ -83,6 +84,23 @@ static void wide_pair(int32_t a, int32_t b, int32_t c)
     check(fr_add32_wide(sa, sb) == (int64_t)sa + sb);
     w = (int64_t)((uint64_t)(int64_t)c << 31) + sb;   /* |w| < 2^62 */
     check(fr_sub_wide(sa, w) == sa - w);
+}
+
+/* fr_u64_rsr_up and fr_top32 with run-time counts (their Thumb-1 words)
+ * against 64-bit shifts */
+static volatile unsigned vs;
+static volatile uint64_t vsx;
+
+static void shift_one(uint64_t x, unsigned s)
+{
+    uint64_t top;
+    vsx = x;
+    vs = 1u + s % 32u;   /* 1..32 */
+    if ((vsx >> 32) >> (vs - 1u) == 0 || vs == 32u)   /* a result below 2^32 */
+        check(fr_u64_rsr_up(vsx, vs) == (uint32_t)((vsx >> 1 >> (vs - 1u)) + ((vsx >> (vs - 1u)) & 1u)));
+    vs = s % 64u;        /* 0..63 */
+    top = vs ? (vsx << vs) >> 32 : vsx >> 32;
+    check(fr_top32(vsx, vs) == (uint32_t)top);
 }
 
 /* floor(sqrt(x)) digit by digit: the reference for fr_isqrt64's Thumb-1 walk */
@@ -310,7 +328,13 @@ int main(void)
         check(fr_usq30_asm(va) == fr_umul32_c(va, va));
         smul_pair(-(int32_t)(a >> 1), (int32_t)b);
         wide_pair((int32_t)a, (int32_t)b, (int32_t)rnd32() >> (rnd32() & 31u));
+        shift_one(((uint64_t)a << 32 | b) >> (rnd32() & 63u), rnd32());
     }
+    for (i = 0; i < 64u; i++)
+        for (j = 0; j < sizeof edges / sizeof edges[0]; j++) {
+            shift_one((uint64_t)edges[j] << 32 | edges[j ^ 3u], i);
+            shift_one(edges[j], i);
+        }
     for (i = 0; i < sizeof edges / sizeof edges[0]; i++)
         for (j = 0; j < sizeof edges / sizeof edges[0]; j++) {
             wide_pair((int32_t)edges[i], (int32_t)edges[j], (int32_t)edges[j ^ 5u]);
