@@ -1,6 +1,15 @@
 /* fr_fixed.c - wide multiply, integer square roots, normalisation. */
 #include "fr_fixed.h"
 
+/* ARMv6-M's assembly below (fr_mul128, fr_rsqrt32, fr_isqrt128, fr_dir3,
+ * fr_dir_dot, fr_dir3_dot, fr_pow_q30): each keeps its
+ * C form, under a name of its own (_c, _wide), for tests/c/thumb1_tests.c */
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+#define FR_M0_ASM 1
+#else
+#define FR_M0_ASM 0
+#endif
+
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
 /* FR_MUL16S's product (fr_fixed.h): r25:r22 = r21:r20 * r19:r18, signed,
  * as in Atmel's AVR201; r26 holds zero while r1 carries products, r1 is
@@ -805,7 +814,110 @@ fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
 }
 
 #else
+#if FR_M0_ASM
+/* fr_mul128 in Thumb-1 (the C below is fr_mul128_c, which
+ * tests/c/thumb1_tests.c compares with it and with libgcc's 64-bit products
+ * on the chip): the magnitudes and the result's sign as masks, the four
+ * 32x32 products of fr_umul32_asm from copies of the magnitudes on the
+ * stack, summed in columns in registers, and the sign applied to the four
+ * words as (w ^ m) - m before one STM. AAPCS: the result by the address in
+ * r0, a in r3:r2, b on the stack. ~110 instructions where GCC's took 146. */
+__asm__(".pushsection .text.fr_mul128,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        /* (r3:r0) = r0 r1, unsigned; r1, r2, r4 clobbered */
+        ".macro FR_M0_UMUL\n"
+        "\tlsrs r2, r0, #16\n"
+        "\tlsrs r3, r1, #16\n"
+        "\tuxth r0, r0\n"
+        "\tuxth r1, r1\n"
+        "\tmovs r4, r0\n"
+        "\tmuls r4, r3\n"
+        "\tmuls r3, r2\n"
+        "\tmuls r2, r1\n"
+        "\tmuls r0, r1\n"
+        "\tadds r4, r4, r2\n"
+        "\tbcc 61f\n"
+        "\tmovs r1, #1\n"
+        "\tlsls r1, r1, #16\n"
+        "\tadds r3, r3, r1\n"
+        "61:\tlsls r2, r4, #16\n"
+        "\tlsrs r4, r4, #16\n"
+        "\tadds r0, r0, r2\n"
+        "\tadcs r3, r4\n"
+        ".endm\n"
+        ".global fr_mul128\n"
+        ".type fr_mul128, %function\n"
+        ".thumb_func\n"
+        "fr_mul128:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tldr r4, [sp, #20]\n"                 /* b's words */
+        "\tldr r5, [sp, #24]\n"
+        "\tmovs r1, r3\n"
+        "\teors r1, r5\n"
+        "\tasrs r1, r1, #31\n"                  /* m: the product's sign */
+        "\tpush {r0, r1}\n"
+        "\tasrs r1, r3, #31\n"                  /* |a| in r3:r2, |b| in r5:r4 */
+        "\teors r2, r1\n"
+        "\teors r3, r1\n"
+        "\tsubs r2, r2, r1\n"
+        "\tsbcs r3, r1\n"
+        "\tasrs r1, r5, #31\n"
+        "\teors r4, r1\n"
+        "\teors r5, r1\n"
+        "\tsubs r4, r4, r1\n"
+        "\tsbcs r5, r1\n"
+        "\tpush {r2, r3, r4, r5}\n"             /* a0 a1 b0 b1 at sp 0, 4, 8, 12 */
+        /* a0 b0: word 0 in ip, word 1 in r5 */
+        "\tmovs r0, r2\n"
+        "\tmovs r1, r4\n"
+        "\tFR_M0_UMUL\n"
+        "\tmov ip, r0\n"
+        "\tmovs r5, r3\n"
+        /* + a0 b1 at word 1: word 2 in r6 */
+        "\tldr r0, [sp]\n"
+        "\tldr r1, [sp, #12]\n"
+        "\tFR_M0_UMUL\n"
+        "\tadds r5, r5, r0\n"
+        "\tmovs r6, #0\n"
+        "\tadcs r6, r3\n"
+        /* + a1 b1 at word 2: word 3 in r7 */
+        "\tldr r0, [sp, #4]\n"
+        "\tldr r1, [sp, #12]\n"
+        "\tFR_M0_UMUL\n"
+        "\tadds r6, r6, r0\n"
+        "\tmovs r7, #0\n"
+        "\tadcs r7, r3\n"
+        /* + a1 b0 at word 1 */
+        "\tldr r0, [sp, #4]\n"
+        "\tldr r1, [sp, #8]\n"
+        "\tFR_M0_UMUL\n"
+        "\tadds r5, r5, r0\n"
+        "\tadcs r6, r3\n"
+        "\tmovs r0, #0\n"
+        "\tadcs r7, r0\n"
+        /* the sign, and the four words */
+        "\tadd sp, #16\n"
+        "\tpop {r0, r1}\n"
+        "\tmov r2, ip\n"
+        "\teors r2, r1\n"
+        "\teors r5, r1\n"
+        "\teors r6, r1\n"
+        "\teors r7, r1\n"
+        "\tsubs r2, r2, r1\n"
+        "\tsbcs r5, r1\n"
+        "\tsbcs r6, r1\n"
+        "\tsbcs r7, r1\n"
+        "\tstmia r0!, {r2, r5, r6, r7}\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".purgem FR_M0_UMUL\n"
+        ".size fr_mul128, . - fr_mul128\n"
+        ".syntax divided\n"
+        ".popsection\n");
+fr_i128 fr_mul128_c(int64_t a, int64_t b)
+#else
 fr_i128 fr_mul128(int64_t a, int64_t b)
+#endif
 {
     uint64_t ua = mag64(a), ub = mag64(b);
     uint32_t a0 = (uint32_t)ua, a1 = (uint32_t)(ua >> 32);
@@ -948,10 +1060,160 @@ __asm__(".pushsection .text.fr_rsqrt32,\"ax\",@progbits\n"
         ".popsection\n");
 #endif
 
+#if FR_M0_ASM
+/* the knots as pairs (2^15 + k_i, k_i - k_{i+1}), i = 0..47, 8 bytes apart:
+ * two loads and no sums for fr_rsqrt32's Thumb-1 form below */
+__attribute__((used)) static const uint32_t rsqrt_pair[48][2] = {
+    {65536, 1957}, {63579, 1791}, {61788, 1648}, {60140, 1523}, {58617, 1412}, {57205, 1316},
+    {55889, 1228}, {54661, 1151}, {53510, 1081}, {52429, 1018}, {51411, 961}, {50450, 909},
+    {49541, 862}, {48679, 818}, {47861, 779}, {47082, 741}, {46341, 708}, {45633, 676},
+    {44957, 647}, {44310, 619}, {43691, 595}, {43096, 571}, {42525, 548}, {41977, 528},
+    {41449, 509}, {40940, 490}, {40450, 473}, {39977, 457}, {39520, 442}, {39078, 427},
+    {38651, 413}, {38238, 401}, {37837, 388}, {37449, 376}, {37073, 365}, {36708, 355},
+    {36353, 345}, {36008, 335}, {35673, 326}, {35347, 317}, {35030, 308}, {34722, 301},
+    {34421, 293}, {34128, 285}, {33843, 279}, {33564, 272}, {33292, 265}, {33027, 259},
+};
+
+/* fr_rsqrt32 in Thumb-1: the C below (fr_rsqrt32_c, which
+ * tests/c/thumb1_tests.c compares with it on the chip) step by step in six
+ * registers, 57 instructions where GCC's took 77: the knots from one pair,
+ * the cut of 2^16 as y - (y >> 16), rho's borrow from NEGS's carry, the sign
+ * as a mask, c1 as floor(y u / 2^16) from u's halves (the C's two roundings
+ * by 2^8 are that one: (y >> 8) u is whole) and the cut at 2^31 from
+ * out - 1's sign (out > 0); off knot 0, which alone can need the two cuts
+ * (K0 < 2^16 and out < 0.98 2^31 beyond it), without them. */
+__asm__(".syntax unified\n"
+        ".thumb\n"
+        /* x in r0 -> fr_rsqrt32(x) in r0 from the knot pair's address in r3; r1-r3
+         * and t4, t5 (low registers) clobbered; clamp 0 leaves out the two cuts,
+         * which only x < 17 2^26 (knot 0) can need (y = 2^16, out > 2^31) */
+        ".macro FR_M0_RSQRT_PAIR t4, t5, clamp\n"
+        "\tldr r1, [r3]\n"            /* 2^15 + k0 */
+        "\tldr r2, [r3, #4]\n"        /* k0 - k1 */
+        "\tlsls r3, r0, #6\n"
+        "\tlsrs r3, r3, #16\n"        /* f */
+        "\tmuls r2, r3\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tsubs r1, r1, r2\n"         /* y <= 2^16 */
+        ".if \\clamp\n"
+        "\tlsrs r2, r1, #16\n"
+        "\tsubs r1, r1, r2\n"         /* y < 2^16 */
+        ".endif\n"
+        "\tmovs r2, r1\n"
+        "\tmuls r2, r1\n"             /* Y = y^2 */
+        /* p = x Y: its high word in t4, its low word in r0 */
+        "\tlsrs r3, r0, #16\n"
+        "\tlsrs \\t4, r2, #16\n"
+        "\tuxth r0, r0\n"
+        "\tuxth r2, r2\n"
+        "\tmovs \\t5, r0\n"
+        "\tmuls \\t5, \\t4\n"
+        "\tmuls \\t4, r3\n"
+        "\tmuls r3, r2\n"
+        "\tmuls r0, r2\n"
+        "\tadds \\t5, \\t5, r3\n"
+        "\tbcc 51f\n"
+        "\tmovs r2, #1\n"
+        "\tlsls r2, r2, #16\n"
+        "\tadds \\t4, \\t4, r2\n"
+        "51:\tlsls r3, \\t5, #16\n"
+        "\tlsrs \\t5, \\t5, #16\n"
+        "\tadds r0, r0, r3\n"
+        "\tadcs \\t4, \\t5\n"
+        /* rs = 2^30 - hi - [lo != 0]: NEGS leaves C = [lo == 0]; 2^30 from the
+         * literal pool (one load where MOVS and LSLS are two) */
+        "\tldr r2, =0x40000000\n"
+        "\tnegs r0, r0\n"
+        "\tsbcs r2, \\t4\n"
+        "\tasrs r3, r2, #31\n"        /* the sign mask */
+        "\teors r2, r3\n"
+        "\tsubs r2, r2, r3\n"         /* u = |rs| */
+        /* c1 = ((y >> 8) u + (((y & 0xff) u) >> 8)) >> 8 = floor(y u / 2^16)
+         * = y (u >> 16) + ((y (u & 0xffff)) >> 16) */
+        "\tlsrs r0, r2, #16\n"
+        "\tmuls r0, r1\n"
+        "\tuxth \\t4, r2\n"
+        "\tmuls \\t4, r1\n"
+        "\tlsrs \\t4, \\t4, #16\n"
+        "\tadds r0, r0, \\t4\n"
+        /* c2 = (((u >> 4)^2 >> 16) (y >> 2) 3) >> 22 */
+        "\tlsrs r2, r2, #4\n"
+        "\tmuls r2, r2\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tlsrs \\t4, r1, #2\n"
+        "\tmuls r2, \\t4\n"
+        "\tlsls \\t4, r2, #1\n"
+        "\tadds r2, r2, \\t4\n"
+        "\tlsrs r2, r2, #22\n"
+        /* out = (y << 15) + c2 +- c1, at most 2^31 */
+        "\tlsls r1, r1, #15\n"
+        "\tadds r1, r1, r2\n"
+        "\teors r0, r3\n"
+        "\tsubs r0, r0, r3\n"
+        "\tadds r0, r0, r1\n"
+        ".if \\clamp\n"
+        "\tsubs r1, r0, #1\n"
+        "\tbpl 52f\n"
+        "\tmovs r0, #1\n"
+        "\tlsls r0, r0, #31\n"
+        "52:\n"
+        ".endif\n"
+        ".endm\n"
+        /* x in r0 -> fr_rsqrt32(x) in r0; r1-r3 and t4, t5 (low registers) clobbered */
+        ".macro FR_M0_RSQRT t4, t5\n"
+        "\tlsrs r3, r0, #26\n"
+        "\tlsls r3, r3, #3\n"
+        "\tldr r2, =rsqrt_pair - 128\n"
+        "\tadds r3, r3, r2\n"
+        "\tFR_M0_RSQRT_PAIR \\t4, \\t5, 1\n"
+        ".endm\n"
+        /* the same in line: off knot 0 without the cuts, by a branch over knot 0's code */
+        ".macro FR_M0_RSQRT_FAST t4, t5\n"
+        "\tlsrs r3, r0, #26\n"
+        "\tsubs r3, #16\n"
+        "\tbne 55f\n"
+        "\tFR_M0_RSQRT \\t4, \\t5\n"
+        "\tb 56f\n"
+        "55:\tlsls r3, r3, #3\n"
+        "\tldr r2, =rsqrt_pair\n"
+        "\tadds r3, r3, r2\n"
+        "\tFR_M0_RSQRT_PAIR \\t4, \\t5, 0\n"
+        "56:\n"
+        ".endm\n"
+        ".syntax divided\n");
+__asm__(".pushsection .text.fr_rsqrt32,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_rsqrt32\n"
+        ".type fr_rsqrt32, %function\n"
+        ".thumb_func\n"
+        "fr_rsqrt32:\n"
+        "\tpush {r4, r5, lr}\n"
+        "\tlsrs r3, r0, #26\n"
+        "\tsubs r3, #16\n"
+        "\tbeq 1f\n"                 /* knot 0: with the cuts */
+        "\tlsls r3, r3, #3\n"
+        "\tldr r2, =rsqrt_pair\n"
+        "\tadds r3, r3, r2\n"
+        "\tFR_M0_RSQRT_PAIR r4, r5, 0\n"
+        "\tpop {r4, r5, pc}\n"
+        "1:\tFR_M0_RSQRT r4, r5\n"
+        "\tpop {r4, r5, pc}\n"
+        ".ltorg\n"
+        ".size fr_rsqrt32, . - fr_rsqrt32\n"
+        ".syntax divided\n"
+        ".popsection\n");
+#define FR_M0_RSQRT 1
+#else
+#define FR_M0_RSQRT 0
+#endif
+
 #if !FR_AVR_RSQRT || defined(FR_AVR_REF)
 #if FR_AVR_RSQRT
 uint32_t fr_rsqrt32_ref(uint32_t x);
 uint32_t fr_rsqrt32_ref(uint32_t x)
+#elif FR_M0_RSQRT
+uint32_t fr_rsqrt32_c(uint32_t x)
 #else
 uint32_t fr_rsqrt32(uint32_t x)
 #endif
@@ -1228,7 +1490,176 @@ FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp, unsigned *bp)
     return x.lo;
 }
 
+#if FR_M0_ASM
+/* fr_isqrt128 in Thumb-1 (the C below is fr_isqrt128_c, which
+ * tests/c/thumb1_tests.c compares with it and with a digit-by-digit root on
+ * the chip). The cut x >> 2k (bits > 62) is the top two words of x << L,
+ * L = clz128(x) & ~1, shifted right by 2 (2k = 66 - L), and its estimate's
+ * word hi = c >> 30 is the top one: the words A:B:C from the highest non-zero
+ * word, one clz, two double-word shifts (register shifts by 32 give 0 here,
+ * so L = 0 needs no branch); then the estimate, the remainder and the walk of
+ * the C in registers: up (rem >= 2r + 1) or, after a down walk, done; and
+ * r << k by two shifts. ~90 instructions and fr_rsqrt32's, where GCC's took 163. */
+__asm__(".pushsection .text.fr_isqrt128,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_isqrt128\n"
+        ".type fr_isqrt128, %function\n"
+        ".thumb_func\n"
+        "fr_isqrt128:\n"                         /* x's words r0 (lowest) .. r3 */
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tmovs r7, #33\n"                      /* k = 33 - L/2 */
+        "\tcmp r3, #0\n"
+        "\tbne 1f\n"
+        "\tmovs r7, #17\n"
+        "\tmovs r3, r2\n"
+        "\tmovs r2, r1\n"
+        "\tmovs r1, r0\n"
+        "\tcmp r3, #0\n"
+        "\tbne 1f\n"
+        "\tlsrs r0, r2, #30\n"                  /* x < 2^64 */
+        "\tbne 2f\n"
+        "\tmovs r0, r1\n"                       /* below 2^62: fr_isqrt64, exact */
+        "\tmovs r1, r2\n"
+        "\tbl fr_isqrt64\n"
+        "\tmovs r1, #0\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        "2:\tmovs r3, r2\n"                     /* [2^62, 2^64): k = 1, L = 64 */
+        "\tmovs r2, r1\n"
+        "\tmovs r1, #0\n"
+        "\tmovs r7, #1\n"
+        /* A:B:C in r3:r2:r1; clz(A) in r4, by A's top non-zero byte */
+        "1:\tlsrs r5, r3, #16\n"
+        "\tbeq 43f\n"
+        "\tlsrs r0, r5, #8\n"
+        "\tbne 41f\n"
+        "\tldr r4, =fr_clz8\n"                  /* [2^16, 2^24) */
+        "\tldrb r4, [r4, r5]\n"
+        "\tadds r4, #8\n"
+        "\tb 45f\n"
+        "43:\tlsrs r5, r3, #8\n"
+        "\tbeq 44f\n"
+        "\tldr r4, =fr_clz8\n"                  /* [2^8, 2^16) */
+        "\tldrb r4, [r4, r5]\n"
+        "\tadds r4, #16\n"
+        "\tb 45f\n"
+        "44:\tldr r4, =fr_clz8\n"               /* below 2^8 */
+        "\tldrb r4, [r4, r3]\n"
+        "\tadds r4, #24\n"
+        "\tb 45f\n"
+        "41:\tldr r4, =fr_clz8\n"               /* from 2^24 */
+        "\tldrb r4, [r4, r0]\n"
+        "45:\n"
+        "\tlsrs r4, r4, #1\n"
+        "\tsubs r7, r7, r4\n"                   /* k */
+        "\tlsls r4, r4, #1\n"                   /* L within the word */
+        /* (A:B:C) << L: hi = Y3 in r0 (and r4), Y2 in r2 */
+        "\tmovs r5, #32\n"
+        "\tsubs r5, r5, r4\n"
+        "\tmovs r0, r2\n"
+        "\tlsrs r0, r5\n"
+        "\tlsls r3, r4\n"
+        "\torrs r0, r3\n"
+        "\tlsrs r1, r5\n"
+        "\tlsls r2, r4\n"
+        "\torrs r2, r1\n"
+        /* c = (Y3:Y2) >> 2 in r6:r5 */
+        "\tlsrs r6, r0, #2\n"
+        "\tlsls r1, r0, #30\n"
+        "\tlsrs r5, r2, #2\n"
+        "\torrs r5, r1\n"
+        "\tmovs r4, r0\n"
+        "\tbl fr_rsqrt32\n"
+        /* p = hi y in r3:r0 */
+        "\tlsrs r1, r0, #16\n"
+        "\tlsrs r3, r4, #16\n"
+        "\tuxth r0, r0\n"
+        "\tuxth r4, r4\n"
+        "\tmovs r2, r0\n"
+        "\tmuls r2, r3\n"
+        "\tmuls r3, r1\n"
+        "\tmuls r1, r4\n"
+        "\tmuls r0, r4\n"
+        "\tadds r2, r2, r1\n"
+        "\tbcc 5f\n"
+        "\tmovs r4, #1\n"
+        "\tlsls r4, r4, #16\n"
+        "\tadds r3, r3, r4\n"
+        "5:\tlsls r1, r2, #16\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tadds r0, r0, r1\n"
+        "\tadcs r3, r2\n"
+        /* r = (p >> 31) + 1 in r4 (at most 2^31 + 2^16): the walk ends at the same
+         * floor from any start, and from one above the estimate (most often 1
+         * or 0 below the root) it is more often down, where no test up follows */
+        "\tlsls r0, r0, #1\n"
+        "\tadcs r3, r3\n"
+        "\tadds r4, r3, #1\n"
+        /* rem = c - r^2 in r6:r5 (r^2 as fr_usq30_asm: 2 h l < 2^32) */
+        "\tlsrs r1, r4, #16\n"
+        "\tuxth r0, r4\n"
+        "\tmovs r2, r0\n"
+        "\tmuls r2, r1\n"
+        "\tlsls r2, r2, #1\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r1, r1\n"
+        "\tlsls r3, r2, #16\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tadds r0, r0, r3\n"
+        "\tadcs r1, r2\n"
+        "\tmovs r3, #0\n"
+        "\tsubs r5, r5, r0\n"
+        "\tsbcs r6, r1\n"
+        "\tbmi 7f\n"
+        /* up while rem >= 2r + 1: rem -= 2r + 1, r++; by one word where rem
+         * and 2r do fit one (rem < 2^32, r < 2^31), by two where not */
+        "6:\tcmp r6, #0\n"
+        "\tbne 67f\n"
+        "\tlsls r0, r4, #1\n"
+        "\tbcs 67f\n"
+        "\tcmp r5, r0\n"
+        "\tbls 8f\n"
+        "\tsubs r5, r5, r0\n"
+        "\tsubs r5, #1\n"
+        "\tadds r4, #1\n"
+        "\tb 6b\n"
+        "67:\tadds r0, r4, r4\n"
+        "\tmovs r1, #0\n"
+        "\tadcs r1, r3\n"
+        "\tadds r0, #1\n"
+        "\tmovs r2, r5\n"
+        "\tsubs r2, r2, r0\n"
+        "\tmovs r0, r6\n"
+        "\tsbcs r0, r1\n"
+        "\tbmi 8f\n"
+        "\tmovs r5, r2\n"
+        "\tmovs r6, r0\n"
+        "\tadds r4, #1\n"
+        "\tb 6b\n"
+        /* down while rem < 0: r--, rem += 2r + 1 (then rem < 2r + 1: done) */
+        "7:\tsubs r4, #1\n"
+        "\tadds r0, r4, r4\n"
+        "\tadcs r6, r3\n"
+        "\tadds r0, #1\n"
+        "\tadds r5, r5, r0\n"
+        "\tadcs r6, r3\n"
+        "\tbmi 7b\n"
+        /* r << k, k in [1, 32] (a shift by 32 gives 0, by 0 the value) */
+        "8:\tmovs r1, r4\n"
+        "\tmovs r2, #32\n"
+        "\tsubs r2, r2, r7\n"
+        "\tlsrs r1, r2\n"
+        "\tlsls r4, r7\n"
+        "\tmovs r0, r4\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".ltorg\n"
+        ".size fr_isqrt128, . - fr_isqrt128\n"
+        ".syntax divided\n"
+        ".popsection\n");
+uint64_t fr_isqrt128_c(fr_i128 x)
+#else
 uint64_t fr_isqrt128(fr_i128 x)
+#endif
 {
     /* sqrt of the cut, scaled back by 2^k */
     unsigned k;
@@ -1301,7 +1732,7 @@ static uint64_t fr_usq30(uint32_t w)
 }
 #endif
 
-#if FR_THUMB1
+#if FR_THUMB1 && !FR_M0_ASM
 /* fr_dir3 where every v_i fits 32 bits (a hit's L - p in most scenes), in
  * 32-bit words and unrolled: the same integers, where the general form's
  * 64-bit magnitudes and arrays go through the stack on Thumb-1. False (the
@@ -1356,13 +1787,176 @@ static bool dir3_words(const int64_t v[3], fr_dir *d)
 }
 #endif
 
+#if FR_M0_ASM
+/* fr_dir3 in Thumb-1 where every v_i fits 32 bits (a hit's L - p in most
+ * scenes; fr_dir3_wide, the C form below, takes the rest and is the
+ * reference tests/c/thumb1_tests.c compares with): the six words by one LDM,
+ * the bits of the largest magnitude as those of the three ORed (one byte's
+ * clz from fr_clz8), and the sum of squares from 16-bit halves h, l with the
+ * three h l summed in one word (each < 2^30) and placed once: 28
+ * instructions for the squares where fr_usq30 and the sums took 37; ~92 and
+ * fr_rsqrt32's where GCC's dir3_words took 148. */
+__asm__(".syntax unified\n"
+        ".thumb\n"
+        /* v in r0, d in ip -> d's w and bits stored, fr_rsqrt32's x in r0 and
+         * sh in r5, or a branch to wide (a v_i beyond 32 bits; r0 = v + 24)
+         * or zero (v = 0, r0 = 0); r1-r7 clobbered */
+        ".macro FR_M0_DIR3 wide, zero\n"
+        "\tldmia r0!, {r2, r3, r4, r5, r6, r7}\n"  /* l0 h0 l1 h1 l2 h2 */
+        /* v_i fits when its high word is its low word's sign mask: then the
+         * high words r3 r5 r7 are the masks, and m_i = |l_i| */
+        "\tasrs r1, r2, #31\n"
+        "\tcmp r1, r3\n"
+        "\tbne 28f\n"
+        "\tasrs r1, r4, #31\n"
+        "\tcmp r1, r5\n"
+        "\tbne 28f\n"
+        "\tasrs r1, r6, #31\n"
+        "\tcmp r1, r7\n"
+        "\tbne 28f\n"
+        "\teors r2, r3\n"
+        "\tsubs r2, r2, r3\n"
+        "\teors r4, r5\n"
+        "\tsubs r4, r4, r5\n"
+        "\teors r6, r7\n"
+        "\tsubs r6, r6, r7\n"
+        "\tmovs r0, r2\n"
+        "\torrs r0, r4\n"
+        "\torrs r0, r6\n"
+        "\tbeq 29f\n"                            /* v = 0: false */
+        /* sl = 30 - bits (bits = 32 - clz), by the top non-zero byte */
+        "\tlsrs r1, r0, #16\n"
+        "\tbeq 23f\n"
+        "\tlsrs r0, r1, #8\n"
+        "\tbne 21f\n"
+        "\tldr r0, =fr_clz8\n"                       /* [2^16, 2^24) */
+        "\tldrb r0, [r0, r1]\n"
+        "\tadds r0, #6\n"
+        "\tb 25f\n"
+        /* (the rare paths, out of the way and within a branch's reach) */
+        "31:\tlsls r0, r3, #2\n"
+        "\tlsrs r2, r2, #30\n"
+        "\torrs r0, r2\n"
+        "\tmovs r5, #31\n"
+        "\tb 32f\n"
+        "26:\tmovs r1, #30\n"                    /* bits > 30: w = m >> (bits - 30) */
+        "\tsubs r1, r1, r0\n"
+        "\tnegs r0, r0\n"
+        "\tlsrs r2, r0\n"
+        "\tlsrs r4, r0\n"
+        "\tlsrs r6, r0\n"
+        "\tb 27f\n"
+        "28:\tb \\wide\n"
+        "29:\tb \\zero\n"
+        "23:\tlsrs r1, r0, #8\n"
+        "\tbeq 24f\n"
+        "\tldr r0, =fr_clz8\n"                       /* [2^8, 2^16) */
+        "\tldrb r0, [r0, r1]\n"
+        "\tadds r0, #14\n"
+        "\tb 25f\n"
+        "24:\tldr r1, =fr_clz8\n"                   /* below 2^8 */
+        "\tldrb r0, [r1, r0]\n"
+        "\tadds r0, #22\n"
+        "\tb 25f\n"
+        "21:\tldr r1, =fr_clz8\n"                   /* from 2^24 */
+        "\tldrb r0, [r1, r0]\n"
+        "\tsubs r0, #2\n"
+        "\tbmi 26b\n"
+        /* bits, and w = m << (30 - bits) */
+        "25:\tmovs r1, #30\n"
+        "\tsubs r1, r1, r0\n"
+        "\tlsls r2, r0\n"
+        "\tlsls r4, r0\n"
+        "\tlsls r6, r0\n"
+        "27:\tmov r0, ip\n"
+        "\tstrb r1, [r0, #20]\n"
+        "\tmovs r1, r2\n"
+        "\teors r1, r3\n"
+        "\tsubs r1, r1, r3\n"
+        "\tstr r1, [r0]\n"
+        "\tmovs r1, r4\n"
+        "\teors r1, r5\n"
+        "\tsubs r1, r1, r5\n"
+        "\tstr r1, [r0, #4]\n"
+        "\tmovs r1, r6\n"
+        "\teors r1, r7\n"
+        "\tsubs r1, r1, r7\n"
+        "\tstr r1, [r0, #8]\n"
+        /* s = sum of w_i^2 = H 2^32 + X 2^17 + L */
+        "\tlsrs r3, r2, #16\n"
+        "\tuxth r2, r2\n"
+        "\tmovs r5, r2\n"
+        "\tmuls r5, r3\n"                       /* X = h0 l0 */
+        "\tmuls r3, r3\n"                       /* H = h0^2 */
+        "\tmuls r2, r2\n"                       /* L = l0^2 */
+        "\tlsrs r0, r4, #16\n"
+        "\tuxth r4, r4\n"
+        "\tmovs r1, r4\n"
+        "\tmuls r1, r0\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r4, r4\n"
+        "\tadds r5, r5, r1\n"
+        "\tadds r2, r2, r4\n"
+        "\tadcs r3, r0\n"
+        "\tlsrs r0, r6, #16\n"
+        "\tuxth r6, r6\n"
+        "\tmovs r1, r6\n"
+        "\tmuls r1, r0\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r6, r6\n"
+        "\tadds r5, r5, r1\n"
+        "\tadds r2, r2, r6\n"
+        "\tadcs r3, r0\n"
+        "\tlsls r0, r5, #17\n"
+        "\tlsrs r5, r5, #15\n"
+        "\tadds r2, r2, r0\n"
+        "\tadcs r3, r5\n"                       /* s in r3:r2 */
+        /* s < 2^60: fr_rsqrt32(s >> 28), sh 30; else fr_rsqrt32(s >> 30), sh 31 */
+        "\tmovs r5, #30\n"
+        "\tlsrs r0, r3, #28\n"
+        "\tbne 31b\n"
+        "\tlsls r0, r3, #4\n"
+        "\tlsrs r2, r2, #28\n"
+        "\torrs r0, r2\n"
+        "32:\n"
+        ".endm\n"
+        
+        ".syntax divided\n");
+__asm__(".pushsection .text.fr_dir3,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_dir3\n"
+        ".type fr_dir3, %function\n"
+        ".thumb_func\n"
+        "fr_dir3:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tmov ip, r1\n"                        /* d */
+        "\tFR_M0_DIR3 8f, 9f\n"
+        "\tmov r4, ip\n"
+        "\tbl fr_rsqrt32\n"
+        "\tstr r0, [r4, #12]\n"
+        "\tstr r5, [r4, #16]\n"
+        "\tmovs r0, #1\n"
+        "9:\tpop {r4, r5, r6, r7, pc}\n"
+        "8:\tsubs r0, #24\n"                    /* a v_i beyond 32 bits: the C form */
+        "\tmov r1, ip\n"
+        "\tbl fr_dir3_wide\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        ".ltorg\n"
+        ".size fr_dir3, . - fr_dir3\n"
+        ".syntax divided\n"
+        ".popsection\n");
+typedef char fr_dir_bits_layout[offsetof(fr_dir, bits) == 20 ? 1 : -1];
+bool fr_dir3_wide(const int64_t v[3], fr_dir *d)
+#else
 bool fr_dir3(const int64_t v[3], fr_dir *d)
+#endif
 {
     uint64_t m[3], top, s;
     uint32_t w[3];
     unsigned bits, e;
     int i;
-#if FR_THUMB1
+#if FR_THUMB1 && !FR_M0_ASM
     if (dir3_words(v, d)) return true;
 #endif
     for (i = 0; i < 3; i++) m[i] = mag64(v[i]);
@@ -1406,7 +2000,253 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
     return true;
 }
 
+#if FR_M0_ASM
+/* fr_dir_dot in Thumb-1 (the C below is fr_dir_dot_c, which
+ * tests/c/thumb1_tests.c compares with it on the chip): the three signed
+ * products of 16-bit halves summed into one pair of words (each product's two
+ * middle terms added first, in one word but for an overflow, FR_M0_DOT3_FIX),
+ * the Q.30 rounding from the dot's bit 29 by the carry, the sign as a mask,
+ * and the variable 2^sh as mag << (31 - sh) then a fixed 2^31 (2 mag < 2^32
+ * since |d30| < 2^30.9): 94 instructions where GCC's took 119. Offsets: w 0,
+ * y 12, sh 16. */
+__asm__(".syntax unified\n"
+        ".thumb\n"
+        /* a in d (r0), b in r1 (int32[3]) -> a . b in r6:r2; d kept, r1, r3, r5, r7,
+         * t (r4) and ip clobbered (d, t = r4, r0 for a pointer in r4) */
+        ".macro FR_M0_DOT3 d=r0, t=r4\n"
+        /* n0 w0 -> (r2, r6) */
+        "\tldr r2, [r1]\n"
+        "\tldr r3, [\\d]\n"
+        "\tasrs \\t, r2, #16\n"
+        "\tasrs r6, r3, #16\n"
+        "\tuxth r2, r2\n"
+        "\tuxth r3, r3\n"
+        "\tmovs r5, r2\n"
+        "\tmuls r5, r6\n"
+        "\tmuls r6, \\t\n"
+        "\tmuls \\t, r3\n"
+        "\tmuls r2, r3\n"
+        "\tadds r5, r5, \\t\n"               /* the two middle products, V if the sum overflows */
+        "\tbvs 46f\n"
+        "\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "56:\n"
+        /* + n1 w1 (n2 waits in ip) */
+        "\tldr r3, [r1, #4]\n"
+        "\tldr r1, [r1, #8]\n"
+        "\tmov ip, r1\n"
+        "\tldr \\t, [\\d, #4]\n"
+        "\tasrs r1, r3, #16\n"
+        "\tasrs r7, \\t, #16\n"
+        "\tuxth r3, r3\n"
+        "\tuxth \\t, \\t\n"
+        "\tmovs r5, r3\n"
+        "\tmuls r5, r7\n"
+        "\tmuls r7, r1\n"
+        "\tmuls r1, \\t\n"
+        "\tmuls r3, \\t\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r7\n"
+        "\tadds r5, r5, r1\n"
+        "\tbvs 47f\n"
+        "\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "57:\n"
+        /* + n2 w2 */
+        "\tmov r3, ip\n"
+        "\tldr \\t, [\\d, #8]\n"
+        "\tasrs r1, r3, #16\n"
+        "\tasrs r7, \\t, #16\n"
+        "\tuxth r3, r3\n"
+        "\tuxth \\t, \\t\n"
+        "\tmovs r5, r3\n"
+        "\tmuls r5, r7\n"
+        "\tmuls r7, r1\n"
+        "\tmuls r1, \\t\n"
+        "\tmuls r3, \\t\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r7\n"
+        "\tadds r5, r5, r1\n"
+        "\tbvs 48f\n"
+        "\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "58:\n"
+        ".endm\n"
+        /* FR_M0_DOT3's rare paths, after its caller's return (within a BVS's
+         * reach): a middle sum that overflowed 32 bits (|n_i| > 2^30, at most
+         * 2^30 + 2^22, can make it 2^31.01) is its 32-bit pattern and 2^32 more
+         * of the sign the pattern lacks, i.e. 2^16 in the high word */
+        ".macro FR_M0_DOT3_FIX\n"
+        "46:\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tmovs r3, #1\n"
+        "\tlsls r3, r3, #16\n"
+        "\tcmp r5, #0\n"
+        "\tblt 66f\n"
+        "\tsubs r6, r6, r3\n"
+        "\tb 56b\n"
+        "66:\tadds r6, r6, r3\n"
+        "\tb 56b\n"
+        "47:\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tmovs r3, #1\n"
+        "\tlsls r3, r3, #16\n"
+        "\tcmp r5, #0\n"
+        "\tblt 67f\n"
+        "\tsubs r6, r6, r3\n"
+        "\tb 57b\n"
+        "67:\tadds r6, r6, r3\n"
+        "\tb 57b\n"
+        "48:\tlsls r3, r5, #16\n"
+        "\tasrs r5, r5, #16\n"
+        "\tadds r2, r2, r3\n"
+        "\tadcs r6, r5\n"
+        "\tmovs r3, #1\n"
+        "\tlsls r3, r3, #16\n"
+        "\tcmp r5, #0\n"
+        "\tblt 68f\n"
+        "\tsubs r6, r6, r3\n"
+        "\tb 58b\n"
+        "68:\tadds r6, r6, r3\n"
+        "\tb 58b\n"
+        ".endm\n"
+        /* the fr_dir in d (r0), n in r1 -> fr_dir_dot(d, n) in r0; r1-r7 and ip clobbered */
+        ".macro FR_M0_DOT d=r0, t=r4\n"
+        "\tFR_M0_DOT3 \\d, \\t\n"
+        /* d30 = (dot >> 30) + bit 29 (MOVS keeps C) */
+        "\tlsrs r3, r2, #30\n"
+        "\tlsls r6, r6, #2\n"
+        "\torrs r6, r3\n"
+        "\tlsls r2, r2, #3\n"
+        "\tmovs r3, #0\n"
+        "\tadcs r6, r3\n"
+        "\tasrs r7, r6, #31\n"        /* the sign mask */
+        "\teors r6, r7\n"
+        "\tsubs r6, r6, r7\n"         /* mag */
+        "\tldr r1, [\\d, #12]\n"       /* y */
+        "\tldr r3, [\\d, #16]\n"       /* sh, 30 or 31 */
+        "\tmovs \\t, #31\n"
+        "\tsubs \\t, \\t, r3\n"
+        "\tlsls r6, \\t\n"
+        /* mag y -> (r6, r4) */
+        "\tlsrs r2, r6, #16\n"
+        "\tlsrs \\t, r1, #16\n"
+        "\tuxth r6, r6\n"
+        "\tuxth r1, r1\n"
+        "\tmovs r3, r6\n"
+        "\tmuls r3, \\t\n"
+        "\tmuls \\t, r2\n"
+        "\tmuls r2, r1\n"
+        "\tmuls r6, r1\n"
+        "\tadds r3, r3, r2\n"
+        "\tbcc 41f\n"
+        "\tmovs r1, #1\n"
+        "\tlsls r1, r1, #16\n"
+        "\tadds \\t, \\t, r1\n"
+        "41:\tlsls r2, r3, #16\n"
+        "\tlsrs r3, r3, #16\n"
+        "\tadds r6, r6, r2\n"
+        "\tadcs \\t, r3\n"
+        /* (p + 2^30) >> 31 = 2 hi + bit 31 + bit 30, with the sign */
+        "\tlsls r6, r6, #1\n"
+        "\tadcs \\t, \\t\n"
+        "\tlsrs r6, r6, #31\n"
+        "\tadds \\t, \\t, r6\n"
+        "\teors \\t, r7\n"
+        "\tsubs r0, \\t, r7\n"
+        ".endm\n"
+        ".syntax divided\n");
+__asm__(".pushsection .text.fr_dir_dot,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_dir_dot\n"
+        ".type fr_dir_dot, %function\n"
+        ".thumb_func\n"
+        "fr_dir_dot:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tFR_M0_DOT\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        "\tFR_M0_DOT3_FIX\n"
+        ".size fr_dir_dot, . - fr_dir_dot\n"
+        ".syntax divided\n"
+        ".popsection\n");
+/* fk_dot_q30 (fr_num_fx64.h): fr_rsr_up(a . b, 30) as (a . b >> 30) + bit 29,
+ * the sum of FR_M0_DOT3 (67 instructions where GCC's took 81) */
+__asm__(".pushsection .text.fr_dot3_q30,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_dot3_q30\n"
+        ".type fr_dot3_q30, %function\n"
+        ".thumb_func\n"
+        "fr_dot3_q30:\n"
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tFR_M0_DOT3\n"
+        "\tlsrs r3, r2, #30\n"
+        "\tlsls r0, r6, #2\n"
+        "\torrs r0, r3\n"
+        "\tasrs r1, r6, #30\n"
+        "\tlsls r2, r2, #3\n"
+        "\tmovs r3, #0\n"
+        "\tadcs r0, r3\n"
+        "\tadcs r1, r3\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        "\tFR_M0_DOT3_FIX\n"
+        ".size fr_dot3_q30, . - fr_dot3_q30\n"
+        ".syntax divided\n"
+        ".popsection\n");
+/* fr_dir3 then fr_dir_dot (0 for v = 0), as fk_light takes them, in one
+ * frame: fr_rsqrt32 in line (FR_M0_RSQRT on r6, r7, which FR_M0_DIR3 leaves
+ * free), n in lr, and no call or return between the three. */
+__asm__(".pushsection .text.fr_dir3_dot,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_dir3_dot\n"
+        ".type fr_dir3_dot, %function\n"
+        ".thumb_func\n"
+        "fr_dir3_dot:\n"                         /* v in r0, d in r1, n in r2 */
+        "\tpush {r4, r5, r6, r7, lr}\n"
+        "\tmov ip, r1\n"
+        "\tmov lr, r2\n"
+        "\tFR_M0_DIR3 8f, 9f\n"
+        "\tmov r4, ip\n"
+        "\tFR_M0_RSQRT_FAST r6, r7\n"
+        "\tstr r0, [r4, #12]\n"
+        "\tstr r5, [r4, #16]\n"
+        "\tmov r1, lr\n"
+        "\tFR_M0_DOT r4, r0\n"                  /* d in r4, r0 its temporary */
+        "9:\tpop {r4, r5, r6, r7, pc}\n"
+        "8:\tsubs r0, #24\n"                    /* a v_i beyond 32 bits: the C forms */
+        "\tmov r1, ip\n"
+        "\tmov r4, ip\n"
+        "\tmov r5, lr\n"
+        "\tbl fr_dir3_wide\n"
+        "\tcmp r0, #0\n"
+        "\tbeq 9b\n"
+        "\tmovs r0, r4\n"
+        "\tmovs r1, r5\n"
+        "\tbl fr_dir_dot\n"
+        "\tpop {r4, r5, r6, r7, pc}\n"
+        "\tFR_M0_DOT3_FIX\n"
+        ".ltorg\n"
+        ".size fr_dir3_dot, . - fr_dir3_dot\n"
+        ".syntax divided\n"
+        ".popsection\n");
+typedef char fr_dir_layout[offsetof(fr_dir, w) == 0 && offsetof(fr_dir, y) == 12 &&
+                           offsetof(fr_dir, sh) == 16 && sizeof(unsigned) == 4 ? 1 : -1];
+int32_t fr_dir_dot_c(const fr_dir *d, const int32_t n[3])
+#else
 int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3])
+#endif
 {
     /* |n . w| <= |n| |w| < 2^30.01 * 2^30.8: the dot fits, and so does it
      * rounded to Q.30 of |w| (< 2^31) */
@@ -1433,7 +2273,90 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
     }
 }
 
+#if FR_M0_ASM
+/* fr_pow_q30 in Thumb-1 (the C below is fr_pow_q30_c, which
+ * tests/c/thumb1_tests.c compares with it on the chip): the same squares and
+ * products, each rounded as ((p >> 29) + 1) >> 1 (p <= 2^60, so p >> 29 is
+ * one word) where GCC added 2^29 across two words; the products' middle
+ * column cannot carry (both factors <= 2^30, so their high halves <= 2^14).
+ * 16 instructions a square, 19 a product, where GCC's took 24 and 27. */
+__asm__(".pushsection .text.fr_pow_q30,\"ax\",%progbits\n"
+        ".syntax unified\n"
+        ".thumb\n"
+        ".global fr_pow_q30\n"
+        ".type fr_pow_q30, %function\n"
+        ".thumb_func\n"
+        "fr_pow_q30:\n"                          /* x in r0, n in r1 */
+        "\tcmp r1, #0\n"
+        "\tbne 1f\n"
+        "\tmovs r0, #1\n"
+        "\tlsls r0, r0, #30\n"
+        "\tbx lr\n"
+        ".macro FR_POW_SQ\n"                     /* r0 = (r0^2 + 2^29) >> 30, Z if 0 (LSRS) */
+        "\tlsrs r3, r0, #16\n"
+        "\tuxth r0, r0\n"
+        "\tmovs r2, r0\n"
+        "\tmuls r2, r3\n"
+        "\tlsls r2, r2, #1\n"
+        "\tmuls r0, r0\n"
+        "\tmuls r3, r3\n"
+        "\tlsls r4, r2, #16\n"
+        "\tlsrs r2, r2, #16\n"
+        "\tadds r0, r0, r4\n"
+        "\tadcs r3, r2\n"
+        "\tlsls r3, r3, #3\n"
+        "\tlsrs r0, r0, #29\n"
+        "\torrs r0, r3\n"
+        "\tadds r0, #1\n"
+        "\tlsrs r0, r0, #1\n"
+        ".endm\n"
+        "1:\tpush {r4, r5, r6, lr}\n"
+        "\tlsrs r1, r1, #1\n"
+        "\tbcs 3f\n"
+        "2:\tFR_POW_SQ\n"                       /* n's low zeros: squares only */
+        "\tbeq 9f\n"
+        "\tlsrs r1, r1, #1\n"
+        "\tbcc 2b\n"
+        "3:\tbeq 9f\n"                          /* result = x^(2^j); no more bits: it */
+        "\tmovs r5, r0\n"
+        "4:\tFR_POW_SQ\n"
+        "\tbeq 9f\n"
+        "\tlsrs r1, r1, #1\n"
+        "\tbcs 5f\n"
+        "\tbne 4b\n"
+        "\tb 6f\n"
+        /* result = (result ux + 2^29) >> 30 */
+        "5:\tlsrs r2, r5, #16\n"
+        "\tlsrs r3, r0, #16\n"
+        "\tuxth r5, r5\n"
+        "\tuxth r4, r0\n"
+        "\tmovs r6, r5\n"
+        "\tmuls r6, r3\n"
+        "\tmuls r3, r2\n"
+        "\tmuls r2, r4\n"
+        "\tmuls r5, r4\n"
+        "\tadds r6, r6, r2\n"
+        "\tlsls r2, r6, #16\n"
+        "\tlsrs r6, r6, #16\n"
+        "\tadds r5, r5, r2\n"
+        "\tadcs r3, r6\n"
+        "\tlsls r3, r3, #3\n"
+        "\tlsrs r5, r5, #29\n"
+        "\torrs r5, r3\n"
+        "\tadds r5, #1\n"
+        "\tlsrs r5, r5, #1\n"
+        "\tcmp r1, #0\n"
+        "\tbne 4b\n"
+        "6:\tmovs r0, r5\n"
+        "9:\tpop {r4, r5, r6, pc}\n"
+        ".purgem FR_POW_SQ\n"
+        ".size fr_pow_q30, . - fr_pow_q30\n"
+        ".syntax divided\n"
+        ".popsection\n");
+int32_t fr_pow_q30_c(int32_t x, uint32_t n)
+#else
 int32_t fr_pow_q30(int32_t x, uint32_t n)
+#endif
 {
     int32_t result = FR_UNIT_ONE;
 #if !defined(__AVR__)

@@ -357,9 +357,26 @@ FR_INLINE fr_i128 fr_i128_sub(fr_i128 a, fr_i128 b)
  * widening 64-bit sum spills its four words to the stack and back */
 FR_ALWAYS_INLINE int64_t fr_add32_wide(int32_t a, int32_t b)
 {
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    /* the same words in Thumb-1: the signs by ASRS, the carry by ADCS (4
+     * instructions where GCC's compares took about twice as many) */
+    uint32_t lo = (uint32_t)a, hi, t;
+    uint64_t u;
+    __asm__(".syntax unified\n\t"
+            "asrs %[hi], %[lo], #31\n\t"
+            "asrs %[t], %[b], #31\n\t"
+            "adds %[lo], %[lo], %[b]\n\t"
+            "adcs %[hi], %[hi], %[t]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [hi] "=&l"(hi), [t] "=&l"(t)
+            : [b] "l"(b)
+            : "cc");
+    u = ((uint64_t)hi << 32) | lo;
+#else
     uint32_t lo = (uint32_t)a + (uint32_t)b;
     uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) + (b < 0 ? ~(uint32_t)0 : 0u) + (lo < (uint32_t)a ? 1u : 0u);
     uint64_t u = ((uint64_t)hi << 32) | lo;
+#endif
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;   /* the pattern, without an implementation-defined conversion */
 }
 
@@ -368,9 +385,24 @@ FR_ALWAYS_INLINE int64_t fr_add32_wide(int32_t a, int32_t b)
 FR_ALWAYS_INLINE int64_t fr_sub_wide(int32_t a, int64_t b)
 {
     uint64_t ub = (uint64_t)b;
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    /* the same words in Thumb-1: a's sign by ASRS, the borrow by SBCS */
+    uint32_t lo = (uint32_t)a, hi, bl = (uint32_t)ub, bh = (uint32_t)(ub >> 32);
+    uint64_t u;
+    __asm__(".syntax unified\n\t"
+            "asrs %[hi], %[lo], #31\n\t"
+            "subs %[lo], %[lo], %[bl]\n\t"
+            "sbcs %[hi], %[hi], %[bh]\n\t"
+            ".syntax divided"
+            : [lo] "+l"(lo), [hi] "=&l"(hi)
+            : [bl] "l"(bl), [bh] "l"(bh)
+            : "cc");
+    u = ((uint64_t)hi << 32) | lo;
+#else
     uint32_t bl = (uint32_t)ub, lo = (uint32_t)a - bl;
     uint32_t hi = (a < 0 ? ~(uint32_t)0 : 0u) - (uint32_t)(ub >> 32) - ((uint32_t)a < bl ? 1u : 0u);
     uint64_t u = ((uint64_t)hi << 32) | lo;
+#endif
     return u >> 63 ? -(int64_t)~u - 1 : (int64_t)u;
 }
 
@@ -504,8 +536,9 @@ FR_FAST_INLINE int64_t fr_smul32_c(int32_t a, int32_t b)
 #if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
 /* The signed product in Thumb-1 assembly from signed high halves and
  * unsigned low ones: each of the four MULS fits 32 bits as it is (a1 b0 and
- * a0 b1 in (-2^31, 2^31)), the two middle terms go in sign-extended; 17
- * instructions where fr_umul32_asm and the two corrections above take 21.
+ * a0 b1 in (-2^31, 2^31)), the two middle terms go in sign-extended as one
+ * sum; 15 instructions (and 5 more where that sum overflows a word) where
+ * fr_umul32_asm and the two corrections above take 21.
  * tests/c/thumb1_tests.c compares it with the compiler's 64-bit product. */
 FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
 {
@@ -521,14 +554,23 @@ FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
             "muls %[t], %[hi]\n\t"           /* a1 b1 */
             "muls %[hi], %[bl]\n\t"          /* a1 b0 */
             "muls %[lo], %[bl]\n\t"          /* a0 b0, unsigned */
+            /* the middle terms summed in one word: |sum| < 2^32, so where it
+             * overflows (V) it is the pattern and 2^32 of the sign the pattern
+             * lacks, 2^16 in the high word */
+            "adds %[mid], %[mid], %[hi]\n\t"
+            "bvc 1f\n\t"
+            "movs %[bl], #1\n\t"
+            "lsls %[bl], %[bl], #16\n\t"
+            "cmp %[mid], #0\n\t"
+            "blt 2f\n\t"
+            "negs %[bl], %[bl]\n"
+            "2:\n\t"
+            "adds %[t], %[t], %[bl]\n"
+            "1:\n\t"
             "lsls %[bl], %[mid], #16\n\t"
             "asrs %[mid], %[mid], #16\n\t"
             "adds %[lo], %[lo], %[bl]\n\t"
             "adcs %[t], %[t], %[mid]\n\t"
-            "lsls %[bl], %[hi], #16\n\t"
-            "asrs %[hi], %[hi], #16\n\t"
-            "adds %[lo], %[lo], %[bl]\n\t"
-            "adcs %[t], %[t], %[hi]\n\t"
             ".syntax divided"
             : [lo] "+l"(lo), [bl] "+l"(bl), [hi] "=&l"(hi), [mid] "=&l"(mid), [t] "=&l"(t)
             :
@@ -585,7 +627,32 @@ FR_ALWAYS_INLINE uint32_t fr_u64_bits(uint64_t x, unsigned s) { return (uint32_t
  * shifts: a 64-bit shift by a variable amount is a libgcc call on the M0. */
 FR_FAST_INLINE uint32_t fr_u64_rsr_up(uint64_t x, unsigned s)
 {
-    uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2 = lo + ((uint32_t)1 << (s - 1));
+    uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32), lo2;
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    if (!__builtin_constant_p(s)) {
+        /* Thumb-1, for a count known at run time only: (x >> s) + bit s-1 of
+         * x (the same word), the bit as the carry out of lo >> (s - 1) >> 1;
+         * a register shift by 32 gives 0, so s = 32 needs no branch (9
+         * instructions where the C's sum, compare and branch took about 15) */
+        uint32_t t;
+        __asm__(".syntax unified\n\t"
+                "movs %[t], #32\n\t"
+                "subs %[t], %[t], %[s]\n\t"
+                "lsls %[hi], %[t]\n\t"
+                "subs %[t], %[s], #1\n\t"
+                "lsrs %[lo], %[t]\n\t"
+                "lsrs %[lo], %[lo], #1\n\t"
+                "orrs %[hi], %[lo]\n\t"
+                "movs %[t], #0\n\t"
+                "adcs %[hi], %[hi], %[t]\n\t"
+                ".syntax divided"
+                : [hi] "+l"(hi), [lo] "+l"(lo), [t] "=&l"(t)
+                : [s] "l"(s)
+                : "cc");
+        return hi;
+    }
+#endif
+    lo2 = lo + ((uint32_t)1 << (s - 1));
     hi += lo2 < lo ? 1u : 0u;
     return s == 32 ? hi : (hi << (32 - s)) | (lo2 >> s);
 }
@@ -596,6 +663,23 @@ FR_FAST_INLINE uint32_t fr_top32(uint64_t x, unsigned e)
 {
     uint32_t lo = (uint32_t)x, hi = (uint32_t)(x >> 32);
     if (e >= 32) return lo << (e - 32);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+    if (!__builtin_constant_p(e)) {
+        /* Thumb-1: lo >> 32 is 0 there, so e = 0 needs no branch */
+        uint32_t t;
+        __asm__(".syntax unified\n\t"
+                "movs %[t], #32\n\t"
+                "subs %[t], %[t], %[e]\n\t"
+                "lsrs %[lo], %[t]\n\t"
+                "lsls %[hi], %[e]\n\t"
+                "orrs %[hi], %[lo]\n\t"
+                ".syntax divided"
+                : [hi] "+l"(hi), [lo] "+l"(lo), [t] "=&l"(t)
+                : [e] "l"(e)
+                : "cc");
+        return hi;
+    }
+#endif
     return e == 0 ? hi : (hi << e) | (lo >> (32 - e));
 }
 
@@ -618,6 +702,9 @@ FR_ALWAYS_INLINE unsigned fr_clz64(uint64_t x)
  * it is 2^-29.2). No division: a seed interpolated between 49 knots, then one
  * step of the series of 1/sqrt(1 - rho) from one 32x32 -> 64 product. */
 uint32_t fr_rsqrt32(uint32_t x);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+uint32_t fr_rsqrt32_c(uint32_t x);   /* the C form of fr_rsqrt32's Thumb-1 assembly */
+#endif
 
 /* num / den in Q.30 for 0 <= num <= den, 0 < den < 2^64, by reciprocal:
  * |error| <= 2^-28 of 1.0. */
@@ -628,6 +715,9 @@ fr_i128 fr_i128_mul_u32(fr_i128 x, uint32_t k);
 
 /* Exact signed product of two int64 whose magnitudes are below 2^63. */
 fr_i128 fr_mul128(int64_t a, int64_t b);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+fr_i128 fr_mul128_c(int64_t a, int64_t b);   /* the C form of its Thumb-1 assembly */
+#endif
 
 #if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
 /* *x += *y and *r += a b (magnitudes below 2^63) in place, by the byte loops
@@ -656,6 +746,9 @@ uint32_t fr_isqrt64(uint64_t x);
 /* sqrt of a non-negative 128-bit value (< 2^126), to about 31 significant
  * bits: exact below 2^62, relative error < 2^-30 above. */
 uint64_t fr_isqrt128(fr_i128 x);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+uint64_t fr_isqrt128_c(fr_i128 x);   /* the C form of its Thumb-1 assembly */
+#endif
 
 /* Q.30 of 2^32 / d for 2^31 <= d < 2^32, in (2^30, 2^31]: relative error
  * < 2^-29 (tests/c/core_tests.c). */
@@ -673,6 +766,10 @@ typedef struct {
 
 /* v's direction; false (and no direction) when v is zero. |v_i| < 2^62. */
 FR_WARN_UNUSED bool fr_dir3(const int64_t v[3], fr_dir *d);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+/* its C form, which its Thumb-1 assembly calls where a v_i does not fit 32 bits */
+FR_WARN_UNUSED bool fr_dir3_wide(const int64_t v[3], fr_dir *d);
+#endif
 
 /* n . (v / |v|) in Q.30 for a Q.30 vector n with |n| <= 2^30 (1 + 2^-8):
  * error < 2^-26 of 1.0. The 30-bit cut of v turns its direction by at most
@@ -680,6 +777,13 @@ FR_WARN_UNUSED bool fr_dir3(const int64_t v[3], fr_dir *d);
  * the result's roundings add 2^-30 and 2^-31; measured below 2^-28 over
  * random vectors (tests/c/core_tests.c). */
 int32_t fr_dir_dot(const fr_dir *d, const int32_t n[3]);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+int32_t fr_dir_dot_c(const fr_dir *d, const int32_t n[3]);   /* the C form of its Thumb-1 assembly */
+/* round(a . b / 2^30), ties up, in Thumb-1 (fk_dot_q30) */
+int64_t fr_dot3_q30(const int32_t a[3], const int32_t b[3]);
+/* fr_dir3(v, d) ? fr_dir_dot(d, n) : 0, in one Thumb-1 frame (fk_light) */
+int32_t fr_dir3_dot(const int64_t v[3], fr_dir *d, const int32_t n[3]);
+#endif
 
 /* Unit vector of v in Q.30, or the zero vector when v is zero. Any scale of
  * input works; |v_i| < 2^62. Error of each component < 2^-26 of 1.0. */
@@ -700,5 +804,8 @@ FR_FAST_INLINE uint32_t fr_umul_q30(uint32_t a, uint32_t b)
 /* x^n in Q.30 for 0 <= x <= 1.0 (Q.30), n >= 1: binary exponentiation, each
  * step rounded, so the error grows at most linearly in log2(n) steps. */
 int32_t fr_pow_q30(int32_t x, uint32_t n);
+#if defined(__ARM_ARCH_6M__) && !defined(FR_NO_ASM)
+int32_t fr_pow_q30_c(int32_t x, uint32_t n);   /* the C form of its Thumb-1 assembly */
+#endif
 
 #endif
