@@ -72,7 +72,7 @@ $(OUT)/test/fx32_span_tests: tests/c/fx32_span_tests.c $(SPAN_TEST_DEPS)
 
 $(OUT)/test/fx64_span_tests: tests/c/fx64_span_tests.c $(SPAN_TEST_DEPS) $(CORE)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c
+	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c -lm
 
 # the fixed-point library against wide references, under UBSan: with the
 # host's products and with the M0's (fr_umul32 from 16-bit halves)

@@ -33,7 +33,9 @@
  *                    used where the build keeps them (FR_BG_RUNS)
  *   FK_FLAT_CLASS    it classifies a hit without its root (fk_pixel_flat,
  *                    fk_key_back), used where the build wants it
- *                    (FR_FLAT_NO_ROOT) */
+ *                    (FR_FLAT_NO_ROOT)
+ *   FK_HIT_FAR       it rejects a hit's shadow candidates by their distance
+ *                    from the light before the segment is made (fk_hit_far) */
 #ifndef FR_NUM_H
 #define FR_NUM_H
 
@@ -50,7 +52,7 @@
 #endif
 
 #if !defined(FK_NO_LIGHT_BOX) || !defined(FK_PLANE_RUNS) || !defined(FK_FLAT_CLASS) || \
-    !defined(FR_PROFILE_NAME)
+    !defined(FK_HIT_FAR) || !defined(FR_PROFILE_NAME)
 #error "a kernel defines FR_PROFILE_NAME and every capability flag (fr_num.h)"
 #endif
 
@@ -117,6 +119,17 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
 /* Does sphere sp meet the segment strictly inside its eps window (eps = 1/256
  * world unit at both ends)? */
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp);
+#if FK_HIT_FAR
+/* What hit h's candidates share for light l, then: is sphere pp too far from
+ * the light to block h's segment? (true only where fk_seg_hits is false) */
+FR_INLINE uint32_t fk_hit_far_bound(const fk_hit *h, int l);
+FR_INLINE bool fk_hit_far(const fk_hit *h, uint32_t bound, const fk_prep *pp);
+/* After every fk_prep_sphere: the frame's share of that test, for whole spheres;
+ * then is sphere k's hit (inner: from inside) lit by light l clear of every
+ * other sphere? (true only where every fk_seg_hits is false) */
+FR_INLINE void fk_frame_prep(const fr_scene *s, fk_frame *f, const fk_prep *prep);
+FR_INLINE bool fk_hit_clear(const fk_frame *f, int l, int k, bool inner);
+#endif
 
 #if FK_PLANE_RUNS
 /* Row j's plane-shadow function for light L and sphere sp over pixels

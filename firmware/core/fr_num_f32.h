@@ -18,6 +18,7 @@
 #define FK_NO_LIGHT_BOX 0
 #define FK_PLANE_RUNS 0
 #define FK_FLAT_CLASS 0
+#define FK_HIT_FAR 0
 #define FK_ONE 1.0f
 
 typedef float fk_key;      /* root numerator: t = key / a */

@@ -32,6 +32,7 @@
 #define FK_NO_LIGHT_BOX 1
 #define FK_PLANE_RUNS 1
 #define FK_FLAT_CLASS 1
+#define FK_HIT_FAR 0
 
 typedef int32_t fk_key;       /* root numerator, frame units (Q.(12 - qs) world^2) */
 typedef int32_t fk_frac;      /* Q.F */

@@ -26,16 +26,19 @@
 #define FK_HL_SKIP 1
 #endif
 #endif
-/* fk_seg_hits rejects a sphere wholly farther from light 0 than the segment's
- * origin by one product (fk_prep's near); not on the AVR, where the bytes of
- * its flash and of the segment on the deepest stack path are spent */
+/* a hit's segment test rejects a sphere wholly farther from light 0 than the
+ * segment's origin by one product (fk_prep's near); not on the AVR, where the
+ * bytes of its flash and of the segment on the deepest stack path are spent,
+ * nor with FR_NO_CULLING (sim:nocull, which the images are compared with) */
 #ifndef FK_NEAR_CULL
-#if defined(__AVR__)
+#if defined(__AVR__) || defined(FR_NO_CULLING)
 #define FK_NEAR_CULL 0
 #else
 #define FK_NEAR_CULL 1
 #endif
 #endif
+/* capability (fr_num.h): a hit's segment meets the far-sphere cull first */
+#define FK_HIT_FAR FK_NEAR_CULL
 /* one world unit squared, in the units of products of two coordinates */
 #define FK_ONE_SQ ((int64_t)FR_COORD_ONE * FR_COORD_ONE)
 /* coordinate -> Q.16 (hit points) */
@@ -45,7 +48,13 @@ typedef int64_t fk_key;                  /* root numerator: t = key / a */
 typedef int64_t fk_frac;                 /* N.L, H.N: Q.30 */
 typedef int32_t fk_unit[3];              /* unit vector, Q.30 */
 
+#if FK_HIT_FAR
+typedef struct {
+    uint32_t clear;      /* bit k: no other sphere can shadow a lit outer point of k from light 0 */
+} fk_frame;
+#else
 typedef struct { int unused; } fk_frame;
+#endif
 
 typedef struct {
     int32_t m[3];        /* viewer - centre, coordinate format */
@@ -56,7 +65,7 @@ typedef struct {
      * below (the micro:bit's RAM is budgeted to the word) */
     int64_t d2e;
 #if FK_NEAR_CULL
-    uint32_t near;       /* <= |C - light 0| - R - margin, Q.12 (0: none; fk_seg_hits) */
+    uint32_t near;       /* <= |C - light 0| - R - margin, Q.12 (0: none; fk_hit_far) */
 #endif
 #if FK_HL_SKIP
     uint16_t hl_zero;    /* largest H.N whose n-th power rounds to 0, >> 15 (Q.15); 0: no skip */
@@ -115,10 +124,6 @@ typedef struct {
     int16_t v[3];           /* |v| < 2^14 */
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
-#if FK_NEAR_CULL
-    uint32_t y;             /* a hit's fr_dir y: |d| < 2^(E+4) (1 + 2^-26) / y Q.16, ... */
-    uint64_t far_t;         /* ... far_t = 2^E (1 + 2^-26); light 0's hits only, else ~0 */
-#endif
 } fk_seg;
 
 /* Every term but the highlight is the sphere's colour times a scalar, so the
@@ -189,7 +194,11 @@ FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
     return fr_mul128_sub(b, b, a, c);
 }
 
+#if FK_HIT_FAR
+FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->clear = 0; }
+#else
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
+#endif
 
 FR_INLINE void fk_prep_sphere(const fr_scene *s, const fk_frame *f, const fr_sphere *sp,
                               fk_prep *p)
@@ -947,22 +956,66 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
 {
     (void)f;
     fk_seg_init(g, h->p, 0, 0, h->lv, s->lights[l], &h->ld);
-#if FK_NEAR_CULL
-    {
-        /* 2^E + 2^(E-26), E = bits + sh - 4 >= 27, in 32-bit words (a variable
-         * 64-bit shift is a call on the M0); past 62 no product exceeds it */
-        unsigned e = h->ld.bits + h->ld.sh - 4u;
-        uint32_t hi = ~(uint32_t)0, lo = ~(uint32_t)0;
-        if (l == 0 && e <= 62) {
-            if (e >= 58) { hi = ((uint32_t)1 << (e - 32)) + ((uint32_t)1 << (e - 58)); lo = 0; }
-            else if (e >= 32) { hi = (uint32_t)1 << (e - 32); lo = (uint32_t)1 << (e - 26); }
-            else { hi = 0; lo = ((uint32_t)1 << e) + ((uint32_t)1 << (e - 26)); }
-        }
-        g->y = h->ld.y;
-        g->far_t = ((uint64_t)hi << 32) | lo;
-    }
-#endif
 }
+
+#if FK_NEAR_CULL
+/* The far-sphere cull (docs/numerics.md) on a hit's fr_dir pieces alone, before
+ * any segment is made: near y > 2^E (1 + 2^-26), E = bits + sh - 4, proves
+ * near > |d|. fk_hit_far_bound is the part the candidates share, a top word:
+ * with t = 2^(E-32) (E in [32, 63]), top32(near y) > t + (t >> 26) gives
+ * near y >= (t + (t >> 26) + 1) 2^32 > 2^E + 2^(E-26) (E < 58: the 2^32 covers
+ * 2^(E-26); else t >> 26 is 2^(E-58), exactly). Other E (a segment under 2^-10
+ * units or past the range), and lights but 0, reject nothing: ~0. */
+FR_INLINE uint32_t fk_hit_far_bound(const fk_hit *h, int l)
+{
+    unsigned e = h->ld.bits + h->ld.sh - 4u;
+    uint32_t t;
+    if (l != 0 || e < 32 || e > 63) return ~(uint32_t)0;
+    t = (uint32_t)1 << (e - 32);
+    return t + (t >> 26);
+}
+
+/* sphere pp wholly farther from the light than hit h: it cannot block h's segment */
+FR_INLINE bool fk_hit_far(const fk_hit *h, uint32_t bound, const fk_prep *pp)
+{
+    return fr_hi32(fr_umul32(pp->near, h->ld.y)) > bound;
+}
+
+/* The same cull once per frame, for every lit point of a sphere at once
+ * (docs/numerics.md, "The far-sphere cull"): an outer hit p of sphere k whose
+ * N.L is above 0 has |L - p| < sqrt(D^2 - R^2 + 2 R e_p) + 2^-19 R (D = |C - L|,
+ * e_p < 2^-12 units p's distance from the sphere, N.L's error far below
+ * 2^-20), at most F = isqrt(D^2 - R^2 + 2R) + 2 + (R >> 19) in Q.12. Every
+ * other sphere with near > F then fails fk_hit_far at every such hit, and so
+ * the exact test: bit k of clear says so of them all (spheres k < 32). */
+FR_INLINE void fk_frame_prep(const fr_scene *s, fk_frame *f, const fk_prep *prep)
+{
+    int k, q, c;
+    f->clear = 0;
+    if (s->nlights == 0) return;
+    for (k = 0; k < s->nspheres && k < 32; k++) {
+        const fr_sphere *sp = &s->spheres[k];
+        uint64_t dd = 0, rr = fr_umul32((uint32_t)sp->radius, (uint32_t)sp->radius);
+        uint32_t far;
+        for (c = 0; c < 3; c++) {
+            int32_t u = sp->center[c] - s->lights[0][c];
+            uint32_t mu = u < 0 ? 0u - (uint32_t)u : (uint32_t)u;
+            dd += fr_umul32(mu, mu);                     /* < 2^58 */
+        }
+        if (dd <= rr) continue;                          /* the light inside or on k */
+        far = fr_isqrt64(dd - rr + 2u * (uint32_t)sp->radius) + 2u + ((uint32_t)sp->radius >> 19);
+        for (q = 0; q < s->nspheres; q++)
+            if (q != k && prep[q].near <= far) break;
+        if (q == s->nspheres) f->clear |= (uint32_t)1 << k;
+    }
+}
+
+/* hit (k, inner) lit by light l needs no segment test: fk_frame_prep's bit */
+FR_INLINE bool fk_hit_clear(const fk_frame *f, int l, int k, bool inner)
+{
+    return l == 0 && !inner && k < 32 && ((f->clear >> k) & 1u);
+}
+#endif
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
@@ -973,10 +1026,6 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
     fk_seg_init(g, NULL, i, j, d, s->lights[l], NULL);
-#if FK_NEAR_CULL
-    g->y = 0;
-    g->far_t = ~(uint64_t)0;
-#endif
 }
 
 /* component k of the segment's origin, Q.16 */
@@ -1145,12 +1194,7 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     unsigned sh;
     fr_i128 disc;
 #if !defined(__AVR__)
-#if FK_NEAR_CULL
-    /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
-    if (fr_umul32(pp->near, g->y) > g->far_t) return false;
-#else
-    (void)pp;
-#endif
+    (void)pp;   /* (the far-sphere cull is fk_hit_far's, before the segment is made) */
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
 #endif
@@ -1170,14 +1214,9 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 #if defined(__AVR__)
 FR_ALWAYS_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 {
-#if FK_NEAR_CULL
-    if (fr_umul32(pp->near, g->y) > g->far_t) return false;   /* (as above) */
-#endif
+    (void)pp;
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
-#if !FK_NEAR_CULL
-    (void)pp;
-#endif
     return fk_seg_exact(g, sp);
 }
 #endif

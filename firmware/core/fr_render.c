@@ -73,6 +73,9 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
         }
 #endif
     }
+#if FK_HIT_FAR
+    fk_frame_prep(s, &r->frame, r->prep);
+#endif
     return FR_OK;
 }
 
@@ -110,6 +113,52 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, 
     }
     return false;
 }
+
+#if FK_HIT_FAR
+/* One candidate's segment test, out of line: hit_blocked's loop then keeps its
+ * few values in registers, and most hits leave it by fk_hit_far alone. */
+FR_NOINLINE static bool seg_hits(const fr_renderer *r, fk_seg *g, int q)
+{
+    return fk_seg_hits(g, &r->scene->spheres[q], &r->prep[q]);
+}
+
+/* segment_blocked for hit h's segment to light l, which is made only for a
+ * candidate that fk_hit_far leaves (the far-sphere cull needs none of it) */
+FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h, int skip,
+                                    const fr_sidx *cand, int n, const fr_box *at)
+{
+    fk_seg g;
+    bool made = false;
+    uint32_t far = fk_hit_far_bound(h, l);
+    int ci = 0;
+#if FR_MAX_SPHERES > 8   /* (as segment_blocked's) */
+    if (at && n > 8) {
+        int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
+        while (lo < hi) {
+            int mid = (lo + hi) / 2;
+            if (r->light_box[l][cand[mid]].x0 < from) lo = mid + 1;
+            else hi = mid;
+        }
+        ci = lo;
+    }
+#endif
+    for (; ci < n; ci++) {
+        int q = cand[ci];
+        if (q == skip) continue;
+        if (at) {
+            if (r->light_box[l][q].x0 > at->x1) break;
+            if (!fr_box_overlap(at, &r->light_box[l][q])) continue;
+        }
+        if (fk_hit_far(h, far, &r->prep[q])) continue;
+        if (!made) {
+            fk_seg_from_hit(&g, r->scene, &r->frame, h, l);
+            made = true;
+        }
+        if (seg_hits(r, &g, q)) return true;
+    }
+    return false;
+}
+#endif
 
 /* Per row and light: the spheres whose footprint covers the row (for plane
  * points), sorted by their left edge so the pixel sweep keeps only those that
@@ -197,9 +246,20 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
         }
         if (fctr > FK_ONE) fctr = FK_ONE;
 #if FR_FEATURE_SHADOWS
-        if (r->fx & FR_FX_SHADOWS) {
-            fk_seg g;
+#if FK_HIT_FAR
+        /* (a sphere no other is near enough the light to shadow needs no test) */
+        if ((r->fx & FR_FX_SHADOWS) && !fk_hit_clear(&r->frame, l, k, inner)) {
             int32_t qz = fk_hit_floor_z(&h);
+            if (qz + 2 >= s->lights[l][2] || qz - 1 < 0)   /* (as below) */
+                lit = !hit_blocked(r, l, &h, k, r->by_x0, s->nspheres, NULL);
+            else
+                lit = !hit_blocked(r, l, &h, k, r->sp_cand[l], r->n_sp[l],
+                                   FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][k]);
+        }
+#else
+        if (r->fx & FR_FX_SHADOWS) {
+            int32_t qz = fk_hit_floor_z(&h);
+            fk_seg g;
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
             if (qz + 2 >= s->lights[l][2] || qz - 1 < 0)   /* not below the light */
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
@@ -209,6 +269,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
                 lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l],
                                        FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][k]);
         }
+#endif
 #endif
         fk_acc_diffuse(&acc, lit, fctr);
         FR_PROBE_LIGHT(i, l, fctr, lit, 0);

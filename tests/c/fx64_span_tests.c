@@ -47,7 +47,7 @@ static void check_near_cull(void)
         fr_sphere *sp = &s.spheres[0];
         fk_prep pp;
         fk_hit h;
-        fk_seg g, exact;
+        fk_seg g;
         double u[3], dl, along, side[3];
         uint64_t dd = 0;
         bool cull, hit;
@@ -76,17 +76,124 @@ static void check_near_cull(void)
         if (!fr_dir3(h.lv, &h.ld)) continue;
         fk_prep_sphere(&s, NULL, sp, &pp);
         fk_seg_from_hit(&g, &s, NULL, &h, 0);
-        exact = g;
-        exact.far_t = ~(uint64_t)0;               /* the exact test alone */
-        cull = fr_umul32(pp.near, g.y) > g.far_t;
-        hit = fk_seg_hits(&exact, sp, &pp);
+        cull = fk_hit_far(&h, fk_hit_far_bound(&h, 0), &pp);
+        hit = fk_seg_hits(&g, sp, &pp);           /* the exact test alone */
         culled += cull;
         found += hit;
         CHECK(!(cull && hit), "t = %d: the cull rejects a sphere the segment meets", t);
-        CHECK(fk_seg_hits(&g, sp, &pp) == (hit && !cull), "t = %d: fk_seg_hits is not cull + exact", t);
+        CHECK(!fk_hit_far(&h, fk_hit_far_bound(&h, 1), &pp), "t = %d: light 1 culled by light 0's near", t);
     }
     CHECK(culled > 20000 && found > 20000, "only %d culled, %d found", culled, found);
     printf("fx64 far-sphere cull: %d of 200000 segments culled, %d blocked\n", culled, found);
+}
+#endif
+
+#if FK_HIT_FAR
+#include <math.h>
+
+/* fk_frame_prep's bit (every lit outer point of sphere 0 clear of sphere 1)
+ * never hides a shadow: points of sphere 0 drawn on its lit side within a few
+ * Q.12 units of the tangent circle seen from the light (where |L - p| is
+ * largest), in Q.16 as hits are, with fk_normal's N and fr_dir_dot's N.L;
+ * sphere 1 either with its near (fk_prep) a few Q.12 units either side of
+ * sqrt(D^2 - R^2), where the bit's bound decides, or somewhere on such a
+ * point's segment, a real blocker. Where the bit is set every lit point has
+ * |L - p| < near of sphere 1 (which the far-sphere cull needs) and its
+ * exact test finds nothing. */
+static void check_frame_clear(void)
+{
+    static fr_scene s;
+    int t, set = 0, lit = 0, blocked = 0;
+    for (t = 0; t < 40000; t++) {
+        int32_t big = t % 3 == 0 ? 40 : (t % 3 == 1 ? 2000 : 29000), k;
+        fr_sphere *sk = &s.spheres[0], *sq = &s.spheres[1];
+        fk_prep pp[2];
+        fk_frame f;
+        double u[3], w[3], v[3], D, R, T, nrm, cphi, sphi, dq, pd[3];
+        int n;
+        bool clear;
+        memset(&s, 0, sizeof s);
+        s.nlights = 1;
+        s.nspheres = 2;
+        for (k = 0; k < 3; k++) {
+            s.lights[0][k] = coord(-big, big);
+            sk->center[k] = coord(-big, big);
+        }
+        sk->radius = (int32_t)(1 + rnd() % ((uint64_t)(big > 300 ? 300 : big) * 4096));
+        for (k = 0; k < 3; k++) u[k] = (double)s.lights[0][k] - sk->center[k];   /* C -> L, Q.12 */
+        D = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        R = sk->radius;
+        if (D < R + 8 * 4096.0) continue;
+        T = sqrt(D * D - R * R);
+        for (k = 0; k < 3; k++) u[k] /= D;
+        /* w: a unit vector across u */
+        w[0] = -u[1]; w[1] = u[0]; w[2] = 0;
+        if (fabs(u[2]) > 0.9) { w[0] = 0; w[1] = -u[2]; w[2] = u[1]; }
+        nrm = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        for (k = 0; k < 3; k++) w[k] /= nrm;
+        v[0] = u[1] * w[2] - u[2] * w[1];
+        v[1] = u[2] * w[0] - u[0] * w[2];
+        v[2] = u[0] * w[1] - u[1] * w[0];
+        /* sphere 1: near its bound (t even) or on a lit point's segment (odd, below) */
+        sq->radius = (int32_t)(1 + rnd() % ((uint64_t)(big > 300 ? 300 : big) * 4096));
+        if (t % 2 == 0) {
+            double a = (double)(rnd() % 6283) / 1000.0, e[3];
+            dq = T + sq->radius + 4096.0 + D / 262144.0 + ((double)(rnd() % 33) - 16.0);
+            for (k = 0; k < 3; k++) e[k] = cos(a) * w[k] + sin(a) * v[k];
+            for (k = 0; k < 3; k++)   /* a direction from L away from C_0, scaled to dq */
+                sq->center[k] = (int32_t)llround(s.lights[0][k] + dq * (0.6 * e[k] - 0.8 * u[k]) /
+                                                 sqrt(0.36 + 0.64));
+        }
+        for (n = 0; n < 8; n++) {
+            /* a point at angle phi from u with cos phi = R / D + delta: lit for delta > 0,
+             * |L - p| within a few Q.12 units of T */
+            double a = (double)(rnd() % 6283) / 1000.0, delta = (double)(rnd() % 1000) * 2.0 / (R * 1000.0 + 1.0) / (D / R);
+            int32_t rel[3];
+            fk_hit h;
+            fk_seg g;
+            double dl;
+            cphi = R / D + delta;
+            if (cphi >= 1) continue;
+            sphi = sqrt(1 - cphi * cphi);
+            for (k = 0; k < 3; k++)
+                pd[k] = sk->center[k] + R * (cphi * u[k] + sphi * (cos(a) * w[k] + sin(a) * v[k]));
+            for (k = 0; k < 3; k++) {
+                h.p[k] = (int64_t)llround(pd[k] * 16.0);
+                rel[k] = (int32_t)(h.p[k] - (int64_t)sk->center[k] * 16);
+                h.lv[k] = fr_shl(s.lights[0][k], FK_TO_Q16) - h.p[k];
+            }
+            if (t % 2 == 1 && n == 0) {   /* a blocker on this point's segment */
+                double fr = 0.05 + (double)(rnd() % 900) / 1000.0;
+                for (k = 0; k < 3; k++)
+                    sq->center[k] = (int32_t)llround(pd[k] + fr * (s.lights[0][k] - pd[k]));
+            }
+            if (!fr_dir3(h.lv, &h.ld)) continue;
+            fk_prep_sphere(&s, NULL, sk, &pp[0]);
+            fk_prep_sphere(&s, NULL, sq, &pp[1]);
+            fk_frame_init(&s, &f);
+            fk_frame_prep(&s, &f, pp);
+            fk_normal(&pp[0], sk, rel, h.n);
+            if (fr_dir_dot(&h.ld, h.n) <= 0) continue;   /* not lit: no segment test */
+            lit++;
+            clear = fk_hit_clear(&f, 0, 0, false);
+            set += clear;
+            dl = 0;
+            for (k = 0; k < 3; k++) dl += (double)h.lv[k] * (double)h.lv[k];
+            dl = sqrt(dl) / 16.0;   /* |L - p|, Q.12 */
+            CHECK(!clear || dl < (double)pp[1].near, "t = %d: bit set, |L - p| %.3f >= near %u (Q.12)",
+                  t, dl, (unsigned)pp[1].near);
+            fk_seg_from_hit(&g, &s, NULL, &h, 0);
+            if (fk_seg_hits(&g, sq, &pp[1])) {
+                blocked++;
+                CHECK(!clear, "t = %d: bit set on a shadowed lit point", t);
+            }
+            CHECK(!fk_hit_clear(&f, 1, 0, false) && !fk_hit_clear(&f, 0, 0, true),
+                  "t = %d: the bit is light 0's, outer hits'", t);
+        }
+    }
+    CHECK(set > 20000 && lit - set > 20000 && blocked > 5000, "only %d of %d lit points clear, %d blocked",
+          set, lit, blocked);
+    printf("fx64 frame clear: %d of %d lit points clear, %d blocked\n", set, lit, blocked);
 }
 #endif
 
@@ -133,6 +240,9 @@ int main(void)
            blocked_px);
 #if FK_NEAR_CULL
     check_near_cull();
+#endif
+#if FK_HIT_FAR
+    check_frame_clear();
 #endif
     printf("%lu passed, %lu failed\n", checks - failures, failures);
     return failures != 0;
