@@ -975,10 +975,13 @@ FR_INLINE uint32_t fk_hit_far_bound(const fk_hit *h, int l)
     return t + (t >> 26);
 }
 
-/* sphere pp wholly farther from the light than hit h: it cannot block h's segment */
+/* sphere pp wholly farther from the light than hit h: it cannot block h's
+ * segment. Where pp's near is within a unit of the hit sphere's own, the
+ * product is not formed: |d| >= D - R - e_p > near + 4095 of h's sphere (Q.12,
+ * fk_prep_sphere), so the test could not pass. */
 FR_INLINE bool fk_hit_far(const fk_hit *h, uint32_t bound, const fk_prep *pp)
 {
-    return fr_hi32(fr_umul32(pp->near, h->ld.y)) > bound;
+    return pp->near > h->pp->near + 4095u && fr_hi32(fr_umul32(pp->near, h->ld.y)) > bound;
 }
 
 /* The same cull once per frame, for every lit point of a sphere at once

@@ -45,7 +45,7 @@ static void check_near_cull(void)
     for (t = 0; t < 200000; t++) {
         int32_t big = t % 3 == 0 ? 40 : (t % 3 == 1 ? 2000 : 29000), k;
         fr_sphere *sp = &s.spheres[0];
-        fk_prep pp;
+        fk_prep pp, none;
         fk_hit h;
         fk_seg g;
         double u[3], dl, along, side[3];
@@ -75,6 +75,8 @@ static void check_near_cull(void)
         }
         if (!fr_dir3(h.lv, &h.ld)) continue;
         fk_prep_sphere(&s, NULL, sp, &pp);
+        memset(&none, 0, sizeof none);   /* the origin on no sphere: near 0 */
+        h.pp = &none;
         fk_seg_from_hit(&g, &s, NULL, &h, 0);
         cull = fk_hit_far(&h, fk_hit_far_bound(&h, 0), &pp);
         hit = fk_seg_hits(&g, sp, &pp);           /* the exact test alone */
@@ -103,7 +105,7 @@ static void check_near_cull(void)
 static void check_frame_clear(void)
 {
     static fr_scene s;
-    int t, set = 0, lit = 0, blocked = 0;
+    int t, set = 0, lit = 0, blocked = 0, far = 0;
     for (t = 0; t < 40000; t++) {
         int32_t big = t % 3 == 0 ? 40 : (t % 3 == 1 ? 2000 : 29000), k;
         fr_sphere *sk = &s.spheres[0], *sq = &s.spheres[1];
@@ -173,6 +175,7 @@ static void check_frame_clear(void)
             fk_frame_init(&s, &f);
             fk_frame_prep(&s, &f, pp);
             fk_normal(&pp[0], sk, rel, h.n);
+            h.pp = &pp[0];
             if (fr_dir_dot(&h.ld, h.n) <= 0) continue;   /* not lit: no segment test */
             lit++;
             clear = fk_hit_clear(&f, 0, 0, false);
@@ -187,13 +190,20 @@ static void check_frame_clear(void)
                 blocked++;
                 CHECK(!clear, "t = %d: bit set on a shadowed lit point", t);
             }
+            {   /* fk_hit_far's skip of the product (near within a unit of the hit
+                 * sphere's) never changes its answer at a real hit */
+                uint32_t b = fk_hit_far_bound(&h, 0);
+                bool prod = fr_hi32(fr_umul32(pp[1].near, h.ld.y)) > b;
+                far += prod;
+                CHECK(fk_hit_far(&h, b, &pp[1]) == prod, "t = %d: fk_hit_far's skip changed it", t);
+            }
             CHECK(!fk_hit_clear(&f, 1, 0, false) && !fk_hit_clear(&f, 0, 0, true),
                   "t = %d: the bit is light 0's, outer hits'", t);
         }
     }
-    CHECK(set > 20000 && lit - set > 20000 && blocked > 5000, "only %d of %d lit points clear, %d blocked",
-          set, lit, blocked);
-    printf("fx64 frame clear: %d of %d lit points clear, %d blocked\n", set, lit, blocked);
+    CHECK(set > 20000 && lit - set > 20000 && blocked > 5000 && far > 20000,
+          "only %d of %d lit points clear, %d blocked, %d far", set, lit, blocked, far);
+    printf("fx64 frame clear: %d of %d lit points clear, %d blocked, %d far\n", set, lit, blocked, far);
 }
 #endif
 
