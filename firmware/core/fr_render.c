@@ -122,15 +122,26 @@ FR_NOINLINE static bool seg_hits(const fr_renderer *r, fk_seg *g, int q)
     return fk_seg_hits(g, &r->scene->spheres[q], &r->prep[q]);
 }
 
-/* segment_blocked for hit h's segment to light l, which is made only for a
- * candidate that fk_hit_far leaves (the far-sphere cull needs none of it) */
-FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h, int skip,
-                                    const fr_sidx *cand, int n, const fr_box *at)
+/* segment_blocked for hit h (on sphere skip) and light l, with shade_hit's
+ * choice of candidates made here (four arguments, all in registers); the
+ * segment is made only for a candidate that fk_hit_far leaves (the far-sphere
+ * cull needs none of it) */
+FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h, int skip)
 {
+    const fr_scene *s = r->scene;
+    const fr_sidx *cand = r->sp_cand[l];
+    const fr_box *at = FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][skip];
+    int32_t qz = fk_hit_floor_z(h);
+    int n = r->n_sp[l];
     fk_seg g;
     bool made = false;
     uint32_t far = fk_hit_far_bound(h, l);
     int ci = 0;
+    if (qz + 2 >= s->lights[l][2] || qz - 1 < 0) {   /* not below the light (as shade_hit's) */
+        cand = r->by_x0;
+        n = s->nspheres;
+        at = NULL;
+    }
 #if FR_MAX_SPHERES > 8   /* (as segment_blocked's) */
     if (at && n > 8) {
         int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
@@ -151,7 +162,7 @@ FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h
         }
         if (fk_hit_far(h, far, &r->prep[q])) continue;
         if (!made) {
-            fk_seg_from_hit(&g, r->scene, &r->frame, h, l);
+            fk_seg_from_hit(&g, s, &r->frame, h, l);
             made = true;
         }
         if (seg_hits(r, &g, q)) return true;
@@ -248,14 +259,8 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
 #if FR_FEATURE_SHADOWS
 #if FK_HIT_FAR
         /* (a sphere no other is near enough the light to shadow needs no test) */
-        if ((r->fx & FR_FX_SHADOWS) && !fk_hit_clear(&r->frame, l, k, inner)) {
-            int32_t qz = fk_hit_floor_z(&h);
-            if (qz + 2 >= s->lights[l][2] || qz - 1 < 0)   /* (as below) */
-                lit = !hit_blocked(r, l, &h, k, r->by_x0, s->nspheres, NULL);
-            else
-                lit = !hit_blocked(r, l, &h, k, r->sp_cand[l], r->n_sp[l],
-                                   FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][k]);
-        }
+        if ((r->fx & FR_FX_SHADOWS) && !fk_hit_clear(&r->frame, l, k, inner))
+            lit = !hit_blocked(r, l, &h, k);
 #else
         if (r->fx & FR_FX_SHADOWS) {
             int32_t qz = fk_hit_floor_z(&h);
