@@ -115,13 +115,6 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, 
 }
 
 #if FK_HIT_FAR
-/* One candidate's segment test, out of line: hit_blocked's loop then keeps its
- * few values in registers, and most hits leave it by fk_hit_far alone. */
-FR_NOINLINE static bool seg_hits(const fr_renderer *r, fk_seg *g, int q)
-{
-    return fk_seg_hits(g, &r->scene->spheres[q], &r->prep[q]);
-}
-
 /* segment_blocked for hit h (on sphere skip) and light l, with shade_hit's
  * choice of candidates made here (four arguments, all in registers); the
  * segment is made only for a candidate that fk_hit_far leaves (the far-sphere
@@ -165,7 +158,7 @@ FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h
             fk_seg_from_hit(&g, s, &r->frame, h, l);
             made = true;
         }
-        if (seg_hits(r, &g, q)) return true;
+        if (fk_seg_hits(&g, &s->spheres[q], &r->prep[q])) return true;
     }
     return false;
 }
