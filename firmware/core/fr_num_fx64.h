@@ -1045,7 +1045,7 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
  * in units of 2^k. Cutting u and v moves it by < 11.2 units (|e_u| < sqrt 3,
  * |u16| |v - v_true| / |v| <= sqrt 3 * 2^14 * sqrt 3 / 2^13, and x >> 14 adds
  * < 2 sqrt 3), i.e. < top(u) / 2^9.5 for k > 0 and < 11.2 for k = 0; M takes
- * top(u) / 2^8 + 16 plus the segment's own slack (fk_seg_init), so a sphere
+ * top(u) / 2^8 (2^9 off the AVR) + 16 plus the segment's own slack (fk_seg_init), so a sphere
  * the exact test would find is never rejected. FR_NO_CULLING turns it off,
  * so the pipeline test compares with and without it. */
 /* On the AVR the same test in assembly (fr_fixed.c's fr_avr_seg_misses, from
@@ -1099,7 +1099,9 @@ FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
 #else
     if (bits > 14) k = bits - 14;
-    mar = (top >> 8) + g->slack;
+    /* top / 2^9 - 1 > top / 2^9.5 for top >= 2^14 (k > 0): half the AVR's
+     * margin, which its assembly keeps (fr_avr_seg_misses), still covers the cuts */
+    mar = (top >> 9) + g->slack;
     rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
     /* the same integers as the AVR's form: a cut toward zero is the sign

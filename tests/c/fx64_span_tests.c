@@ -207,6 +207,75 @@ static void check_frame_clear(void)
 }
 #endif
 
+/* fk_seg_misses (the 14-bit reject) never rejects a sphere the exact test
+ * finds: segments from beyond the sphere to the light whose line passes within
+ * either side of the rim by up to D 2^-12 + 64 Q.12 units (where the
+ * reject's margin, about D 2^-9, decides), at scales from tens of units to the range's limit;
+ * hits' segments (a 30-bit cut of d) and plane pixels' alike. */
+static void check_misses(void)
+{
+    static fr_scene s;
+    int t, rejected = 0, found = 0;
+    for (t = 0; t < 200000; t++) {
+        int32_t big = t % 3 == 0 ? 60 : (t % 3 == 1 ? 2000 : 29000), k;
+        fr_sphere *sp = &s.spheres[0];
+        fk_prep pp;
+        fk_hit h;
+        fk_seg g, exact;
+        double u[3], w[3], D, nrm, off, back, q[3];
+        bool miss, hit;
+        memset(&s, 0, sizeof s);
+        s.nlights = 1;
+        s.nspheres = 1;
+        for (k = 0; k < 3; k++) {
+            s.lights[0][k] = coord(-big, big);
+            sp->center[k] = coord(-big, big);
+        }
+        sp->radius = (int32_t)(1 + rnd() % ((uint64_t)(big > 300 ? 300 : big) * 4096));
+        for (k = 0; k < 3; k++) u[k] = (double)sp->center[k] - s.lights[0][k];
+        D = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        if (D < sp->radius + 4 * 4096.0) continue;
+        for (k = 0; k < 3; k++) w[k] = (double)((int64_t)(rnd() % 2001) - 1000);
+        nrm = (w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) / (D * D);
+        for (k = 0; k < 3; k++) w[k] -= nrm * u[k];   /* across C - L */
+        nrm = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        if (nrm == 0) continue;
+        /* the line through L and q, q a point R + off from the centre, across */
+        off = sp->radius + ((double)(rnd() % 8193) - 4096.0) / 4096.0 * (D / 4096.0 + 64.0);
+        back = D + sp->radius + 4096.0 + (double)(rnd() % 40000);
+        for (k = 0; k < 3; k++) q[k] = sp->center[k] + off * w[k] / nrm;
+        for (k = 0; k < 3; k++) {
+            double dir = q[k] - s.lights[0][k], len;
+            len = sqrt((q[0] - s.lights[0][0]) * (q[0] - s.lights[0][0]) +
+                       (q[1] - s.lights[0][1]) * (q[1] - s.lights[0][1]) +
+                       (q[2] - s.lights[0][2]) * (q[2] - s.lights[0][2]));
+            h.p[k] = (int64_t)llround((s.lights[0][k] + dir / len * back) * 16.0);
+            h.lv[k] = fr_shl(s.lights[0][k], FK_TO_Q16) - h.p[k];
+        }
+        fk_prep_sphere(&s, NULL, sp, &pp);
+        if (t % 2 == 0) {                 /* a hit's segment */
+            if (!fr_dir3(h.lv, &h.ld)) continue;
+            h.pp = &pp;
+            fk_seg_from_hit(&g, &s, NULL, &h, 0);
+        } else {                          /* a plane pixel's, cut from its own d */
+            if (h.p[0] < 0 || h.p[1] < 0 || h.p[0] >= (int64_t)65535 << 16 || h.p[1] >= (int64_t)65535 << 16)
+                continue;
+            s.lights[0][2] -= (int32_t)(h.p[2] >> 4);   /* (the origin on z = 0) */
+            fk_seg_from_bg(&g, &s, NULL, 0, (uint16_t)(h.p[0] >> 16), (uint16_t)(h.p[1] >> 16));
+        }
+        fk_seg_ready(&g);
+        exact = g;
+        exact.vv = 0;                     /* (vv = 0: no 14-bit reject) */
+        miss = fk_seg_misses(&g, sp);
+        hit = fk_seg_hits(&exact, sp, &pp);
+        rejected += miss;
+        found += hit;
+        CHECK(!(miss && hit), "t = %d: the 14-bit reject rejects a sphere the segment meets", t);
+    }
+    CHECK(rejected > 10000 && found > 20000, "only %d rejected, %d found", rejected, found);
+    printf("fx64 14-bit reject: %d of 200000 segments rejected, %d blocked\n", rejected, found);
+}
+
 int main(void)
 {
     static fr_scene s;
@@ -254,6 +323,7 @@ int main(void)
 #if FK_HIT_FAR
     check_frame_clear();
 #endif
+    check_misses();
     printf("%lu passed, %lu failed\n", checks - failures, failures);
     return failures != 0;
 }
