@@ -130,7 +130,9 @@ FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h
     bool made = false;
     uint32_t far = fk_hit_far_bound(h, l);
     int ci = 0;
-    if (qz + 2 >= s->lights[l][2] || qz - 1 < 0) {   /* not below the light (as shade_hit's) */
+    /* p and its blockers all shade the plane point behind p: k's footprint and
+     * the row's candidates, unless p is not below the light: then every sphere */
+    if (qz + 2 >= s->lights[l][2] || qz - 1 < 0) {
         cand = r->by_x0;
         n = s->nspheres;
         at = NULL;
@@ -256,8 +258,8 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
             lit = !hit_blocked(r, l, &h, k);
 #else
         if (r->fx & FR_FX_SHADOWS) {
-            int32_t qz = fk_hit_floor_z(&h);
             fk_seg g;
+            int32_t qz = fk_hit_floor_z(&h);
             fk_seg_from_hit(&g, s, &r->frame, &h, l);
             if (qz + 2 >= s->lights[l][2] || qz - 1 < 0)   /* not below the light */
                 lit = !segment_blocked(r, l, &g, k, r->by_x0, s->nspheres, NULL);
