@@ -1184,12 +1184,17 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     return true;
 }
 
-/* Off the AVR, fk_seg_hits itself, filters first. On the AVR the exact test
- * alone (fk_seg_exact), a function of its own under the filters in line in
- * segment_blocked (fk_seg_hits below), so the most frequent answer
- * (fk_seg_misses's) returns without the full register save of this one's
- * 64-bit temporaries. */
-#if defined(__AVR__)
+/* Without the far-sphere cull, fk_seg_hits itself, filters first. On the AVR
+ * and with FK_HIT_FAR the exact test alone (fk_seg_exact), a function of its
+ * own under the filters (fk_seg_hits below: in line in segment_blocked on the
+ * AVR, on its own elsewhere), so the most frequent answer (fk_seg_misses's)
+ * returns without the full register save of this one's 64-bit temporaries. */
+#if defined(__AVR__) || FK_HIT_FAR
+#define FK_SEG_EXACT 1
+#else
+#define FK_SEG_EXACT 0
+#endif
+#if FK_SEG_EXACT
 FR_NOINLINE static bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
 #else
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
@@ -1198,8 +1203,8 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     int64_t bh, c, sq, u0, u1, lo, hi;
     unsigned sh;
     fr_i128 disc;
-#if !defined(__AVR__)
-    (void)pp;   /* (the far-sphere cull is fk_hit_far's, before the segment is made) */
+#if !FK_SEG_EXACT
+    (void)pp;
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
 #endif
@@ -1218,8 +1223,12 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 
 #if defined(__AVR__)
 FR_ALWAYS_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+#elif FK_SEG_EXACT
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
+#endif
+#if FK_SEG_EXACT
 {
-    (void)pp;
+    (void)pp;   /* (the far-sphere cull is fk_hit_far's, before the segment is made) */
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
     return fk_seg_exact(g, sp);
