@@ -87,10 +87,25 @@ typedef struct {         /* what a flat pixel's root needs later */
 } fk_back;
 #endif
 
+#if FK_HIT_FAR
+/* fk_seg_misses's part that depends on the sphere and the light alone, kept
+ * for the last pair a row's hits tested (a row's hits mostly test the same) */
+typedef struct {
+    const fr_sphere *sp;    /* the pair, NULL before the row's first */
+    const int32_t *light;
+    uint32_t top9;          /* top(C - L) >> 9 */
+    int16_t u[3];           /* C - L cut by k */
+    uint8_t k;
+} fk_mcache;
+#endif
+
 typedef struct {
     int64_t d[3];        /* P1 - VP, coordinate format */
     int64_t a;           /* |d|^2 */
     int64_t da;          /* a's step to the next pixel: a is quadratic in x */
+#if FK_HIT_FAR
+    fk_mcache mc;        /* (the row's, on its stack: the micro:bit's RAM is full) */
+#endif
 } fk_ray;
 
 typedef struct {
@@ -124,6 +139,9 @@ typedef struct {
     int16_t v[3];           /* |v| < 2^14 */
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
+#if FK_HIT_FAR
+    fk_mcache *mc;          /* a hit's row's (fk_ray's; the hit's ray is otherwise const), or NULL */
+#endif
 } fk_seg;
 
 /* Every term but the highlight is the sphere's colour times a scalar, so the
@@ -268,6 +286,9 @@ FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_r
     ej = r->d[1] * r->d[1] + r->d[2] * r->d[2];
     r->a = r->d[0] * r->d[0] + ej;
     r->da = 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ;
+#if FK_HIT_FAR
+    r->mc.sp = NULL;
+#endif
 }
 
 FR_INLINE void fk_ray_next(fk_ray *r)
@@ -956,6 +977,9 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
 {
     (void)f;
     fk_seg_init(g, h->p, 0, 0, h->lv, s->lights[l], &h->ld);
+#if FK_HIT_FAR
+    g->mc = (fk_mcache *)&h->ray->mc;   /* the row's ray is writable: fr_render_row's */
+#endif
 }
 
 #if FK_NEAR_CULL
@@ -1029,6 +1053,9 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
     fk_seg_init(g, NULL, i, j, d, s->lights[l], NULL);
+#if FK_HIT_FAR
+    g->mc = NULL;
+#endif
 }
 
 /* component k of the segment's origin, Q.16 */
@@ -1059,8 +1086,75 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
 #define FK_AVR_SEG_MISSES 0
 #define FK_SEG_MISSES_C fk_seg_misses
 #endif
+#if FK_HIT_FAR
+FR_INLINE bool fk_seg_misses_plain(const fk_seg *g, const fr_sphere *sp);
+
+/* C - L for sphere sp and the light: cut to 14 bits (k) and top >> 9, as
+ * fk_seg_misses forms them (all 0 for the light at the centre, which then
+ * rejects nothing either way: u x v = 0) */
+FR_INLINE void fk_mcache_fill(fk_mcache *mc, const fr_sphere *sp, const int32_t *light)
+{
+    int32_t u[3];
+    uint32_t top = 0;
+    unsigned k = 0;
+    int c;
+    FR_UNROLL3
+    for (c = 0; c < 3; c++) {
+        uint32_t m;
+        u[c] = sp->center[c] - light[c];             /* |u| < 2^28 */
+        m = u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c];
+        if (m > top) top = m;
+    }
+    if (top != 0 && 32u - FR_CLZ32(top) > 14) k = 18u - FR_CLZ32(top);
+    FR_UNROLL3
+    for (c = 0; c < 3; c++) {   /* a cut toward zero, as the AVR's */
+        uint32_t q = (u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c]) >> k;
+        mc->u[c] = (int16_t)(u[c] < 0 ? -(int32_t)q : (int32_t)q);
+    }
+    mc->k = (uint8_t)k;
+    mc->top9 = top >> 9;
+    mc->sp = sp;
+    mc->light = light;
+}
+
+/* fk_seg_misses off the AVR with FK_HIT_FAR: the same test, its sphere's and
+ * light's part from the row's cache (fk_mcache) where the pair is the last one */
+FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
+{
+#ifndef FR_NO_CULLING
+    fk_mcache *mc = g->mc;
+    uint32_t xx, rho;
+    unsigned k;
+    if (mc == NULL) return fk_seg_misses_plain(g, sp);   /* (a plane pixel's: no row cache) */
+    if (g->vv == 0) return false;
+    if (mc->sp != sp || mc->light != g->light) fk_mcache_fill(mc, sp, g->light);
+    k = mc->k;
+    /* top / 2^9 - 1 > top / 2^9.5 for top >= 2^14 (k > 0): half the AVR's
+     * margin, which its assembly keeps (fr_avr_seg_misses), still covers the cuts */
+    rho = (((uint32_t)sp->radius + mc->top9 + g->slack) >> k) + 1u;   /* R + M, units of 2^k, up */
+    if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
+    {
+        const int16_t *u = mc->u;
+        uint32_t e0 = (uint32_t)fr_abs32(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1])) >> 14;
+        uint32_t e1 = (uint32_t)fr_abs32(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2])) >> 14;
+        uint32_t e2 = (uint32_t)fr_abs32(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0])) >> 14;
+        xx = FR_MUL16U(e0, e0) + FR_MUL16U(e1, e1) + FR_MUL16U(e2, e2);   /* each < 2^15 */
+    }
+    /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
+    return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */
+#else
+    (void)g; (void)sp;
+    return false;
+#endif
+}
+#endif
+
 #if !FK_AVR_SEG_MISSES || defined(FR_AVR_REF)
+#if FK_HIT_FAR
+FR_INLINE bool fk_seg_misses_plain(const fk_seg *g, const fr_sphere *sp)
+#else
 FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
+#endif
 {
 #ifndef FR_NO_CULLING
     int32_t u[3];

@@ -46,6 +46,7 @@ static void check_near_cull(void)
         int32_t big = t % 3 == 0 ? 40 : (t % 3 == 1 ? 2000 : 29000), k;
         fr_sphere *sp = &s.spheres[0];
         fk_prep pp, none;
+        fk_ray ray;
         fk_hit h;
         fk_seg g;
         double u[3], dl, along, side[3];
@@ -76,7 +77,9 @@ static void check_near_cull(void)
         if (!fr_dir3(h.lv, &h.ld)) continue;
         fk_prep_sphere(&s, NULL, sp, &pp);
         memset(&none, 0, sizeof none);   /* the origin on no sphere: near 0 */
+        memset(&ray, 0, sizeof ray);     /* (its fk_mcache empty) */
         h.pp = &none;
+        h.ray = &ray;
         fk_seg_from_hit(&g, &s, NULL, &h, 0);
         cull = fk_hit_far(&h, fk_hit_far_bound(&h, 0), &pp);
         hit = fk_seg_hits(&g, sp, &pp);           /* the exact test alone */
@@ -110,6 +113,7 @@ static void check_frame_clear(void)
         int32_t big = t % 3 == 0 ? 40 : (t % 3 == 1 ? 2000 : 29000), k;
         fr_sphere *sk = &s.spheres[0], *sq = &s.spheres[1];
         fk_prep pp[2];
+        fk_ray ray;
         fk_frame f;
         double u[3], w[3], v[3], D, R, T, nrm, cphi, sphi, dq, pd[3];
         int n;
@@ -176,6 +180,8 @@ static void check_frame_clear(void)
             fk_frame_prep(&s, &f, pp);
             fk_normal(&pp[0], sk, rel, h.n);
             h.pp = &pp[0];
+            memset(&ray, 0, sizeof ray);
+            h.ray = &ray;
             if (fr_dir_dot(&h.ld, h.n) <= 0) continue;   /* not lit: no segment test */
             lit++;
             clear = fk_hit_clear(&f, 0, 0, false);
@@ -220,6 +226,7 @@ static void check_misses(void)
         int32_t big = t % 3 == 0 ? 60 : (t % 3 == 1 ? 2000 : 29000), k;
         fr_sphere *sp = &s.spheres[0];
         fk_prep pp;
+        fk_ray ray;
         fk_hit h;
         fk_seg g, exact;
         double u[3], w[3], D, nrm, off, back, q[3];
@@ -256,6 +263,8 @@ static void check_misses(void)
         if (t % 2 == 0) {                 /* a hit's segment */
             if (!fr_dir3(h.lv, &h.ld)) continue;
             h.pp = &pp;
+            memset(&ray, 0, sizeof ray);  /* (an empty fk_mcache: the scene changed) */
+            h.ray = &ray;
             fk_seg_from_hit(&g, &s, NULL, &h, 0);
         } else {                          /* a plane pixel's, cut from its own d */
             if (h.p[0] < 0 || h.p[1] < 0 || h.p[0] >= (int64_t)65535 << 16 || h.p[1] >= (int64_t)65535 << 16)
@@ -267,6 +276,12 @@ static void check_misses(void)
         exact = g;
         exact.vv = 0;                     /* (vv = 0: no 14-bit reject) */
         miss = fk_seg_misses(&g, sp);
+#if FK_HIT_FAR
+        /* a hit's second test of the pair takes C - L's part from the row's cache */
+        CHECK(t % 2 == 1 || (ray.mc.sp == sp && fk_seg_misses(&g, sp) == miss),
+              "t = %d: the cached pair decides otherwise", t);
+        exact.mc = NULL;
+#endif
         hit = fk_seg_hits(&exact, sp, &pp);
         rejected += miss;
         found += hit;
