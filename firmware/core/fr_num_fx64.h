@@ -1010,9 +1010,10 @@ FR_INLINE bool fk_hit_far(const fk_hit *h, uint32_t bound, const fk_prep *pp)
 
 /* The same cull once per frame, for every lit point of a sphere at once
  * (docs/numerics.md, "The far-sphere cull"): an outer hit p of sphere k whose
- * N.L is above 0 has |L - p| < sqrt(D^2 - R^2 + 2 R e_p) + 2^-19 R (D = |C - L|,
- * e_p < 2^-12 units p's distance from the sphere, N.L's error far below
- * 2^-20), at most F = isqrt(D^2 - R^2 + 2R) + 2 + (R >> 19) in Q.12. Every
+ * N.L is above 0 has |L - p| < sqrt(D^2 - R^2 + 2 R e_p) + 2 e_p + 2^-19 R
+ * (D = |C - L|, e_p < 2^-12 units p's distance from the sphere, which N's
+ * clamp to 1 may add to N.L's error, otherwise far below 2^-20), at most
+ * F = isqrt(D^2 - R^2 + 2R) + 4 + (R >> 19) in Q.12. Every
  * other sphere with near > F then fails fk_hit_far at every such hit, and so
  * the exact test: bit k of clear says so of them all (spheres k < 32). */
 FR_INLINE void fk_frame_prep(const fr_scene *s, fk_frame *f, const fk_prep *prep)
@@ -1030,7 +1031,7 @@ FR_INLINE void fk_frame_prep(const fr_scene *s, fk_frame *f, const fk_prep *prep
             dd += fr_umul32(mu, mu);                     /* < 2^58 */
         }
         if (dd <= rr) continue;                          /* the light inside or on k */
-        far = fr_isqrt64(dd - rr + 2u * (uint32_t)sp->radius) + 2u + ((uint32_t)sp->radius >> 19);
+        far = fr_isqrt64(dd - rr + 2u * (uint32_t)sp->radius) + 4u + ((uint32_t)sp->radius >> 19);
         for (q = 0; q < s->nspheres; q++)
             if (q != k && prep[q].near <= far) break;
         if (q == s->nspheres) f->clear |= (uint32_t)1 << k;
