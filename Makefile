@@ -72,7 +72,7 @@ $(OUT)/test/fx32_span_tests: tests/c/fx32_span_tests.c $(SPAN_TEST_DEPS)
 
 $(OUT)/test/fx64_span_tests: tests/c/fx64_span_tests.c $(SPAN_TEST_DEPS) $(CORE)
 	@mkdir -p $(dir $@)
-	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c
+	$(CC) $(CSTD) -O1 $(SAN) -o $@ tests/c/fx64_span_tests.c firmware/core/fr_fixed.c -lm
 
 # fx64's highlight cone against the geometry it bounds, in double precision, under UBSan
 $(OUT)/test/fx64_cone_tests: tests/c/fx64_cone_tests.c tests/c/xorshift.h $(HEADERS) $(CORE)

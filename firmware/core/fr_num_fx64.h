@@ -26,16 +26,19 @@
 #define FK_HL_SKIP 1
 #endif
 #endif
-/* fk_seg_hits rejects a sphere wholly farther from light 0 than the segment's
- * origin by one product (fk_prep's near); not on the AVR, where the bytes of
- * its flash and of the segment on the deepest stack path are spent */
+/* a hit's segment test rejects a sphere wholly farther from light 0 than the
+ * segment's origin by one product (fk_prep's near); not on the AVR, where the
+ * bytes of its flash and of the segment on the deepest stack path are spent,
+ * nor with FR_NO_CULLING (sim:nocull, which the images are compared with) */
 #ifndef FK_NEAR_CULL
-#if defined(__AVR__)
+#if defined(__AVR__) || defined(FR_NO_CULLING)
 #define FK_NEAR_CULL 0
 #else
 #define FK_NEAR_CULL 1
 #endif
 #endif
+/* capability (fr_num.h): a hit's segment meets the far-sphere cull first */
+#define FK_HIT_FAR FK_NEAR_CULL
 /* one world unit squared, in the units of products of two coordinates */
 #define FK_ONE_SQ ((int64_t)FR_COORD_ONE * FR_COORD_ONE)
 /* coordinate -> Q.16 (hit points) */
@@ -45,7 +48,13 @@ typedef int64_t fk_key;                  /* root numerator: t = key / a */
 typedef int64_t fk_frac;                 /* N.L, H.N: Q.30 */
 typedef int32_t fk_unit[3];              /* unit vector, Q.30 */
 
+#if FK_HIT_FAR
+typedef struct {
+    uint32_t clear;      /* bit k: no other sphere can shadow a lit outer point of k from light 0 */
+} fk_frame;
+#else
 typedef struct { int unused; } fk_frame;
+#endif
 
 typedef struct {
     int32_t m[3];        /* viewer - centre, coordinate format */
@@ -56,7 +65,7 @@ typedef struct {
      * below (the micro:bit's RAM is budgeted to the word) */
     int64_t d2e;
 #if FK_NEAR_CULL
-    uint32_t near;       /* <= |C - light 0| - R - margin, Q.12 (0: none; fk_seg_hits) */
+    uint32_t near;       /* <= |C - light 0| - R - margin, Q.12 (0: none; fk_hit_far) */
 #endif
 #if FK_HL_SKIP
     uint16_t hl_zero;    /* largest H.N whose n-th power rounds to 0, >> 15 (Q.15); 0: no skip */
@@ -87,10 +96,25 @@ typedef struct {         /* what a flat pixel's root needs later */
 } fk_back;
 #endif
 
+#if FK_HIT_FAR
+/* fk_seg_misses's part that depends on the sphere and the light alone, kept
+ * for the last pair a row's hits tested (a row's hits mostly test the same) */
+typedef struct {
+    const fr_sphere *sp;    /* the pair, NULL before the row's first */
+    const int32_t *light;
+    uint32_t top9;          /* top(C - L) >> 9 */
+    int16_t u[3];           /* C - L cut by k */
+    uint8_t k;
+} fk_mcache;
+#endif
+
 typedef struct {
     int64_t d[3];        /* P1 - VP, coordinate format */
     int64_t a;           /* |d|^2 */
     int64_t da;          /* a's step to the next pixel: a is quadratic in x */
+#if FK_HIT_FAR
+    fk_mcache mc;        /* (the row's, on its stack: the micro:bit's RAM is full) */
+#endif
 } fk_ray;
 
 typedef struct {
@@ -124,9 +148,8 @@ typedef struct {
     int16_t v[3];           /* |v| < 2^14 */
     uint32_t vv, slack;
     bool ready;             /* d, dd, v, vv and slack made (fk_seg_ready) */
-#if FK_NEAR_CULL
-    uint32_t y;             /* a hit's fr_dir y: |d| < 2^(E+4) (1 + 2^-26) / y Q.16, ... */
-    uint64_t far_t;         /* ... far_t = 2^E (1 + 2^-26); light 0's hits only, else ~0 */
+#if FK_HIT_FAR
+    fk_mcache *mc;          /* a hit's row's (fk_ray's; the hit's ray is otherwise const), or NULL */
 #endif
 } fk_seg;
 
@@ -202,7 +225,11 @@ FR_ALWAYS_INLINE fr_i128 fk_disc(int64_t b, int64_t a, int64_t c)
     return fr_mul128_sub(b, b, a, c);
 }
 
+#if FK_HIT_FAR
+FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->clear = 0; }
+#else
 FR_INLINE void fk_frame_init(const fr_scene *s, fk_frame *f) { (void)s; f->unused = 0; }
+#endif
 
 #if FK_HL_SKIP
 /* An angle as its cosine and sine, Q.30 (fk_hl_cone's set-up). */
@@ -360,6 +387,9 @@ FR_INLINE void fk_ray_row(const fr_scene *s, const fk_frame *f, uint16_t j, fk_r
     ej = r->d[1] * r->d[1] + r->d[2] * r->d[2];
     r->a = r->d[0] * r->d[0] + ej;
     r->da = 2 * FR_COORD_ONE * r->d[0] + FK_ONE_SQ;
+#if FK_HIT_FAR
+    r->mc.sp = NULL;
+#endif
 }
 
 FR_INLINE void fk_ray_next(fk_ray *r)
@@ -1064,22 +1094,73 @@ FR_INLINE void fk_seg_from_hit(fk_seg *g, const fr_scene *s, const fk_frame *f,
 {
     (void)f;
     fk_seg_init(g, h->p, 0, 0, h->lv, s->lights[l], &h->ld);
-#if FK_NEAR_CULL
-    {
-        /* 2^E + 2^(E-26), E = bits + sh - 4 >= 27, in 32-bit words (a variable
-         * 64-bit shift is a call on the M0); past 62 no product exceeds it */
-        unsigned e = h->ld.bits + h->ld.sh - 4u;
-        uint32_t hi = ~(uint32_t)0, lo = ~(uint32_t)0;
-        if (l == 0 && e <= 62) {
-            if (e >= 58) { hi = ((uint32_t)1 << (e - 32)) + ((uint32_t)1 << (e - 58)); lo = 0; }
-            else if (e >= 32) { hi = (uint32_t)1 << (e - 32); lo = (uint32_t)1 << (e - 26); }
-            else { hi = 0; lo = ((uint32_t)1 << e) + ((uint32_t)1 << (e - 26)); }
-        }
-        g->y = h->ld.y;
-        g->far_t = ((uint64_t)hi << 32) | lo;
-    }
+#if FK_HIT_FAR
+    g->mc = (fk_mcache *)&h->ray->mc;   /* the row's ray is writable: fr_render_row's */
 #endif
 }
+
+#if FK_NEAR_CULL
+/* The far-sphere cull (docs/numerics.md) on a hit's fr_dir pieces alone, before
+ * any segment is made: near y > 2^E (1 + 2^-26), E = bits + sh - 4, proves
+ * near > |d|. fk_hit_far_bound is the part the candidates share, a top word:
+ * with t = 2^(E-32) (E in [32, 63]), top32(near y) > t + (t >> 26) gives
+ * near y >= (t + (t >> 26) + 1) 2^32 > 2^E + 2^(E-26) (E < 58: the 2^32 covers
+ * 2^(E-26); else t >> 26 is 2^(E-58), exactly). Other E (a segment under 2^-10
+ * units or past the range), and lights but 0, reject nothing: ~0. */
+FR_INLINE uint32_t fk_hit_far_bound(const fk_hit *h, int l)
+{
+    unsigned e = h->ld.bits + h->ld.sh - 4u;
+    uint32_t t;
+    if (l != 0 || e < 32 || e > 63) return ~(uint32_t)0;
+    t = (uint32_t)1 << (e - 32);
+    return t + (t >> 26);
+}
+
+/* sphere pp wholly farther from the light than hit h: it cannot block h's
+ * segment. Where pp's near is within a unit of the hit sphere's own, the
+ * product is not formed: |d| >= D - R - e_p > near + 4095 of h's sphere (Q.12,
+ * fk_prep_sphere), so the test could not pass. */
+FR_INLINE bool fk_hit_far(const fk_hit *h, uint32_t bound, const fk_prep *pp)
+{
+    return pp->near > h->pp->near + 4095u && fr_hi32(fr_umul32(pp->near, h->ld.y)) > bound;
+}
+
+/* The same cull once per frame, for every lit point of a sphere at once
+ * (docs/numerics.md, "The far-sphere cull"): an outer hit p of sphere k whose
+ * N.L is above 0 has |L - p| < sqrt(D^2 - R^2 + 2 R e_p) + 2 e_p + 2^-19 R
+ * (D = |C - L|, e_p < 2^-12 units p's distance from the sphere, which N's
+ * clamp to 1 may add to N.L's error, otherwise far below 2^-20), at most
+ * F = isqrt(D^2 - R^2 + 2R) + 4 + (R >> 19) in Q.12. Every
+ * other sphere with near > F then fails fk_hit_far at every such hit, and so
+ * the exact test: bit k of clear says so of them all (spheres k < 32). */
+FR_INLINE void fk_frame_prep(const fr_scene *s, fk_frame *f, const fk_prep *prep)
+{
+    int k, q, c;
+    f->clear = 0;
+    if (s->nlights == 0) return;
+    for (k = 0; k < s->nspheres && k < 32; k++) {
+        const fr_sphere *sp = &s->spheres[k];
+        uint64_t dd = 0, rr = fr_umul32((uint32_t)sp->radius, (uint32_t)sp->radius);
+        uint32_t far;
+        for (c = 0; c < 3; c++) {
+            int32_t u = sp->center[c] - s->lights[0][c];
+            uint32_t mu = u < 0 ? 0u - (uint32_t)u : (uint32_t)u;
+            dd += fr_umul32(mu, mu);                     /* < 2^58 */
+        }
+        if (dd <= rr) continue;                          /* the light inside or on k */
+        far = fr_isqrt64(dd - rr + 2u * (uint32_t)sp->radius) + 4u + ((uint32_t)sp->radius >> 19);
+        for (q = 0; q < s->nspheres; q++)
+            if (q != k && prep[q].near <= far) break;
+        if (q == s->nspheres) f->clear |= (uint32_t)1 << k;
+    }
+}
+
+/* hit (k, inner) lit by light l needs no segment test: fk_frame_prep's bit */
+FR_INLINE bool fk_hit_clear(const fk_frame *f, int l, int k, bool inner)
+{
+    return l == 0 && !inner && k < 32 && ((f->clear >> k) & 1u);
+}
+#endif
 
 FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, int l,
                               uint16_t i, uint16_t j)
@@ -1090,9 +1171,8 @@ FR_INLINE void fk_seg_from_bg(fk_seg *g, const fr_scene *s, const fk_frame *f, i
     d[1] = fr_shl(s->lights[l][1] - (int64_t)j * FR_COORD_ONE, FK_TO_Q16);
     d[2] = fr_shl(s->lights[l][2], FK_TO_Q16);
     fk_seg_init(g, NULL, i, j, d, s->lights[l], NULL);
-#if FK_NEAR_CULL
-    g->y = 0;
-    g->far_t = ~(uint64_t)0;
+#if FK_HIT_FAR
+    g->mc = NULL;
 #endif
 }
 
@@ -1110,7 +1190,7 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
  * in units of 2^k. Cutting u and v moves it by < 11.2 units (|e_u| < sqrt 3,
  * |u16| |v - v_true| / |v| <= sqrt 3 * 2^14 * sqrt 3 / 2^13, and x >> 14 adds
  * < 2 sqrt 3), i.e. < top(u) / 2^9.5 for k > 0 and < 11.2 for k = 0; M takes
- * top(u) / 2^8 + 16 plus the segment's own slack (fk_seg_init), so a sphere
+ * top(u) / 2^8 (2^9 off the AVR) + 16 plus the segment's own slack (fk_seg_init), so a sphere
  * the exact test would find is never rejected. FR_NO_CULLING turns it off,
  * so the pipeline test compares with and without it. */
 /* On the AVR the same test in assembly (fr_fixed.c's fr_avr_seg_misses, from
@@ -1124,8 +1204,75 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
 #define FK_AVR_SEG_MISSES 0
 #define FK_SEG_MISSES_C fk_seg_misses
 #endif
+#if FK_HIT_FAR
+FR_INLINE bool fk_seg_misses_plain(const fk_seg *g, const fr_sphere *sp);
+
+/* C - L for sphere sp and the light: cut to 14 bits (k) and top >> 9, as
+ * fk_seg_misses forms them (all 0 for the light at the centre, which then
+ * rejects nothing either way: u x v = 0) */
+FR_INLINE void fk_mcache_fill(fk_mcache *mc, const fr_sphere *sp, const int32_t *light)
+{
+    int32_t u[3];
+    uint32_t top = 0;
+    unsigned k = 0;
+    int c;
+    FR_UNROLL3
+    for (c = 0; c < 3; c++) {
+        uint32_t m;
+        u[c] = sp->center[c] - light[c];             /* |u| < 2^28 */
+        m = u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c];
+        if (m > top) top = m;
+    }
+    if (top != 0 && 32u - FR_CLZ32(top) > 14) k = 18u - FR_CLZ32(top);
+    FR_UNROLL3
+    for (c = 0; c < 3; c++) {   /* a cut toward zero, as the AVR's */
+        uint32_t q = (u[c] < 0 ? 0u - (uint32_t)u[c] : (uint32_t)u[c]) >> k;
+        mc->u[c] = (int16_t)(u[c] < 0 ? -(int32_t)q : (int32_t)q);
+    }
+    mc->k = (uint8_t)k;
+    mc->top9 = top >> 9;
+    mc->sp = sp;
+    mc->light = light;
+}
+
+/* fk_seg_misses off the AVR with FK_HIT_FAR: the same test, its sphere's and
+ * light's part from the row's cache (fk_mcache) where the pair is the last one */
+FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
+{
+#ifndef FR_NO_CULLING
+    fk_mcache *mc = g->mc;
+    uint32_t xx, rho;
+    unsigned k;
+    if (mc == NULL) return fk_seg_misses_plain(g, sp);   /* (a plane pixel's: no row cache) */
+    if (g->vv == 0) return false;
+    if (mc->sp != sp || mc->light != g->light) fk_mcache_fill(mc, sp, g->light);
+    k = mc->k;
+    /* top / 2^9 - 1 > top / 2^9.5 for top >= 2^14 (k > 0): half the AVR's
+     * margin, which its assembly keeps (fr_avr_seg_misses), still covers the cuts */
+    rho = (((uint32_t)sp->radius + mc->top9 + g->slack) >> k) + 1u;   /* R + M, units of 2^k, up */
+    if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
+    {
+        const int16_t *u = mc->u;
+        uint32_t e0 = (uint32_t)fr_abs32(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1])) >> 14;
+        uint32_t e1 = (uint32_t)fr_abs32(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2])) >> 14;
+        uint32_t e2 = (uint32_t)fr_abs32(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0])) >> 14;
+        xx = FR_MUL16U(e0, e0) + FR_MUL16U(e1, e1) + FR_MUL16U(e2, e2);   /* each < 2^15 */
+    }
+    /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
+    return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */
+#else
+    (void)g; (void)sp;
+    return false;
+#endif
+}
+#endif
+
 #if !FK_AVR_SEG_MISSES || defined(FR_AVR_REF)
+#if FK_HIT_FAR
+FR_INLINE bool fk_seg_misses_plain(const fk_seg *g, const fr_sphere *sp)
+#else
 FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
+#endif
 {
 #ifndef FR_NO_CULLING
     int32_t u[3];
@@ -1164,7 +1311,9 @@ FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
 #else
     if (bits > 14) k = bits - 14;
-    mar = (top >> 8) + g->slack;
+    /* top / 2^9 - 1 > top / 2^9.5 for top >= 2^14 (k > 0): half the AVR's
+     * margin, which its assembly keeps (fr_avr_seg_misses), still covers the cuts */
+    mar = (top >> 9) + g->slack;
     rho = (((uint32_t)sp->radius + mar) >> k) + 1u;  /* R + M in units of 2^k, rounded up */
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
     /* the same integers as the AVR's form: a cut toward zero is the sign
@@ -1247,12 +1396,17 @@ FR_FAST_INLINE bool fk_seg_quad(const fk_seg *g, const fr_sphere *sp, int64_t *b
     return true;
 }
 
-/* Off the AVR, fk_seg_hits itself, filters first. On the AVR the exact test
- * alone (fk_seg_exact), a function of its own under the filters in line in
- * segment_blocked (fk_seg_hits below), so the most frequent answer
- * (fk_seg_misses's) returns without the full register save of this one's
- * 64-bit temporaries. */
-#if defined(__AVR__)
+/* Without the far-sphere cull, fk_seg_hits itself, filters first. On the AVR
+ * and with FK_HIT_FAR the exact test alone (fk_seg_exact), a function of its
+ * own under the filters (fk_seg_hits below: in line in segment_blocked on the
+ * AVR, on its own elsewhere), so the most frequent answer (fk_seg_misses's)
+ * returns without the full register save of this one's 64-bit temporaries. */
+#if defined(__AVR__) || FK_HIT_FAR
+#define FK_SEG_EXACT 1
+#else
+#define FK_SEG_EXACT 0
+#endif
+#if FK_SEG_EXACT
 FR_NOINLINE static bool fk_seg_exact(fk_seg *g, const fr_sphere *sp)
 #else
 FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
@@ -1261,13 +1415,8 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
     int64_t bh, c, sq, u0, u1, lo, hi;
     unsigned sh;
     fr_i128 disc;
-#if !defined(__AVR__)
-#if FK_NEAR_CULL
-    /* sp wholly farther from the light than the origin: near > |d| in Q.12 */
-    if (fr_umul32(pp->near, g->y) > g->far_t) return false;
-#else
+#if !FK_SEG_EXACT
     (void)pp;
-#endif
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
 #endif
@@ -1286,15 +1435,14 @@ FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 
 #if defined(__AVR__)
 FR_ALWAYS_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
-{
-#if FK_NEAR_CULL
-    if (fr_umul32(pp->near, g->y) > g->far_t) return false;   /* (as above) */
+#elif FK_SEG_EXACT
+FR_INLINE bool fk_seg_hits(fk_seg *g, const fr_sphere *sp, const fk_prep *pp)
 #endif
+#if FK_SEG_EXACT
+{
+    (void)pp;   /* (the far-sphere cull is fk_hit_far's, before the segment is made) */
     if (!g->ready) fk_seg_ready(g);
     if (fk_seg_misses(g, sp)) return false;
-#if !FK_NEAR_CULL
-    (void)pp;
-#endif
     return fk_seg_exact(g, sp);
 }
 #endif

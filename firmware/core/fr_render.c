@@ -73,6 +73,9 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
         }
 #endif
     }
+#if FK_HIT_FAR
+    fk_frame_prep(s, &r->frame, r->prep);
+#endif
     return FR_OK;
 }
 
@@ -110,6 +113,58 @@ FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, 
     }
     return false;
 }
+
+#if FK_HIT_FAR
+/* segment_blocked for hit h (on sphere skip) and light l, with shade_hit's
+ * choice of candidates made here (four arguments, all in registers); the
+ * segment is made only for a candidate that fk_hit_far leaves (the far-sphere
+ * cull needs none of it) */
+FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h, int skip)
+{
+    const fr_scene *s = r->scene;
+    const fr_sidx *cand = r->sp_cand[l];
+    const fr_box *at = FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][skip];
+    int32_t qz = fk_hit_floor_z(h);
+    int n = r->n_sp[l];
+    fk_seg g;
+    bool made = false;
+    uint32_t far = fk_hit_far_bound(h, l);
+    int ci = 0;
+    /* p and its blockers all shade the plane point behind p: k's footprint and
+     * the row's candidates, unless p is not below the light: then every sphere */
+    if (qz + 2 >= s->lights[l][2] || qz - 1 < 0) {
+        cand = r->by_x0;
+        n = s->nspheres;
+        at = NULL;
+    }
+#if FR_MAX_SPHERES > 8   /* (as segment_blocked's) */
+    if (at && n > 8) {
+        int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
+        while (lo < hi) {
+            int mid = (lo + hi) / 2;
+            if (r->light_box[l][cand[mid]].x0 < from) lo = mid + 1;
+            else hi = mid;
+        }
+        ci = lo;
+    }
+#endif
+    for (; ci < n; ci++) {
+        int q = cand[ci];
+        if (q == skip) continue;
+        if (at) {
+            if (r->light_box[l][q].x0 > at->x1) break;
+            if (!fr_box_overlap(at, &r->light_box[l][q])) continue;
+        }
+        if (fk_hit_far(h, far, &r->prep[q])) continue;
+        if (!made) {
+            fk_seg_from_hit(&g, s, &r->frame, h, l);
+            made = true;
+        }
+        if (fk_seg_hits(&g, &s->spheres[q], &r->prep[q])) return true;
+    }
+    return false;
+}
+#endif
 
 /* Per row and light: the spheres whose footprint covers the row (for plane
  * points), sorted by their left edge so the pixel sweep keeps only those that
@@ -197,6 +252,11 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
         }
         if (fctr > FK_ONE) fctr = FK_ONE;
 #if FR_FEATURE_SHADOWS
+#if FK_HIT_FAR
+        /* (a sphere no other is near enough the light to shadow needs no test) */
+        if ((r->fx & FR_FX_SHADOWS) && !fk_hit_clear(&r->frame, l, k, inner))
+            lit = !hit_blocked(r, l, &h, k);
+#else
         if (r->fx & FR_FX_SHADOWS) {
             fk_seg g;
             int32_t qz = fk_hit_floor_z(&h);
@@ -209,6 +269,7 @@ FR_NOINLINE static void shade_hit(fr_renderer *r, int i, int k, bool inner, fk_k
                 lit = !segment_blocked(r, l, &g, k, r->sp_cand[l], r->n_sp[l],
                                        FK_NO_LIGHT_BOX ? NULL : &r->light_box[l][k]);
         }
+#endif
 #endif
         fk_acc_diffuse(&acc, lit, fctr);
         FR_PROBE_LIGHT(i, l, fctr, lit, 0);
