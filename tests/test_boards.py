@@ -199,6 +199,33 @@ def test_microbit_suite_within_measured_ticks():
     assert not over, f"render ticks above the measured ceiling (ticks, measured): {over}"
 
 
+def test_closeup_sphere_pixels_meet_their_target():
+    """The sphere-pixel target: closeup, a frame at least 80% sphere with every effect,
+    costs fx64 at most 2200 instructions a pixel on the Cortex-M0 (qemu-microbit's render
+    ticks, exact under -icount, times its instructions a tick) at a PSNR of at least 80 dB
+    against the float64 reference."""
+    need("microbit")
+    import fixray
+    scene = load_scene("closeup")
+    # at least 80% of the frame is sphere: pixels whose ray (pixel - viewer) meets one
+    jj, ii = np.mgrid[0:scene.height, 0:scene.width]
+    vp = np.asarray(scene.viewer, float)
+    d = np.stack([ii - vp[0], jj - vp[1], np.full(ii.shape, -vp[2])], axis=-1)
+    hit = np.zeros(ii.shape, bool)
+    for sp in scene.spheres:
+        m = vp - np.asarray(sp.center, float)
+        a, b = (d * d).sum(-1), (d * m).sum(-1)
+        disc = b * b - a * (m @ m - sp.radius ** 2)
+        hit |= (disc >= 0) & (-b + np.sqrt(np.maximum(disc, 0)) > 0)
+    assert hit.mean() >= 0.8, f"closeup is {100 * hit.mean():.1f}% sphere"
+    ref = fixray.reference(scene)
+    with open_link("qemu-microbit") as link:
+        res = render(Session(link.port, timeout=60.0, window_limit=255), scene)
+    per_px = res.render_ticks * qemu.BOARDS["microbit"].insn_per_tick / (scene.width * scene.height)
+    psnr = fixray.metrics(res.image, ref)["psnr_db"]
+    assert per_px <= 2200 and psnr >= 80, f"closeup: {per_px:.1f} insn/px at {psnr:.2f} dB"
+
+
 def test_ticks_repeat_exactly_across_boots(board):
     """-icount shift=0 makes the count a function of the instructions executed; the port
     re-phases its counter at each request, so a fresh boot counts the same."""
