@@ -1204,6 +1204,20 @@ FR_INLINE int64_t fk_seg_a(const fk_seg *g, int k)
 #define FK_AVR_SEG_MISSES 0
 #define FK_SEG_MISSES_C fk_seg_misses
 #endif
+#if !defined(__AVR__) && !defined(FR_NO_CULLING)
+/* |(u x v) >> 14|^2 for the 14-bit cuts u (C - L) and v (the segment's d):
+ * products < 2^28 (|u|, |v| < 2^14: 16-bit factors), differences < 2^29, and
+ * each |x >> 14| < 2^15; a cut toward zero is the sign times the magnitude's,
+ * and only the magnitude is read (the AVR's form in its own words below) */
+FR_ALWAYS_INLINE uint32_t fk_cross14_sq(int32_t u0, int32_t u1, int32_t u2, const int16_t v[3])
+{
+    uint32_t e0 = (uint32_t)fr_abs32(FR_MUL16S(u1, v[2]) - FR_MUL16S(u2, v[1])) >> 14;
+    uint32_t e1 = (uint32_t)fr_abs32(FR_MUL16S(u2, v[0]) - FR_MUL16S(u0, v[2])) >> 14;
+    uint32_t e2 = (uint32_t)fr_abs32(FR_MUL16S(u0, v[1]) - FR_MUL16S(u1, v[0])) >> 14;
+    return FR_MUL16U(e0, e0) + FR_MUL16U(e1, e1) + FR_MUL16U(e2, e2);
+}
+#endif
+
 #if FK_HIT_FAR
 FR_INLINE bool fk_seg_misses_plain(const fk_seg *g, const fr_sphere *sp);
 
@@ -1251,13 +1265,7 @@ FR_INLINE bool fk_seg_misses(const fk_seg *g, const fr_sphere *sp)
      * margin, which its assembly keeps (fr_avr_seg_misses), still covers the cuts */
     rho = (((uint32_t)sp->radius + mc->top9 + g->slack) >> k) + 1u;   /* R + M, units of 2^k, up */
     if (rho >= (uint32_t)1 << 15) return false;      /* a sphere as big as its distance */
-    {
-        const int16_t *u = mc->u;
-        uint32_t e0 = (uint32_t)fr_abs32(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1])) >> 14;
-        uint32_t e1 = (uint32_t)fr_abs32(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2])) >> 14;
-        uint32_t e2 = (uint32_t)fr_abs32(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0])) >> 14;
-        xx = FR_MUL16U(e0, e0) + FR_MUL16U(e1, e1) + FR_MUL16U(e2, e2);   /* each < 2^15 */
-    }
+    xx = fk_cross14_sq(mc->u[0], mc->u[1], mc->u[2], g->v);
     /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
     return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */
 #else
@@ -1325,14 +1333,7 @@ FR_INLINE bool FK_SEG_MISSES_C(const fk_seg *g, const fr_sphere *sp)
             u[c] = u[c] < 0 ? -(int32_t)q : (int32_t)q;
         }
     }
-    /* products < 2^28 (|u|, |v| < 2^14: 16-bit factors), differences < 2^29;
-     * then |x >> 14|^2 < 9 * 2^28 */
-    {
-        uint32_t e0 = (uint32_t)fr_abs32(FR_MUL16S(u[1], g->v[2]) - FR_MUL16S(u[2], g->v[1])) >> 14;
-        uint32_t e1 = (uint32_t)fr_abs32(FR_MUL16S(u[2], g->v[0]) - FR_MUL16S(u[0], g->v[2])) >> 14;
-        uint32_t e2 = (uint32_t)fr_abs32(FR_MUL16S(u[0], g->v[1]) - FR_MUL16S(u[1], g->v[0])) >> 14;
-        xx = FR_MUL16U(e0, e0) + FR_MUL16U(e1, e1) + FR_MUL16U(e2, e2);   /* each < 2^15 */
-    }
+    xx = fk_cross14_sq(u[0], u[1], u[2], g->v);
 #endif
     /* |x >> 14| 2^14 / |v| > rho  <=>  xx 2^28 > rho^2 vv */
     return xx > fr_top32(fr_umul32(FR_MUL16U(rho, rho), g->vv), 4);   /* the product < 2^60 */

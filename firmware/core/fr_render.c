@@ -81,6 +81,29 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 
 #if FR_FEATURE_SHADOWS
 
+/* The first of the n candidates cand[] (sorted by x0, as sp_cand is) whose
+ * footprint can reach the pixel box at: no footprint is wider than sp_w, so
+ * those start in [at.x0 - sp_w, at.x1]. With a handful of candidates the scan
+ * from 0 is enough (those it could skip fail the overlap test anyway). */
+FR_ALWAYS_INLINE int first_reach(const fr_renderer *r, int l, const fr_sidx *cand, int n,
+                                 const fr_box *at)
+{
+#if FR_MAX_SPHERES > 8
+    if (at && n > 8) {
+        int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
+        while (lo < hi) {
+            int mid = (lo + hi) / 2;
+            if (r->light_box[l][cand[mid]].x0 < from) lo = mid + 1;
+            else hi = mid;
+        }
+        return lo;
+    }
+#else
+    (void)r; (void)l; (void)cand; (void)n; (void)at;
+#endif
+    return 0;
+}
+
 /* Is the segment g blocked by one of the n candidate spheres cand[] other than
  * skip? With `at` (the segment's pixel as seen from the light) only spheres
  * whose footprint box contains it are tested; the test itself, a root in
@@ -88,20 +111,7 @@ int fr_render_begin(fr_renderer *r, const fr_scene *s)
 FR_NOINLINE static bool segment_blocked(const fr_renderer *r, int l, fk_seg *g, int skip,
                             const fr_sidx *cand, int n, const fr_box *at)
 {
-    int ci = 0;
-#if FR_MAX_SPHERES > 8   /* a handful of candidates: the scan below is enough */
-    if (at && n > 8) {   /* (and at run time: those it skips fail the overlap test) */
-        /* cand (sp_cand) is sorted by x0 and no footprint is wider than
-         * sp_w: those that can reach the pixel start in [at.x0 - sp_w, at.x1] */
-        int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
-        while (lo < hi) {
-            int mid = (lo + hi) / 2;
-            if (r->light_box[l][cand[mid]].x0 < from) lo = mid + 1;
-            else hi = mid;
-        }
-        ci = lo;
-    }
-#endif
+    int ci = first_reach(r, l, cand, n, at);
     for (; ci < n; ci++) {
         int q = cand[ci];
         if (q == skip) continue;
@@ -129,7 +139,7 @@ FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h
     fk_seg g;
     bool made = false;
     uint32_t far = fk_hit_far_bound(h, l);
-    int ci = 0;
+    int ci;
     /* p and its blockers all shade the plane point behind p: k's footprint and
      * the row's candidates, unless p is not below the light: then every sphere */
     if (qz + 2 >= s->lights[l][2] || qz - 1 < 0) {
@@ -137,17 +147,7 @@ FR_NOINLINE static bool hit_blocked(const fr_renderer *r, int l, const fk_hit *h
         n = s->nspheres;
         at = NULL;
     }
-#if FR_MAX_SPHERES > 8   /* (as segment_blocked's) */
-    if (at && n > 8) {
-        int lo = 0, hi = n, from = at->x0 - r->sp_w[l];
-        while (lo < hi) {
-            int mid = (lo + hi) / 2;
-            if (r->light_box[l][cand[mid]].x0 < from) lo = mid + 1;
-            else hi = mid;
-        }
-        ci = lo;
-    }
-#endif
+    ci = first_reach(r, l, cand, n, at);
     for (; ci < n; ci++) {
         int q = cand[ci];
         if (q == skip) continue;
