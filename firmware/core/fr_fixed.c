@@ -821,7 +821,7 @@ fr_i128 fr_mul128_sub(int64_t b1, int64_t b2, int64_t a, int64_t c)
  * 32x32 products of fr_umul32_asm from copies of the magnitudes on the
  * stack, summed in columns in registers, and the sign applied to the four
  * words as (w ^ m) - m before one STM. AAPCS: the result by the address in
- * r0, a in r3:r2, b on the stack. ~110 instructions where GCC's took 146. */
+ * r0, a in r3:r2, b on the stack. (Counts against GCC's: the commit messages.) */
 __asm__(".pushsection .text.fr_mul128,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".thumb\n"
@@ -1076,7 +1076,7 @@ __attribute__((used)) static const uint32_t rsqrt_pair[48][2] = {
 
 /* fr_rsqrt32 in Thumb-1: the C below (fr_rsqrt32_c, which
  * tests/c/thumb1_tests.c compares with it on the chip) step by step in six
- * registers, 57 instructions where GCC's took 77: the knots from one pair,
+ * registers, fewer instructions than GCC's: the knots from one pair,
  * the cut of 2^16 as y - (y >> 16), rho's borrow from NEGS's carry, the sign
  * as a mask, c1 as floor(y u / 2^16) from u's halves (the C's two roundings
  * by 2^8 are that one: (y >> 8) u is whole) and the cut at 2^31 from
@@ -1499,7 +1499,7 @@ FR_AVR_STEP uint64_t isqrt128_cut(fr_i128 x, unsigned *kp, unsigned *bp)
  * word, one clz, two double-word shifts (register shifts by 32 give 0 here,
  * so L = 0 needs no branch); then the estimate, the remainder and the walk of
  * the C in registers: up (rem >= 2r + 1) or, after a down walk, done; and
- * r << k by two shifts. ~90 instructions and fr_rsqrt32's, where GCC's took 163. */
+ * r << k by two shifts. */
 __asm__(".pushsection .text.fr_isqrt128,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".thumb\n"
@@ -2007,7 +2007,7 @@ bool fr_dir3(const int64_t v[3], fr_dir *d)
  * middle terms added first, in one word but for an overflow, FR_M0_DOT3_FIX),
  * the Q.30 rounding from the dot's bit 29 by the carry, the sign as a mask,
  * and the variable 2^sh as mag << (31 - sh) then a fixed 2^31 (2 mag < 2^32
- * since |d30| < 2^30.9): 94 instructions where GCC's took 119. Offsets: w 0,
+ * since |d30| < 2^30.9). Offsets: w 0,
  * y 12, sh 16. */
 __asm__(".syntax unified\n"
         ".thumb\n"
@@ -2181,7 +2181,7 @@ __asm__(".pushsection .text.fr_dir_dot,\"ax\",%progbits\n"
         ".syntax divided\n"
         ".popsection\n");
 /* fk_dot_q30 (fr_num_fx64.h): fr_rsr_up(a . b, 30) as (a . b >> 30) + bit 29,
- * the sum of FR_M0_DOT3 (67 instructions where GCC's took 81) */
+ * the sum of FR_M0_DOT3 */
 __asm__(".pushsection .text.fr_dot3_q30,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".thumb\n"
@@ -2279,7 +2279,7 @@ void fr_unit3(const int64_t v[3], int32_t out[3])
  * products, each rounded as ((p >> 29) + 1) >> 1 (p <= 2^60, so p >> 29 is
  * one word) where GCC added 2^29 across two words; the products' middle
  * column cannot carry (both factors <= 2^30, so their high halves <= 2^14).
- * 16 instructions a square, 19 a product, where GCC's took 24 and 27. */
+ * (Counts against GCC's: the commit messages.) */
 __asm__(".pushsection .text.fr_pow_q30,\"ax\",%progbits\n"
         ".syntax unified\n"
         ".thumb\n"

@@ -537,8 +537,8 @@ FR_FAST_INLINE int64_t fr_smul32_c(int32_t a, int32_t b)
 /* The signed product in Thumb-1 assembly from signed high halves and
  * unsigned low ones: each of the four MULS fits 32 bits as it is (a1 b0 and
  * a0 b1 in (-2^31, 2^31)), the two middle terms go in sign-extended as one
- * sum; 15 instructions (and 5 more where that sum overflows a word) where
- * fr_umul32_asm and the two corrections above take 21.
+ * sum (a slower path where that sum overflows a word), fewer instructions
+ * than fr_umul32_asm and the two corrections above.
  * tests/c/thumb1_tests.c compares it with the compiler's 64-bit product. */
 FR_ALWAYS_INLINE int64_t fr_smul32_asm(int32_t a, int32_t b)
 {

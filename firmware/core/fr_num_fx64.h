@@ -264,8 +264,8 @@ FR_INLINE fk_angle fk_angle_sum(fk_angle a, fk_angle b)
  * is at most the angle between the directions from the centre to the light
  * and to the viewer plus the sphere's angular radii as seen from each. A
  * pixel whose N.L says angle(N, L) >= acos(tau) + that half angle has
- * H.N <= tau, tau = z_n - 2^-8, and its power is 0: one comparison where
- * fk_half_is_zero takes some 200 instructions. The derivation, its roundings
+ * H.N <= tau, tau = z_n - 2^-8, and its power is 0: one comparison in place
+ * of fk_half_is_zero's estimate. The derivation, its roundings
  * and its conditions (viewer and light outside the sphere, the hit point's
  * error small beside R) are in docs/numerics.md, "The highlight cone". */
 FR_INLINE uint8_t fk_hl_cone(const fr_scene *s, const fr_sphere *sp, const fk_prep *p)
@@ -838,7 +838,7 @@ FR_NOINLINE static bool fk_half_is_zero(const fk_hit *h)
          * each a cut toward zero (the sign times the magnitude's); then the dots
          * with N and with L cut to Q.15, L = w y / 2^sh: (w >> 15)(y >> 16) >> (sh - 16).
          * V first and then each dot: GCC keeps the one loop's terms in stack
-         * arrays on Thumb-1 (24 instructions a call more). */
+         * arrays on Thumb-1. */
         int32_t v0 = fk_half_v((int32_t)r->d[0], s, rv), v1 = fk_half_v((int32_t)r->d[1], s, rv);
         int32_t v2 = fk_half_v((int32_t)r->d[2], s, rv);
         nv = fk_cut(h->n[0], 15) * v0 + fk_cut(h->n[1], 15) * v1 + fk_cut(h->n[2], 15) * v2;
